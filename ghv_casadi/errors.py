@@ -1,0 +1,18 @@
+"""Exception types of ghv_casadi.
+
+Every error a user can provoke with bad input derives from :class:`GHVInputError` (a
+``ValueError``), carries a one-line message naming the offending parameter and its valid range,
+and is turned by the CLI into exit code 2 without a traceback.
+"""
+
+
+class GHVInputError(ValueError):
+    """Bad input: an unknown name, a wrong shape, a NaN, a value outside its valid range."""
+
+
+class DataFileError(GHVInputError):
+    """A malformed vehicle data file; the message names the file and the key."""
+
+    def __init__(self, path, key, reason):
+        self.path, self.key, self.reason = str(path), key, reason
+        super().__init__(f"{path}: key '{key}': {reason}")

@@ -1,0 +1,36 @@
+"""Unit constants and the parsing of unit-suffixed values at the edges (CLI, files).
+
+Inside the library everything is US customary: ft, slug, lbf, s, and angles in radians.  Other
+units appear only in names that say so (``alpha_deg``, ``altitude_km``) and are converted here.
+"""
+import math
+import re
+
+from .errors import GHVInputError
+
+FT_PER_M = 1.0 / 0.3048          # exact by definition of the international foot
+M_PER_FT = 0.3048
+KG_PER_SLUG = 14.59390293720636  # 1 lbf s^2/ft in kg
+PA_PER_PSF = 47.88025898033584   # 1 lbf/ft^2 in Pa
+N_PER_LBF = 4.4482216152605
+G0_FT_S2 = 32.17404855643044     # standard gravity 9.80665 m/s^2 in ft/s^2
+DEG = math.pi / 180.0
+RAD2DEG = 180.0 / math.pi
+
+_LENGTH = {"ft": 1.0, "kft": 1000.0, "m": FT_PER_M, "km": 1000.0 * FT_PER_M}
+_NUM = re.compile(r"^\s*([-+]?(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?)\s*([A-Za-z]*)\s*$")
+
+
+def parse_length_ft(text, name="length", default_unit="ft"):
+    """Parse ``'65000'``, ``'65000ft'``, ``'65kft'``, ``'20km'`` or ``'500m'`` into feet.
+
+    Raises :class:`GHVInputError` naming ``name`` for an unknown unit or a malformed number.
+    """
+    m = _NUM.match(str(text))
+    if not m:
+        raise GHVInputError(f"{name}: cannot read {text!r} as a number with an optional unit "
+                            f"({', '.join(_LENGTH)})")
+    unit = m.group(2) or default_unit
+    if unit not in _LENGTH:
+        raise GHVInputError(f"{name}: unknown unit {unit!r} in {text!r}; use one of {', '.join(_LENGTH)}")
+    return float(m.group(1)) * _LENGTH[unit]

@@ -1,0 +1,41 @@
+import os
+
+import matplotlib
+import pytest
+
+matplotlib.use("Agg")
+
+
+@pytest.fixture(scope="session")
+def flat():
+    from ghv_casadi.vehicles.ghv import build
+    return build("flat")
+
+
+@pytest.fixture(scope="session")
+def spherical():
+    from ghv_casadi.vehicles.ghv import build
+    return build("spherical")
+
+
+@pytest.fixture(scope="session")
+def point_mass():
+    from ghv_casadi.vehicles.ghv import build
+    return build("point_mass")
+
+
+@pytest.fixture(scope="session")
+def aero():
+    from ghv_casadi.aero.keshmiri import KeshmiriAero
+    return KeshmiriAero()
+
+
+@pytest.fixture(scope="session")
+def aero_keep():
+    from ghv_casadi.aero.keshmiri import AeroOptions, KeshmiriAero
+    return KeshmiriAero(AeroOptions(control_residuals="keep"))
+
+
+@pytest.fixture(autouse=True, scope="session")
+def _compile_cache(tmp_path_factory):
+    os.environ.setdefault("GHV_CASADI_CACHE", str(tmp_path_factory.mktemp("ghv_cache")))
