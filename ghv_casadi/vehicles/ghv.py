@@ -1,0 +1,307 @@
+"""The winged-cone Generic Hypersonic Vehicle as a :class:`~ghv_casadi.model.Model`.
+
+Composition (all CasADi SX graphs): US76 atmosphere (smooth form), the Keshmiri polynomial
+aerodynamics (or their NASA-breakpoint tables), the combined-cycle engine, the TM Fig. 33 mass
+properties, and one of three equation sets:
+
+* ``'flat'``: flat-Earth 6-DOF (seeds 000/001): body velocity, quaternion, body rates,
+  north/east/altitude, weight;
+* ``'spherical'``: spherical rotating-Earth 6-DOF (seed 002): inverse-square gravity, Coriolis and
+  centrifugal terms; latitude/longitude/altitude;
+* ``'point_mass'``: 3-DOF over the spherical rotating Earth (altitude, longitude, latitude, speed,
+  flight-path angle, heading, weight) with alpha, bank, throttle and a symmetric elevon as controls.
+
+Forces (NASA TM-102610 pp. 9-10): lift and drag act in the stability axes,
+X = -D cos(alpha) + L sin(alpha), Z = -D sin(alpha) - L cos(alpha), Y = q S CY; the coefficients
+are about the moment reference centre (MRC) and transferred to the c.g., which lies x_cg aft of
+it on the body x-axis: M_cg = M_mrc - x_cg Z, N_cg = N_mrc + x_cg Y (no rolling-moment transfer).
+Thrust acts along body x through the c.g.  Weight falls by the fuel flow.
+
+Heating rate: the Chapman stagnation-point correlation in the form of Betts' shuttle benchmark,
+q = 17700 sqrt(rho / R_n) (1e-4 V)^3.07 BTU/(ft^2 s) (rho in slug/ft^3, V in ft/s, R_n nose radius
+in ft; R_n = 1 ft by default, an assumption: the sources give no nose radius).
+"""
+import casadi as ca
+import numpy as np
+
+from ..aero.keshmiri import AeroOptions, KeshmiriAero
+from ..aero.tables import TabulatedAero
+from ..atmosphere import US76
+from ..data import load_json, models_dir, number, require
+from ..earth import FlatEarth, SphericalEarth
+from ..eom import point_mass as pm
+from ..eom import rigid_body as rb
+from ..errors import GHVInputError
+from ..frames import euler_from_quaternion, wind_angles
+from ..mass import MassModel
+from ..model import Model
+from ..propulsion import CombinedCycleEngine, PropulsionOptions
+from ..signals import Signal
+from ..units import DEG
+
+INF = np.inf
+EOMS = ("flat", "spherical", "point_mass")
+AEROS = ("polynomial", "tables")
+MAX_DEFL = 20 * DEG
+
+_S = Signal
+_CONTROLS_6DOF = [
+    _S("throttle", "-", 1.0, 0.0, 1.0, "engine throttle (PLA) command, 0..1"),
+    _S("right_elevon", "rad", 0.1, -MAX_DEFL, MAX_DEFL, "right elevon deflection, trailing edge up positive"),
+    _S("left_elevon", "rad", 0.1, -MAX_DEFL, MAX_DEFL, "left elevon deflection, trailing edge up positive"),
+    _S("rudder", "rad", 0.1, -MAX_DEFL, MAX_DEFL, "rudder deflection, trailing edge left positive"),
+]
+_RB_COMMON = [
+    _S("u", "ft/s", 1e4, -INF, INF, "body-x velocity relative to the Earth"),
+    _S("v", "ft/s", 1e2, -INF, INF, "body-y velocity relative to the Earth"),
+    _S("w", "ft/s", 1e3, -INF, INF, "body-z velocity relative to the Earth"),
+    _S("q0", "-", 1.0, -1.0, 1.0, "attitude quaternion (NED -> body), scalar part"),
+    _S("q1", "-", 1.0, -1.0, 1.0, "attitude quaternion, x part"),
+    _S("q2", "-", 1.0, -1.0, 1.0, "attitude quaternion, y part"),
+    _S("q3", "-", 1.0, -1.0, 1.0, "attitude quaternion, z part"),
+    _S("p", "rad/s", 0.1, -INF, INF, "body roll rate (relative to inertial space)"),
+    _S("q", "rad/s", 0.1, -INF, INF, "body pitch rate (relative to inertial space)"),
+    _S("r", "rad/s", 0.1, -INF, INF, "body yaw rate (relative to inertial space)"),
+]
+_WEIGHT = _S("weight", "lbf", 1e5, 0.0, INF, "vehicle weight (mass x g0); falls by the fuel flow")
+_THRUST = _S("thrust", "lbf", 1e5, 0.0, INF, "engine thrust (state of the first-order engine lag)")
+_PARAMS = [_S("xcg_offset", "ft", 1.0, -10.0, 10.0, "c.g. shift aft of the TM Fig. 33 schedule")]
+_OUT_AIR = [
+    _S("mach", "-", 10.0, 0, INF, "Mach number"),
+    _S("dynamic_pressure", "lbf/ft^2", 1e3, 0, INF, "dynamic pressure 1/2 rho V^2"),
+    _S("airspeed", "ft/s", 1e4, 0, INF, "speed relative to the air (the air moves with the Earth)"),
+    _S("density", "slug/ft^3", 1e-4, 0, INF, "air density (US76)"),
+    _S("speed_of_sound", "ft/s", 1e3, 0, INF, "speed of sound (US76)"),
+]
+_OUT_FORCES = [
+    _S("lift", "lbf", 1e5, -INF, INF, "lift, normal to the velocity in the plane of symmetry"),
+    _S("drag", "lbf", 1e5, -INF, INF, "drag"),
+    _S("thrust_out", "lbf", 1e5, 0, INF, "thrust acting now"),
+    _S("fuel_flow", "lbf/s", 1e2, 0, INF, "fuel weight flow T / Isp"),
+    _S("isp", "s", 1e3, 0, INF, "effective specific impulse"),
+    _S("load_factor", "-", 1.0, -INF, INF, "normal load factor: -Z_body / weight (1 in level flight)"),
+    _S("lift_over_drag", "-", 1.0, -INF, INF, "L/D"),
+    _S("heating_rate", "BTU/(ft^2 s)", 1e2, 0, INF, "stagnation heating rate (Chapman, R_n = nose radius)"),
+]
+_OUT_COEFF = [_S(c, "-", 0.01, -INF, INF, f"{c} about the moment reference centre")
+              for c in ("CL", "CD", "CY", "Cl", "Cm", "Cn")]
+_OUT_MASS = [
+    _S("mass", "slug", 1e4, 0, INF, "mass"),
+    _S("xcg", "ft", 10.0, -INF, INF, "c.g. position aft of the moment reference centre"),
+    _S("Ixx", "slug ft^2", 1e6, 0, INF, "roll moment of inertia"),
+    _S("Iyy", "slug ft^2", 1e7, 0, INF, "pitch moment of inertia"),
+    _S("Izz", "slug ft^2", 1e7, 0, INF, "yaw moment of inertia"),
+]
+
+
+def _geometry(path=None):
+    path = path or (models_dir() / "ghv/geometry.json")
+    doc = load_json(path)
+    keys = ("reference_area_ft2", "mean_aerodynamic_chord_ft", "span_ft", "nose_radius_ft")
+    out = {k: number(doc, k, path) for k in keys}
+    out["source"] = require(doc, "source", path, str)
+    return out
+
+
+class GHVComponents:
+    """The physics models the GHV equations use, built once and shared by the three equation sets."""
+
+    def __init__(self, aero="polynomial", aero_options=None, propulsion_options=None, atmosphere=None):
+        if aero not in AEROS:
+            raise GHVInputError(f"aero: {aero!r} is not one of {', '.join(AEROS)}")
+        aero_options = aero_options or AeroOptions()
+        self.aero = KeshmiriAero(aero_options) if aero == "polynomial" else TabulatedAero(aero_options)
+        self.engine = CombinedCycleEngine(propulsion_options or PropulsionOptions())
+        self.mass = MassModel()
+        self.atmosphere = atmosphere or US76(smooth=True)
+        self.geometry = _geometry()
+
+    def info(self):
+        return {"vehicle": "ghv", "aero_kind": "tables" if isinstance(self.aero, TabulatedAero) else "polynomial",
+                **self.aero.describe(), **self.engine.describe(), "atmosphere": self.atmosphere.options(),
+                "mass_source": self.mass.source, "geometry_source": self.geometry["source"],
+                "nose_radius_ft": self.geometry["nose_radius_ft"]}
+
+    def loads(self, altitude, speed, alpha, beta, weight, thrust_state, controls, rates, xcg_offset):
+        """Air data, aerodynamic and propulsive forces and moments (body axes, about the c.g.)."""
+        g = self.geometry
+        S, cbar, b = g["reference_area_ft2"], g["mean_aerodynamic_chord_ft"], g["span_ft"]
+        atm = self.atmosphere.symbolic(altitude)
+        rho, a = atm["density"], atm["speed_of_sound"]
+        mach = speed / a
+        qbar = 0.5 * rho * speed * speed
+        v_safe = ca.fmax(speed, 1.0)
+        p, q, r = rates
+        throttle, d_right, d_left, d_rud = controls
+        coef = self.aero.symbolic(mach, alpha, beta, d_right, d_left, d_rud,
+                                  p * b / (2 * v_safe), q * cbar / (2 * v_safe), r * b / (2 * v_safe))
+        lift, drag, side = qbar * S * coef["CL"], qbar * S * coef["CD"], qbar * S * coef["CY"]
+        X = -drag * ca.cos(alpha) + lift * ca.sin(alpha)
+        Z = -drag * ca.sin(alpha) - lift * ca.cos(alpha)
+        mp = self.mass.symbolic(weight)
+        xcg = mp["xcg_aft_of_mrc_ft"] + xcg_offset
+        moments = ca.vertcat(qbar * S * b * coef["Cl"], qbar * S * cbar * coef["Cm"] - xcg * Z,
+                             qbar * S * b * coef["Cn"] + xcg * side)
+        prop = self.engine.symbolic(throttle, mach, altitude)
+        thrust = prop["thrust_lbf"] if thrust_state is None else thrust_state
+        flow = thrust / prop["isp_s"]
+        heating = 17700.0 * ca.sqrt(rho / g["nose_radius_ft"]) * (1e-4 * speed) ** 3.07
+        return {
+            "force_b": ca.vertcat(X + thrust, side, Z), "moment_b": moments, "coef": coef,
+            "mass": mp, "xcg": xcg, "thrust_cmd": prop["thrust_lbf"], "thrust": thrust, "fuel_flow": flow,
+            "isp": prop["isp_s"], "mach": mach, "qbar": qbar, "rho": rho, "a": a, "lift": lift, "drag": drag,
+            "side": side, "Z": Z, "heating": heating,
+        }
+
+
+def build(eom="flat", aero="polynomial", aero_options=None, propulsion_options=None, atmosphere=None,
+          earth=None, quaternion_gain=1.0):
+    """Build the GHV model.
+
+    Parameters
+    ----------
+    eom : {'flat', 'spherical', 'point_mass'}
+        Equation set (see the module docstring).
+    aero : {'polynomial', 'tables'}
+        The polynomial database or its tabulated form at the NASA breakpoints.
+    aero_options : AeroOptions, optional
+    propulsion_options : PropulsionOptions, optional
+        ``engine_lag_s`` adds a ``thrust`` state (6-DOF and point mass alike).
+    atmosphere : atmosphere model, optional
+        Default: smooth US76.
+    earth : FlatEarth or SphericalEarth, optional
+        Default: FlatEarth() for 'flat', SphericalEarth() otherwise.
+    quaternion_gain : float
+        Gain of the quaternion norm-keeping term [1/s] (6-DOF only).
+
+    Returns
+    -------
+    Model
+    """
+    if eom not in EOMS:
+        raise GHVInputError(f"eom: {eom!r} is not one of {', '.join(EOMS)}")
+    comp = GHVComponents(aero, aero_options, propulsion_options, atmosphere)
+    if earth is None:
+        earth = FlatEarth() if eom == "flat" else SphericalEarth()
+    if (eom == "flat") != isinstance(earth, FlatEarth):
+        raise GHVInputError(f"earth: {type(earth).__name__} does not fit eom={eom!r}")
+    lag = comp.engine.options.engine_lag_s
+    if eom == "point_mass":
+        return _build_point_mass(comp, earth, lag)
+    return _build_6dof(comp, eom, earth, lag, quaternion_gain)
+
+
+def _build_6dof(comp, eom, earth, lag, quaternion_gain):
+    pos = ([_S("north", "ft", 1e5, -INF, INF, "north position"), _S("east", "ft", 1e5, -INF, INF, "east position")]
+           if eom == "flat" else
+           [_S("latitude", "rad", 1.0, -np.pi / 2, np.pi / 2, "geocentric latitude"),
+            _S("longitude", "rad", 1.0, -INF, INF, "longitude")])
+    states = _RB_COMMON + pos + [_S("altitude", "ft", 1e5, 0.0, INF, "altitude above the reference surface"),
+                                  _WEIGHT] + ([_THRUST] if lag else [])
+    x = ca.SX.sym("x", len(states))
+    u = ca.SX.sym("u", len(_CONTROLS_6DOF))
+    p = ca.SX.sym("p", len(_PARAMS))
+    v_b, quat, omega = x[0:3], x[3:7], x[7:10]
+    alt, weight = x[12], x[13]
+    thrust_state = x[14] if lag else None
+    speed, alpha, beta = wind_angles(v_b)
+    ld = comp.loads(alt, speed, alpha, beta, weight, thrust_state, [u[0], u[1], u[2], u[3]],
+                    [omega[0], omega[1], omega[2]], p[0])
+    mp = ld["mass"]
+    J = ca.diag(ca.vertcat(mp["ixx_slug_ft2"], mp["iyy_slug_ft2"], mp["izz_slug_ft2"]))
+    if eom == "flat":
+        rb_dot, v_ned = rb.flat_earth(x[0:13], ld["force_b"], ld["moment_b"], mp["mass_slug"], J,
+                                      earth.gravity_ft_s2, quaternion_gain)
+    else:
+        rb_dot, v_ned = rb.spherical_earth(x[0:13], ld["force_b"], ld["moment_b"], mp["mass_slug"], J, earth,
+                                           quaternion_gain)
+    xdot = [rb_dot, -ld["fuel_flow"]]
+    if lag:
+        xdot.append((ld["thrust_cmd"] - thrust_state) / lag)
+    phi, theta, psi = euler_from_quaternion(quat)
+    gamma = ca.asin(ca.fmin(ca.fmax(-v_ned[2] / ca.fmax(speed, 1e-6), -1.0), 1.0))
+    outputs = _OUT_AIR + [_S("alpha", "rad", 0.1, -INF, INF, "angle of attack"),
+                          _S("beta", "rad", 0.1, -INF, INF, "sideslip angle"),
+                          _S("phi", "rad", 1.0, -INF, INF, "roll (bank) angle, 3-2-1 Euler"),
+                          _S("theta", "rad", 1.0, -INF, INF, "pitch angle, 3-2-1 Euler"),
+                          _S("psi", "rad", 1.0, -INF, INF, "heading (yaw) angle, 3-2-1 Euler"),
+                          _S("gamma", "rad", 0.1, -INF, INF, "flight-path angle"),
+                          _S("normal_accel", "ft/s^2", 32.0, -INF, INF, "normal acceleration -Z_body/m (up positive)"),
+                          _S("side_force", "lbf", 1e4, -INF, INF, "side force"),
+                          _S("roll_moment", "ft lbf", 1e6, -INF, INF, "rolling moment about the c.g."),
+                          _S("pitch_moment", "ft lbf", 1e6, -INF, INF, "pitching moment about the c.g."),
+                          _S("yaw_moment", "ft lbf", 1e6, -INF, INF, "yawing moment about the c.g."),
+                          _S("quaternion_norm", "-", 1.0, 0, INF, "|q| (1 on the unit sphere)")] \
+        + _OUT_FORCES + _OUT_COEFF + _OUT_MASS
+    c = ld["coef"]
+    y = {
+        "mach": ld["mach"], "dynamic_pressure": ld["qbar"], "airspeed": speed, "density": ld["rho"],
+        "speed_of_sound": ld["a"], "alpha": alpha, "beta": beta, "phi": phi, "theta": theta, "psi": psi,
+        "gamma": gamma, "normal_accel": -ld["Z"] / mp["mass_slug"], "side_force": ld["side"],
+        "roll_moment": ld["moment_b"][0], "pitch_moment": ld["moment_b"][1], "yaw_moment": ld["moment_b"][2],
+        "quaternion_norm": ca.norm_2(quat),
+        **_force_outputs(ld, weight), **{k: c[k] for k in c}, **_mass_outputs(ld),
+    }
+    f = _function(f"ghv_{eom}6dof", x, u, p, xdot, [y[s.name] for s in outputs])
+    info = {**comp.info(), "eom": f"{eom}_6dof", **earth.as_dict(), "quaternion_gain": quaternion_gain}
+    return Model(f.name(), f, states, _CONTROLS_6DOF, _PARAMS, outputs, [0.0], info)
+
+
+def _function(name, x, u, p, xdot, y):
+    # common-subexpression elimination: the regimes, surfaces and outputs share many powers and
+    # products, which an SX graph does not merge by itself (about halves the instruction count)
+    xdot, y = ca.cse([ca.vertcat(*xdot), ca.vertcat(*y)])
+    return ca.Function(name, [x, u, p], [xdot, y], ["x", "u", "p"], ["xdot", "y"])
+
+
+def _force_outputs(ld, weight):
+    return {"lift": ld["lift"], "drag": ld["drag"], "thrust_out": ld["thrust"], "fuel_flow": ld["fuel_flow"],
+            "isp": ld["isp"], "load_factor": -ld["Z"] / weight,
+            "lift_over_drag": ld["lift"] / ld["drag"], "heating_rate": ld["heating"]}
+
+
+def _mass_outputs(ld):
+    mp = ld["mass"]
+    return {"mass": mp["mass_slug"], "xcg": ld["xcg"], "Ixx": mp["ixx_slug_ft2"], "Iyy": mp["iyy_slug_ft2"],
+            "Izz": mp["izz_slug_ft2"]}
+
+
+def _build_point_mass(comp, earth, lag):
+    states = [
+        _S("altitude", "ft", 1e5, 0.0, INF, "altitude above the sphere"),
+        _S("longitude", "rad", 1.0, -INF, INF, "longitude"),
+        _S("latitude", "rad", 1.0, -np.pi / 2, np.pi / 2, "geocentric latitude"),
+        _S("velocity", "ft/s", 1e4, 1.0, INF, "speed relative to the rotating Earth"),
+        _S("gamma", "rad", 0.1, -np.pi / 2, np.pi / 2, "flight-path angle"),
+        _S("heading", "rad", 1.0, -INF, INF, "heading, from north towards east"),
+        _WEIGHT] + ([_THRUST] if lag else [])
+    controls = [
+        _S("alpha", "rad", 0.1, -1 * DEG, 12 * DEG, "angle of attack (within the aero data)"),
+        _S("bank", "rad", 1.0, -np.pi / 2, np.pi / 2, "bank angle about the velocity, right positive"),
+        _S("throttle", "-", 1.0, 0.0, 1.0, "engine throttle (PLA) command"),
+        _S("elevon", "rad", 0.1, -MAX_DEFL, MAX_DEFL, "symmetric elevon deflection (both surfaces), TE up positive"),
+    ]
+    x = ca.SX.sym("x", len(states))
+    u = ca.SX.sym("u", len(controls))
+    p = ca.SX.sym("p", len(_PARAMS))
+    alpha, bank, throttle, elevon = u[0], u[1], u[2], u[3]
+    thrust_state = x[7] if lag else None
+    ld = comp.loads(x[0], x[3], alpha, 0.0, x[6], thrust_state, [throttle, elevon, elevon, 0.0], [0.0, 0.0, 0.0], p[0])
+    T = ld["thrust"]
+    f_along = T * ca.cos(alpha) - ld["drag"]
+    f_normal = ld["lift"] + T * ca.sin(alpha)
+    xdot = [pm.point_mass(x[0:6], f_along, f_normal, bank, ld["mass"]["mass_slug"], earth), -ld["fuel_flow"]]
+    if lag:
+        xdot.append((ld["thrust_cmd"] - thrust_state) / lag)
+    g = comp.geometry
+    outputs = _OUT_AIR + _OUT_FORCES + _OUT_COEFF + [
+        _S("Cm_cg", "-", 0.01, -INF, INF, "pitching-moment coefficient about the c.g. (0 when trimmed in pitch)")] + _OUT_MASS
+    c = ld["coef"]
+    cm_cg = ld["moment_b"][1] / (ld["qbar"] * g["reference_area_ft2"] * g["mean_aerodynamic_chord_ft"] + 1e-9)
+    y = {"mach": ld["mach"], "dynamic_pressure": ld["qbar"], "airspeed": x[3], "density": ld["rho"],
+         "speed_of_sound": ld["a"], **_force_outputs(ld, x[6]), **{k: c[k] for k in c}, "Cm_cg": cm_cg,
+         **_mass_outputs(ld)}
+    y["load_factor"] = f_normal / x[6]
+    f = _function("ghv_point_mass", x, u, p, xdot, [y[s.name] for s in outputs])
+    info = {**comp.info(), "eom": "point_mass_3dof", **earth.as_dict()}
+    return Model(f.name(), f, states, controls, _PARAMS, outputs, [0.0], info)

@@ -1,0 +1,96 @@
+"""The Wang-Stengel longitudinal winged-cone model (Wang & Stengel 2000; Marrison & Stengel 1998).
+
+Constants and sources in ``models/wang_stengel/constants.json`` (ghv_public_data.md section 3)::
+
+    dV/dt     = (T cos a - D)/m - mu sin g / r^2
+    dgamma/dt = (L + T sin a)/(m V) - (mu - V^2 r) cos g / (V r^2)
+    dh/dt     = V sin g
+    dalpha/dt = q - dgamma/dt
+    dq/dt     = M_yy / I_yy
+    d2beta/dt2 = -2 zeta w beta' - w^2 beta + w^2 beta_c       (beta: throttle setting)
+
+with r = h + R_E, L = qbar S C_L, D = qbar S C_D, T = qbar S C_T, M_yy = qbar S c [C_M(a) +
+C_M(d_e) + C_M(q)] and the Mach-dependent coefficients (Wang eqs. A8-A13, angles in rad)::
+
+    C_L = a (0.493 + 1.91/M)
+    C_D = 0.0082 (171 a^2 + 1.15 a + 1)(0.0012 M^2 - 0.054 M + 1)
+    C_M(a) = 1e-4 (0.06 - exp(-M/3)) (-6565 a^2 + 6875 a + 1)
+    C_M(q) = (c/2V) q (-0.025 M + 1.37)(-6.83 a^2 + 0.303 a - 0.23)
+    C_M(d_e) = c_e (d_e - a)
+    C_T = 0.0105 (1 + 17/M)(1.15) beta  (beta < 1);  0.0105 (1 + 17/M)(1 + 0.15 beta)  (beta >= 1)
+
+Atmosphere: rho = 0.00238 exp(-h/24000) slug/ft^3, a = 8.99e-9 h^2 - 9.16e-4 h + 996 ft/s.
+"""
+import casadi as ca
+import numpy as np
+
+from ..data import load_json, models_dir, number, require
+from ..model import Model
+from ..signals import Signal as _S
+
+INF = np.inf
+
+
+def build(path=None):
+    """Build the Wang-Stengel model as a :class:`~ghv_casadi.model.Model` (no parameters)."""
+    path = path or (models_dir() / "wang_stengel/constants.json")
+    doc = load_json(path)
+    c = {k: number(doc, k, path) for k in ("mu_ft3_s2", "earth_radius_ft", "mass_slug", "iyy_slug_ft2",
+                                           "reference_area_ft2", "mean_aerodynamic_chord_ft", "c_e",
+                                           "engine_damping", "engine_natural_frequency_rad_s", "g_ft_s2")}
+    states = [
+        _S("velocity", "ft/s", 1e4, 1.0, INF, "speed"),
+        _S("gamma", "rad", 0.1, -np.pi / 2, np.pi / 2, "flight-path angle"),
+        _S("altitude", "ft", 1e5, 0.0, INF, "altitude"),
+        _S("alpha", "rad", 0.1, -INF, INF, "angle of attack"),
+        _S("q", "rad/s", 0.1, -INF, INF, "pitch rate"),
+        _S("throttle", "-", 1.0, 0.0, INF, "throttle setting beta (engine state)"),
+        _S("throttle_rate", "1/s", 1.0, -INF, INF, "d(beta)/dt"),
+    ]
+    controls = [
+        _S("throttle_command", "-", 1.0, 0.0, 2.0, "throttle command beta_c"),
+        _S("elevator", "rad", 0.1, -20 * np.pi / 180, 20 * np.pi / 180, "elevator deflection"),
+    ]
+    outputs = [
+        _S("mach", "-", 10.0, 0, INF, "Mach number (Wang eq. A5 speed of sound)"),
+        _S("dynamic_pressure", "lbf/ft^2", 1e3, 0, INF, "dynamic pressure"),
+        _S("lift", "lbf", 1e5, -INF, INF, "lift"),
+        _S("drag", "lbf", 1e5, -INF, INF, "drag"),
+        _S("thrust", "lbf", 1e5, 0, INF, "thrust"),
+        _S("pitch_moment", "ft lbf", 1e6, -INF, INF, "pitching moment"),
+        _S("CL", "-", 0.01, -INF, INF, "lift coefficient"),
+        _S("CD", "-", 0.01, -INF, INF, "drag coefficient"),
+        _S("CT", "-", 0.01, -INF, INF, "thrust coefficient"),
+        _S("CM", "-", 0.01, -INF, INF, "pitching-moment coefficient (total)"),
+        _S("load_factor", "-", 1.0, -INF, INF, "(L + T sin alpha) / (m g)"),
+    ]
+    x = ca.SX.sym("x", len(states))
+    u = ca.SX.sym("u", len(controls))
+    p = ca.SX.sym("p", 0)
+    V, gam, h, a, q, beta, beta_dot = (x[i] for i in range(7))
+    beta_c, de = u[0], u[1]
+    rho = 0.00238 * ca.exp(-h / 24000.0)
+    sound = 8.99e-9 * h * h - 9.16e-4 * h + 996.0
+    M = V / sound
+    qbar = 0.5 * rho * V * V
+    S, cbar, m = c["reference_area_ft2"], c["mean_aerodynamic_chord_ft"], c["mass_slug"]
+    CL = a * (0.493 + 1.91 / M)
+    CD = 0.0082 * (171 * a * a + 1.15 * a + 1) * (0.0012 * M * M - 0.054 * M + 1)
+    CT = ca.if_else(beta < 1, 0.0105 * (1 + 17 / M) * 1.15 * beta, 0.0105 * (1 + 17 / M) * (1 + 0.15 * beta))
+    CMa = 1e-4 * (0.06 - ca.exp(-M / 3)) * (-6565 * a * a + 6875 * a + 1)
+    CMq = cbar / (2 * V) * q * (-0.025 * M + 1.37) * (-6.83 * a * a + 0.303 * a - 0.23)
+    CMd = c["c_e"] * (de - a)
+    L, D, T = qbar * S * CL, qbar * S * CD, qbar * S * CT
+    Myy = qbar * S * cbar * (CMa + CMq + CMd)
+    r = h + c["earth_radius_ft"]
+    mu = c["mu_ft3_s2"]
+    Vdot = (T * ca.cos(a) - D) / m - mu * ca.sin(gam) / r ** 2
+    gdot = (L + T * ca.sin(a)) / (m * V) - (mu - V * V * r) * ca.cos(gam) / (V * r ** 2)
+    z, w = c["engine_damping"], c["engine_natural_frequency_rad_s"]
+    xdot = ca.vertcat(Vdot, gdot, V * ca.sin(gam), q - gdot, Myy / c["iyy_slug_ft2"], beta_dot,
+                      -2 * z * w * beta_dot - w * w * beta + w * w * beta_c)
+    y = ca.vertcat(M, qbar, L, D, T, Myy, CL, CD, CT, CMa + CMq + CMd, (L + T * ca.sin(a)) / (m * c["g_ft_s2"]))
+    f = ca.Function("wang_stengel", [x, u, p], [xdot, y], ["x", "u", "p"], ["xdot", "y"])
+    info = {"vehicle": "wang-stengel", "source": require(doc, "source", path, str),
+            "engine_damping": c["engine_damping"], "engine_natural_frequency_rad_s": c["engine_natural_frequency_rad_s"]}
+    return Model("wang_stengel", f, states, controls, [], outputs, [], info)
