@@ -76,11 +76,17 @@ class Model:
                                     ["x", "u", "p"], ["A", "B", "C", "D"])
         return self._jac
 
-    def mapped(self, n):
-        """f mapped over ``n`` columns (x: nx-by-n etc.), evaluated serially in CasADi's VM."""
+    def mapped(self, n, threads=1):
+        """f mapped over ``n`` columns (x: nx-by-n, u: nu-by-n, p: np-by-n).
+
+        ``threads`` > 1 evaluates in that many threads; for the fastest evaluation compile the model
+        first (:func:`compiled`).
+        """
         if n < 1:
             raise GHVInputError(f"n: must be >= 1, got {n}")
-        return self.f.map(n)
+        if threads < 1:
+            raise GHVInputError(f"threads: must be >= 1, got {threads}")
+        return self.f.map(n, "thread", threads) if threads > 1 else self.f.map(n)
 
 
 def compiled(model):

@@ -66,10 +66,7 @@ class Polynomial:
             powers = powers.bind(**args)
         total = 0.0
         for c, exps in self.terms:
-            term = c
-            for name, k in exps.items():
-                term = term * powers(name, k)
-            total = total + term
+            total = total + c * powers.monomial(exps) if exps else total + c
         return total
 
 
@@ -77,7 +74,7 @@ class Powers:
     """A cache of x^k for the named arguments, shared by the polynomials of one evaluation."""
 
     def __init__(self, args, parent=None):
-        self.args, self.parent, self.cache = dict(args), parent, {}
+        self.args, self.parent, self.cache, self.monomials = dict(args), parent, {}, {}
 
     def bind(self, **args):
         """A child cache with some arguments added or replaced; the rest stay shared."""
@@ -92,3 +89,11 @@ class Powers:
         if key not in self.cache:
             self.cache[key] = self.args[name] if k == 1 else self(name, k - 1) * self.args[name]
         return self.cache[key]
+
+    def monomial(self, exps):
+        """prod x^k over ``exps`` ({name: k}), each distinct monomial formed once (from a shorter one)."""
+        key = tuple(sorted(exps.items()))
+        if key not in self.monomials:
+            *head, (name, k) = key
+            self.monomials[key] = self(name, k) if not head else self.monomial(dict(head)) * self(name, k)
+        return self.monomials[key]

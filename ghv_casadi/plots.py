@@ -1,0 +1,108 @@
+"""Figures of the vehicle model (matplotlib, imported only when a plot is asked for).
+
+Each function returns the matplotlib Figure; ``save(fig, path)`` writes it atomically.
+"""
+import os
+from pathlib import Path
+
+import numpy as np
+
+from .units import DEG
+
+
+def _plt():
+    import matplotlib.pyplot as plt
+    return plt
+
+
+def save(fig, path):
+    """Write ``fig`` to ``path`` atomically (a temporary file renamed into place)."""
+    path = Path(path)
+    tmp = path.with_name(path.stem + ".tmp" + path.suffix)
+    fig.savefig(tmp, dpi=110)
+    os.replace(tmp, path)
+
+
+def aero_maps(aero=None, mach=None, alphas_deg=(0, 2, 4, 6, 8, 10, 12)):
+    """CL, CD, Cm (about the MRC) and L/D vs Mach at several angles of attack, zero deflections.
+
+    The shaded bands are the regime-blend windows.
+    """
+    from .aero.keshmiri import KeshmiriAero
+    aero = aero or KeshmiriAero()
+    mach = np.linspace(0.3, 24.2, 800) if mach is None else np.asarray(mach)
+    F = aero.function.map(len(mach))
+    plt = _plt()
+    fig, axes = plt.subplots(2, 2, figsize=(10, 7), sharex=True)
+    for a in alphas_deg:
+        out = F(mach[None, :], a * DEG, 0, 0, 0, 0, 0, 0, 0)
+        cl, cd, cm = (np.asarray(out[i]).ravel() for i in (0, 1, 4))
+        for ax, v in zip(axes.flat, (cl, cd, cm, cl / cd)):
+            ax.plot(mach, v, label=f"α = {a}°")
+    for ax, title in zip(axes.flat, ("C_L", "C_D", "C_m about the MRC", "L/D")):
+        ax.set_title(title)
+        ax.grid(alpha=0.3)
+        for lo, hi in (aero.options.blend_sub_super, aero.options.blend_super_hyper):
+            ax.axvspan(lo, hi, color="0.85", zorder=0)
+        ax.set_xscale("log")
+    for ax in axes[1]:
+        ax.set_xlabel("Mach")
+    axes[0, 0].legend(fontsize=7, ncol=2)
+    fig.suptitle(f"GHV aerodynamics ({aero.name}, residuals {aero.options.control_residuals}); "
+                 "grey: regime-blend windows", fontsize=10)
+    fig.tight_layout()
+    return fig
+
+
+def propulsion_curves(engine=None, altitudes_ft=(0, 30000, 60000, 90000, 120000), throttle=1.0):
+    """Thrust vs Mach at several altitudes, and Isp vs Mach, with the mode-change windows."""
+    import casadi as ca
+
+    from .propulsion import CombinedCycleEngine
+    engine = engine or CombinedCycleEngine()
+    mach = np.linspace(0.0, 24.0, 600)
+    s = [ca.SX.sym(n) for n in "tmh"]
+    out = engine.symbolic(*s)
+    F = ca.Function("e", s, [out["thrust_lbf"], out["isp_s"], out["fuel_flow_lbf_s"]]).map(len(mach))
+    plt = _plt()
+    fig, (a1, a2) = plt.subplots(1, 2, figsize=(11, 4))
+    for h in altitudes_ft:
+        T, isp, _ = (np.asarray(v).ravel() for v in F(throttle, mach[None, :], h))
+        a1.plot(mach, T / 1e3, label=f"{h / 1000:.0f} kft")
+    a2.plot(mach, np.asarray(F(throttle, mach[None, :], 60000)[1]).ravel())
+    for ax in (a1, a2):
+        for lo, hi in engine.windows.values():
+            ax.axvspan(lo, hi, color="0.85", zorder=0)
+        ax.grid(alpha=0.3)
+        ax.set_xlabel("Mach")
+    a1.set_ylabel(f"thrust at throttle {throttle:g} [1000 lbf]")
+    a1.legend(fontsize=8)
+    a1.set_title("thrust: turbojet | ramjet | rocket (grey: mode windows)")
+    a2.set_ylabel("Isp [s]")
+    a2.set_title("specific impulse (NASA TM-102610 Fig. 35 fit)")
+    fig.tight_layout()
+    return fig
+
+
+def mass_properties(mass=None):
+    """x_cg and inertias vs weight: the smooth fits and the TM Fig. 33 readings."""
+    from .mass import MassModel
+    mass = mass or MassModel()
+    w = np.linspace(mass.empty_weight_lbf, mass.gross_weight_lbf, 200)
+    props = [mass(wi) for wi in w]
+    d = mass.data
+    plt = _plt()
+    fig, (a1, a2) = plt.subplots(1, 2, figsize=(10, 3.8))
+    a1.plot(w / 1e3, [p.xcg_aft_of_mrc_ft for p in props], label="fit")
+    a1.plot(d["weight_lbf"] / 1e3, d["xcg_aft_of_mrc_ft"], "o", label="TM Fig. 33 readings")
+    a1.set_ylabel("c.g. aft of the moment reference [ft]")
+    for key, label in (("ixx_slug_ft2", "Ixx"), ("iyy_slug_ft2", "Iyy = Izz")):
+        a2.semilogy(w / 1e3, [getattr(p, key) for p in props], label=f"{label} fit")
+        a2.semilogy(d["weight_lbf"] / 1e3, d[key], "o", label=f"{label} readings")
+    a2.set_ylabel("moment of inertia [slug ft²]")
+    for ax in (a1, a2):
+        ax.set_xlabel("weight [1000 lbf]")
+        ax.grid(alpha=0.3, which="both")
+        ax.legend(fontsize=8)
+    fig.tight_layout()
+    return fig

@@ -1,0 +1,105 @@
+"""The ``ghv`` command line: outputs, units, exit codes, one-line errors."""
+import json
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+from ghv_casadi.cli import main
+
+
+def run(*args):
+    """Run the installed CLI in a fresh process, as a user would."""
+    exe = Path(sys.executable).with_name("ghv")
+    cmd = [str(exe)] if exe.exists() else [sys.executable, "-m", "ghv_casadi"]
+    return subprocess.run(cmd + list(args), capture_output=True, text=True, timeout=120)
+
+
+def test_aero_json_keys_and_values(aero):
+    r = run("aero", "--mach", "15", "--alpha", "2", "--right-elevon", "-5", "--left-elevon", "-5", "--json")
+    assert r.returncode == 0, r.stderr
+    out = json.loads(r.stdout)
+    for key in ("CL", "CD", "CY", "Cl", "Cm", "Cn"):
+        assert isinstance(out[key], float)
+    import numpy as np
+    ref = aero(15.0, np.radians(2.0), 0.0, np.radians(-5.0), np.radians(-5.0), 0.0)
+    assert out["CL"] == pytest.approx(ref["CL"], rel=1e-12)
+    assert out["options"]["control_residuals"] == "remove"
+    assert out["inputs"]["alpha_deg"] == 2.0
+
+
+def test_aero_human_output_and_options():
+    r = run("aero", "--mach", "6", "--alpha", "4", "--residuals", "keep", "--tables")
+    assert r.returncode == 0, r.stderr
+    assert "CL" in r.stdout and "control_residuals=keep" in r.stdout and "keshmiri2005_tables" in r.stdout
+
+
+def test_model_command_reports_forces_and_mass_properties():
+    r = run("model", "--mach", "5", "--alt", "65000", "--json")
+    assert r.returncode == 0, r.stderr
+    out = json.loads(r.stdout)
+    y = out["outputs"]
+    for key in ("lift", "drag", "thrust_out", "fuel_flow", "pitch_moment", "xcg", "Ixx", "Iyy", "Izz", "mass"):
+        assert key in y and key in out["units"]
+    assert y["mach"] == pytest.approx(5.0, rel=1e-9)
+    assert out["units"]["lift"] == "lbf" and out["units"]["fuel_flow"] == "lbf/s"
+    assert out["options"]["control_residuals"] == "remove"
+    human = run("model", "--mach", "5", "--alt", "20km")
+    assert human.returncode == 0 and "lbf/ft^2" in human.stdout and "65,617 ft" in human.stdout
+
+
+@pytest.mark.parametrize("args,needle", [
+    (["aero", "--mach", "15", "--alpha", "15"], "alpha = 15 deg is outside"),
+    (["aero", "--mach", "30", "--alpha", "2"], "mach = 30 is outside"),
+    (["aero", "--mach", "x", "--alpha", "2"], "'x' is not a number"),
+    (["aero", "--mach", "nan", "--alpha", "2"], "must be finite"),
+    (["aero", "--alpha", "2"], "required: --mach"),
+    (["aero", "--mach", "5", "--alpha", "2", "--rudder", "25"], "rudder = 25 deg"),
+    (["model", "--mach", "5", "--alt", "90km"], "--alt = 295276 ft is outside the valid range [0, 282152] ft"),
+    (["model", "--mach", "5", "--alt", "3furlong"], "unknown unit 'furlong'"),
+    (["model", "--mach", "5", "--alt", "65000", "--weight", "50000"], "--weight = 50000 lbf"),
+    (["model", "--mach", "5", "--alt", "65000", "--throttle", "2"], "--throttle = 2 is outside"),
+    (["frobnicate"], "invalid choice"),
+])
+def test_bad_input_exits_2_with_one_line(args, needle):
+    r = run(*args)
+    assert r.returncode == 2
+    assert r.stdout == ""
+    lines = r.stderr.strip().splitlines()
+    assert len(lines) == 1 and lines[0].startswith("ghv: error:"), r.stderr
+    assert needle in lines[0]
+    assert "Traceback" not in r.stderr
+
+
+def test_signals_lists_units():
+    r = run("signals", "--eom", "point_mass")
+    assert r.returncode == 0
+    assert "velocity" in r.stdout and "ft/s" in r.stdout and "controls (4)" in r.stdout
+    r = run("signals", "--vehicle", "wang-stengel")
+    assert r.returncode == 0 and "throttle_command" in r.stdout
+
+
+def test_main_returns_codes(capsys):
+    assert main(["aero", "--mach", "5", "--alpha", "1"]) == 0
+    assert main(["aero", "--mach", "5", "--alpha", "-3"]) == 2
+    assert "outside" in capsys.readouterr().err
+
+
+def test_version():
+    r = run("--version")
+    assert r.returncode == 0 and "ghv_casadi" in r.stdout
+
+
+def test_data_found_from_the_installed_package(tmp_path):
+    """From a neutral directory the package finds its data; when installed, inside the package."""
+    code = ("import ghv_casadi, ghv_casadi.data as d, pathlib; import ghv_casadi.vehicles.ghv as g; g.build('flat');"
+            "print(pathlib.Path(ghv_casadi.__file__).parent); print(d.models_dir()); print(d.ocp_dir())")
+    env = {k: v for k, v in os.environ.items() if k != "PYTHONPATH"} if "site-packages" in __import__("ghv_casadi").__file__ else None
+    r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, cwd=tmp_path, env=env)
+    assert r.returncode == 0, r.stderr
+    pkg, models, ocp = (Path(p) for p in r.stdout.split())
+    assert (models / "ghv" / "aero_keshmiri2005.json").exists() and (ocp / "README.md").exists()
+    if "site-packages" in str(pkg):
+        assert models.is_relative_to(pkg) and ocp.is_relative_to(pkg)
