@@ -61,7 +61,6 @@ def main():
         m = build(eom)
         res[f"{eom}_build_s"] = time.perf_counter() - t0
         res[f"{eom}_instructions"] = int(m.f.n_instructions())
-        x = np.array([s.scale if np.isfinite(s.upper) or True else 0 for s in m.states], float)
         if eom != "point_mass":
             x = m.state({"u": 4830, "w": 170, "q0": np.cos(0.0175), "q2": np.sin(0.0175), "altitude": 65000,
                          "weight": 250000, **({"latitude": 0.5} if eom == "spherical" else {})})
@@ -115,7 +114,7 @@ def _plot(res, path):
     colors = ["tab:green" if q <= 1 else "tab:red" for q in ratio]
     ax.barh(names, ratio, color=colors)
     ax.axvline(1.0, color="k", lw=1)
-    for i, (name, v, t) in enumerate(rows):
+    for i, (_, v, t) in enumerate(rows):
         ax.text(ratio[i] + 0.02, i, f"{v:.3g} (target {t:g})", va="center", fontsize=8)
     ax.set_xlabel("measured / target (flat-Earth 6-DOF GHV; < 1 meets the target)")
     ax.set_xlim(0, max(2.0, max(ratio) * 1.35))

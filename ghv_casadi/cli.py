@@ -9,7 +9,7 @@ import sys
 
 from . import __version__
 from .errors import GHVInputError
-from .units import DEG, RAD2DEG, parse_length_ft
+from .units import DEG, parse_length_ft
 
 
 class _Parser(argparse.ArgumentParser):

@@ -15,7 +15,6 @@ import numpy as np
 import pytest
 import scipy.optimize as so
 
-from ghv_casadi.aero.keshmiri import AeroOptions, KeshmiriAero
 from ghv_casadi.data import models_dir
 
 D = np.pi / 180

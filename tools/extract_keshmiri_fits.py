@@ -64,7 +64,6 @@ def main(src, dst):
         coeff, part = KEYS[m.group(1)]
         body = m.group(2).strip()
         entry = out[regime].setdefault(coeff, {})
-        mirror = re.match(r"(−?)\(?C_\w,δa with δa→δe\)?|identical to C_\w,δa with δa→δe", body)
         if body.startswith("identical to"):
             entry[part] = {"mirror_of": "right_elevon", "sign": 1}
         elif body.startswith("−(") or body.startswith("-("):

@@ -46,7 +46,7 @@ import casadi as ca
 from ..data import load_json, models_dir, require
 from ..errors import DataFileError, GHVInputError
 from ..smooth import smootherstep
-from ..units import DEG, RAD2DEG
+from ..units import RAD2DEG
 from .polynomial import Polynomial, Powers
 
 COEFFICIENTS = ("CL", "CD", "CY", "Cl", "Cm", "Cn")
@@ -128,10 +128,27 @@ class KeshmiriAero:
         self.source = require(doc, "source", self.path, str)
         self.name = require(doc, "name", self.path, str)
         self.fits = self._parse(require(doc, "regimes", self.path, dict))
+        self.function = self._build_function("ghv_aero")
+
+    #: validity box of the fit arguments: Mach, alpha [deg], deflection [deg]
+    box = (MACH_RANGE, ALPHA_RANGE_DEG, DEFLECTION_RANGE_DEG)
+
+    def _build_function(self, name):
         sym = [ca.SX.sym(n) for n in self.INPUTS]
         out = self.symbolic(*sym)
-        self.function = ca.Function("ghv_aero", sym, [out[c] for c in COEFFICIENTS],
-                                    list(self.INPUTS), list(COEFFICIENTS))
+        return ca.Function(name, sym, [out[c] for c in COEFFICIENTS], list(self.INPUTS), list(COEFFICIENTS))
+
+    def _fit_arguments(self, mach, alpha_rad, right_elevon_rad, left_elevon_rad, rudder_rad):
+        """(Mach, alpha [deg], {surface: deflection [deg]}) as the fits take them, clipped to
+        :attr:`box` under the 'clip' policy."""
+        alpha = alpha_rad * RAD2DEG
+        deltas = {"right_elevon": right_elevon_rad * RAD2DEG, "left_elevon": left_elevon_rad * RAD2DEG,
+                  "rudder": rudder_rad * RAD2DEG}
+        if self.options.out_of_range == "clip":
+            (m0, m1), (a0, a1), (d0, d1) = self.box
+            mach, alpha = _clip(mach, m0, m1), _clip(alpha, a0, a1)
+            deltas = {k: _clip(v, d0, d1) for k, v in deltas.items()}
+        return mach, alpha, deltas
 
     # ------------------------------------------------------------------ data
     def _parse(self, regimes):
@@ -153,11 +170,13 @@ class KeshmiriAero:
                         sign = entry.get("sign")
                         if sign not in (1, -1):
                             raise DataFileError(self.path, key + ".sign", "must be 1 or -1")
-                        fits[regime][coeff][part] = (sign, Polynomial.from_data(parts[src]["terms"], self.path,
-                                                                                  f"regimes.{regime}.{coeff}.{src}.terms"))
+                        poly = Polynomial.from_data(parts[src]["terms"], self.path, f"regimes.{regime}.{coeff}.{src}.terms")
                     else:
-                        fits[regime][coeff][part] = (1, Polynomial.from_data(require(entry, "terms", self.path),
-                                                                               self.path, key + ".terms"))
+                        sign, poly = 1, Polynomial.from_data(require(entry, "terms", self.path), self.path, key + ".terms")
+                    if part in CONTROL_PARTS and self.options.control_residuals == "remove":
+                        # removing the zero-deflection residual = dropping the terms free of the deflection
+                        poly = poly.without_constant_in("delta")
+                    fits[regime][coeff][part] = (sign, poly)
                 if coeff in ("CL", "CD", "Cm") and "basic" not in fits[regime][coeff]:
                     raise DataFileError(self.path, f"regimes.{regime}.{coeff}.basic", "missing")
         return fits
@@ -181,29 +200,16 @@ class KeshmiriAero:
             parts = {}
             for part, (sign, poly) in fit[coeff].items():
                 if part in CONTROL_PARTS:
-                    parts[part] = sign * self._increment(poly)(surface[part])
+                    parts[part] = sign * poly(surface[part])
                 else:
                     parts[part] = cla if (coeff, part) == ("CL", "basic") else sign * poly(base)
             out[coeff] = parts
         return out
 
-    def _increment(self, poly):
-        # removing the zero-deflection residual = dropping the terms free of the deflection
-        if self.options.control_residuals == "remove":
-            return poly.without_constant_in("delta")
-        return poly
-
     def symbolic(self, mach, alpha_rad, beta_rad, right_elevon_rad, left_elevon_rad, rudder_rad,
                  p_hat=0.0, q_hat=0.0, r_hat=0.0, breakdown=False):
         """Coefficients as expressions ``{name: expr}``; with ``breakdown`` also ``{name: {part: expr}}``."""
-        alpha_deg = alpha_rad * RAD2DEG
-        deltas = {"right_elevon": right_elevon_rad * RAD2DEG, "left_elevon": left_elevon_rad * RAD2DEG,
-                  "rudder": rudder_rad * RAD2DEG}
-        m = mach
-        if self.options.out_of_range == "clip":
-            m = _clip(mach, *MACH_RANGE)
-            alpha_deg = _clip(alpha_deg, *ALPHA_RANGE_DEG)
-            deltas = {k: _clip(v, *DEFLECTION_RANGE_DEG) for k, v in deltas.items()}
+        m, alpha_deg, deltas = self._fit_arguments(mach, alpha_rad, right_elevon_rad, left_elevon_rad, rudder_rad)
         multipliers = {"beta": beta_rad, "p": p_hat, "q": q_hat, "r": r_hat}
         weights = self.regime_weights(m)
         total = {c: 0.0 for c in COEFFICIENTS}

@@ -61,8 +61,9 @@ class Polynomial:
         ``powers`` may be a :class:`Powers` shared between polynomials with the same arguments,
         so that each power is formed once.
         """
-        powers = powers if powers is not None else Powers(args)
-        if args and powers.args is not args:
+        if powers is None:
+            powers = Powers(args)
+        elif args:
             powers = powers.bind(**args)
         total = 0.0
         for c, exps in self.terms:

@@ -21,7 +21,6 @@ import numpy as np
 
 from ..data import load_json, models_dir, numbers, require
 from ..errors import DataFileError
-from ..units import RAD2DEG
 from .keshmiri import COEFFICIENTS, CONTROL_PARTS, AeroOptions, KeshmiriAero
 
 DEFAULT_FILE = "ghv/aero_tables_nasa_breakpoints.json"
@@ -64,21 +63,13 @@ class TabulatedAero(KeshmiriAero):
                 grids = [self.mach, self.alpha_deg] + ([self.delta_deg] if is3 else [])
                 self.interp[(coeff, part)] = ca.interpolant(f"{coeff}_{part}", "bspline", grids,
                                                             values.ravel(order="F"))
-        sym = [ca.SX.sym(n) for n in self.INPUTS]
-        out = self.symbolic(*sym)
-        self.function = ca.Function("ghv_aero_tables", sym, [out[c] for c in COEFFICIENTS],
-                                    list(self.INPUTS), list(COEFFICIENTS))
+        self.box = ((self.mach[0], self.mach[-1]), (self.alpha_deg[0], self.alpha_deg[-1]),
+                    (self.delta_deg[0], self.delta_deg[-1]))
+        self.function = self._build_function("ghv_aero_tables")
 
     def symbolic(self, mach, alpha_rad, beta_rad, right_elevon_rad, left_elevon_rad, rudder_rad,
                  p_hat=0.0, q_hat=0.0, r_hat=0.0, breakdown=False):
-        alpha = alpha_rad * RAD2DEG
-        deltas = {"right_elevon": right_elevon_rad * RAD2DEG, "left_elevon": left_elevon_rad * RAD2DEG,
-                  "rudder": rudder_rad * RAD2DEG}
-        m = mach
-        if self.options.out_of_range == "clip":
-            m = ca.fmin(ca.fmax(mach, self.mach[0]), self.mach[-1])
-            alpha = ca.fmin(ca.fmax(alpha, self.alpha_deg[0]), self.alpha_deg[-1])
-            deltas = {k: ca.fmin(ca.fmax(v, self.delta_deg[0]), self.delta_deg[-1]) for k, v in deltas.items()}
+        m, alpha, deltas = self._fit_arguments(mach, alpha_rad, right_elevon_rad, left_elevon_rad, rudder_rad)
         mult = {"beta": beta_rad, "p": p_hat, "q": q_hat, "r": r_hat}
         total, parts = {c: 0.0 for c in COEFFICIENTS}, {c: {} for c in COEFFICIENTS}
         for (coeff, part), f in self.interp.items():
