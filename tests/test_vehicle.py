@@ -191,3 +191,31 @@ def test_wang_stengel_published_trim():
     _, y = ws({**base, "alpha": a, "throttle": b}, {"throttle_command": b, "elevator": de})
     assert y[ws.outputs.index("mach")] == pytest.approx(15.0, abs=1e-3)
     assert y[ws.outputs.index("dynamic_pressure")] == pytest.approx(2758.7, rel=1e-4)
+
+
+@pytest.mark.parametrize("kind,key,value,needle", [
+    ("mass", "xcg_aft_of_mrc_ft", [1.0, 2.0], r"key 'xcg_aft_of_mrc_ft': expected 10 numbers, got 2"),
+    ("mass", "ixx_slug_ft2", None, r"key 'ixx_slug_ft2': missing"),
+    ("propulsion", "isp_s_mach_powers", [1867.0, "x"], r"key 'isp_s_mach_powers\[1\]': expected a finite number"),
+    ("propulsion", "mode_windows_mach", {"turbojet_to_ramjet": [2.5, 2.0], "ramjet_to_rocket": [3.75, 4.25]},
+     r"key 'mode_windows_mach': windows must be increasing"),
+])
+def test_malformed_mass_and_propulsion_files_name_file_and_key(tmp_path, kind, key, value, needle):
+    import json
+
+    from ghv_casadi.data import models_dir
+    from ghv_casadi.errors import DataFileError
+    from ghv_casadi.mass import MassModel
+    from ghv_casadi.propulsion import CombinedCycleEngine
+    name = {"mass": "mass_properties.json", "propulsion": "propulsion.json"}[kind]
+    doc = json.loads((models_dir() / "ghv" / name).read_text())
+    if value is None:
+        del doc[key]
+    else:
+        doc[key] = value
+    path = tmp_path / name
+    path.write_text(json.dumps(doc))
+    cls = MassModel if kind == "mass" else CombinedCycleEngine
+    with pytest.raises(DataFileError, match=needle) as info:
+        cls(path=path)
+    assert str(path) in str(info.value)
