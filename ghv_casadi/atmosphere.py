@@ -82,10 +82,14 @@ class _AtmosphereBase:
 
     name = "atmosphere"
 
-    def __init__(self):
-        h = ca.SX.sym("altitude_ft")
-        out = self.symbolic(h)
-        self.function = ca.Function(self.name, [h], [out[k] for k in FIELDS], ["altitude_ft"], list(FIELDS))
+    @property
+    def function(self):
+        """``casadi.Function`` altitude_ft -> FIELDS (built on first use)."""
+        if getattr(self, "_function", None) is None:
+            h = ca.SX.sym("altitude_ft")
+            out = self.symbolic(h)
+            self._function = ca.Function(self.name, [h], [out[k] for k in FIELDS], ["altitude_ft"], list(FIELDS))
+        return self._function
 
     def __call__(self, altitude_ft):
         h = np.asarray(altitude_ft, dtype=float)
@@ -115,7 +119,6 @@ class US76(_AtmosphereBase):
         self.smooth = bool(smooth)
         self.smooth_half_width_m = float(smooth_half_width_m)
         self.name = "us76_smooth" if self.smooth else "us76"
-        super().__init__()
 
     def options(self):
         return {"model": "US76", "smooth": self.smooth, "smooth_half_width_m": self.smooth_half_width_m}
@@ -186,7 +189,6 @@ class ExponentialAtmosphere(_AtmosphereBase):
         self.scale_height_ft = float(scale_height_ft)
         self._us76 = US76(smooth=True)
         self.name = "exponential"
-        super().__init__()
 
     def options(self):
         return {"model": "exponential", "rho0_slug_ft3": self.rho0, "scale_height_ft": self.scale_height_ft}

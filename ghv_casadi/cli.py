@@ -1,6 +1,7 @@
 """The ``ghv`` command line.  No physics here: it parses, calls the library, and prints.
 
-Exit codes: 0 success; 2 bad input (one line naming the parameter and its valid range).
+Exit codes: 0 success; 2 bad input (one line naming the parameter and its valid range);
+3 no trim exists at the condition (the report is printed, no file is written).
 """
 import argparse
 import json
@@ -134,6 +135,188 @@ def cmd_signals(args):
         print()
 
 
+def _condition_args(p, sweep=False):
+    if not sweep:
+        p.add_argument("--mach", type=_finite("mach"), required=True, help="Mach number")
+        p.add_argument("--alt", required=True, help="altitude, e.g. 65000, 65000ft, 65kft, 20km (feet by default)")
+    p.add_argument("--mode", choices=("level", "climb", "turn", "pullup"), default="level",
+                   help="trim mode (default level)")
+    p.add_argument("--gamma", type=_finite("gamma"), default=0.0, help="flight-path angle [deg] (climb mode)")
+    p.add_argument("--bank", type=_finite("bank"), default=None, help="bank angle [deg] (turn mode)")
+    p.add_argument("--turn-rate", type=_finite("turn-rate"), default=None, help="turn rate [deg/s] (turn mode)")
+    p.add_argument("--load-factor", type=_finite("load-factor"), default=None, help="load factor (pullup mode)")
+    p.add_argument("--weight", type=_finite("weight"), default=250000.0, help="weight [lbf] (default 250,000)")
+    p.add_argument("--vehicle", choices=("ghv", "wang-stengel"), default="ghv")
+    p.add_argument("--objective", choices=("min_deflection", "min_fuel"), default="min_deflection",
+                   help="picks among redundant controls (default min_deflection)")
+    p.add_argument("--residuals", choices=("remove", "keep"), default="remove",
+                   help="zero-deflection residuals of the control fits (GHV; default remove)")
+    p.add_argument("--json", action="store_true", help="machine-readable output on stdout")
+
+
+def _model(args):
+    if args.vehicle == "wang-stengel":
+        from .vehicles.wang_stengel import build as build_ws
+        return build_ws()
+    from .vehicles.ghv import build
+    return build("flat", aero_options=_aero_options(args))
+
+
+def _check_condition(args, mach, alt):
+    from .atmosphere import ALT_MAX_FT
+    lo, hi = (0.3, 24.2) if args.vehicle == "ghv" else (1.0, 30.0)
+    _in_range("mach", mach, lo, hi)
+    _in_range("alt", alt, 0.0, ALT_MAX_FT, " ft")
+    if args.vehicle == "ghv":
+        _in_range("weight", args.weight, 140000.0, 300000.0, " lbf")
+    _in_range("gamma", args.gamma, -30.0, 30.0, " deg")
+    if args.bank is not None:
+        _in_range("bank", args.bank, -80.0, 80.0, " deg")
+    if args.turn_rate is not None:
+        _in_range("turn-rate", args.turn_rate, -20.0, 20.0, " deg/s")
+    if args.load_factor is not None:
+        _in_range("load-factor", args.load_factor, -3.0, 10.0)
+
+
+def _spec_options(args):
+    return {"gamma_rad": args.gamma * DEG, "weight_lbf": args.weight, "objective": args.objective,
+            "bank_rad": None if args.bank is None else args.bank * DEG,
+            "turn_rate_rad_s": None if args.turn_rate is None else args.turn_rate * DEG,
+            "load_factor": args.load_factor}
+
+
+def _trim(args):
+    from .trim import make_spec, solve_trim
+    alt = parse_length_ft(args.alt, "--alt")
+    _check_condition(args, args.mach, alt)
+    model = _model(args)
+    spec = make_spec(model, args.mode, args.mach, alt, **_spec_options(args))
+    return solve_trim(model, spec)
+
+
+def _no_trim(args, exc):
+    if args.json:
+        print(json.dumps(exc.result.to_dict(), indent=2, default=str))
+    else:
+        print(exc.result.report())
+    print(f"ghv: no trim: {'; '.join(exc.result.reasons)}", file=sys.stderr)
+    return 3
+
+
+def _output_path(args, suffixes):
+    from pathlib import Path
+    if args.output is None:
+        return None
+    path = Path(args.output)
+    if path.suffix.lower() not in suffixes:
+        raise GHVInputError(f"-o/--output: {args.output!r} must end in {' or '.join(suffixes)}")
+    if not path.parent.exists():
+        raise GHVInputError(f"-o/--output: folder {str(path.parent)!r} does not exist")
+    return path
+
+
+def cmd_trim(args):
+    from .export import write_json
+    from .trim import TrimError
+    out = _output_path(args, (".json",))
+    try:
+        res = _trim(args)
+    except TrimError as exc:
+        return _no_trim(args, exc)
+    d = res.to_dict()
+    if out is not None:
+        write_json(d, out)
+    print(json.dumps(d, indent=2, default=str) if args.json else res.report())
+    return 0
+
+
+def cmd_linearize(args):
+    from .export import linear_model_dict, save_mat, write_json
+    from .linearize import linearize
+    from .modes import modes, table
+    from .trim import TrimError
+    out = _output_path(args, (".mat", ".json"))
+    split = lambda v: None if v is None else [n.strip() for n in v.split(",") if n.strip()]  # noqa: E731
+    try:
+        res = _trim(args)
+    except TrimError as exc:
+        return _no_trim(args, exc)
+    lin = linearize(res, split(args.states), split(args.inputs), split(args.outputs))
+    if out is not None:
+        (save_mat if out.suffix.lower() == ".mat" else lambda m, p: write_json(linear_model_dict(m), p))(lin, out)
+    if args.json:
+        print(json.dumps({"trim": res.to_dict(), "linear_model": linear_model_dict(lin)}, indent=2, default=str))
+        return 0
+    import numpy as np
+    print(res.report())
+    print(f"\nlinear model: {len(lin.state_names)} states, {len(lin.input_names)} inputs, {len(lin.output_names)} outputs")
+    print("  x = [" + ", ".join(f"{n} [{u}]" for n, u in zip(lin.state_names, lin.state_units)) + "]")
+    print("  u = [" + ", ".join(f"{n} [{u}]" for n, u in zip(lin.input_names, lin.input_units)) + "]")
+    print("  y = [" + ", ".join(f"{n} [{u}]" for n, u in zip(lin.output_names, lin.output_units)) + "]")
+    with np.printoptions(precision=4, suppress=False, linewidth=160):
+        print("A =\n" + str(lin.A) + "\nB =\n" + str(lin.B))
+    print("\nmodes:\n" + table(modes(lin)))
+    if out is not None:
+        print(f"\nwrote {out}")
+    return 0
+
+
+def _range(text, name):
+    try:
+        if ":" in text:
+            parts = [float(v) for v in text.split(":")]
+            if len(parts) != 3 or parts[2] <= 0 or parts[1] < parts[0]:
+                raise ValueError
+            import numpy as np
+            n = int(round((parts[1] - parts[0]) / parts[2])) + 1
+            return [parts[0] + i * parts[2] for i in range(n)]
+        return [float(v) for v in text.split(",") if v.strip()]
+    except ValueError:
+        raise GHVInputError(f"--{name}: {text!r} is not a list a,b,c or a range start:stop:step") from None
+
+
+def cmd_sweep(args):
+    from .sweep import sweep
+    out = _output_path(args, (".csv", ".json"))
+    plot = None
+    if args.plot:
+        from pathlib import Path
+        plot = Path(args.plot)
+        if plot.suffix.lower() not in (".png", ".pdf", ".svg") or not plot.parent.exists():
+            raise GHVInputError(f"--plot: {args.plot!r} must be a .png/.pdf/.svg path in an existing folder")
+    machs = _range(args.mach, "mach")
+    if (args.alt is None) == (args.qbar is None):
+        raise GHVInputError("sweep: give --alt (a Mach x altitude grid) or --qbar (constant dynamic-pressure lines)")
+    alts = None if args.alt is None else [parse_length_ft(a, "--alt") for a in args.alt.split(",")] \
+        if ":" not in args.alt else _range(args.alt, "alt")
+    qbars = None if args.qbar is None else _range(args.qbar, "qbar")
+    for m in machs:
+        _check_condition(args, m, alts[0] if alts else 0.0)
+    for a in alts or []:
+        _check_condition(args, machs[0], a)
+    for q in qbars or []:
+        _in_range("qbar", q, 10.0, 10000.0, " psf")
+    model = _model(args)
+    total = len(machs) * len(alts or qbars)
+
+    def progress(done, n):
+        if not args.json and sys.stderr.isatty() or done == n or done % 50 == 0:
+            print(f"\rtrim {done}/{n}", end="" if done < n else "\n", file=sys.stderr, flush=True)
+
+    opts = _spec_options(args)
+    res = sweep(model, machs, altitudes_ft=alts, qbars_psf=qbars, mode=args.mode, progress=progress, **opts)
+    if out is not None:
+        (res.to_csv if out.suffix.lower() == ".csv" else res.to_json)(out)
+    if plot is not None:
+        res.plot_feasibility(plot) if alts else res.plot_trim_lines(plot)
+    if args.json:
+        print(json.dumps(res.to_json(), indent=2, default=str))
+    else:
+        print(f"{res.trimmed} of {total} points trimmed in {res.wall_s:.2f} s ({total / res.wall_s:.0f} trims/s)")
+        print(res.to_csv(), end="")
+    return 0
+
+
 def make_parser():
     p = _Parser(prog="ghv", description="Flight dynamics of the NASA winged-cone Generic Hypersonic Vehicle "
                                         "(CasADi). Angles in degrees at the command line.")
@@ -167,6 +350,28 @@ def make_parser():
     m.add_argument("--json", action="store_true", help="machine-readable output")
     m.set_defaults(func=cmd_model)
 
+    t = sub.add_parser("trim", help="trim the vehicle at a flight condition (one NLP, IPOPT)")
+    _condition_args(t)
+    t.add_argument("-o", "--output", help="also write the trim as JSON to this file")
+    t.set_defaults(func=cmd_trim)
+
+    lz = sub.add_parser("linearize", help="trim, then the exact linear model (A, B, C, D) and its modes")
+    _condition_args(lz)
+    lz.add_argument("-o", "--output", help="write the linear model: .mat (MATLAB/Octave) or .json")
+    lz.add_argument("--states", help="comma-separated state names (default: seed 000's set)")
+    lz.add_argument("--inputs", help="comma-separated input names")
+    lz.add_argument("--outputs", help="comma-separated output names")
+    lz.set_defaults(func=cmd_linearize)
+
+    sw = sub.add_parser("sweep", help="trim over a Mach x altitude grid or along constant dynamic-pressure lines")
+    sw.add_argument("--mach", required=True, help="Mach numbers: a,b,c or start:stop:step")
+    sw.add_argument("--alt", help="altitudes [ft] (a,b,c or start:stop:step; units allowed in a list)")
+    sw.add_argument("--qbar", help="dynamic pressures [lbf/ft^2] (a,b,c or start:stop:step), e.g. 500,2260")
+    _condition_args(sw, sweep=True)
+    sw.add_argument("-o", "--output", help="write the table: .csv or .json")
+    sw.add_argument("--plot", help="write a figure (.png): feasibility map (grid) or trim vs Mach (corridor)")
+    sw.set_defaults(func=cmd_sweep)
+
     s = sub.add_parser("signals", help="list a model's states, controls, parameters and outputs with units")
     s.add_argument("--vehicle", choices=("ghv", "wang-stengel"), default="ghv")
     s.add_argument("--eom", choices=("flat", "spherical", "point_mass"), default="flat")
@@ -175,9 +380,13 @@ def make_parser():
 
 
 def main(argv=None):
+    from .trim import TrimError
     try:
         args = make_parser().parse_args(argv)
-        args.func(args)
+        return args.func(args) or 0
+    except TrimError as exc:   # a trim failing where a command did not expect it
+        print(f"ghv: no trim: {'; '.join(exc.result.reasons)}", file=sys.stderr)
+        return 3
     except GHVInputError as exc:
         print(f"ghv: error: {exc}", file=sys.stderr)
         return 2

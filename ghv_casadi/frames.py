@@ -52,6 +52,13 @@ def quaternion_from_euler(phi, theta, psi):
                       cf * st * cp + sf * ct * sp, cf * ct * sp - sf * st * cp)
 
 
+def euler_rates(phi, theta, omega_bn):
+    """(dphi/dt, dtheta/dt, dpsi/dt) [rad/s] from the body rate relative to NED (3-2-1 angles)."""
+    p, q, r = omega_bn[0], omega_bn[1], omega_bn[2]
+    s, c = ca.sin(phi), ca.cos(phi)
+    return (p + (q * s + r * c) * ca.tan(theta), q * c - r * s, (q * s + r * c) / ca.cos(theta))
+
+
 def wind_angles(v_b):
     """(airspeed [ft/s], alpha [rad], beta [rad]) from the body-axis air-relative velocity."""
     u, v, w = v_b[0], v_b[1], v_b[2]

@@ -103,3 +103,82 @@ def test_data_found_from_the_installed_package(tmp_path):
     assert (models / "ghv" / "aero_keshmiri2005.json").exists() and (ocp / "README.md").exists()
     if "site-packages" in str(pkg):
         assert models.is_relative_to(pkg) and ocp.is_relative_to(pkg)
+
+
+TRIM_KEYS = ("status", "mach", "altitude_ft", "velocity_ft_s", "dynamic_pressure_psf", "alpha_deg", "theta_deg",
+             "throttle", "right_elevon_deg", "left_elevon_deg", "rudder_deg", "lift_lbf", "drag_lbf", "thrust_lbf",
+             "weight_lbf", "max_residual", "solve_wall_s")
+
+
+def test_trim_json(tmp_path):
+    r = run("trim", "--mach", "5", "--alt", "65000", "--json", "-o", str(tmp_path / "t.json"))
+    assert r.returncode == 0, r.stderr
+    out = json.loads(r.stdout)
+    for key in TRIM_KEYS:
+        assert key in out, key
+    assert out["status"] == "trimmed" and out["mach"] == pytest.approx(5.0)
+    assert json.loads((tmp_path / "t.json").read_text())["alpha_deg"] == pytest.approx(out["alpha_deg"])
+
+
+def test_trim_units_on_altitude():
+    a = json.loads(run("trim", "--mach", "6", "--alt", "24km", "--json").stdout)
+    b = json.loads(run("trim", "--mach", "6", "--alt", "78740.157ft", "--json").stdout)
+    assert a["altitude_ft"] == pytest.approx(78740.157, abs=1e-3)
+    assert a["alpha_deg"] == pytest.approx(b["alpha_deg"], rel=1e-6)
+
+
+def test_trim_human_table_and_modes():
+    r = run("trim", "--mach", "5", "--alt", "65000", "--mode", "turn", "--bank", "30")
+    assert r.returncode == 0 and "TRIMMED" in r.stdout and "deg" in r.stdout and "lbf/ft^2" in r.stdout
+    r = run("trim", "--mach", "15", "--alt", "110000", "--vehicle", "wang-stengel", "--json")
+    assert r.returncode == 0 and json.loads(r.stdout)["throttle_command"] == pytest.approx(0.1762, abs=2e-4)
+
+
+def test_no_trim_exits_3_and_writes_nothing(tmp_path):
+    out = tmp_path / "t.json"
+    r = run("trim", "--mach", "10", "--alt", "50000", "-o", str(out))
+    assert r.returncode == 3
+    assert "thrust" in r.stdout and "why:" in r.stdout
+    assert r.stderr.strip().startswith("ghv: no trim: thrust")
+    assert not out.exists() and not list(tmp_path.iterdir())
+    r = run("linearize", "--mach", "10", "--alt", "50000", "-o", str(tmp_path / "x.mat"))
+    assert r.returncode == 3 and not list(tmp_path.iterdir())
+
+
+@pytest.mark.parametrize("args,needle", [
+    (["trim", "--mach", "30", "--alt", "65000"], "--mach = 30 is outside the valid range [0.3, 24.2]"),
+    (["trim", "--mach", "5", "--alt", "-5"], "--alt = -5 ft is outside"),
+    (["trim", "--mach", "5", "--alt", "65000", "--mode", "turn"], "turn: give exactly one"),
+    (["trim", "--mach", "5", "--alt", "65000", "--gamma", "3"], "only the 'climb' mode"),
+    (["linearize", "--mach", "5", "--alt", "65000", "-o", "x.txt"], "must end in .mat or .json"),
+    (["linearize", "--mach", "5", "--alt", "65000", "--states", "speed"], "unknown state 'speed'"),
+    (["sweep", "--mach", "4:12:2"], "give --alt"),
+    (["sweep", "--mach", "4:x", "--qbar", "1500"], "--mach: '4:x' is not a list"),
+])
+def test_trim_bad_input(args, needle):
+    r = run(*args)
+    assert r.returncode == 2, r.stdout + r.stderr
+    lines = r.stderr.strip().splitlines()
+    assert len(lines) == 1 and needle in lines[0] and "Traceback" not in r.stderr
+
+
+def test_linearize_writes_mat(tmp_path):
+    import scipy.io as sio
+    out = tmp_path / "ghv_m5.mat"
+    r = run("linearize", "--mach", "5", "--alt", "65000", "-o", str(out))
+    assert r.returncode == 0, r.stderr
+    assert "short period" in r.stdout and "Dutch roll" in r.stdout
+    d = sio.loadmat(out, simplify_cells=True)
+    assert d["A"].shape == (9, 9) and list(d["InputName"])[0] == "throttle"
+    r = run("linearize", "--mach", "5", "--alt", "65000", "--json")
+    assert json.loads(r.stdout)["linear_model"]["state_names"][0] == "airspeed"
+
+
+def test_sweep_csv_and_plot(tmp_path):
+    r = run("sweep", "--mach", "4:10:2", "--qbar", "1500,2260", "-o", str(tmp_path / "s.csv"),
+            "--plot", str(tmp_path / "s.png"))
+    assert r.returncode == 0, r.stderr
+    lines = (tmp_path / "s.csv").read_text().splitlines()
+    assert lines[0].startswith("mach,altitude_ft,dynamic_pressure_psf") and len(lines) == 9
+    assert (tmp_path / "s.png").stat().st_size > 1000
+    assert "trim 8/8" in r.stderr

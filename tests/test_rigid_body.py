@@ -22,9 +22,9 @@ def _rigid_model(kind, force_b=(0.0, 0.0, 0.0), moment_b=(0.0, 0.0, 0.0), mass=1
     p = ca.SX.sym("p", 0)
     F, M = ca.DM(force_b), ca.DM(moment_b)
     if kind == "flat":
-        xdot, _ = rb.flat_earth(x, F, M, mass, ca.DM(J), gravity, gain)
+        xdot, _, _ = rb.flat_earth(x, F, M, mass, ca.DM(J), gravity, gain)
     else:
-        xdot, _ = rb.spherical_earth(x, F, M, mass, ca.DM(J), earth, gain)
+        xdot, _, _ = rb.spherical_earth(x, F, M, mass, ca.DM(J), earth, gain)
     C = dcm_body_to_ned(x[3:7])
     H_ned = ca.mtimes(C, ca.mtimes(ca.DM(J), x[7:10]))
     w = x[7:10]

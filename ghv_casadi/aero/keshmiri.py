@@ -128,7 +128,15 @@ class KeshmiriAero:
         self.source = require(doc, "source", self.path, str)
         self.name = require(doc, "name", self.path, str)
         self.fits = self._parse(require(doc, "regimes", self.path, dict))
-        self.function = self._build_function("ghv_aero")
+
+    @property
+    def function(self):
+        """The ``casadi.Function`` of the six coefficients (built on first use)."""
+        if getattr(self, "_function", None) is None:
+            self._function = self._build_function(self.FUNCTION_NAME)
+        return self._function
+
+    FUNCTION_NAME = "ghv_aero"
 
     #: validity box of the fit arguments: Mach, alpha [deg], deflection [deg]
     box = (MACH_RANGE, ALPHA_RANGE_DEG, DEFLECTION_RANGE_DEG)

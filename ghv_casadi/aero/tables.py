@@ -65,7 +65,8 @@ class TabulatedAero(KeshmiriAero):
                                                             values.ravel(order="F"))
         self.box = ((self.mach[0], self.mach[-1]), (self.alpha_deg[0], self.alpha_deg[-1]),
                     (self.delta_deg[0], self.delta_deg[-1]))
-        self.function = self._build_function("ghv_aero_tables")
+
+    FUNCTION_NAME = "ghv_aero_tables"
 
     def symbolic(self, mach, alpha_rad, beta_rad, right_elevon_rad, left_elevon_rad, rudder_rad,
                  p_hat=0.0, q_hat=0.0, r_hat=0.0, breakdown=False):

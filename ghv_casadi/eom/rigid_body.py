@@ -27,7 +27,7 @@ def flat_earth(x, F_b, M_b, mass, J, gravity, quaternion_gain=1.0):
 
     State ``x`` = [u, v, w (ft/s, body-axis velocity relative to the Earth), q0..q3 (NED -> body),
     p, q, r (rad/s), north, east (ft), altitude (ft)].  Gravity ``gravity`` [ft/s^2] acts along NED
-    down.  Returns dx/dt and the NED velocity.
+    down.  Returns dx/dt, the NED velocity and the body rate relative to NED (here the body rate).
     """
     v_b, quat, omega = x[0:3], x[3:7], x[7:10]
     C_nb = dcm_body_to_ned(quat)
@@ -37,7 +37,7 @@ def flat_earth(x, F_b, M_b, mass, J, gravity, quaternion_gain=1.0):
     wdot = angular_acceleration(omega, J, M_b)
     v_ned = ca.mtimes(C_nb, v_b)
     pos = ca.vertcat(v_ned[0], v_ned[1], -v_ned[2])
-    return ca.vertcat(vdot, qdot, wdot, pos), v_ned
+    return ca.vertcat(vdot, qdot, wdot, pos), v_ned, omega
 
 
 def spherical_earth(x, F_b, M_b, mass, J, earth, quaternion_gain=1.0):
@@ -51,7 +51,7 @@ def spherical_earth(x, F_b, M_b, mass, J, earth, quaternion_gain=1.0):
     with inverse-square gravity g = mu / r^2 towards the centre (the Coriolis term is the
     omega_ie x v part, the centrifugal term the last one).  Attitude: the quaternion is propagated
     with omega_bn = omega_bi - C_bn (omega_ie + omega_en), omega_en the transport rate.
-    Returns dx/dt and the NED velocity.
+    Returns dx/dt, the NED velocity and omega_bn (body rate relative to the local NED frame).
     """
     v_b, quat, omega = x[0:3], x[3:7], x[7:10]
     lat, h = x[10], x[12]
@@ -70,4 +70,4 @@ def spherical_earth(x, F_b, M_b, mass, J, earth, quaternion_gain=1.0):
     qdot = quaternion_rates(quat, omega_bn, quaternion_gain)
     wdot = angular_acceleration(omega, J, M_b)
     pos = ca.vertcat(v_ned[0] / r, v_ned[1] / (r * ca.cos(lat)), -v_ned[2])
-    return ca.vertcat(vdot, qdot, wdot, pos), v_ned
+    return ca.vertcat(vdot, qdot, wdot, pos), v_ned, omega_bn

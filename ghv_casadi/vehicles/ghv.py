@@ -32,7 +32,7 @@ from ..earth import FlatEarth, SphericalEarth
 from ..eom import point_mass as pm
 from ..eom import rigid_body as rb
 from ..errors import GHVInputError
-from ..frames import euler_from_quaternion, wind_angles
+from ..frames import euler_from_quaternion, euler_rates, wind_angles
 from ..mass import MassModel
 from ..model import Model
 from ..propulsion import CombinedCycleEngine, PropulsionOptions
@@ -63,7 +63,8 @@ _RB_COMMON = [
     _S("q", "rad/s", 0.1, -INF, INF, "body pitch rate (relative to inertial space)"),
     _S("r", "rad/s", 0.1, -INF, INF, "body yaw rate (relative to inertial space)"),
 ]
-_WEIGHT = _S("weight", "lbf", 1e5, 0.0, INF, "vehicle weight (mass x g0); falls by the fuel flow")
+_WEIGHT = _S("weight", "lbf", 1e5, 140000.0, 300000.0,
+             "vehicle weight (mass x g0); falls by the fuel flow; bounds: the mass data (empty to gross)")
 _THRUST = _S("thrust", "lbf", 1e5, 0.0, INF, "engine thrust (state of the first-order engine lag)")
 _PARAMS = [_S("xcg_offset", "ft", 1.0, -10.0, 10.0, "c.g. shift aft of the TM Fig. 33 schedule")]
 _OUT_AIR = [
@@ -191,6 +192,58 @@ def build(eom="flat", aero="polynomial", aero_options=None, propulsion_options=N
     return _build_6dof(comp, eom, earth, lag, quaternion_gain)
 
 
+_OUTPUTS_6DOF = _OUT_AIR + [_S("alpha", "rad", 0.1, -INF, INF, "angle of attack"),
+                 _S("beta", "rad", 0.1, -INF, INF, "sideslip angle"),
+                 _S("phi", "rad", 1.0, -INF, INF, "roll (bank) angle, 3-2-1 Euler"),
+                 _S("theta", "rad", 1.0, -INF, INF, "pitch angle, 3-2-1 Euler"),
+                 _S("psi", "rad", 1.0, -INF, INF, "heading (yaw) angle, 3-2-1 Euler"),
+                 _S("gamma", "rad", 0.1, -INF, INF, "flight-path angle"),
+                 _S("phi_dot", "rad/s", 0.1, -INF, INF, "roll-angle rate (3-2-1 Euler)"),
+                 _S("theta_dot", "rad/s", 0.1, -INF, INF, "pitch-angle rate (3-2-1 Euler)"),
+                 _S("psi_dot", "rad/s", 0.1, -INF, INF, "heading rate (turn rate, 3-2-1 Euler)"),
+                 _S("normal_accel", "ft/s^2", 32.0, -INF, INF, "normal acceleration -Z_body/m (up positive)"),
+                 _S("side_force", "lbf", 1e4, -INF, INF, "side force"),
+                 _S("roll_moment", "ft lbf", 1e6, -INF, INF, "rolling moment about the c.g."),
+                 _S("pitch_moment", "ft lbf", 1e6, -INF, INF, "pitching moment about the c.g."),
+                 _S("yaw_moment", "ft lbf", 1e6, -INF, INF, "yawing moment about the c.g."),
+                 _S("quaternion_norm", "-", 1.0, 0, INF, "|q| (1 on the unit sphere)")] \
+        + _OUT_FORCES + _OUT_COEFF + _OUT_MASS
+
+
+def _cached_function(name, key_parts, make):
+    """``make()`` -> casadi.Function, cached on disk (see :mod:`ghv_casadi.compiled` for the folder).
+
+    Loading a serialized Function takes ~3 ms where building the GHV graph takes ~80 ms, which
+    matters for the CLI's start-up.  The key hashes the package and CasADi versions, the options
+    and the bytes of every data file, so any change rebuilds.  ``GHV_CASADI_NO_CACHE=1`` disables it.
+    """
+    import hashlib
+    import os
+
+    from .._version import __version__
+    from ..compiled import cache_dir
+    if os.environ.get("GHV_CASADI_NO_CACHE"):
+        return make()
+    h = hashlib.sha256(repr((__version__, ca.__version__, key_parts)).encode())
+    for path in sorted((models_dir() / "ghv").glob("*.json")):
+        h.update(path.read_bytes())
+    path = cache_dir() / f"{name}_{h.hexdigest()[:20]}.casadi"
+    if path.exists():
+        try:
+            return ca.Function.load(str(path))
+        except RuntimeError:
+            pass   # a damaged cache file: rebuild it
+    f = make()
+    try:
+        path.parent.mkdir(parents=True, exist_ok=True)
+        tmp = path.with_suffix(f".{os.getpid()}.tmp")
+        f.save(str(tmp))
+        os.replace(tmp, path)
+    except OSError:
+        pass       # a read-only cache folder only costs speed
+    return f
+
+
 def _build_6dof(comp, eom, earth, lag, quaternion_gain):
     pos = ([_S("north", "ft", 1e5, -INF, INF, "north position"), _S("east", "ft", 1e5, -INF, INF, "east position")]
            if eom == "flat" else
@@ -198,6 +251,14 @@ def _build_6dof(comp, eom, earth, lag, quaternion_gain):
             _S("longitude", "rad", 1.0, -INF, INF, "longitude")])
     states = _RB_COMMON + pos + [_S("altitude", "ft", 1e5, 0.0, INF, "altitude above the reference surface"),
                                   _WEIGHT] + ([_THRUST] if lag else [])
+    outputs = _OUTPUTS_6DOF
+    info = {**comp.info(), "eom": f"{eom}_6dof", **earth.as_dict(), "quaternion_gain": quaternion_gain}
+    f = _cached_function(f"ghv_{eom}6dof", info,
+                         lambda: _graph_6dof(comp, eom, earth, lag, quaternion_gain, states, outputs))
+    return Model(f.name(), f, states, _CONTROLS_6DOF, _PARAMS, outputs, [0.0], info)
+
+
+def _graph_6dof(comp, eom, earth, lag, quaternion_gain, states, outputs):
     x = ca.SX.sym("x", len(states))
     u = ca.SX.sym("u", len(_CONTROLS_6DOF))
     p = ca.SX.sym("p", len(_PARAMS))
@@ -210,41 +271,27 @@ def _build_6dof(comp, eom, earth, lag, quaternion_gain):
     mp = ld["mass"]
     J = ca.diag(ca.vertcat(mp["ixx_slug_ft2"], mp["iyy_slug_ft2"], mp["izz_slug_ft2"]))
     if eom == "flat":
-        rb_dot, v_ned = rb.flat_earth(x[0:13], ld["force_b"], ld["moment_b"], mp["mass_slug"], J,
-                                      earth.gravity_ft_s2, quaternion_gain)
+        rb_dot, v_ned, omega_bn = rb.flat_earth(x[0:13], ld["force_b"], ld["moment_b"], mp["mass_slug"], J,
+                                                earth.gravity_ft_s2, quaternion_gain)
     else:
-        rb_dot, v_ned = rb.spherical_earth(x[0:13], ld["force_b"], ld["moment_b"], mp["mass_slug"], J, earth,
-                                           quaternion_gain)
+        rb_dot, v_ned, omega_bn = rb.spherical_earth(x[0:13], ld["force_b"], ld["moment_b"], mp["mass_slug"], J,
+                                                     earth, quaternion_gain)
     xdot = [rb_dot, -ld["fuel_flow"]]
     if lag:
         xdot.append((ld["thrust_cmd"] - thrust_state) / lag)
     phi, theta, psi = euler_from_quaternion(quat)
+    phi_dot, theta_dot, psi_dot = euler_rates(phi, theta, omega_bn)
     gamma = ca.asin(ca.fmin(ca.fmax(-v_ned[2] / ca.fmax(speed, 1e-6), -1.0), 1.0))
-    outputs = _OUT_AIR + [_S("alpha", "rad", 0.1, -INF, INF, "angle of attack"),
-                          _S("beta", "rad", 0.1, -INF, INF, "sideslip angle"),
-                          _S("phi", "rad", 1.0, -INF, INF, "roll (bank) angle, 3-2-1 Euler"),
-                          _S("theta", "rad", 1.0, -INF, INF, "pitch angle, 3-2-1 Euler"),
-                          _S("psi", "rad", 1.0, -INF, INF, "heading (yaw) angle, 3-2-1 Euler"),
-                          _S("gamma", "rad", 0.1, -INF, INF, "flight-path angle"),
-                          _S("normal_accel", "ft/s^2", 32.0, -INF, INF, "normal acceleration -Z_body/m (up positive)"),
-                          _S("side_force", "lbf", 1e4, -INF, INF, "side force"),
-                          _S("roll_moment", "ft lbf", 1e6, -INF, INF, "rolling moment about the c.g."),
-                          _S("pitch_moment", "ft lbf", 1e6, -INF, INF, "pitching moment about the c.g."),
-                          _S("yaw_moment", "ft lbf", 1e6, -INF, INF, "yawing moment about the c.g."),
-                          _S("quaternion_norm", "-", 1.0, 0, INF, "|q| (1 on the unit sphere)")] \
-        + _OUT_FORCES + _OUT_COEFF + _OUT_MASS
     c = ld["coef"]
     y = {
         "mach": ld["mach"], "dynamic_pressure": ld["qbar"], "airspeed": speed, "density": ld["rho"],
         "speed_of_sound": ld["a"], "alpha": alpha, "beta": beta, "phi": phi, "theta": theta, "psi": psi,
-        "gamma": gamma, "normal_accel": -ld["Z"] / mp["mass_slug"], "side_force": ld["side"],
+        "gamma": gamma, "phi_dot": phi_dot, "theta_dot": theta_dot, "psi_dot": psi_dot, "normal_accel": -ld["Z"] / mp["mass_slug"], "side_force": ld["side"],
         "roll_moment": ld["moment_b"][0], "pitch_moment": ld["moment_b"][1], "yaw_moment": ld["moment_b"][2],
         "quaternion_norm": ca.norm_2(quat),
         **_force_outputs(ld, weight), **{k: c[k] for k in c}, **_mass_outputs(ld),
     }
-    f = _function(f"ghv_{eom}6dof", x, u, p, xdot, [y[s.name] for s in outputs])
-    info = {**comp.info(), "eom": f"{eom}_6dof", **earth.as_dict(), "quaternion_gain": quaternion_gain}
-    return Model(f.name(), f, states, _CONTROLS_6DOF, _PARAMS, outputs, [0.0], info)
+    return _function(f"ghv_{eom}6dof", x, u, p, xdot, [y[s.name] for s in outputs])
 
 
 def _function(name, x, u, p, xdot, y):
@@ -281,6 +328,14 @@ def _build_point_mass(comp, earth, lag):
         _S("throttle", "-", 1.0, 0.0, 1.0, "engine throttle (PLA) command"),
         _S("elevon", "rad", 0.1, -MAX_DEFL, MAX_DEFL, "symmetric elevon deflection (both surfaces), TE up positive"),
     ]
+    outputs = _OUT_AIR + _OUT_FORCES + _OUT_COEFF + [
+        _S("Cm_cg", "-", 0.01, -INF, INF, "pitching-moment coefficient about the c.g. (0 when trimmed in pitch)")] + _OUT_MASS
+    info = {**comp.info(), "eom": "point_mass_3dof", **earth.as_dict()}
+    f = _cached_function("ghv_point_mass", info, lambda: _graph_point_mass(comp, earth, lag, states, controls, outputs))
+    return Model(f.name(), f, states, controls, _PARAMS, outputs, [0.0], info)
+
+
+def _graph_point_mass(comp, earth, lag, states, controls, outputs):
     x = ca.SX.sym("x", len(states))
     u = ca.SX.sym("u", len(controls))
     p = ca.SX.sym("p", len(_PARAMS))
@@ -294,14 +349,10 @@ def _build_point_mass(comp, earth, lag):
     if lag:
         xdot.append((ld["thrust_cmd"] - thrust_state) / lag)
     g = comp.geometry
-    outputs = _OUT_AIR + _OUT_FORCES + _OUT_COEFF + [
-        _S("Cm_cg", "-", 0.01, -INF, INF, "pitching-moment coefficient about the c.g. (0 when trimmed in pitch)")] + _OUT_MASS
     c = ld["coef"]
     cm_cg = ld["moment_b"][1] / (ld["qbar"] * g["reference_area_ft2"] * g["mean_aerodynamic_chord_ft"] + 1e-9)
     y = {"mach": ld["mach"], "dynamic_pressure": ld["qbar"], "airspeed": x[3], "density": ld["rho"],
          "speed_of_sound": ld["a"], **_force_outputs(ld, x[6]), **{k: c[k] for k in c}, "Cm_cg": cm_cg,
          **_mass_outputs(ld)}
     y["load_factor"] = f_normal / x[6]
-    f = _function("ghv_point_mass", x, u, p, xdot, [y[s.name] for s in outputs])
-    info = {**comp.info(), "eom": "point_mass_3dof", **earth.as_dict()}
-    return Model(f.name(), f, states, controls, _PARAMS, outputs, [0.0], info)
+    return _function("ghv_point_mass", x, u, p, xdot, [y[s.name] for s in outputs])
