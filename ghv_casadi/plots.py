@@ -106,3 +106,30 @@ def mass_properties(mass=None):
         ax.legend(fontsize=8)
     fig.tight_layout()
     return fig
+
+
+def eigenvalues_vs_mach(results, lins=None):
+    """Eigenvalues of the linear models along a sweep, coloured by Mach, with the mode names."""
+    from .linearize import linearize
+    from .modes import modes
+    lins = lins or [linearize(r) for r in results]
+    plt = _plt()
+    fig, (a1, a2) = plt.subplots(1, 2, figsize=(11, 4.2), layout="constrained")
+    machs = [lin.operating_point["mach"] for lin in lins]
+    cmap = plt.get_cmap("viridis")
+    lo, hi = min(machs), max(machs)
+    for lin, m in zip(lins, machs):
+        c = cmap((m - lo) / (hi - lo + 1e-12))
+        for md in modes(lin):
+            ev = md.eigenvalue
+            ax = a1 if md.group == "longitudinal" else a2
+            ax.plot([ev.real, ev.real], [ev.imag, -ev.imag], "o", color=c, ms=4)
+    for ax, title in ((a1, "longitudinal"), (a2, "lateral-directional")):
+        ax.axvline(0, color="k", lw=0.8)
+        ax.set_xlabel("real part [1/s]")
+        ax.set_ylabel("imaginary part [rad/s]")
+        ax.set_title(f"{title} eigenvalues")
+        ax.grid(alpha=0.3)
+    fig.colorbar(plt.cm.ScalarMappable(norm=plt.Normalize(lo, hi), cmap=cmap), ax=(a1, a2), label="Mach")
+    fig.suptitle(f"eigenvalues of the trimmed GHV, Mach {lo:g}-{hi:g}", fontsize=10)
+    return fig

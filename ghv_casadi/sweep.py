@@ -92,11 +92,15 @@ class SweepResult:
         if model is not None:
             machs = np.linspace(min(r["mach"] for r in self.rows), max(r["mach"] for r in self.rows), 40)
             for q in CORRIDOR_PSF:
-                try:
-                    ax.plot(machs, [corridor_altitude_ft(model, m, q) / 1e3 for m in machs], "--", c="0.4", lw=1)
-                    ax.annotate(f"{q:g} psf", (machs[-1], corridor_altitude_ft(model, machs[-1], q) / 1e3), fontsize=8)
-                except GHVInputError:
-                    pass
+                pts = []
+                for m in machs:
+                    try:
+                        pts.append((m, corridor_altitude_ft(model, m, q) / 1e3))
+                    except GHVInputError:   # this q is not reached at this Mach
+                        pass
+                if pts:
+                    ax.plot(*zip(*pts), "--", c="0.4", lw=1)
+                    ax.annotate(f"{q:g} psf", pts[-1], fontsize=8)
         ax.set_xlabel("Mach")
         ax.set_ylabel("altitude [1000 ft]")
         ax.set_title(f"trim feasibility ({self.trimmed}/{len(self.rows)} trimmed); dashed: q̄ corridor")

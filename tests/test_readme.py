@@ -28,12 +28,12 @@ def test_readme_has_the_two_fresh_machine_commands():
 
 
 @pytest.mark.parametrize("command", CONSOLE)
-def test_console_command_runs(command):
+def test_console_command_runs(command, tmp_path):
     args = shlex.split(command)
     assert args[0] == "ghv"
     exe = Path(sys.executable).with_name("ghv")
     cmd = [str(exe)] if exe.exists() else [sys.executable, "-m", "ghv_casadi"]
-    r = subprocess.run(cmd + args[1:], capture_output=True, text=True, timeout=120)
+    r = subprocess.run(cmd + args[1:], capture_output=True, text=True, timeout=120, cwd=tmp_path)
     assert r.returncode == 0, r.stderr
     assert r.stdout
 
@@ -51,6 +51,7 @@ def test_setup_main_job_runs():
 
 
 @pytest.mark.parametrize("code", _blocks("python"))
-def test_python_example_runs(code):
+def test_python_example_runs(code, tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)            # the examples write files
     namespace = {}
     exec(compile(code, "README.md", "exec"), namespace)  # noqa: S102 - our own README

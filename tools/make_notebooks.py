@@ -43,6 +43,43 @@ NOTEBOOKS = {
                  "for name in ('mach', 'dynamic_pressure', 'lift', 'drag', 'thrust_out', 'fuel_flow', 'pitch_moment'):\n"
                  "    print(f\"{name:<18} {res['y'][name]:12.5g} {model.outputs[name].unit}\")"),
     ],
+    "trim_and_linear_models.ipynb": [
+        ("markdown", "# Trim, linear models and their use in python-control\n\nEach trim is one NLP solved by "
+                     "IPOPT; each linear model is an exact AD Jacobian in the flight-mechanics coordinates of the "
+                     "seed paper (Vt, altitude, alpha, theta, q, beta, phi, p, r)."),
+        ("code", "import numpy as np\nimport matplotlib.pyplot as plt\nimport ghv_casadi as ghv\n"
+                 "from ghv_casadi import trim, plots\nfrom ghv_casadi.linearize import linearize\n"
+                 "from ghv_casadi.modes import modes, table\nfrom ghv_casadi.sweep import sweep\n"
+                 "model = ghv.ghv_model('flat')"),
+        ("markdown", "## One trim and its report"),
+        ("code", "r = trim.solve_trim(model, trim.level(model, 5.0, 65000.0))\nprint(r.report())"),
+        ("markdown", "## Trims along the dynamic-pressure corridor (seed 001, Figs. 4-8)\n\nAlong constant q-bar "
+                     "lines; points without a trim say why (CSV column `reason`)."),
+        ("code", "lines = sweep(model, np.arange(2.0, 16.01, 1.0), qbars_psf=[1000.0, 1500.0, 2260.0])\n"
+                 "print(lines.trimmed, 'of', len(lines.rows), 'trimmed')\nfig = lines.plot_trim_lines()"),
+        ("markdown", "## Eigenvalues vs Mach\n\nThe short period splits into a stable and an unstable real root: "
+                     "with the c.g. aft of the moment reference the vehicle is statically unstable in pitch."),
+        ("code", "ok = [res for res in lines.results if res.success and abs(res.output('dynamic_pressure') - 1500) < 1]\n"
+                 "fig = plots.eigenvalues_vs_mach(ok)\nprint(table(modes(linearize(ok[3]))))"),
+        ("markdown", "## An LTI export and its use in python-control\n\nThe `.mat` file carries the names and "
+                     "units; MATLAB/Octave read it with `load`, python-control through scipy."),
+        ("code", "import tempfile, os, scipy.io as sio\nimport control\nfrom ghv_casadi.export import save_mat\n"
+                 "lin = linearize(r)\npath = os.path.join(tempfile.mkdtemp(), 'ghv_m5.mat')\nsave_mat(lin, path)\n"
+                 "d = sio.loadmat(path, simplify_cells=True)\n"
+                 "sys = control.ss(d['A'], d['B'], d['C'], d['D'], states=list(d['StateName']),\n"
+                 "                 inputs=list(d['InputName']), outputs=list(d['OutputName']))\n"
+                 "print(sys.state_labels)\nprint(np.round(control.poles(sys), 4))"),
+        ("markdown", "Step response of alpha to a 1-degree step of both elevons (longitudinal model, 3 s; it "
+                     "diverges: the open-loop short period is unstable)."),
+        ("code", "lon = lin.partition('longitudinal')\n"
+                 "s = control.ss(lon.A, lon.B, lon.C, lon.D, states=lon.state_names, inputs=lon.input_names,\n"
+                 "               outputs=lon.output_names)\n"
+                 "t = np.linspace(0, 3, 301)\nu = np.zeros((len(lon.input_names), t.size))\n"
+                 "u[lon.input_names.index('right_elevon')] = u[lon.input_names.index('left_elevon')] = np.radians(1)\n"
+                 "resp = control.forced_response(s, t, u)\n"
+                 "fig, ax = plt.subplots()\nax.plot(t, np.degrees(resp.outputs[lon.output_names.index('alpha')]))\n"
+                 "ax.set_xlabel('t [s]'); ax.set_ylabel('alpha deviation [deg]'); ax.grid(alpha=0.3)"),
+    ],
 }
 
 
