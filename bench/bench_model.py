@@ -5,13 +5,15 @@ and ``model.png`` (each figure against its target).  Timings are medians over re
 this machine; the startup figures are fresh interpreter processes.
 """
 import argparse
-import json
 import os
 import statistics
 import subprocess
 import sys
 import time
 from pathlib import Path
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+from _common import write_results  # noqa: E402
 
 import numpy as np
 
@@ -87,15 +89,7 @@ def main():
         res[f"{eom}_compiled_f_call_us"] = 1e6 * _median_time(lambda: fast.f(x, u, p), 7, 500)
 
     res["targets"] = TARGETS
-    out = Path(args.out)
-    out.mkdir(parents=True, exist_ok=True)
-    tmp = out / "model.json.tmp"
-    tmp.write_text(json.dumps(res, indent=2) + "\n")
-    os.replace(tmp, out / "model.json")
-    _plot(res, out / "model.png")
-    for k, v in res.items():
-        if k not in ("targets", "machine"):
-            print(f"{k:<36} {v:10.4g}")
+    write_results(res, args.out, "model", _plot)
 
 
 def _plot(res, path):
@@ -121,9 +115,8 @@ def _plot(res, path):
     ax.invert_yaxis()
     ax.set_title("ghv_casadi model speed", fontsize=10)
     fig.tight_layout()
-    tmp = path.with_suffix(".tmp.png")
-    fig.savefig(tmp, dpi=110)
-    os.replace(tmp, path)
+    from ghv_casadi.plots import save
+    save(fig, path)
 
 
 if __name__ == "__main__":

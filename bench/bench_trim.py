@@ -5,14 +5,15 @@ Process timings run the installed ``ghv`` command and a bare ``python -c "import
 scipy"`` alternately, 15 times each (medians), after one warm-up run that fills the model cache.
 """
 import argparse
-import json
-import os
 import shutil
 import statistics
 import subprocess
 import sys
 import time
 from pathlib import Path
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+from _common import write_results  # noqa: E402
 
 import numpy as np
 
@@ -83,15 +84,7 @@ def main():
     res["sweep_wall_s"] = sw.wall_s
     res["sweep_trims_per_s"] = len(sw.rows) / sw.wall_s
     res["targets"] = TARGETS
-    out = Path(args.out)
-    out.mkdir(parents=True, exist_ok=True)
-    tmp = out / "trim.json.tmp"
-    tmp.write_text(json.dumps(res, indent=2) + "\n")
-    os.replace(tmp, out / "trim.json")
-    _plot(res, out / "trim.png")
-    for k, v in res.items():
-        if k != "targets":
-            print(f"{k:<32} {v:10.4g}")
+    write_results(res, args.out, "trim", _plot)
 
 
 def _plot(res, path):
@@ -116,9 +109,8 @@ def _plot(res, path):
     ax.set_xlabel("relative to target (< 1 meets it; log scale)")
     ax.set_title(f"trim and linearization (FD is {res['fd_over_ad_time']:.0f}x slower than AD)", fontsize=10)
     fig.tight_layout()
-    tmp = path.with_suffix(".tmp.png")
-    fig.savefig(tmp, dpi=110)
-    os.replace(tmp, path)
+    from ghv_casadi.plots import save
+    save(fig, path)
 
 
 if __name__ == "__main__":

@@ -267,7 +267,6 @@ def _range(text, name):
             parts = [float(v) for v in text.split(":")]
             if len(parts) != 3 or parts[2] <= 0 or parts[1] < parts[0]:
                 raise ValueError
-            import numpy as np
             n = int(round((parts[1] - parts[0]) / parts[2])) + 1
             return [parts[0] + i * parts[2] for i in range(n)]
         return [float(v) for v in text.split(",") if v.strip()]

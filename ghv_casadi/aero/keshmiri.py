@@ -121,13 +121,20 @@ class KeshmiriAero:
     INPUTS = ("mach", "alpha_rad", "beta_rad", "right_elevon_rad", "left_elevon_rad", "rudder_rad",
               "p_hat", "q_hat", "r_hat")
 
+    DEFAULT_FILE = DEFAULT_FILE
+
     def __init__(self, options=None, path=None):
+        doc = self._load(options, path)
+        self.fits = self._parse(require(doc, "regimes", self.path, dict))
+
+    def _load(self, options, path):
+        """Options, path, source and name; returns the data file's document."""
         self.options = options or AeroOptions()
-        self.path = path or (models_dir() / DEFAULT_FILE)
+        self.path = path or (models_dir() / self.DEFAULT_FILE)
         doc = load_json(self.path)
         self.source = require(doc, "source", self.path, str)
         self.name = require(doc, "name", self.path, str)
-        self.fits = self._parse(require(doc, "regimes", self.path, dict))
+        return doc
 
     @property
     def function(self):

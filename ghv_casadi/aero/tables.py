@@ -19,9 +19,9 @@ extrapolate).
 import casadi as ca
 import numpy as np
 
-from ..data import load_json, models_dir, numbers, require
+from ..data import numbers, require
 from ..errors import DataFileError
-from .keshmiri import COEFFICIENTS, CONTROL_PARTS, AeroOptions, KeshmiriAero
+from .keshmiri import COEFFICIENTS, CONTROL_PARTS, KeshmiriAero
 
 DEFAULT_FILE = "ghv/aero_tables_nasa_breakpoints.json"
 TABLE_PARTS_2D = {"CL": ["basic"], "CD": ["basic"], "CY": ["beta"], "Cl": ["beta", "p", "r"],
@@ -35,12 +35,10 @@ class TabulatedAero(KeshmiriAero):
     ``check_validity``, ``describe``).
     """
 
+    DEFAULT_FILE = DEFAULT_FILE
+
     def __init__(self, options=None, path=None):
-        self.options = options or AeroOptions()
-        self.path = path or (models_dir() / DEFAULT_FILE)
-        doc = load_json(self.path)
-        self.source = require(doc, "source", self.path, str)
-        self.name = require(doc, "name", self.path, str)
+        doc = self._load(options, path)
         grid = require(doc, "breakpoints", self.path, dict)
         self.mach = numbers(grid, "mach", self.path)
         self.alpha_deg = numbers(grid, "alpha_deg", self.path)
