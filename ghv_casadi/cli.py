@@ -10,7 +10,7 @@ import sys
 
 from . import __version__
 from .errors import GHVInputError
-from .units import DEG, parse_length_ft
+from .units import DEG, RAD2DEG, parse_length_ft
 
 
 class _Parser(argparse.ArgumentParser):
@@ -316,6 +316,74 @@ def cmd_sweep(args):
     return 0
 
 
+def cmd_optimize(args):
+    from pathlib import Path
+
+    from .data import ocp_dir
+    from .optimal_control import problem_file
+    from .optimal_control.mesh import refine
+    from .optimal_control.solve import OCPError, Transcribed
+    path = Path(args.file)
+    if not path.exists() and (ocp_dir() / args.file).exists():
+        path = ocp_dir() / args.file          # a built-in problem by name, e.g. shuttle_reentry.toml
+    out = _output_path(args, (".csv", ".json", ".mat"))
+    if args.plot and (Path(args.plot).suffix.lower() not in (".png", ".pdf", ".svg") or not Path(args.plot).parent.exists()):
+        raise GHVInputError(f"--plot: {args.plot!r} must be a .png/.pdf/.svg path in an existing folder")
+    if args.intervals is not None and args.intervals < 1:
+        raise GHVInputError(f"--intervals: must be >= 1, got {args.intervals}")
+    problem = problem_file.load(path, {"transcription": args.transcription, "intervals": args.intervals})
+    progress = not args.quiet
+    if progress:
+        print(f"optimizing {problem.name} ({path})", file=sys.stderr)
+    try:
+        tol = problem.mesh_tolerance if args.mesh_tolerance is None else args.mesh_tolerance
+        if tol:
+            sol, rounds = refine(problem, tol=tol, progress=progress)
+            if progress:
+                for k, rd in enumerate(rounds):
+                    print(f"  mesh round {k}: intervals {rd.intervals}, max error {rd.max_error:.2e}", file=sys.stderr)
+        else:
+            sol = Transcribed(problem).solve(progress=progress)
+    except OCPError as exc:
+        rep = exc.report
+        lines = [f"optimisation failed: IPOPT {rep['status']} after {rep['iterations']} iterations, "
+                 f"max violation {rep['max_violation']:.3g}"] + [f"  violated: {v}" for v in rep["violations"]] + \
+                [f"  active bounds ({rep['active_bound_count']}): " + "; ".join(rep["active_bounds"][:8])]
+        print("\n".join(lines))
+        if args.keep_last_iterate:
+            _write_solution(exc.solution, out, args.plot, problem)
+            print("ghv: kept the last iterate, marked as not converged", file=sys.stderr)
+        print(f"ghv: no solution: IPOPT {rep['status']}", file=sys.stderr)
+        return 3
+    _write_solution(sol, out, args.plot, problem)
+    if args.json:
+        print(json.dumps(sol.summary(), indent=2, default=str))
+        return 0
+    fs = sol.final_state()
+    value, unit = sol.objective, sol.summary()["objective_unit"]
+    if unit == "rad":
+        value, unit = value * RAD2DEG, "deg"
+    print(f"{problem.name}: {sol.status}, objective {value:.8g} {unit} "
+          f"({sol.problem.objective.sense} {sol.problem.objective.name or sol.problem.objective.kind})")
+    print(f"  final time {sol.final_time_s:.4f} s, {sol.iterations} IPOPT iterations, {sol.nodes} nodes, "
+          f"solve {sol.solve_wall_s:.3f} s (+ {sol.build_wall_s:.3f} s to build)")
+    m = sol.phases[-1].model
+    for name, v in fs.items():
+        unit = m.states[name].unit
+        print(f"  {name:<12} {v * RAD2DEG if unit == 'rad' else v:>14.6g} {'deg' if unit == 'rad' else unit}")
+    for label, f in (("written", out), ("plot", args.plot)):
+        if f:
+            print(f"  {label}: {f}")
+    return 0
+
+
+def _write_solution(sol, out, plot, problem):
+    if out is not None:
+        {".csv": sol.to_csv, ".json": sol.to_json, ".mat": sol.to_mat}[out.suffix.lower()](out)
+    if plot:
+        sol.plot(plot, corridor_psf=getattr(problem, "corridor_psf", None))
+
+
 def make_parser():
     p = _Parser(prog="ghv", description="Flight dynamics of the NASA winged-cone Generic Hypersonic Vehicle "
                                         "(CasADi). Angles in degrees at the command line.")
@@ -370,6 +438,18 @@ def make_parser():
     sw.add_argument("-o", "--output", help="write the table: .csv or .json")
     sw.add_argument("--plot", help="write a figure (.png): feasibility map (grid) or trim vs Mach (corridor)")
     sw.set_defaults(func=cmd_sweep)
+
+    o = sub.add_parser("optimize", help="solve a trajectory optimisation problem file (ocp/*.toml)")
+    o.add_argument("file", help="problem file (TOML); a name in the installed ocp/ folder also works")
+    o.add_argument("-o", "--output", help="write the solution: .csv (dense samples), .json or .mat")
+    o.add_argument("--plot", help="write a figure of states, controls, dynamic pressure, altitude vs Mach")
+    o.add_argument("--transcription", choices=("trapezoidal", "hermite_simpson", "radau"), help="override the file's")
+    o.add_argument("--intervals", type=int, help="override the file's number of intervals")
+    o.add_argument("--mesh-tolerance", type=float, help="refine the mesh to this scaled error")
+    o.add_argument("--keep-last-iterate", action="store_true", help="on failure, still write the last iterate")
+    o.add_argument("--quiet", action="store_true", help="no progress on stderr")
+    o.add_argument("--json", action="store_true", help="machine-readable summary on stdout")
+    o.set_defaults(func=cmd_optimize)
 
     s = sub.add_parser("signals", help="list a model's states, controls, parameters and outputs with units")
     s.add_argument("--vehicle", choices=("ghv", "wang-stengel"), default="ghv")

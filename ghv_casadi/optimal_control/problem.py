@@ -1,0 +1,147 @@
+"""Optimal-control problem statements: phases over the project's models, and objectives.
+
+Everything is in library units (ft, lbf, s, rad); problem files (:mod:`.problem_file`) convert at
+the edge.  A bound is a ``(lower, upper)`` pair (``lower == upper`` fixes the value; infinities
+leave it free).
+"""
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from ..errors import GHVInputError
+
+TRANSCRIPTIONS = ("trapezoidal", "hermite_simpson", "radau")
+
+
+@dataclass
+class Phase:
+    """One phase of a trajectory.
+
+    Attributes
+    ----------
+    model : Model
+        Its states and controls (with their units, scales and bounds) are the phase's.
+    intervals : int
+        Number of mesh intervals.
+    transcription : {'trapezoidal', 'hermite_simpson', 'radau'}
+    degree : int
+        Collocation points per interval (Radau only).
+    initial_time_s, final_time_s : (float, float)
+        Bounds of the phase's start and end times; equal bounds fix them.
+    initial, final : dict
+        ``{state name: (lower, upper)}`` at the phase's start and end.
+    state_bounds, control_bounds : dict
+        ``{name: (lower, upper)}`` over the whole phase (intersected with the signal table's).
+    path : dict
+        ``{output name: (lower, upper)}`` at every collocation point.
+    guess : dict
+        ``{'initial': {state: value}, 'final': {state: value}, 'controls': {control: value or
+        (start, end)}, 'final_time_s': value}``; missing values are taken from the bounds.
+    mesh : sequence of float, optional
+        Interval boundaries in [0, 1] (default uniform); set by mesh refinement.
+    """
+
+    model: object
+    name: str = "phase"
+    intervals: int = 50
+    transcription: str = "hermite_simpson"
+    degree: int = 3
+    initial_time_s: tuple = (0.0, 0.0)
+    final_time_s: tuple = (1.0, 1e5)
+    initial: dict = field(default_factory=dict)
+    final: dict = field(default_factory=dict)
+    state_bounds: dict = field(default_factory=dict)
+    control_bounds: dict = field(default_factory=dict)
+    path: dict = field(default_factory=dict)
+    guess: dict = field(default_factory=dict)
+    params: object = None
+    mesh: object = None
+
+    def __post_init__(self):
+        if self.transcription not in TRANSCRIPTIONS:
+            raise GHVInputError(f"transcription: {self.transcription!r} is not one of {', '.join(TRANSCRIPTIONS)}")
+        if int(self.intervals) < 1:
+            raise GHVInputError(f"intervals: must be >= 1, got {self.intervals}")
+        if not 1 <= int(self.degree) <= 9:
+            raise GHVInputError(f"degree: must be 1..9, got {self.degree}")
+        m = self.model
+        for where, table, names in (("initial", m.states, self.initial), ("final", m.states, self.final),
+                                    ("state_bounds", m.states, self.state_bounds),
+                                    ("control_bounds", m.controls, self.control_bounds),
+                                    ("path", m.outputs, self.path)):
+            for name, (lo, hi) in names.items():
+                table.index(name)
+                if lo > hi:
+                    raise GHVInputError(f"{self.name}.{where}.{name}: lower bound {lo:g} > upper bound {hi:g}")
+        for name, (lo, hi) in (("initial_time_s", self.initial_time_s), ("final_time_s", self.final_time_s)):
+            if lo > hi:
+                raise GHVInputError(f"{self.name}.{name}: lower bound {lo:g} > upper bound {hi:g}")
+        if self.mesh is None:
+            self.mesh = np.linspace(0.0, 1.0, int(self.intervals) + 1)
+        self.mesh = np.asarray(self.mesh, dtype=float)
+        self.intervals = len(self.mesh) - 1
+        if self.params is None:
+            self.params = m.default_params
+
+    def bounds(self, kind):
+        """Lower and upper bound vectors of the states or controls over the phase."""
+        table = self.model.states if kind == "states" else self.model.controls
+        extra = self.state_bounds if kind == "states" else self.control_bounds
+        lo, hi = table.lower.copy(), table.upper.copy()
+        for name, (a, b) in extra.items():
+            i = table.index(name)
+            lo[i], hi[i] = max(lo[i], a), min(hi[i], b)
+        return lo, hi
+
+
+@dataclass
+class Objective:
+    """What to optimise.
+
+    Attributes
+    ----------
+    kind : {'final', 'integral'}
+        ``'final'``: a state at the end of ``phase`` (Mayer); ``'integral'``: the integral of an
+        output over every phase (Lagrange); ``'final_time'``: the end time of the last phase.
+    name : str
+        The state or output.
+    sense : {'min', 'max'}
+    phase : int
+        For ``'final'``: the phase (default the last).
+    """
+
+    kind: str
+    name: str = ""
+    sense: str = "min"
+    phase: int = -1
+
+    def __post_init__(self):
+        if self.kind not in ("final", "integral", "final_time"):
+            raise GHVInputError(f"objective: kind {self.kind!r} is not 'final', 'integral' or 'final_time'")
+        if self.sense not in ("min", "max"):
+            raise GHVInputError(f"objective: sense {self.sense!r} is not 'min' or 'max'")
+
+
+@dataclass
+class Problem:
+    """A trajectory optimisation problem: phases in sequence, linked by state and time continuity.
+
+    Consecutive phases share the states of the same name (continuity at the junction) and time
+    (the next phase starts when the previous ends), so engine-mode phases can switch at free times.
+    """
+
+    name: str
+    phases: list
+    objective: Objective
+    description: str = ""
+    ipopt_options: dict = field(default_factory=dict)
+
+    def __post_init__(self):
+        if not self.phases:
+            raise GHVInputError(f"{self.name}: a problem needs at least one phase")
+        o = self.objective
+        if o.kind == "final":
+            self.phases[o.phase].model.states.index(o.name)
+        elif o.kind == "integral":
+            for ph in self.phases:
+                ph.model.outputs.index(o.name)

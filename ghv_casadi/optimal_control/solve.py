@@ -1,0 +1,318 @@
+"""Transcribe a :class:`~.problem.Problem` into one sparse NLP (CasADi SX) and solve it with IPOPT.
+
+Variables are scaled by the signal table's nominal scales; state and control bounds, fixed and
+bounded boundary conditions are native variable bounds; defects, path constraints and phase links
+are constraints.  The dynamics at all points of a phase are evaluated by one ``Function.map`` call.
+"""
+import sys
+import time
+from dataclasses import dataclass, field
+
+import casadi as ca
+import numpy as np
+
+from ..errors import GHVInputError
+from . import transcription as tr
+
+
+class OCPError(GHVInputError):
+    """The NLP did not converge; ``report`` names the violated constraints, the active bounds and the
+    IPOPT status; ``solution`` is the last iterate (marked as not converged)."""
+
+    def __init__(self, report, solution):
+        self.report, self.solution = report, solution
+        super().__init__(f"optimisation failed ({report['status']}): " + "; ".join(report["violations"][:3]))
+
+
+@dataclass
+class _PhaseLayout:
+    phase: object
+    tr: object
+    nx: int
+    nu: int
+    npts: int
+    nupts: int
+    ix: np.ndarray = None        # variable indices: states (nx x npts)
+    iu: np.ndarray = None        # controls (nu x nupts)
+    it0: int = -1
+    itf: int = -1
+    t_scale: float = 1.0
+    g_slices: dict = field(default_factory=dict)
+
+
+class _Progress(ca.Callback):
+    """IPOPT iteration callback: a progress line on stderr."""
+
+    def __init__(self, nx, ng, lbg, ubg, stream):
+        ca.Callback.__init__(self)
+        self.nx, self.ng, self.lbg, self.ubg, self.stream = nx, ng, lbg, ubg, stream
+        self.k, self.t0 = 0, time.perf_counter()
+        self.construct("progress", {})
+
+    def get_n_in(self):
+        return ca.nlpsol_n_out()
+
+    def get_n_out(self):
+        return 1
+
+    def get_name_in(self, i):
+        return ca.nlpsol_out(i)
+
+    def get_name_out(self, i):
+        return "ret"
+
+    def get_sparsity_in(self, i):
+        n = ca.nlpsol_out(i)
+        if n == "f":
+            return ca.Sparsity.scalar()
+        if n in ("x", "lam_x"):
+            return ca.Sparsity.dense(self.nx)
+        if n in ("g", "lam_g"):
+            return ca.Sparsity.dense(self.ng)
+        return ca.Sparsity(0, 0)
+
+    def eval(self, arg):
+        g = np.asarray(arg[ca.nlpsol_out().index("g")]).ravel()
+        viol = float(np.max(np.maximum(np.maximum(self.lbg - g, g - self.ubg), 0.0))) if g.size else 0.0
+        f = float(arg[ca.nlpsol_out().index("f")])
+        if self.k % 5 == 0:
+            tty = getattr(self.stream, "isatty", lambda: False)()
+            print(f"{chr(13) if tty else ''}  IPOPT iteration {self.k:4d}  objective {f: .6e}  max violation "
+                  f"{viol:.2e}  ({time.perf_counter() - self.t0:.1f} s)", end="" if tty else "\n",
+                  file=self.stream, flush=True)
+        self.k += 1
+        return [0]
+
+
+class Transcribed:
+    """The NLP of a problem: build once, solve (with warm starts), and read solutions back."""
+
+    def __init__(self, problem, symbolic="MX"):
+        self.problem = problem
+        self.symbolic = symbolic
+        self.layouts = []
+        n = 0
+        for ph in problem.phases:
+            t = tr.make(ph)
+            nx, nu = len(ph.model.states), len(ph.model.controls)
+            lay = _PhaseLayout(ph, t, nx, nu, len(t.tau_x), len(t.with_u))
+            lay.ix = (n + np.arange(nx * lay.npts)).reshape(lay.npts, nx).T
+            n += nx * lay.npts
+            lay.iu = (n + np.arange(nu * lay.nupts)).reshape(lay.nupts, nu).T
+            n += nu * lay.nupts
+            lay.it0, lay.itf = n, n + 1
+            n += 2
+            lay.t_scale = max(1.0, abs(ph.final_time_s[1]) if np.isfinite(ph.final_time_s[1]) else
+                              ph.guess.get("final_time_s", 1000.0))
+            self.layouts.append(lay)
+        self.nvar = n
+        self._build()
+
+    # ----------------------------------------------------------------------------- NLP
+    def _build(self):
+        w = ca.MX.sym("w", self.nvar) if self.symbolic == "MX" else ca.SX.sym("w", self.nvar)
+        g, lbg, ubg, self.g_info = [], [], [], []
+        J = 0.0
+        obj = self.problem.objective
+        for pi, lay in enumerate(self.layouts):
+            ph, m, t = lay.phase, lay.phase.model, lay.tr
+            sx, su = m.states.scales, m.controls.scales
+            X = ca.reshape(w[lay.ix.T.ravel()], lay.nx, lay.npts) * ca.repmat(ca.DM(sx), 1, lay.npts)
+            U = ca.reshape(w[lay.iu.T.ravel()], lay.nu, lay.nupts) * ca.repmat(ca.DM(su), 1, lay.nupts)
+            t0 = w[lay.it0] * lay.t_scale
+            tf = w[lay.itf] * lay.t_scale
+            T = tf - t0
+            Xu = X[:, t.with_u.tolist()]
+            P = ca.repmat(ca.DM(ph.params), 1, lay.nupts)
+            F, Y = m.f.map(lay.nupts)(Xu, U, P)
+            D = t.defects(X, F, T)
+            D = D / ca.repmat(ca.DM(np.tile(sx, D.shape[0] // lay.nx)), 1, D.shape[1])
+            self._add(g, lbg, ubg, ca.vec(D), 0.0, 0.0, (pi, "defects", None))
+            for name, (lo, hi) in ph.path.items():
+                j = m.outputs.index(name)
+                s = m.outputs[name].scale
+                self._add(g, lbg, ubg, Y[j, :].T / s, lo / s, hi / s, (pi, "path", name))
+            self._add(g, lbg, ubg, T / lay.t_scale, 1e-6, np.inf, (pi, "duration", None))
+            if obj.kind == "integral":
+                j = m.outputs.index(obj.name)
+                J = J + ca.dot(ca.DM(t.quadrature()), Y[j, :].T) * T
+            if pi == (obj.phase % len(self.layouts)) and obj.kind == "final":
+                i = m.states.index(obj.name)
+                J = J + X[i, -1] / sx[i]
+            if pi > 0:   # continuity with the previous phase
+                prev = self.layouts[pi - 1]
+                pm = prev.phase.model
+                for i, name in enumerate(m.states.names):
+                    if name in pm.states:
+                        k = pm.states.index(name)
+                        self._add(g, lbg, ubg, (w[lay.ix[i, 0]] * sx[i] - w[prev.ix[k, -1]] * pm.states.scales[k]) / sx[i],
+                                  0.0, 0.0, (pi, "link", name))
+                self._add(g, lbg, ubg, t0 / lay.t_scale - w[prev.itf] * prev.t_scale / lay.t_scale, 0.0, 0.0,
+                          (pi, "link", "time"))
+        if obj.kind == "final_time":
+            last = self.layouts[-1]
+            J = w[last.itf]
+        scale_J = 1.0
+        J = J if obj.sense == "min" else -J
+        self.g = ca.vertcat(*g)
+        self.lbg, self.ubg = np.concatenate(lbg), np.concatenate(ubg)
+        self.f = J * scale_J
+        self.w = w
+        self.nlp = {"x": w, "f": self.f, "g": self.g}
+        self.evaluate_g = ca.Function("g", [w], [self.g])
+
+    def _add(self, g, lbg, ubg, expr, lo, hi, info):
+        n = expr.shape[0]
+        g.append(expr)
+        lbg.append(np.broadcast_to(np.asarray(lo, float), (n,)).copy())
+        ubg.append(np.broadcast_to(np.asarray(hi, float), (n,)).copy())
+        self.g_info.extend([(info, k) for k in range(n)])
+
+    def bounds(self):
+        lbw = np.full(self.nvar, -np.inf)
+        ubw = np.full(self.nvar, np.inf)
+        for lay in self.layouts:
+            ph, m = lay.phase, lay.phase.model
+            slo, shi = ph.bounds("states")
+            clo, chi = ph.bounds("controls")
+            sx, su = m.states.scales, m.controls.scales
+            for i in range(lay.nx):
+                lbw[lay.ix[i]], ubw[lay.ix[i]] = slo[i] / sx[i], shi[i] / sx[i]
+            for i in range(lay.nu):
+                lbw[lay.iu[i]], ubw[lay.iu[i]] = clo[i] / su[i], chi[i] / su[i]
+            for where, col in (("initial", 0), ("final", -1)):
+                for name, (lo, hi) in getattr(ph, where).items():
+                    i = m.states.index(name)
+                    k = lay.ix[i, col]
+                    lbw[k], ubw[k] = max(lbw[k], lo / sx[i]), min(ubw[k], hi / sx[i])
+            lbw[lay.it0], ubw[lay.it0] = ph.initial_time_s[0] / lay.t_scale, ph.initial_time_s[1] / lay.t_scale
+            lbw[lay.itf], ubw[lay.itf] = ph.final_time_s[0] / lay.t_scale, ph.final_time_s[1] / lay.t_scale
+        bad = np.flatnonzero(lbw > ubw + 1e-12)
+        if bad.size:
+            raise GHVInputError(f"bounds: lower > upper for variable {self._name(bad[0])}")
+        return lbw, ubw
+
+    def _name(self, k):
+        for pi, lay in enumerate(self.layouts):
+            m = lay.phase.model
+            hit = np.argwhere(lay.ix == k)
+            if hit.size:
+                return f"phase {pi} ({lay.phase.name}) state {m.states.names[hit[0][0]]} at point {hit[0][1]}"
+            hit = np.argwhere(lay.iu == k)
+            if hit.size:
+                return f"phase {pi} ({lay.phase.name}) control {m.controls.names[hit[0][0]]} at point {hit[0][1]}"
+            if k == lay.it0:
+                return f"phase {pi} ({lay.phase.name}) initial time"
+            if k == lay.itf:
+                return f"phase {pi} ({lay.phase.name}) final time"
+        return f"variable {k}"
+
+    # ----------------------------------------------------------------------------- guesses
+    def default_guess(self):
+        """Linear state histories between the initial and final guesses (or bounds), constant controls."""
+        w0 = np.zeros(self.nvar)
+        for lay in self.layouts:
+            ph, m = lay.phase, lay.phase.model
+            g = ph.guess
+            slo, shi = ph.bounds("states")
+            t_f = g.get("final_time_s", _mid(*ph.final_time_s, 1000.0))
+            t_0 = g.get("initial_time_s", _mid(*ph.initial_time_s, 0.0))
+            tau = lay.tr.tau_x
+            for i, name in enumerate(m.states.names):
+                a = g.get("initial", {}).get(name, _mid(*ph.initial.get(name, (slo[i], shi[i])), m.states[name].scale))
+                b = g.get("final", {}).get(name, _mid(*ph.final.get(name, (a, a)), a))
+                w0[lay.ix[i]] = (a + (b - a) * tau) / m.states.scales[i]
+            tu = tau[lay.tr.with_u]
+            clo, chi = ph.bounds("controls")
+            for i, name in enumerate(m.controls.names):
+                v = g.get("controls", {}).get(name, _mid(clo[i], chi[i], 0.0))
+                a, b = (v, v) if np.isscalar(v) else v
+                w0[lay.iu[i]] = (a + (b - a) * tu) / m.controls.scales[i]
+            w0[lay.it0], w0[lay.itf] = t_0 / lay.t_scale, t_f / lay.t_scale
+        return w0
+
+    def guess_from(self, solution):
+        """Initial point interpolated from an earlier (e.g. coarser) solution of the same phases."""
+        w0 = np.zeros(self.nvar)
+        for lay, ps in zip(self.layouts, solution.phases):
+            m = lay.phase.model
+            t0, tf = ps.t[0], ps.t[-1]
+            tx = t0 + (tf - t0) * lay.tr.tau_x
+            xs, us = ps.sample(tx)
+            w0[lay.ix] = (xs / m.states.scales[:, None])
+            w0[lay.iu] = (us[:, lay.tr.with_u] / m.controls.scales[:, None])
+            w0[lay.it0], w0[lay.itf] = t0 / lay.t_scale, tf / lay.t_scale
+        return w0
+
+    # ----------------------------------------------------------------------------- solving
+    def solve(self, w0=None, progress=None, max_iter=3000, tol=1e-8, lam=None):
+        """Solve; returns :class:`~.solution.Solution` or raises :class:`OCPError`."""
+        from .solution import Solution
+        lbw, ubw = self.bounds()
+        w0 = self.default_guess() if w0 is None else w0
+        w0 = np.clip(w0, lbw, ubw)
+        opts = {"ipopt.print_level": 0, "print_time": False, "ipopt.sb": "yes", "ipopt.max_iter": max_iter,
+                "ipopt.tol": tol, "ipopt.mu_strategy": "adaptive", "ipopt.nlp_scaling_method": "gradient-based",
+                **{f"ipopt.{k}": v for k, v in self.problem.ipopt_options.items()}}
+        cb = None
+        if progress:
+            cb = _Progress(self.nvar, self.g.shape[0], self.lbg, self.ubg, sys.stderr if progress is True else progress)
+            opts["iteration_callback"] = cb
+        t0 = time.perf_counter()
+        solver = ca.nlpsol("ocp", "ipopt", self.nlp, opts)
+        build = time.perf_counter() - t0
+        args = {"x0": w0, "lbx": lbw, "ubx": ubw, "lbg": self.lbg, "ubg": self.ubg}
+        if lam is not None:
+            args.update(lam_x0=lam[0], lam_g0=lam[1])
+        t1 = time.perf_counter()
+        sol = solver(**args)
+        wall = time.perf_counter() - t1
+        if cb is not None and getattr(cb.stream, "isatty", lambda: False)():
+            print(file=cb.stream)
+        stats = solver.stats()
+        w = np.asarray(sol["x"]).ravel()
+        g = np.asarray(sol["g"]).ravel()
+        result = Solution.from_vector(self, w, g, stats, wall, build,
+                                      (np.asarray(sol["lam_x"]).ravel(), np.asarray(sol["lam_g"]).ravel()))
+        if not result.converged:
+            raise OCPError(self.report(w, g, stats, lbw, ubw), result)
+        return result
+
+    def report(self, w, g, stats, lbw, ubw):
+        """Violated constraints (by name and node), active bounds and the IPOPT status."""
+        viol = np.maximum(np.maximum(self.lbg - g, g - self.ubg), 0.0)
+        order = np.argsort(-viol)
+        out = []
+        for k in order[:10]:
+            if viol[k] <= 1e-6:
+                break
+            (pi, kind, name), node = self.g_info[k]
+            lay = self.layouts[pi]
+            what = {"defects": "dynamics defect", "path": f"path constraint {name}", "link": f"phase link {name}",
+                    "duration": "phase duration > 0"}[kind]
+            out.append(f"phase {pi} ({lay.phase.name}): {what} at node {node}: violated by {viol[k]:.3g} (scaled)")
+        active = []
+        for k in range(self.nvar):
+            if lbw[k] < ubw[k] and (abs(w[k] - lbw[k]) < 1e-7 or abs(w[k] - ubw[k]) < 1e-7):
+                active.append(self._name(k))
+        return {"status": stats["return_status"], "iterations": int(stats["iter_count"]),
+                "max_violation": float(viol.max()) if viol.size else 0.0, "violations": out or ["none above 1e-6"],
+                "active_bounds": active[:20], "active_bound_count": len(active)}
+
+
+def _mid(lo, hi, default):
+    lo, hi = float(lo), float(hi)
+    if np.isfinite(lo) and np.isfinite(hi):
+        return 0.5 * (lo + hi)
+    if np.isfinite(lo):
+        return lo if default < lo else default
+    if np.isfinite(hi):
+        return hi if default > hi else default
+    return default
+
+
+def solve(problem, guess=None, progress=None, **kw):
+    """Transcribe and solve ``problem``; ``guess`` may be an earlier :class:`~.solution.Solution`."""
+    t = Transcribed(problem)
+    w0 = t.guess_from(guess) if guess is not None else None
+    return t.solve(w0, progress=progress, **kw)

@@ -1,0 +1,138 @@
+"""Direct transcriptions of a phase: trapezoidal, Hermite-Simpson (separated), Legendre-Gauss-Radau.
+
+Each transcription lays its state and control points on the phase's mesh (in normalised time
+tau in [0, 1]) and returns, for symbolic point values, the defect constraints and the quadrature
+weights.  References: Betts, *Practical Methods* (2010) sec. 4.5 (trapezoidal, separated
+Hermite-Simpson); Garg et al., Automatica 46 (2010) and the CasADi direct-collocation example
+(Radau points, Lagrange-polynomial differentiation).
+"""
+import casadi as ca
+import numpy as np
+
+
+class Transcription:
+    """Base: ``tau_x`` (state points), ``tau_u`` (control points, with a state at each) and the
+    indices of the state points that carry controls (``with_u``)."""
+
+    def __init__(self, mesh):
+        self.mesh = np.asarray(mesh, float)
+        self.N = len(self.mesh) - 1
+        self.h = np.diff(self.mesh)
+
+
+class Trapezoidal(Transcription):
+    """States and controls at the N+1 mesh points; x_{k+1} - x_k = h/2 (f_k + f_{k+1})."""
+
+    name = "trapezoidal"
+
+    def __init__(self, mesh):
+        super().__init__(mesh)
+        self.tau_x = self.mesh.copy()
+        self.with_u = np.arange(len(self.tau_x))
+
+    def defects(self, X, F, T):
+        """X, F: nx x points (states and their time derivatives at the control-carrying points); T = duration."""
+        h = ca.DM(self.h).T * T
+        return X[:, 1:] - X[:, :-1] - 0.5 * (F[:, :-1] + F[:, 1:]) * ca.repmat(h, X.shape[0], 1)
+
+    def quadrature(self):
+        w = np.zeros(len(self.tau_x))
+        w[:-1] += self.h / 2
+        w[1:] += self.h / 2
+        return w
+
+
+class HermiteSimpson(Transcription):
+    """States and controls at the mesh points and interval midpoints (separated form):
+    x_m = (x_k + x_{k+1})/2 + h/8 (f_k - f_{k+1}),  x_{k+1} - x_k = h/6 (f_k + 4 f_m + f_{k+1})."""
+
+    name = "hermite_simpson"
+
+    def __init__(self, mesh):
+        super().__init__(mesh)
+        mid = 0.5 * (self.mesh[:-1] + self.mesh[1:])
+        tau = np.empty(2 * self.N + 1)
+        tau[0::2] = self.mesh
+        tau[1::2] = mid
+        self.tau_x = tau
+        self.with_u = np.arange(len(tau))
+
+    def defects(self, X, F, T):
+        nx = X.shape[0]
+        h = ca.repmat(ca.DM(self.h).T * T, nx, 1)
+        Xk, Xm, Xk1 = X[:, 0:-1:2], X[:, 1::2], X[:, 2::2]
+        Fk, Fm, Fk1 = F[:, 0:-1:2], F[:, 1::2], F[:, 2::2]
+        d1 = Xm - 0.5 * (Xk + Xk1) - h / 8 * (Fk - Fk1)
+        d2 = Xk1 - Xk - h / 6 * (Fk + 4 * Fm + Fk1)
+        return ca.vertcat(d1, d2)
+
+    def quadrature(self):
+        w = np.zeros(len(self.tau_x))
+        w[0:-1:2] += self.h / 6
+        w[1::2] += 4 * self.h / 6
+        w[2::2] += self.h / 6
+        return w
+
+
+class Radau(Transcription):
+    """Legendre-Gauss-Radau collocation: in each interval the state is the Lagrange polynomial through
+    the interval start and the d Radau points (the last one is the interval end); the dynamics hold at
+    the d Radau points.  Controls live at the collocation points."""
+
+    name = "radau"
+
+    def __init__(self, mesh, degree=3):
+        super().__init__(mesh)
+        self.d = int(degree)
+        r = np.array(ca.collocation_points(self.d, "radau"))
+        self.r = r
+        pts = np.concatenate([[0.0], r])
+        d = self.d
+        # differentiation matrix C[j, i] = dL_j/dtau at pts[i], quadrature B[j] = int_0^1 L_j
+        self.C = np.zeros((d + 1, d + 1))
+        self.B = np.zeros(d + 1)
+        for j in range(d + 1):
+            coeff = np.poly1d([1.0])
+            for k in range(d + 1):
+                if k != j:
+                    coeff *= np.poly1d([1.0, -pts[k]]) / (pts[j] - pts[k])
+            der = np.polyder(coeff)
+            for i in range(d + 1):
+                self.C[j, i] = der(pts[i])
+            integ = np.polyint(coeff)
+            self.B[j] = integ(1.0) - integ(0.0)
+        tau = [self.mesh[0]]
+        for k in range(self.N):
+            tau.extend(self.mesh[k] + self.h[k] * r)
+        self.tau_x = np.array(tau)
+        self.with_u = np.arange(1, len(tau))        # the collocation points
+        self.pts = pts
+
+    def defects(self, X, F, T):
+        """X: nx x (N d + 1) states; F: nx x (N d) derivatives at the collocation points."""
+        d = self.d
+        out = []
+        for k in range(self.N):
+            Xk = X[:, k * d:(k + 1) * d + 1]          # start + d collocation points
+            Fk = F[:, k * d:(k + 1) * d]
+            dX = ca.mtimes(Xk, ca.DM(self.C[:, 1:]))  # d/dtau at the collocation points
+            out.append(dX - self.h[k] * T * Fk)
+        return ca.horzcat(*out)
+
+    def quadrature(self):
+        """Weights for values at the collocation points (len N d)."""
+        w = np.zeros(self.N * self.d)
+        for k in range(self.N):
+            w[k * self.d:(k + 1) * self.d] = self.h[k] * self.B[1:]
+        return w
+
+    def interval_of(self, i):
+        return max(0, (i - 1) // self.d)
+
+
+def make(phase):
+    if phase.transcription == "trapezoidal":
+        return Trapezoidal(phase.mesh)
+    if phase.transcription == "hermite_simpson":
+        return HermiteSimpson(phase.mesh)
+    return Radau(phase.mesh, phase.degree)

@@ -1,0 +1,179 @@
+"""Trajectory optimisation: the Betts shuttle benchmark with every transcription, problem files, CLI."""
+import json
+import subprocess
+import sys
+from dataclasses import replace
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from ghv_casadi.data import ocp_dir
+from ghv_casadi.optimal_control import problem_file
+from ghv_casadi.optimal_control.mesh import interval_errors, refine
+from ghv_casadi.optimal_control.problem import Objective, Problem
+from ghv_casadi.optimal_control.solve import OCPError, Transcribed
+
+# Betts, Practical Methods (2010), Example 6.1 (benchmarks.md): theta(tf) = 34.1412 deg, tf = 2008.59 s
+THETA_DEG, TF_S = 34.1412, 2008.59
+SHUTTLE = ocp_dir() / "shuttle_reentry.toml"
+
+
+def _load(**over):
+    return problem_file.load(SHUTTLE, over)
+
+
+@pytest.fixture(scope="module")
+def hermite_simpson():
+    return Transcribed(_load()).solve()
+
+
+def test_shuttle_hermite_simpson_100(hermite_simpson):
+    s = hermite_simpson
+    assert s.converged
+    assert np.degrees(s.objective) == pytest.approx(THETA_DEG, abs=1e-3)
+    assert s.final_time_s == pytest.approx(TF_S, abs=0.1)
+    fs = s.final_state()
+    assert fs["altitude"] == pytest.approx(80000.0) and fs["velocity"] == pytest.approx(2500.0)
+    assert np.degrees(fs["gamma"]) == pytest.approx(-5.0)
+
+
+def test_shuttle_radau(hermite_simpson):
+    s = Transcribed(_load(transcription="radau", intervals=30)).solve()
+    assert np.degrees(s.objective) == pytest.approx(THETA_DEG, abs=1e-3)
+    assert s.final_time_s == pytest.approx(TF_S, abs=0.1)
+    assert np.degrees(s.objective) == pytest.approx(np.degrees(hermite_simpson.objective), abs=1e-3)
+
+
+def test_shuttle_trapezoidal_with_mesh_refinement(hermite_simpson):
+    """The trapezoidal rule is second order: 100 intervals leave 0.0015 deg; refinement closes the gap."""
+    coarse = Transcribed(_load(transcription="trapezoidal", intervals=100)).solve()
+    assert abs(np.degrees(coarse.objective) - THETA_DEG) > 1e-3
+    s, rounds = refine(_load(transcription="trapezoidal", intervals=100), coarse, tol=1e-4)
+    assert rounds[-1].max_error <= 1e-4 and rounds[0].max_error > rounds[-1].max_error
+    assert np.degrees(s.objective) == pytest.approx(THETA_DEG, abs=1e-3)
+    assert s.final_time_s == pytest.approx(TF_S, abs=0.1)
+    assert np.degrees(s.objective) == pytest.approx(np.degrees(hermite_simpson.objective), abs=1e-3)
+
+
+def test_forward_simulation_follows_the_collocated_states(hermite_simpson):
+    runs, worst = hermite_simpson.simulate()
+    assert worst < 5e-3          # scaled by the nominal scales (altitude 1e5 ft: < 500 ft)
+    errs = interval_errors(hermite_simpson.phases[0])
+    assert errs.max() < 1e-3
+
+
+def test_heating_limit_in_the_same_format(hermite_simpson):
+    s = Transcribed(problem_file.load(ocp_dir() / "shuttle_reentry_heating.toml")).solve()
+    assert s.converged
+    ps = s.phases[0]
+    m = ps.model
+    y = np.asarray(m.f.map(ps.x.shape[1])(ps.x, ps.u, np.zeros((0, ps.x.shape[1])))[1])
+    assert y[m.outputs.index("heating_rate")].max() <= 70.0 + 1e-5
+    assert np.degrees(s.objective) < np.degrees(hermite_simpson.objective) - 1.0   # the limit costs crossrange
+    free = hermite_simpson.phases[0]
+    yf = np.asarray(m.f.map(free.x.shape[1])(free.x, free.u, np.zeros((0, free.x.shape[1])))[1])
+    assert yf[m.outputs.index("heating_rate")].max() > 70.0                           # and is active
+
+
+def test_two_linked_phases_reproduce_the_single_phase(hermite_simpson):
+    p = _load(intervals=50)
+    ph = p.phases[0]
+    first = replace(ph, name="upper", final={}, final_time_s=(100.0, 3000.0), intervals=50, mesh=None,
+                    guess={**ph.guess, "final_time_s": 1000.0, "final": {}})
+    second = replace(ph, name="lower", initial={}, initial_time_s=(100.0, 3000.0), intervals=50, mesh=None)
+    two = Problem("two", [first, second], Objective("final", "latitude", "max"))
+    s = Transcribed(two).solve()
+    assert np.degrees(s.objective) == pytest.approx(np.degrees(hermite_simpson.objective), abs=2e-3)
+    assert s.phases[0].t[-1] == pytest.approx(s.phases[1].t[0], abs=1e-9)
+    np.testing.assert_allclose(s.phases[0].x[:, -1], s.phases[1].x[:, 0], rtol=1e-8, atol=1e-8)
+
+
+def test_lagrange_objective_is_the_integral(hermite_simpson):
+    """Minimum heat load (integral of the heating rate) to the same end conditions."""
+    p = _load(intervals=60)
+    p = replace(p, objective=Objective("integral", "heating_rate", "min"))
+    s = Transcribed(p).solve(hermite_simpson and None)
+    t, x, u, y = s.phases[0].dense(20)
+    heat = y[s.phases[0].model.outputs.index("heating_rate")]
+    integral = np.trapezoid(heat, t) if hasattr(np, "trapezoid") else np.trapz(heat, t)
+    assert s.objective == pytest.approx(integral, rel=2e-3)
+
+
+def test_failure_report_names_constraints(tmp_path):
+    """A heating limit of 5 BTU/ft^2/s is infeasible: the fixed entry state already heats at >= 15 at any alpha."""
+    p = _load(intervals=30)
+    ph = p.phases[0]
+    p = replace(p, phases=[replace(ph, path={"heating_rate": (0.0, 5.0)}, mesh=None, intervals=30)])
+    with pytest.raises(OCPError) as info:
+        Transcribed(p).solve(max_iter=200)
+    rep = info.value.report
+    assert rep["status"] != "Solve_Succeeded" and rep["violations"]
+    assert any("path constraint heating_rate at node" in v for v in rep["violations"])
+    assert not info.value.solution.converged
+
+
+def _write(tmp_path, text, name="p.toml"):
+    path = tmp_path / name
+    path.write_text(text)
+    return path
+
+
+BASE = SHUTTLE.read_text()
+
+
+@pytest.mark.parametrize("edit,key,reason", [
+    (lambda t: t.replace('intervals = 100', 'intervals = 100\ncolour = "red"'), "problem.colour", "unknown key"),
+    (lambda t: t.replace('altitude = { value = 260000, unit = "ft" }', 'altitude = { value = 260000 }'),
+     "initial.altitude.value", "missing unit"),
+    (lambda t: t.replace('alpha = { lower = -90, upper = 90, unit = "deg" }', 'alpha = { lower = 90, upper = -90, unit = "deg" }'),
+     "bounds.alpha", "lower bound 90 > upper bound -90"),
+    (lambda t: t.replace('altitude = { value = 80000, unit = "ft" }', 'altitude = { value = 80000, unit = "furlong" }'),
+     "final.altitude.value", "unit 'furlong' does not fit 'ft'"),
+    (lambda t: t.replace('maximize = "latitude"', 'maximize = "happiness"'), "objective", "unknown state 'happiness'"),
+    (lambda t: t.replace('[final]', '[final]\nmach = { value = 3, unit = "-" }'), "final.mach", "has no such signal"),
+])
+def test_problem_file_errors_name_file_key_and_reason(tmp_path, edit, key, reason):
+    path = _write(tmp_path, edit(BASE))
+    with pytest.raises(problem_file.ProblemFileError) as info:
+        problem_file.load(path)
+    msg = str(info.value)
+    assert str(path) in msg and f"key '{key}'" in msg and reason in msg
+
+
+def _cli(*args, cwd=None):
+    exe = Path(sys.executable).with_name("ghv")
+    cmd = [str(exe)] if exe.exists() else [sys.executable, "-m", "ghv_casadi"]
+    return subprocess.run(cmd + list(args), capture_output=True, text=True, timeout=600, cwd=cwd)
+
+
+def test_cli_optimize_json_csv_plot(tmp_path):
+    r = _cli("optimize", str(SHUTTLE), "--json", "-o", str(tmp_path / "s.csv"), "--plot", str(tmp_path / "s.png"))
+    assert r.returncode == 0, r.stderr
+    out = json.loads(r.stdout)
+    for key in ("status", "objective", "final_time_s", "final_state", "iterations", "nodes", "solve_wall_s"):
+        assert key in out
+    assert out["status"] == "converged" and np.degrees(out["objective"]) == pytest.approx(THETA_DEG, abs=1e-3)
+    assert "IPOPT iteration" in r.stderr          # progress while IPOPT iterates
+    header = (tmp_path / "s.csv").read_text().splitlines()[0].split(",")
+    for col in ("time_s", "altitude_ft", "velocity_ft_s", "dynamic_pressure_psf"):
+        assert col in header
+    assert (tmp_path / "s.png").stat().st_size > 5000
+
+
+def test_cli_optimize_failure_exit_3_no_file(tmp_path):
+    path = _write(tmp_path, BASE + '\n[path]\nheating_rate = { upper = 5, unit = "BTU/(ft^2 s)" }\n')
+    out = tmp_path / "s.csv"
+    r = _cli("optimize", str(path), "-o", str(out), "--quiet")
+    assert r.returncode == 3
+    assert "violated:" in r.stdout and not out.exists()
+    r = _cli("optimize", str(path), "-o", str(out), "--quiet", "--keep-last-iterate")
+    assert r.returncode == 3 and out.exists()
+
+
+def test_cli_optimize_bad_file_exit_2(tmp_path):
+    path = _write(tmp_path, BASE.replace('intervals = 100', 'intervals = 100\nflavour = 1'))
+    r = _cli("optimize", str(path))
+    assert r.returncode == 2
+    line = r.stderr.strip().splitlines()[-1]
+    assert str(path) in line and "problem.flavour" in line and "Traceback" not in r.stderr
