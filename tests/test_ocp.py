@@ -177,3 +177,10 @@ def test_cli_optimize_bad_file_exit_2(tmp_path):
     assert r.returncode == 2
     line = r.stderr.strip().splitlines()[-1]
     assert str(path) in line and "problem.flavour" in line and "Traceback" not in r.stderr
+
+
+@pytest.mark.parametrize("path", sorted(ocp_dir().glob("*.toml")), ids=lambda p: p.name)
+def test_every_shipped_problem_file_is_valid(path):
+    p = problem_file.load(path)
+    assert p.phases and p.objective
+    Transcribed(p)      # the NLP builds (units, names and bounds all resolve)

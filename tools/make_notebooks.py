@@ -80,6 +80,37 @@ NOTEBOOKS = {
                  "fig, ax = plt.subplots()\nax.plot(t, np.degrees(resp.outputs[lon.output_names.index('alpha')]))\n"
                  "ax.set_xlabel('t [s]'); ax.set_ylabel('alpha deviation [deg]'); ax.grid(alpha=0.3)"),
     ],
+    "shuttle_reentry.ipynb": [
+        ("markdown", "# The Betts shuttle reentry benchmark\n\nMaximum crossrange (Betts 2010, Example 6.1): "
+                     "published optimum 34.1412 deg at t_f = 2008.59 s. Solved from the problem file "
+                     "`ocp/shuttle_reentry.toml` with each transcription."),
+        ("code", "import numpy as np\nimport matplotlib.pyplot as plt\nfrom ghv_casadi.data import ocp_dir\n"
+                 "from ghv_casadi.optimal_control import problem_file\nfrom ghv_casadi.optimal_control.solve import Transcribed\n"
+                 "from ghv_casadi.optimal_control.mesh import refine\npath = ocp_dir() / 'shuttle_reentry.toml'"),
+        ("code", "results = {}\nfor tr, n in (('hermite_simpson', 100), ('radau', 30), ('trapezoidal', 100)):\n"
+                 "    s = Transcribed(problem_file.load(path, {'transcription': tr, 'intervals': n})).solve()\n"
+                 "    results[tr] = s\n"
+                 "    print(f'{tr:<16} theta(tf) = {np.degrees(s.objective):.5f} deg, tf = {s.final_time_s:.3f} s, '\n"
+                 "          f'{s.iterations} iterations, {s.solve_wall_s:.2f} s')"),
+        ("markdown", "The trapezoidal rule is second order; mesh refinement driven by the interval error closes "
+                     "the gap:"),
+        ("code", "s, rounds = refine(problem_file.load(path, {'transcription': 'trapezoidal', 'intervals': 100}),\n"
+                 "                   results['trapezoidal'], tol=1e-4)\n"
+                 "for r in rounds:\n    print(r.intervals, f'{r.max_error:.2e}', f'{np.degrees(r.objective):.5f} deg')"),
+        ("code", "fig = results['hermite_simpson'].plot()"),
+        ("markdown", "The optimal controls, integrated forward (RK4), against the collocated states:"),
+        ("code", "runs, worst = results['hermite_simpson'].simulate()\nt, xc, xs = runs[0]\n"
+                 "fig, ax = plt.subplots()\nax.plot(t, xc[0] / 1e3, label='collocated')\n"
+                 "ax.plot(t, xs[0] / 1e3, '--', label='simulated')\nax.set_xlabel('t [s]'); ax.set_ylabel('altitude [1000 ft]')\n"
+                 "ax.legend(); print('max scaled deviation', worst)"),
+        ("markdown", "With the heating rate limited to 70 BTU/(ft^2 s) (the same file format, a `[path]` table):"),
+        ("code", "h = Transcribed(problem_file.load(ocp_dir() / 'shuttle_reentry_heating.toml')).solve()\n"
+                 "print(f'theta(tf) = {np.degrees(h.objective):.4f} deg, tf = {h.final_time_s:.1f} s')\n"
+                 "t, x, u, y = h.phases[0].dense()\nt0, x0, u0, y0 = results['hermite_simpson'].phases[0].dense()\n"
+                 "k = h.phases[0].model.outputs.index('heating_rate')\nfig, ax = plt.subplots()\n"
+                 "ax.plot(t0, y0[k], label='no limit'); ax.plot(t, y[k], label='q <= 70')\n"
+                 "ax.set_xlabel('t [s]'); ax.set_ylabel('heating rate [BTU/(ft^2 s)]'); ax.legend()"),
+    ],
 }
 
 

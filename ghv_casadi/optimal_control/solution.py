@@ -287,7 +287,12 @@ class Solution:
             ax.grid(alpha=0.3)
         for ax in axes[panels:]:
             ax.set_visible(False)
-        fig.suptitle(f"{self.problem.name}: objective {self.objective:.6g}, t_f = {self.final_time_s:.2f} s"
+        value, unit = self.objective, self.summary()["objective_unit"]
+        if unit == "rad":
+            value, unit = value * RAD2DEG, "deg"
+        for ax in axes[:n_s + n_c + has_q]:
+            ax.set_xlabel("t [s]", fontsize=8)
+        fig.suptitle(f"{self.problem.name}: objective {value:.6g} {unit}, t_f = {self.final_time_s:.2f} s"
                      f"{'' if self.converged else ' (NOT CONVERGED)'}", fontsize=10)
         fig.tight_layout()
         if path is not None:
