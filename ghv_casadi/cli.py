@@ -147,6 +147,9 @@ def _condition_args(p, sweep=False):
     p.add_argument("--load-factor", type=_finite("load-factor"), default=None, help="load factor (pullup mode)")
     p.add_argument("--weight", type=_finite("weight"), default=250000.0, help="weight [lbf] (default 250,000)")
     p.add_argument("--vehicle", choices=("ghv", "wang-stengel"), default="ghv")
+    p.add_argument("--earth", choices=("flat", "spherical"), default="flat",
+                   help="GHV equations: flat Earth (default) or spherical rotating Earth (level/climb, heading east "
+                        "at the equator: includes the centrifugal relief)")
     p.add_argument("--objective", choices=("min_deflection", "min_fuel"), default="min_deflection",
                    help="picks among redundant controls (default min_deflection)")
     p.add_argument("--residuals", choices=("remove", "keep"), default="remove",
@@ -159,7 +162,7 @@ def _model(args):
         from .vehicles.wang_stengel import build as build_ws
         return build_ws()
     from .vehicles.ghv import build
-    return build("flat", aero_options=_aero_options(args))
+    return build(args.earth, aero_options=_aero_options(args))
 
 
 def _check_condition(args, mach, alt):

@@ -192,8 +192,8 @@ class TrimResult:
 
 def _vehicle(model):
     v = model.info.get("vehicle")
-    if v == "ghv" and model.info.get("eom") != "flat_6dof":
-        raise GHVInputError(f"trim modes need the flat-Earth 6-DOF GHV (got {model.info.get('eom')}); "
+    if v == "ghv" and model.info.get("eom") not in ("flat_6dof", "spherical_6dof"):
+        raise GHVInputError(f"trim modes need a 6-DOF GHV (got {model.info.get('eom')}); "
                             "write a custom TrimSpec for other models")
     if v not in ("ghv", "wang-stengel"):
         raise GHVInputError(f"trim modes know the 'ghv' and 'wang-stengel' vehicles, not {v!r}")
@@ -209,7 +209,8 @@ def _speed_of_sound(model, altitude_ft):
 
 
 def make_spec(model, mode="level", mach=None, altitude_ft=None, weight_lbf=250000.0, gamma_rad=0.0,
-              bank_rad=None, turn_rate_rad_s=None, load_factor=None, objective="min_deflection"):
+              bank_rad=None, turn_rate_rad_s=None, load_factor=None, objective="min_deflection",
+              heading_rad=np.pi / 2, latitude_rad=0.0):
     """A :class:`TrimSpec` for one of the standard modes.
 
     Parameters
@@ -222,6 +223,12 @@ def make_spec(model, mode="level", mach=None, altitude_ft=None, weight_lbf=25000
         The flight condition.
     weight_lbf : float
         Vehicle weight (GHV; the Wang-Stengel model has a fixed mass).
+    heading_rad, latitude_rad : float
+        Spherical rotating-Earth 6-DOF only ('level' and 'climb'): the flight's heading (default
+        east) and latitude (default the equator).  The trim is steady relative to the local NED
+        frame: the body turns with the Earth and follows the curvature (Euler-angle rates zero),
+        so the lift needed includes the centrifugal relief (V^2/r ~ g/3 at Mach 15) and the
+        Coriolis term.
     """
     from .mass import MassModel  # noqa: F401  (import check for the data)
     if mode not in MODES[:-1]:
@@ -252,6 +259,9 @@ def make_spec(model, mode="level", mach=None, altitude_ft=None, weight_lbf=25000
                                "elevator": -0.005}, condition=cond)
     from .frames import quaternion_from_euler
     cond["weight_lbf"] = weight_lbf
+    if model.info.get("eom") == "spherical_6dof":
+        return _spherical_spec(model, mode, V, altitude_ft, weight_lbf, gamma_rad, heading_rad, latitude_rad,
+                               objective, cond)
     alpha0 = 2.0 * DEG
     phi0 = 0.0
     fixed = {"north": 0.0, "east": 0.0, "altitude": altitude_ft, "weight": weight_lbf}
@@ -294,6 +304,26 @@ def make_spec(model, mode="level", mach=None, altitude_ft=None, weight_lbf=25000
              "throttle": 0.5, "right_elevon": -5 * DEG, "left_elevon": -5 * DEG}
     return TrimSpec(mode, fixed=fixed, bounds={"alpha": ALPHA_LIMITS_RAD}, derivatives=derivs, outputs=outputs,
                     objective=objective, guess=guess, links=links, condition=cond)
+
+
+def _spherical_spec(model, mode, V, altitude_ft, weight_lbf, gamma_rad, heading_rad, latitude_rad, objective, cond):
+    from .frames import quaternion_from_euler
+    if mode not in ("level", "climb"):
+        raise GHVInputError(f"mode {mode!r}: the spherical-Earth trim does 'level' and 'climb' only")
+    cond.update({"gamma_deg": gamma_rad * RAD2DEG, "heading_deg": heading_rad * RAD2DEG,
+                 "latitude_deg": latitude_rad * RAD2DEG, "earth": "spherical, rotating"})
+    fixed = {"latitude": latitude_rad, "longitude": 0.0, "altitude": altitude_ft, "weight": weight_lbf}
+    derivs = {n: 0.0 for n in ("u", "v", "w", "p", "q", "r")}
+    if "thrust" in model.states:
+        derivs["thrust"] = 0.0
+    outputs = {"mach": cond["mach"], "gamma": gamma_rad, "beta": 0.0, "psi": heading_rad, "quaternion_norm": 1.0,
+               "phi_dot": 0.0, "theta_dot": 0.0, "psi_dot": 0.0}
+    alpha0 = 2.0 * DEG
+    q = np.asarray(quaternion_from_euler(0.0, alpha0 + gamma_rad, heading_rad)).ravel()
+    guess = {"u": V * np.cos(alpha0), "w": V * np.sin(alpha0), "q0": q[0], "q1": q[1], "q2": q[2], "q3": q[3],
+             "throttle": 0.5, "right_elevon": -5 * DEG, "left_elevon": -5 * DEG}
+    return TrimSpec(mode, fixed=fixed, bounds={"alpha": ALPHA_LIMITS_RAD}, derivatives=derivs, outputs=outputs,
+                    objective=objective, guess=guess, condition=cond)
 
 
 def level(model, mach, altitude_ft, **kw):
@@ -514,7 +544,9 @@ def diagnose(result):
         if s.unit == "rad" and (f"{s.name} at upper bound" in active or f"{s.name} at lower bound" in active):
             reasons.append(f"{'elevon' if 'elev' in s.name else s.name}: {s.name} at its "
                            f"{s.upper * RAD2DEG:g} deg limit; the pitching moment cannot be trimmed")
-    if "alpha at upper bound" in active or "alpha at lower bound" in active:
+    alpha = result._get("alpha")
+    near = np.isfinite(alpha) and min(abs(alpha - ALPHA_LIMITS_RAD[0]), abs(alpha - ALPHA_LIMITS_RAD[1])) < 0.5 * DEG
+    if "alpha at upper bound" in active or "alpha at lower bound" in active or near:
         reasons.append(f"alpha: at the {ALPHA_LIMITS_RAD[0] * RAD2DEG:g}..{ALPHA_LIMITS_RAD[1] * RAD2DEG:g} deg "
                        "limit of the aerodynamic data; lift cannot balance the weight")
     if "dynamic_pressure" in m.outputs:
@@ -522,7 +554,7 @@ def diagnose(result):
         if not CORRIDOR_PSF[0] <= q <= CORRIDOR_PSF[1]:
             reasons.append(f"corridor: dynamic pressure {q:.0f} psf is outside the {CORRIDOR_PSF[0]:g}-"
                            f"{CORRIDOR_PSF[1]:g} psf corridor")
-    if not reasons:
+    if not reasons or all(r.startswith("corridor:") for r in reasons):
         reasons.append(f"the trim equations have no solution within the bounds (IPOPT: {result.solver_status}, "
                        f"max residual {result.max_residual:.3g})")
     return reasons

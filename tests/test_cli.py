@@ -182,3 +182,12 @@ def test_sweep_csv_and_plot(tmp_path):
     assert lines[0].startswith("mach,altitude_ft,dynamic_pressure_psf") and len(lines) == 9
     assert (tmp_path / "s.png").stat().st_size > 1000
     assert "trim 8/8" in r.stderr
+
+
+def test_trim_on_the_spherical_earth():
+    a = json.loads(run("trim", "--mach", "15", "--alt", "110000", "--json").stdout)
+    b = json.loads(run("trim", "--mach", "15", "--alt", "110000", "--earth", "spherical", "--json").stdout)
+    assert b["status"] == "trimmed" and b["alpha_deg"] < a["alpha_deg"] - 0.5
+    assert b["options"]["earth"] == "spherical"
+    r = run("trim", "--mach", "5", "--alt", "65000", "--earth", "spherical", "--mode", "turn", "--bank", "20")
+    assert r.returncode == 2 and "'level' and 'climb' only" in r.stderr

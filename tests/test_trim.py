@@ -163,3 +163,29 @@ def test_sweep_grid_reports_why(flat, tmp_path):
     res.plot_feasibility(tmp_path / "map.png")
     res.to_json(tmp_path / "sweep.json")
     assert (tmp_path / "map.png").stat().st_size > 1000 and (tmp_path / "sweep.json").exists()
+
+
+def test_spherical_earth_trim_includes_centrifugal_relief(spherical, flat):
+    """Eastward level flight at the equator: the body pitches down at Omega + V/r to follow the curvature,
+    and lift balances gravity less the centripetal acceleration of the inertial speed V + Omega r."""
+    r15 = trim.solve_trim(spherical, trim.level(spherical, 15.0, 110000.0))
+    info = spherical.info
+    R, mu, W = info["radius_ft"] + 110000.0, info["mu_ft3_s2"], info["rotation_rad_s"]
+    V, a, m = r15.output("airspeed"), r15.output("alpha"), r15.output("mass")
+    assert r15.state("q") == pytest.approx(-(W + V / R), rel=1e-9)
+    assert r15.output("psi") == pytest.approx(np.pi / 2) and abs(r15.output("gamma")) < 1e-12
+    lift = r15.output("lift") * np.cos(0.0) + r15.output("thrust_out") * np.sin(a)
+    # lift + drag components normal to the flight path: at gamma = 0 the normal is vertical
+    assert lift == pytest.approx(m * (mu / R ** 2 - (V + W * R) ** 2 / R), rel=1e-6)
+    flat15 = trim.solve_trim(flat, trim.level(flat, 15.0, 110000.0))
+    assert r15.output("alpha") < flat15.output("alpha") - 0.5 * D     # a third of the weight is relieved
+    # at low speed the two Earths agree closely
+    s2, f2 = (trim.solve_trim(m_, trim.level(m_, 0.8, 30000.0)) for m_ in (spherical, flat))
+    # (eastward at the equator the Coriolis 2 Omega V / g and Omega^2 r / g relieve ~0.7 % of the lift, and
+    # gravity is 0.3 % weaker at 30,000 ft: the spherical trim needs slightly less alpha)
+    assert 0.0 < f2.output("alpha") - s2.output("alpha") < 0.1 * D
+    # at Mach 0.6, 20,000 ft lift runs out at the 12 deg limit of the data: the diagnosis says so
+    low = trim.solve_trim(flat, trim.level(flat, 0.6, 20000.0), raise_on_failure=False)
+    assert not low.success and any(r.startswith("alpha:") for r in low.reasons)
+    with pytest.raises(GHVInputError, match="'level' and 'climb' only"):
+        trim.make_spec(spherical, "pullup", 5.0, 65000.0, load_factor=2.0)
