@@ -384,7 +384,7 @@ def _write_solution(sol, out, plot, problem):
     if out is not None:
         {".csv": sol.to_csv, ".json": sol.to_json, ".mat": sol.to_mat}[out.suffix.lower()](out)
     if plot:
-        sol.plot(plot, corridor_psf=getattr(problem, "corridor_psf", None))
+        sol.plot(plot, corridor_psf=problem.corridor_psf)
 
 
 def make_parser():

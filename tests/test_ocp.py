@@ -184,3 +184,17 @@ def test_every_shipped_problem_file_is_valid(path):
     p = problem_file.load(path)
     assert p.phases and p.objective
     Transcribed(p)      # the NLP builds (units, names and bounds all resolve)
+
+
+def test_mesh_tolerance_and_corridor_keys(tmp_path):
+    path = _write(tmp_path, BASE.replace('intervals = 100', 'intervals = 100\nmesh_tolerance = -1'))
+    with pytest.raises(problem_file.ProblemFileError, match="problem.mesh_tolerance': must be positive"):
+        problem_file.load(path)
+    path = _write(tmp_path, BASE.replace('intervals = 100', 'intervals = 100\ncorridor_psf = [500, "x"]'))
+    with pytest.raises(problem_file.ProblemFileError, match=r"corridor_psf\[1\]'"):
+        problem_file.load(path)
+    path = _write(tmp_path, BASE.replace('intervals = 100', 'intervals = 40\nmesh_tolerance = 1e-3\ncorridor_psf = [500, 2260]'))
+    p = problem_file.load(path)
+    assert p.mesh_tolerance == 1e-3 and p.corridor_psf == [500, 2260]
+    s, rounds = refine(p, tol=p.mesh_tolerance)
+    assert rounds[-1].max_error <= 1e-3 and s.problem.corridor_psf == [500, 2260]   # survives refinement

@@ -135,6 +135,9 @@ class Problem:
     objective: Objective
     description: str = ""
     ipopt_options: dict = field(default_factory=dict)
+    mesh_tolerance: float = None      # refine the mesh to this scaled interval error (None: no refinement)
+    corridor_psf: list = None         # dynamic-pressure lines drawn on the plots
+    source: str = ""                  # the problem file, if any
 
     def __post_init__(self):
         if not self.phases:

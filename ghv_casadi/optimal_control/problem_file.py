@@ -159,6 +159,13 @@ def load(path, overrides=None):
     r.check_keys(prob, PROBLEM_KEYS, "problem")
     if "name" not in prob:
         r.fail("problem.name", "missing")
+    if "mesh_tolerance" in prob and not (r.number(prob["mesh_tolerance"], "problem.mesh_tolerance") > 0):
+        r.fail("problem.mesh_tolerance", "must be positive")
+    if "corridor_psf" in prob:
+        if not isinstance(prob["corridor_psf"], list):
+            r.fail("problem.corridor_psf", "expected a list of dynamic pressures [psf]")
+        for i, q in enumerate(prob["corridor_psf"]):
+            r.number(q, f"problem.corridor_psf[{i}]")
     base = {k: prob[k] for k in ("model", "transcription", "intervals", "degree") if k in prob}
     base.update({k: v for k, v in (overrides or {}).items() if v is not None})
     phase_tables = doc.get("phase") or [{k: doc[k] for k in ("time", "initial", "final", "bounds", "path", "guess")
@@ -205,11 +212,8 @@ def load(path, overrides=None):
                 r.fail("objective", f"unknown state {name!r}; valid: {', '.join(phases[ph].model.states.names)}")
             objective = Objective("final", name, sense, ph)
     ipopt = doc.get("ipopt", {})
-    problem = Problem(prob["name"], phases, objective, prob.get("description", ""), ipopt)
-    problem.mesh_tolerance = prob.get("mesh_tolerance")
-    problem.corridor_psf = prob.get("corridor_psf")
-    problem.source = str(path)
-    return problem
+    return Problem(prob["name"], phases, objective, prob.get("description", ""), ipopt,
+                   mesh_tolerance=prob.get("mesh_tolerance"), corridor_psf=prob.get("corridor_psf"), source=str(path))
 
 
 def _phase(r, pt, model, mname, opts, pre, name):

@@ -163,7 +163,7 @@ class Solution:
                     names.append(col)
                     cols.append((kind, s.name, RAD2DEG if s.unit == "rad" else 1.0))
         rows = []
-        for pi, ps in enumerate(self.phases):
+        for ps in self.phases:
             t, x, u, y = ps.dense(per_interval)
             m = ps.model
             for k in range(len(t)):

@@ -6,7 +6,7 @@ are constraints.  The dynamics at all points of a phase are evaluated by one ``F
 """
 import sys
 import time
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 
 import casadi as ca
 import numpy as np
@@ -37,7 +37,6 @@ class _PhaseLayout:
     it0: int = -1
     itf: int = -1
     t_scale: float = 1.0
-    g_slices: dict = field(default_factory=dict)
 
 
 class _Progress(ca.Callback):
@@ -85,7 +84,12 @@ class _Progress(ca.Callback):
 
 
 class Transcribed:
-    """The NLP of a problem: build once, solve (with warm starts), and read solutions back."""
+    """The NLP of a problem: build once, solve (with warm starts), and read solutions back.
+
+    ``symbolic='MX'`` (default) keeps the dynamics as one mapped SX Function in an MX graph: fast to
+    build, ~2x slower per IPOPT iteration than ``'SX'``, which expands everything and builds the
+    exact Hessian symbolically (0.6 s for the shuttle at 100 Hermite-Simpson intervals).
+    """
 
     def __init__(self, problem, symbolic="MX"):
         self.problem = problem
@@ -152,11 +156,10 @@ class Transcribed:
         if obj.kind == "final_time":
             last = self.layouts[-1]
             J = w[last.itf]
-        scale_J = 1.0
         J = J if obj.sense == "min" else -J
         self.g = ca.vertcat(*g)
         self.lbg, self.ubg = np.concatenate(lbg), np.concatenate(ubg)
-        self.f = J * scale_J
+        self.f = J
         self.w = w
         self.nlp = {"x": w, "f": self.f, "g": self.g}
         self.evaluate_g = ca.Function("g", [w], [self.g])
