@@ -132,6 +132,8 @@ BASE = SHUTTLE.read_text()
      "final.altitude.value", "unit 'furlong' does not fit 'ft'"),
     (lambda t: t.replace('maximize = "latitude"', 'maximize = "happiness"'), "objective", "unknown state 'happiness'"),
     (lambda t: t.replace('[final]', '[final]\nmach = { value = 3, unit = "-" }'), "final.mach", "has no such signal"),
+    (lambda t: t.replace('[final]', '[final]\ndynamic_pressure = { value = 3, unit = "ft" }'), "final.dynamic_pressure.value",
+     "unit 'ft' does not fit 'lbf/ft^2'"),
 ])
 def test_problem_file_errors_name_file_key_and_reason(tmp_path, edit, key, reason):
     path = _write(tmp_path, edit(BASE))
@@ -198,3 +200,16 @@ def test_mesh_tolerance_and_corridor_keys(tmp_path):
     assert p.mesh_tolerance == 1e-3 and p.corridor_psf == [500, 2260]
     s, rounds = refine(p, tol=p.mesh_tolerance)
     assert rounds[-1].max_error <= 1e-3 and s.problem.corridor_psf == [500, 2260]   # survives refinement
+
+
+def test_boundary_conditions_on_outputs(hermite_simpson):
+    """A final dynamic pressure instead of a final altitude: the solution meets it exactly."""
+    p = _load(intervals=60)
+    ph = p.phases[0]
+    final = {k: v for k, v in ph.final.items() if k != "altitude"}
+    q_end = 250.0
+    p = replace(p, phases=[replace(ph, final=final, final_outputs={"dynamic_pressure": (q_end, q_end)}, mesh=None)])
+    s = Transcribed(p).solve()
+    ps = s.phases[0]
+    y = np.asarray(ps.model.f(ps.x[:, -1], ps.u[:, -1], ps.phase.params)[1]).ravel()
+    assert y[ps.model.outputs.index("dynamic_pressure")] == pytest.approx(q_end, rel=1e-8)

@@ -111,6 +111,33 @@ NOTEBOOKS = {
                  "ax.plot(t0, y0[k], label='no limit'); ax.plot(t, y[k], label='q <= 70')\n"
                  "ax.set_xlabel('t [s]'); ax.set_ylabel('heating rate [BTU/(ft^2 s)]'); ax.legend()"),
     ],
+    "ghv_reentry.ipynb": [
+        ("markdown", "# GHV reentry glide (without the pitch-trim constraint)\n\nFrom Mach 10 at 60 km (seed 002's "
+                     "condition) to Mach 3 at 80,000 ft, maximum downrange, on the rotating spherical Earth, with "
+                     "q-bar <= 2260 psf, heating <= 60 BTU/(ft^2 s) and load factor <= 2.5 "
+                     "(`ocp/reentry_untrimmed.toml`). The issue's problem also asks for pitch trim with the "
+                     "elevons at every node; that version does not converge yet (see the last cell)."),
+        ("code", "import numpy as np\nimport matplotlib.pyplot as plt\nfrom ghv_casadi.data import ocp_dir\n"
+                 "from ghv_casadi.optimal_control import problem_file\nfrom ghv_casadi.optimal_control.solve import Transcribed\n"
+                 "p = problem_file.load(ocp_dir() / 'reentry_untrimmed.toml', {'intervals': 30})\n"
+                 "s = Transcribed(p).solve()\n"
+                 "print(s.status, f'downrange {np.degrees(s.objective):.2f} deg of longitude, t_f = {s.final_time_s:.0f} s, '\n"
+                 "      f'{s.iterations} iterations, {s.solve_wall_s:.1f} s')"),
+        ("code", "fig = s.plot()"),
+        ("markdown", "Path constraints along the glide, and the forward simulation of the optimal controls:"),
+        ("code", "ps = s.phases[0]\nt, x, u, y = ps.dense()\nm = ps.model\n"
+                 "fig, axes = plt.subplots(1, 3, figsize=(13, 3.2))\n"
+                 "for ax, name, lim in zip(axes, ('dynamic_pressure', 'heating_rate', 'load_factor'), (2260, 60, 2.5)):\n"
+                 "    ax.plot(t, y[m.outputs.index(name)]); ax.axhline(lim, color='r', ls='--')\n"
+                 "    ax.set_title(f'{name} [{m.outputs[name].unit}]', fontsize=9); ax.set_xlabel('t [s]')\n"
+                 "runs, worst = s.simulate()\nprint('max scaled deviation of the simulation from the collocation:', worst)"),
+        ("markdown", "How far from pitch trim is this optimum? The pitching-moment coefficient about the c.g. "
+                     "with the elevons as flown (a trimmed trajectory needs Cm_cg = 0 with |elevon| <= 20 deg):"),
+        ("code", "cm = y[m.outputs.index('Cm_cg')]\nmach = y[m.outputs.index('mach')]\n"
+                 "fig, ax = plt.subplots(figsize=(6, 3))\nax.plot(mach, cm); ax.axhline(0, color='k', lw=0.8)\n"
+                 "ax.set_xlabel('Mach'); ax.set_ylabel('Cm about the c.g.'); ax.invert_xaxis()\n"
+                 "print('max |Cm_cg| along the untrimmed optimum:', np.abs(cm).max())"),
+    ],
 }
 
 

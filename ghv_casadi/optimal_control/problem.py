@@ -30,6 +30,10 @@ class Phase:
         Bounds of the phase's start and end times; equal bounds fix them.
     initial, final : dict
         ``{state name: (lower, upper)}`` at the phase's start and end.
+    initial_outputs, final_outputs : dict
+        ``{output name: (lower, upper)}`` at the phase's start and end (e.g. a final Mach number, or
+        the Mach number where a phase hands over to the next).  With Radau collocation the start has
+        no control of its own; the first collocation point's control is used there.
     state_bounds, control_bounds : dict
         ``{name: (lower, upper)}`` over the whole phase (intersected with the signal table's).
     path : dict
@@ -56,6 +60,8 @@ class Phase:
     guess: dict = field(default_factory=dict)
     params: object = None
     mesh: object = None
+    initial_outputs: dict = field(default_factory=dict)
+    final_outputs: dict = field(default_factory=dict)
 
     def __post_init__(self):
         if self.transcription not in TRANSCRIPTIONS:
@@ -68,7 +74,9 @@ class Phase:
         for where, table, names in (("initial", m.states, self.initial), ("final", m.states, self.final),
                                     ("state_bounds", m.states, self.state_bounds),
                                     ("control_bounds", m.controls, self.control_bounds),
-                                    ("path", m.outputs, self.path)):
+                                    ("path", m.outputs, self.path),
+                                    ("initial_outputs", m.outputs, self.initial_outputs),
+                                    ("final_outputs", m.outputs, self.final_outputs)):
             for name, (lo, hi) in names.items():
                 table.index(name)
                 if lo > hi:

@@ -20,8 +20,8 @@ Schema (every dimensioned value carries its unit; angles may be given in ``deg``
     initial = { value = 0, unit = "s" }
     final = { lower = 500, upper = 4000, guess = 2000, unit = "s" }
 
-    [initial]                            # boundary conditions: value (fixed) or lower/upper (bounded)
-    altitude = { value = 260000, unit = "ft" }
+    [initial]                            # boundary conditions: value (fixed) or lower/upper (bounded),
+    altitude = { value = 260000, unit = "ft" }   # on states or on outputs (e.g. mach = { value = 3 })
     [final]
     gamma = { value = -5, unit = "deg" }
     [bounds]                             # over the whole trajectory, states or controls
@@ -232,22 +232,27 @@ def _phase(r, pt, model, mname, opts, pre, name):
     (tf, tf_guess) = r.bound(time["final"], "s", pre + "time.final", allow_guess=True) if "final" in time else \
         ((1.0, 1e5), None)
 
-    def named(section, table, allow=False):
-        out = {}
+    def named(section, table, outputs=None):
+        """``{name: bound}`` of ``table`` (and, when given, of ``outputs`` as a second dict)."""
+        out, out_y = {}, {}
         sec = pt.get(section, {})
         if not isinstance(sec, dict):
             r.fail(pre + section, "expected a table")
         for key, entry in sec.items():
             full = f"{pre}{section}.{key}"
-            if key not in table:
+            if key in table:
+                out[key] = r.bound(entry, table[key].unit, full)
+            elif outputs is not None and key in outputs:
+                out_y[key] = r.bound(entry, outputs[key].unit, full)
+            else:
+                valid = table.names + (outputs.names if outputs is not None else [])
                 r.fail(full, f"{mname} has no such {'output' if section == 'path' else 'signal'}; valid: "
-                             f"{', '.join(table.names)}")
-            out[key] = r.bound(entry, table[key].unit, full)
-        return out
+                             f"{', '.join(valid)}")
+        return (out, out_y) if outputs is not None else out
 
     m = model
-    initial = named("initial", m.states)
-    final = named("final", m.states)
+    initial, initial_y = named("initial", m.states, m.outputs)
+    final, final_y = named("final", m.states, m.outputs)
     bounds = pt.get("bounds", {})
     sb, cb = {}, {}
     for key, entry in bounds.items():
@@ -282,4 +287,5 @@ def _phase(r, pt, model, mname, opts, pre, name):
         guess["final_time_s"] = tf_guess
     if mname == "ghv_point_mass_glide":
         cb["throttle"] = (0.0, 0.0)          # unpowered
-    return Phase(m, name, intervals, tr, degree, t0, tf, initial, final, sb, cb, path_c, guess)
+    return Phase(m, name, intervals, tr, degree, t0, tf, initial, final, sb, cb, path_c, guess,
+                 initial_outputs=initial_y, final_outputs=final_y)

@@ -136,6 +136,15 @@ class Transcribed:
                 j = m.outputs.index(name)
                 s = m.outputs[name].scale
                 self._add(g, lbg, ubg, Y[j, :].T / s, lo / s, hi / s, (pi, "path", name))
+            ends = (("initial", ph.initial_outputs, 0, 0), ("final", ph.final_outputs, lay.npts - 1, lay.nupts - 1))
+            for where, names, kx, ku in ends:
+                if not names:
+                    continue
+                yb = m.f(X[:, kx], U[:, ku], ca.DM(ph.params))[1]
+                for name, (lo, hi) in names.items():
+                    j = m.outputs.index(name)
+                    sc = m.outputs[name].scale
+                    self._add(g, lbg, ubg, yb[j] / sc, lo / sc, hi / sc, (pi, f"{where} output", name))
             self._add(g, lbg, ubg, T / lay.t_scale, 1e-6, np.inf, (pi, "duration", None))
             if obj.kind == "integral":
                 j = m.outputs.index(obj.name)
@@ -292,7 +301,8 @@ class Transcribed:
             (pi, kind, name), node = self.g_info[k]
             lay = self.layouts[pi]
             what = {"defects": "dynamics defect", "path": f"path constraint {name}", "link": f"phase link {name}",
-                    "duration": "phase duration > 0"}[kind]
+                    "duration": "phase duration > 0", "initial output": f"initial {name}",
+                    "final output": f"final {name}"}[kind]
             out.append(f"phase {pi} ({lay.phase.name}): {what} at node {node}: violated by {viol[k]:.3g} (scaled)")
         active = []
         for k in range(self.nvar):

@@ -1,0 +1,55 @@
+"""How the GHV glide (ocp/reentry_untrimmed.toml) scales with the number of nodes.
+
+Usage: ``python bench/bench_reentry.py [--out bench/results]``; writes ``reentry.json`` and ``reentry.png``.
+"""
+import argparse
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+from _common import write_results  # noqa: E402
+
+
+def main():
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--out", default=str(Path(__file__).resolve().parent / "results"))
+    args = ap.parse_args()
+    from ghv_casadi.data import ocp_dir
+    from ghv_casadi.optimal_control import problem_file
+    from ghv_casadi.optimal_control.solve import Transcribed
+    res = {}
+    for n in (25, 50, 100):
+        t0 = time.perf_counter()
+        s = Transcribed(problem_file.load(ocp_dir() / "reentry_untrimmed.toml", {"intervals": n})).solve()
+        res[f"n{n}_nodes"] = s.nodes
+        res[f"n{n}_total_s"] = time.perf_counter() - t0
+        res[f"n{n}_iterations"] = s.iterations
+        res[f"n{n}_s_per_iteration"] = s.solve_wall_s / s.iterations
+        res[f"n{n}_downrange_deg"] = float(np.degrees(s.objective))
+    write_results(res, args.out, "reentry", _plot)
+
+
+def _plot(res, path):
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    from ghv_casadi.plots import save
+    ns = [25, 50, 100]
+    nodes = [res[f"n{n}_nodes"] for n in ns]
+    fig, ax = plt.subplots(figsize=(6, 3.4))
+    ax.loglog(nodes, [res[f"n{n}_total_s"] for n in ns], "o-", label="total [s]")
+    ax.loglog(nodes, [1e3 * res[f"n{n}_s_per_iteration"] for n in ns], "s-", label="per IPOPT iteration [ms]")
+    ax.set_xlabel("nodes (Hermite-Simpson)")
+    ax.set_title("GHV glide (reentry_untrimmed.toml): cost vs nodes", fontsize=10)
+    ax.grid(alpha=0.3, which="both")
+    ax.legend(fontsize=8)
+    fig.tight_layout()
+    save(fig, path)
+
+
+if __name__ == "__main__":
+    main()
