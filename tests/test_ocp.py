@@ -213,3 +213,21 @@ def test_boundary_conditions_on_outputs(hermite_simpson):
     ps = s.phases[0]
     y = np.asarray(ps.model.f(ps.x[:, -1], ps.u[:, -1], ps.phase.params)[1]).ravel()
     assert y[ps.model.outputs.index("dynamic_pressure")] == pytest.approx(q_end, rel=1e-8)
+
+
+def test_ghv_glide_converges_and_survives_forward_simulation():
+    """ocp/reentry_untrimmed.toml with its mesh refinement: Mach 3 at 80,000 ft, path limits held, and the
+    optimal controls flown open loop stay close to the collocated path."""
+    p = problem_file.load(ocp_dir() / "reentry_untrimmed.toml")
+    s, rounds = refine(p, tol=p.mesh_tolerance)
+    assert s.converged and rounds[-1].max_error <= p.mesh_tolerance
+    ps = s.phases[0]
+    m = ps.model
+    y = np.asarray(m.f.map(ps.x.shape[1])(ps.x, ps.u, np.tile(ps.phase.params[:, None], (1, ps.x.shape[1])))[1])
+    assert y[m.outputs.index("mach"), -1] == pytest.approx(3.0, abs=1e-6)
+    assert y[m.outputs.index("dynamic_pressure")].max() <= 2260 * (1 + 1e-6)
+    assert y[m.outputs.index("heating_rate")].max() <= 60 * (1 + 1e-6)
+    assert y[m.outputs.index("load_factor")].max() <= 2.5 * (1 + 1e-6)
+    assert 20.0 < np.degrees(s.objective) < 30.0            # about 1,500 nmi of downrange
+    _, worst = s.simulate()
+    assert worst < 0.1

@@ -118,11 +118,11 @@ NOTEBOOKS = {
                      "(`ocp/reentry_untrimmed.toml`). The issue's problem also asks for pitch trim with the "
                      "elevons at every node; that version does not converge yet (see the last cell)."),
         ("code", "import numpy as np\nimport matplotlib.pyplot as plt\nfrom ghv_casadi.data import ocp_dir\n"
-                 "from ghv_casadi.optimal_control import problem_file\nfrom ghv_casadi.optimal_control.solve import Transcribed\n"
-                 "p = problem_file.load(ocp_dir() / 'reentry_untrimmed.toml', {'intervals': 30})\n"
-                 "s = Transcribed(p).solve()\n"
-                 "print(s.status, f'downrange {np.degrees(s.objective):.2f} deg of longitude, t_f = {s.final_time_s:.0f} s, '\n"
-                 "      f'{s.iterations} iterations, {s.solve_wall_s:.1f} s')"),
+                 "from ghv_casadi.optimal_control import problem_file\nfrom ghv_casadi.optimal_control.mesh import refine\n"
+                 "p = problem_file.load(ocp_dir() / 'reentry_untrimmed.toml')\n"
+                 "s, rounds = refine(p, tol=p.mesh_tolerance)   # coarse meshes do not survive the forward simulation\n"
+                 "for r in rounds:\n    print('mesh', r.intervals, f'max interval error {r.max_error:.1e}')\n"
+                 "print(s.status, f'downrange {np.degrees(s.objective):.2f} deg of longitude, t_f = {s.final_time_s:.0f} s')"),
         ("code", "fig = s.plot()"),
         ("markdown", "Path constraints along the glide, and the forward simulation of the optimal controls:"),
         ("code", "ps = s.phases[0]\nt, x, u, y = ps.dense()\nm = ps.model\n"
