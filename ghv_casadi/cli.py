@@ -301,9 +301,13 @@ def cmd_sweep(args):
     model = _model(args)
     total = len(machs) * len(alts or qbars)
 
+    tty = sys.stderr.isatty()
+
     def progress(done, n):
-        if not args.json and sys.stderr.isatty() or done == n or done % 50 == 0:
+        if tty:
             print(f"\rtrim {done}/{n}", end="" if done < n else "\n", file=sys.stderr, flush=True)
+        elif done == n or done % 50 == 0:
+            print(f"trim {done}/{n}", file=sys.stderr, flush=True)
 
     opts = _spec_options(args)
     res = sweep(model, machs, altitudes_ft=alts, qbars_psf=qbars, mode=args.mode, progress=progress, **opts)

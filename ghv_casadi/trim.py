@@ -230,7 +230,6 @@ def make_spec(model, mode="level", mach=None, altitude_ft=None, weight_lbf=25000
         so the lift needed includes the centrifugal relief (V^2/r ~ g/3 at Mach 15) and the
         Coriolis term.
     """
-    from .mass import MassModel  # noqa: F401  (import check for the data)
     if mode not in MODES[:-1]:
         raise GHVInputError(f"mode: {mode!r} is not one of {', '.join(MODES[:-1])}")
     if objective not in OBJECTIVES:
@@ -560,12 +559,11 @@ def diagnose(result):
     return reasons
 
 
-_PROBLEMS = {}
-
-
 def solve_trim(model, spec, warm=None, raise_on_failure=True, **kw):
-    """Solve ``spec`` on ``model``, reusing the NLP of an earlier call with the same structure."""
-    key = (id(model), spec.structure())
-    if key not in _PROBLEMS:
-        _PROBLEMS[key] = TrimProblem(model, spec, **kw)
-    return _PROBLEMS[key].solve(spec, warm=warm, raise_on_failure=raise_on_failure)
+    """Solve ``spec`` on ``model``, reusing the NLP of an earlier call with the same structure (kept on
+    the model, so it lives exactly as long as the model)."""
+    cache = model.__dict__.setdefault("_trim_problems", {})
+    key = (spec.structure(), tuple(sorted(kw.get("ipopt_options", {}).items())))
+    if key not in cache:
+        cache[key] = TrimProblem(model, spec, **kw)
+    return cache[key].solve(spec, warm=warm, raise_on_failure=raise_on_failure)

@@ -189,3 +189,13 @@ def test_spherical_earth_trim_includes_centrifugal_relief(spherical, flat):
     assert not low.success and any(r.startswith("alpha:") for r in low.reasons)
     with pytest.raises(GHVInputError, match="'level' and 'climb' only"):
         trim.make_spec(spherical, "pullup", 5.0, 65000.0, load_factor=2.0)
+
+
+def test_wang_stengel_result_reports_its_weight():
+    ws = wang_stengel_model()
+    d = trim.solve_trim(ws, trim.level(ws, 15.0, 110000.0)).to_dict()
+    assert d["weight_lbf"] == pytest.approx(9375.0 * 32.1741)
+    r, V = 20903500.0 + 110000.0, d["velocity_ft_s"]
+    # the gamma equation at gamma = 0: L + T sin(alpha) = m (mu / r^2 - V^2 / r), gravity less the centrifugal relief
+    assert d["lift_lbf"] + d["thrust_lbf"] * np.sin(np.radians(d["alpha_deg"])) == pytest.approx(
+        9375.0 * (1.39e16 / r ** 2 - V ** 2 / r), rel=1e-6)

@@ -92,5 +92,6 @@ def build(path=None):
     y = ca.vertcat(M, qbar, L, D, T, Myy, CL, CD, CT, CMa + CMq + CMd, (L + T * ca.sin(a)) / (m * c["g_ft_s2"]))
     f = ca.Function("wang_stengel", [x, u, p], [xdot, y], ["x", "u", "p"], ["xdot", "y"])
     info = {"vehicle": "wang-stengel", "source": require(doc, "source", path, str),
+            "mass_slug": c["mass_slug"], "g_ft_s2": c["g_ft_s2"],
             "engine_damping": c["engine_damping"], "engine_natural_frequency_rad_s": c["engine_natural_frequency_rad_s"]}
     return Model("wang_stengel", f, states, controls, [], outputs, [], info)
