@@ -219,3 +219,31 @@ def test_malformed_mass_and_propulsion_files_name_file_and_key(tmp_path, kind, k
     with pytest.raises(DataFileError, match=needle) as info:
         cls(path=path)
     assert str(path) in str(info.value)
+
+
+def test_model_cache_is_used_and_harmless(tmp_path, monkeypatch):
+    """The serialized model Function is reused; an unwritable or damaged cache only costs speed."""
+    from ghv_casadi.vehicles.ghv import build
+    monkeypatch.setenv("GHV_CASADI_CACHE", str(tmp_path / "c"))
+    a = build("flat")
+    files = list((tmp_path / "c").glob("ghv_flat6dof_*.casadi"))
+    assert len(files) == 1
+    b = build("flat")                                   # loaded from the cache
+    x, u = level_state(a), a.control(U0)
+    np.testing.assert_array_equal(a(x, u)[1], b(x, u)[1])
+    files[0].write_text("garbage")                      # damaged: rebuilt
+    c = build("flat")
+    np.testing.assert_array_equal(a(x, u)[1], c(x, u)[1])
+    blocker = tmp_path / "a_file"
+    blocker.write_text("")
+    monkeypatch.setenv("GHV_CASADI_CACHE", str(blocker / "cache"))   # cannot be created (OSError)
+    d = build("flat")
+    np.testing.assert_array_equal(a(x, u)[1], d(x, u)[1])
+    import casadi
+
+    def refuse(self, *args):
+        raise RuntimeError("cannot write")
+    monkeypatch.setenv("GHV_CASADI_CACHE", str(tmp_path / "other"))
+    monkeypatch.setattr(casadi.Function, "save", refuse)           # CasADi's own write error
+    e = build("flat")
+    np.testing.assert_array_equal(a(x, u)[1], e(x, u)[1])

@@ -239,7 +239,7 @@ def _cached_function(name, key_parts, make):
         tmp = path.with_suffix(f".{os.getpid()}.tmp")
         f.save(str(tmp))
         os.replace(tmp, path)
-    except OSError:
+    except (OSError, RuntimeError):   # CasADi reports an unwritable file as RuntimeError
         pass       # a read-only cache folder only costs speed
     return f
 
