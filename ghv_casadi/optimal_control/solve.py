@@ -114,7 +114,16 @@ class Transcribed:
 
     # ----------------------------------------------------------------------------- NLP
     def _build(self):
-        w = ca.MX.sym("w", self.nvar) if self.symbolic == "MX" else ca.SX.sym("w", self.nvar)
+        sym = ca.MX if self.symbolic == "MX" else ca.SX
+        w = sym.sym("w", self.nvar)
+        self.g, self.f, self.lbg, self.ubg, self.g_info = self._assemble(w, _ModelValues())
+        self.w = w
+        self.nlp = {"x": w, "f": self.f, "g": self.g}
+        self.evaluate_g = ca.Function("g", [w], [self.g])
+
+    def _assemble(self, w, values):
+        """g, f and the bounds of g for the variables ``w``; ``values`` gives the dynamics and outputs
+        at the points (the model itself, or symbols standing for them: see :mod:`.derivatives`)."""
         g, lbg, ubg, self.g_info = [], [], [], []
         J = 0.0
         obj = self.problem.objective
@@ -126,29 +135,24 @@ class Transcribed:
             t0 = w[lay.it0] * lay.t_scale
             tf = w[lay.itf] * lay.t_scale
             T = tf - t0
-            Xu = X[:, t.with_u.tolist()]
-            P = ca.repmat(ca.DM(ph.params), 1, lay.nupts)
-            F, Y = m.f.map(lay.nupts)(Xu, U, P)
+            F, Y = values.points(pi, lay, X[:, t.with_u.tolist()], U)
             D = t.defects(X, F, T)
             D = D / ca.repmat(ca.DM(np.tile(sx, D.shape[0] // lay.nx)), 1, D.shape[1])
             self._add(g, lbg, ubg, ca.vec(D), 0.0, 0.0, (pi, "defects", None))
             for name, (lo, hi) in ph.path.items():
-                j = m.outputs.index(name)
-                s = m.outputs[name].scale
-                self._add(g, lbg, ubg, Y[j, :].T / s, lo / s, hi / s, (pi, "path", name))
+                sc = m.outputs[name].scale
+                self._add(g, lbg, ubg, Y(name).T / sc, lo / sc, hi / sc, (pi, "path", name))
             ends = (("initial", ph.initial_outputs, 0, 0), ("final", ph.final_outputs, lay.npts - 1, lay.nupts - 1))
             for where, names, kx, ku in ends:
                 if not names:
                     continue
-                yb = m.f(X[:, kx], U[:, ku], ca.DM(ph.params))[1]
+                yb = values.boundary(pi, lay, where, X[:, kx], U[:, ku])
                 for name, (lo, hi) in names.items():
-                    j = m.outputs.index(name)
                     sc = m.outputs[name].scale
-                    self._add(g, lbg, ubg, yb[j] / sc, lo / sc, hi / sc, (pi, f"{where} output", name))
+                    self._add(g, lbg, ubg, yb(name) / sc, lo / sc, hi / sc, (pi, f"{where} output", name))
             self._add(g, lbg, ubg, T / lay.t_scale, 1e-6, np.inf, (pi, "duration", None))
             if obj.kind == "integral":
-                j = m.outputs.index(obj.name)
-                J = J + ca.dot(ca.DM(t.quadrature()), Y[j, :].T) * T
+                J = J + ca.dot(ca.DM(t.quadrature()), Y(obj.name).T) * T
             if pi == (obj.phase % len(self.layouts)) and obj.kind == "final":
                 i = m.states.index(obj.name)
                 J = J + X[i, -1] / sx[i]
@@ -163,15 +167,9 @@ class Transcribed:
                 self._add(g, lbg, ubg, t0 / lay.t_scale - w[prev.itf] * prev.t_scale / lay.t_scale, 0.0, 0.0,
                           (pi, "link", "time"))
         if obj.kind == "final_time":
-            last = self.layouts[-1]
-            J = w[last.itf]
+            J = w[self.layouts[-1].itf]
         J = J if obj.sense == "min" else -J
-        self.g = ca.vertcat(*g)
-        self.lbg, self.ubg = np.concatenate(lbg), np.concatenate(ubg)
-        self.f = J
-        self.w = w
-        self.nlp = {"x": w, "f": self.f, "g": self.g}
-        self.evaluate_g = ca.Function("g", [w], [self.g])
+        return ca.vertcat(*g), J, np.concatenate(lbg), np.concatenate(ubg), self.g_info
 
     def _add(self, g, lbg, ubg, expr, lo, hi, info):
         n = expr.shape[0]
@@ -311,6 +309,21 @@ class Transcribed:
         return {"status": stats["return_status"], "iterations": int(stats["iter_count"]),
                 "max_violation": float(viol.max()) if viol.size else 0.0, "violations": out or ["none above 1e-6"],
                 "active_bounds": active[:20], "active_bound_count": len(active)}
+
+
+class _ModelValues:
+    """Dynamics and outputs at the points from the model (one ``Function.map`` per phase)."""
+
+    def points(self, pi, lay, Xu, U):
+        m = lay.phase.model
+        P = ca.repmat(ca.DM(lay.phase.params), 1, lay.nupts)
+        F, Y = m.f.map(lay.nupts)(Xu, U, P)
+        return F, lambda name: Y[m.outputs.index(name), :]
+
+    def boundary(self, pi, lay, where, x, u):
+        m = lay.phase.model
+        y = m.f(x, u, ca.DM(lay.phase.params))[1]
+        return lambda name: y[m.outputs.index(name)]
 
 
 def _mid(lo, hi, default):
