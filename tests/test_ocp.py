@@ -231,3 +231,36 @@ def test_ghv_glide_converges_and_survives_forward_simulation():
     assert 20.0 < np.degrees(s.objective) < 30.0            # about 1,500 nmi of downrange
     _, worst = s.simulate()
     assert worst < 0.1
+
+
+@pytest.mark.parametrize("variant", ["hermite_simpson", "trapezoidal", "radau", "two_phases_path_integral"])
+def test_exact_derivatives_equal_automatic_differentiation(variant):
+    """The assembled Jacobian and Lagrangian Hessian (derivatives.py) equal CasADi's AD of g and f."""
+    import casadi as ca
+    if variant == "two_phases_path_integral":
+        p = _load(intervals=6)
+        ph = p.phases[0]
+        first = replace(ph, name="a", final={}, final_time_s=(100.0, 3000.0), mesh=None, intervals=5,
+                        path={"heating_rate": (0.0, 200.0)}, final_outputs={"dynamic_pressure": (0.0, 500.0)},
+                        guess={**ph.guess, "final_time_s": 1000.0, "final": {}})
+        second = replace(ph, name="b", initial={}, initial_time_s=(100.0, 3000.0), mesh=None, intervals=4,
+                         transcription="radau", initial_outputs={"heating_rate": (0.0, 300.0)})
+        p = Problem("two", [first, second], Objective("integral", "heating_rate", "min"))
+    else:
+        p = _load(transcription=variant, intervals=5)
+    tx = Transcribed(p)                                   # the default: exact assembled derivatives
+    jac_g, hess = tx.derivative_options["jac_g"], tx.derivative_options["hess_lag"]
+    ref = Transcribed(p, "MX")
+    lam_f, lam_g = ca.MX.sym("lf"), ca.MX.sym("lg", ref.g.shape[0])
+    L = lam_f * ref.f + ca.dot(lam_g, ref.g)
+    ad = ca.Function("ad", [ref.w, lam_f, lam_g], [ref.g, ca.jacobian(ref.g, ref.w), ca.triu(ca.hessian(L, ref.w)[0])])
+    rng = np.random.default_rng(11)
+    for _ in range(3):
+        w = tx.default_guess() * (1 + 0.05 * rng.standard_normal(tx.nvar)) + 0.01 * rng.standard_normal(tx.nvar)
+        lf, lg = rng.standard_normal(), rng.standard_normal(ref.g.shape[0])
+        g_ad, J_ad, H_ad = (np.array(v) for v in ad(w, lf, lg))
+        g_ex, J_ex = (np.array(v) for v in jac_g(w, []))
+        H_ex = np.array(hess(w, [], lf, lg))
+        np.testing.assert_allclose(g_ex, g_ad, rtol=1e-12, atol=1e-12)
+        np.testing.assert_allclose(J_ex, J_ad, rtol=1e-10, atol=1e-10 * np.abs(J_ad).max())
+        np.testing.assert_allclose(H_ex, H_ad, rtol=1e-9, atol=1e-9 * np.abs(H_ad).max())

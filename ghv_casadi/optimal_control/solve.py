@@ -86,12 +86,16 @@ class _Progress(ca.Callback):
 class Transcribed:
     """The NLP of a problem: build once, solve (with warm starts), and read solutions back.
 
-    ``symbolic='MX'`` (default) keeps the dynamics as one mapped SX Function in an MX graph: fast to
-    build, ~2x slower per IPOPT iteration than ``'SX'``, which expands everything and builds the
-    exact Hessian symbolically (0.6 s for the shuttle at 100 Hermite-Simpson intervals).
+    ``symbolic='exact'`` (default) hands IPOPT the Jacobian and Lagrangian Hessian assembled from
+    per-point blocks (:mod:`.derivatives`); ``'MX'`` keeps the dynamics as one mapped SX Function in an
+    MX graph and lets CasADi differentiate it (fast to build, ~1.5x slower per iteration); ``'SX'``
+    expands everything and builds the exact Hessian symbolically (0.67 s for the shuttle at 100
+    Hermite-Simpson intervals).
     """
 
-    def __init__(self, problem, symbolic="MX"):
+    def __init__(self, problem, symbolic="exact"):
+        if symbolic not in ("exact", "MX", "SX"):
+            raise GHVInputError(f"symbolic: {symbolic!r} is not 'exact', 'MX' or 'SX'")
         self.problem = problem
         self.symbolic = symbolic
         self.layouts = []
@@ -114,9 +118,16 @@ class Transcribed:
 
     # ----------------------------------------------------------------------------- NLP
     def _build(self):
-        sym = ca.MX if self.symbolic == "MX" else ca.SX
-        w = sym.sym("w", self.nvar)
-        self.g, self.f, self.lbg, self.ubg, self.g_info = self._assemble(w, _ModelValues())
+        self.derivative_options = {}
+        if self.symbolic == "exact":
+            from .derivatives import exact_derivative_functions
+            jac_g, hess, w, g, f, self.lbg, self.ubg, self.g_info = exact_derivative_functions(self)
+            self.g, self.f = g, f
+            self.derivative_options = {"jac_g": jac_g, "hess_lag": hess}
+        else:
+            sym = ca.MX if self.symbolic == "MX" else ca.SX
+            w = sym.sym("w", self.nvar)
+            self.g, self.f, self.lbg, self.ubg, self.g_info = self._assemble(w, _ModelValues())
         self.w = w
         self.nlp = {"x": w, "f": self.f, "g": self.g}
         self.evaluate_g = ca.Function("g", [w], [self.g])
@@ -269,7 +280,7 @@ class Transcribed:
             cb = _Progress(self.nvar, self.g.shape[0], self.lbg, self.ubg, sys.stderr if progress is True else progress)
             opts["iteration_callback"] = cb
         t0 = time.perf_counter()
-        solver = ca.nlpsol("ocp", "ipopt", self.nlp, opts)
+        solver = ca.nlpsol("ocp", "ipopt", self.nlp, {**opts, **self.derivative_options})
         build = time.perf_counter() - t0
         args = {"x0": w0, "lbx": lbw, "ubx": ubw, "lbg": self.lbg, "ubg": self.ubg}
         if lam is not None:

@@ -1,0 +1,147 @@
+"""Exact first and second derivatives of the transcribed NLP, assembled from per-point blocks.
+
+The constraints and the objective of a transcription are cheap (linear or bilinear) functions
+g~(w, Phi) of the decision variables w and of "atoms" Phi: the dynamics and the used outputs at each
+point, Phi_k = phi(z_k) with z_k = (x_k, u_k).  So, with Phi_w the block-diagonal Jacobian of the
+atoms and mu = dL~/dPhi,
+
+    jac_g = g~_w + g~_Phi Phi_w
+    hess L = L~_ww + L~_wPhi Phi_w + Phi_w' L~_Phiw + Phi_w' L~_PhiPhi Phi_w + sum_k d2(mu_k' phi)(z_k)
+
+Each per-point block comes from one small SX function (phi, its Jacobian, the Hessian of mu' phi),
+mapped over the points; the cheap parts are one SX function of (w, Phi); everything is assembled
+with sparse products in an MX graph.  Evaluation then runs at SX speed while the NLP builds in
+tens of milliseconds, instead of a symbolic Hessian of the whole expanded graph.
+"""
+import casadi as ca
+import numpy as np
+
+
+class _AtomValues:
+    """Point values as slices of atom symbols (for building g~(w, Phi))."""
+
+    def __init__(self, tx):
+        self.tx = tx
+        self.phases = []          # per phase: dict with atom layout and symbols
+        for lay in tx.layouts:
+            ph, m = lay.phase, lay.phase.model
+            needed = sorted(set(ph.path) | set(ph.initial_outputs) | set(ph.final_outputs)
+                            | ({tx.problem.objective.name} if tx.problem.objective.kind == "integral" else set()))
+            rows = {name: lay.nx + k for k, name in enumerate(needed)}
+            atoms = [(int(lay.tr.with_u[k]), k) for k in range(lay.nupts)]     # (state point, control point)
+            boundary = {}
+            if ph.initial_outputs:
+                boundary["initial"] = len(atoms)
+                atoms.append((0, 0))
+            if ph.final_outputs:
+                boundary["final"] = len(atoms)
+                atoms.append((lay.npts - 1, lay.nupts - 1))
+            nphi = lay.nx + len(needed)
+            sym = ca.MX.sym(f"phi{len(self.phases)}", nphi, len(atoms))
+            self.phases.append({"needed": needed, "rows": rows, "atoms": atoms, "boundary": boundary,
+                                "nphi": nphi, "sym": sym})
+
+    def points(self, pi, lay, Xu, U):
+        d = self.phases[pi]
+        S = d["sym"][:, :lay.nupts]
+        return S[:lay.nx, :], lambda name: S[d["rows"][name], :]
+
+    def boundary(self, pi, lay, where, x, u):
+        d = self.phases[pi]
+        col = d["sym"][:, d["boundary"][where]]
+        return lambda name: col[d["rows"][name]]
+
+
+def _atom_functions(lay, needed):
+    """phi(z), d phi/dz, d2(mu' phi)/dz2 of one point, z = (scaled x, scaled u)."""
+    m = lay.phase.model
+    nz = lay.nx + lay.nu
+    z = ca.SX.sym("z", nz)
+    mu = ca.SX.sym("mu", lay.nx + len(needed))
+    x = z[:lay.nx] * ca.DM(m.states.scales)
+    u = z[lay.nx:] * ca.DM(m.controls.scales)
+    xdot, y = m.f(x, u, ca.DM(lay.phase.params))
+    phi = ca.vertcat(xdot, *[y[m.outputs.index(n)] for n in needed])
+    jac = ca.jacobian(phi, z)
+    hess = ca.hessian(ca.dot(mu, phi), z)[0]
+    return (ca.Function("phi", [z], [phi]), ca.Function("jphi", [z], [ca.densify(jac)]),
+            ca.Function("hphi", [z, mu], [ca.densify(hess)]))
+
+
+def _scatter(values, rows, cols, shape):
+    """A sparse MX matrix with ``values`` (MX column) at (rows, cols); duplicates are summed."""
+    rows, cols = np.asarray(rows, dtype=np.int64), np.asarray(cols, dtype=np.int64)
+    keys = cols * shape[0] + rows                  # column-major order = CasADi's nonzero order
+    uniq, nz = np.unique(keys, return_inverse=True)
+    sp = ca.Sparsity.triplet(shape[0], shape[1], (uniq % shape[0]).tolist(), (uniq // shape[0]).tolist())
+    A = ca.DM(ca.Sparsity.triplet(len(uniq), len(rows), nz.tolist(), list(range(len(rows)))), 1.0)
+    return ca.MX(sp, ca.mtimes(A, values))
+
+
+def exact_derivative_functions(tx):
+    """(jac_g, hess_lag) Functions for ``nlpsol`` (signatures nlp_jac_g and nlp_hess_l), the MX
+    variables and expressions of g and f, and the bounds and labels of g, for a
+    :class:`~.solve.Transcribed` problem."""
+    av = _AtomValues(tx)
+    ws = ca.MX.sym("w", tx.nvar)                       # the cheap graph: matrix operations only
+    g_t, f_t, lbg, ubg, g_info = tx._assemble(ws, av)
+    phis = ca.vertcat(*[ca.vec(d["sym"]) for d in av.phases])
+    lam_g = ca.MX.sym("lam_g", g_t.shape[0])
+    lam_f = ca.MX.sym("lam_f")
+    # separate Jacobians over w and Phi (one call over both is ~30x slower here)
+    cheap = ca.Function("cheap", [ws, phis], [g_t, f_t, ca.jacobian(g_t, ws), ca.jacobian(g_t, phis)])
+    Lt = lam_f * f_t + ca.dot(lam_g, g_t)
+    Lw, Lphi = ca.gradient(Lt, ws), ca.gradient(Lt, phis)
+    cheap2 = ca.Function("cheap2", [ws, phis, lam_f, lam_g],
+                         [ca.jacobian(Lw, ws), ca.jacobian(Lw, phis), ca.jacobian(Lphi, phis), Lphi])
+    # --- MX: atoms at the points, per phase
+    w = ca.MX.sym("w", tx.nvar)
+    p = ca.MX.sym("p", 0)
+    lf = ca.MX.sym("lam_f")
+    lg = ca.MX.sym("lam_g", g_t.shape[0])
+    phi_vals, jrows, jcols, jvals, hrows, hcols = [], [], [], [], [], []
+    offset = 0
+    funcs = []
+    for lay, d in zip(tx.layouts, av.phases):
+        fphi, fjac, fhess = _atom_functions(lay, d["needed"])
+        funcs.append((fphi, fjac, fhess))
+        zidx = np.array([np.concatenate([lay.ix[:, a], lay.iu[:, b]]) for a, b in d["atoms"]]).T   # nz x natoms
+        n = zidx.shape[1]
+        Z = ca.reshape(w[zidx.T.ravel().tolist()], zidx.shape[0], n)
+        phi_vals.append(ca.vec(fphi.map(n)(Z)))
+        # Jacobian blocks: rows offset + k*nphi + r, cols zidx[c, k]
+        J = fjac.map(n)(Z)                                     # nphi x (nz n)
+        jvals.append(ca.vec(J))
+        nphi, nz = d["nphi"], zidx.shape[0]
+        # J is nphi x (nz n), vec() runs down its columns: entry (r, k nz + c) -> row k nphi + r, col zidx[c, k]
+        r, c, k = np.meshgrid(np.arange(nphi), np.arange(nz), np.arange(n), indexing="ij")
+        order = np.argsort((k * nz + c) * nphi + r, axis=None)
+        jrows.append((offset + k * nphi + r).ravel()[order])
+        jcols.append(zidx[c, k].ravel()[order])
+        d["Z"], d["n"], d["offset"], d["zidx"] = Z, n, offset, zidx
+        offset += nphi * n
+    Phi = ca.vertcat(*phi_vals)
+    Phi_w = _scatter(ca.vertcat(*jvals), np.concatenate(jrows), np.concatenate(jcols), (offset, tx.nvar))
+    g, f, gw, gphi = cheap(w, Phi)
+    jac = gw + ca.mtimes(gphi, Phi_w)
+    jac_g = ca.Function("nlp_jac_g", [w, p], [g, jac], ["x", "p"], ["g", "jac_g_x"])
+    # Hessian of the Lagrangian
+    Lww, LwPhi, LPhiPhi, mu = cheap2(w, Phi, lf, lg)
+    parts = []
+    for (fphi, fjac, fhess), d in zip(funcs, av.phases):
+        n, nphi, zidx = d["n"], d["nphi"], d["zidx"]
+        M = ca.reshape(mu[d["offset"]:d["offset"] + nphi * n], nphi, n)
+        H = fhess.map(n)(d["Z"], M)                            # nz x (nz n)
+        nz = zidx.shape[0]
+        # H is nz x (nz n): entry (r, k nz + c) -> (zidx[r, k], zidx[c, k])
+        r, c, k = np.meshgrid(np.arange(nz), np.arange(nz), np.arange(n), indexing="ij")
+        order = np.argsort((k * nz + c) * nz + r, axis=None)
+        hrows.append(zidx[r, k].ravel()[order])
+        hcols.append(zidx[c, k].ravel()[order])
+        parts.append(ca.vec(H))
+    H_atoms = _scatter(ca.vertcat(*parts), np.concatenate(hrows), np.concatenate(hcols), (tx.nvar, tx.nvar))
+    cross = ca.mtimes(LwPhi, Phi_w)
+    H = Lww + cross + cross.T + ca.mtimes(ca.mtimes(Phi_w.T, LPhiPhi), Phi_w) + H_atoms
+    hess = ca.Function("nlp_hess_l", [w, p, lf, lg], [ca.triu(H)], ["x", "p", "lam_f", "lam_g"],
+                       ["triu_hess_gamma_x_x"])
+    return jac_g, hess, w, g, f, lbg, ubg, g_info
