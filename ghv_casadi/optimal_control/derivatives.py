@@ -24,7 +24,7 @@ class _AtomValues:
         self.tx = tx
         self.phases = []          # per phase: dict with atom layout and symbols
         for lay in tx.layouts:
-            ph, m = lay.phase, lay.phase.model
+            ph = lay.phase
             needed = sorted(set(ph.path) | set(ph.initial_outputs) | set(ph.final_outputs)
                             | ({tx.problem.objective.name} if tx.problem.objective.kind == "integral" else set()))
             rows = {name: lay.nx + k for k, name in enumerate(needed)}
@@ -101,10 +101,10 @@ def exact_derivative_functions(tx):
     lg = ca.MX.sym("lam_g", g_t.shape[0])
     phi_vals, jrows, jcols, jvals, hrows, hcols = [], [], [], [], [], []
     offset = 0
-    funcs = []
+    hessians = []
     for lay, d in zip(tx.layouts, av.phases):
         fphi, fjac, fhess = _atom_functions(lay, d["needed"])
-        funcs.append((fphi, fjac, fhess))
+        hessians.append(fhess)
         zidx = np.array([np.concatenate([lay.ix[:, a], lay.iu[:, b]]) for a, b in d["atoms"]]).T   # nz x natoms
         n = zidx.shape[1]
         Z = ca.reshape(w[zidx.T.ravel().tolist()], zidx.shape[0], n)
@@ -128,7 +128,7 @@ def exact_derivative_functions(tx):
     # Hessian of the Lagrangian
     Lww, LwPhi, LPhiPhi, mu = cheap2(w, Phi, lf, lg)
     parts = []
-    for (fphi, fjac, fhess), d in zip(funcs, av.phases):
+    for fhess, d in zip(hessians, av.phases):
         n, nphi, zidx = d["n"], d["nphi"], d["zidx"]
         M = ca.reshape(mu[d["offset"]:d["offset"] + nphi * n], nphi, n)
         H = fhess.map(n)(d["Z"], M)                            # nz x (nz n)
