@@ -115,7 +115,9 @@ class Solution:
     w: np.ndarray = None
 
     @classmethod
-    def from_vector(cls, tx, w, g, stats, wall, build, lam):
+    def from_vector(cls, tx, w, g, J, stats, wall, build, lam):
+        """From the solver's variables ``w``, constraints ``g`` and objective ``J`` (scaled, minimised)."""
+        from .solve import constraint_violation
         phases = []
         nodes = 0
         for lay in tx.layouts:
@@ -126,10 +128,9 @@ class Solution:
             t = t0 + (tf - t0) * lay.tr.tau_x
             phases.append(PhaseSolution(lay.phase, lay.tr, t, x, t[lay.tr.with_u], u))
             nodes += lay.npts
-        viol = np.maximum(np.maximum(tx.lbg - g, g - tx.ubg), 0.0)
+        viol = constraint_violation(g, tx.lbg, tx.ubg)
         maxv = float(viol.max()) if viol.size else 0.0
         obj = tx.problem.objective
-        J = float(np.asarray(tx_f(tx, w)).squeeze())
         value = -J if obj.sense == "max" else J
         if obj.kind == "final":
             m = tx.layouts[obj.phase % len(tx.layouts)].phase.model
@@ -299,9 +300,3 @@ class Solution:
             plots.save(fig, path)
         return fig
 
-
-def tx_f(tx, w):
-    import casadi as ca
-    if not hasattr(tx, "_f_fun"):
-        tx._f_fun = ca.Function("J", [tx.w], [tx.f])
-    return tx._f_fun(w)

@@ -1,8 +1,9 @@
-"""Transcribe a :class:`~.problem.Problem` into one sparse NLP (CasADi SX) and solve it with IPOPT.
+"""Transcribe a :class:`~.problem.Problem` into one sparse NLP and solve it with IPOPT.
 
 Variables are scaled by the signal table's nominal scales; state and control bounds, fixed and
 bounded boundary conditions are native variable bounds; defects, path constraints and phase links
-are constraints.  The dynamics at all points of a phase are evaluated by one ``Function.map`` call.
+are constraints.  The dynamics at all points of a phase are evaluated by one ``Function.map`` call,
+and by default IPOPT gets exact derivatives assembled from per-point blocks (:mod:`.derivatives`).
 """
 import sys
 import time
@@ -13,6 +14,11 @@ import numpy as np
 
 from ..errors import GHVInputError
 from . import transcription as tr
+
+
+def constraint_violation(g, lbg, ubg):
+    """Per-constraint violation of ``lbg <= g <= ubg`` (zero where satisfied)."""
+    return np.maximum(np.maximum(lbg - g, g - ubg), 0.0)
 
 
 class OCPError(GHVInputError):
@@ -72,7 +78,7 @@ class _Progress(ca.Callback):
 
     def eval(self, arg):
         g = np.asarray(arg[ca.nlpsol_out().index("g")]).ravel()
-        viol = float(np.max(np.maximum(np.maximum(self.lbg - g, g - self.ubg), 0.0))) if g.size else 0.0
+        viol = float(constraint_violation(g, self.lbg, self.ubg).max()) if g.size else 0.0
         f = float(arg[ca.nlpsol_out().index("f")])
         if self.k % 5 == 0:
             tty = getattr(self.stream, "isatty", lambda: False)()
@@ -130,12 +136,11 @@ class Transcribed:
             self.g, self.f, self.lbg, self.ubg, self.g_info = self._assemble(w, _ModelValues())
         self.w = w
         self.nlp = {"x": w, "f": self.f, "g": self.g}
-        self.evaluate_g = ca.Function("g", [w], [self.g])
 
     def _assemble(self, w, values):
         """g, f and the bounds of g for the variables ``w``; ``values`` gives the dynamics and outputs
         at the points (the model itself, or symbols standing for them: see :mod:`.derivatives`)."""
-        g, lbg, ubg, self.g_info = [], [], [], []
+        acc = ([], [], [], [])          # g, lbg, ubg and a (phase, kind, name) label per constraint
         J = 0.0
         obj = self.problem.objective
         for pi, lay in enumerate(self.layouts):
@@ -149,10 +154,10 @@ class Transcribed:
             F, Y = values.points(pi, lay, X[:, t.with_u.tolist()], U)
             D = t.defects(X, F, T)
             D = D / ca.repmat(ca.DM(np.tile(sx, D.shape[0] // lay.nx)), 1, D.shape[1])
-            self._add(g, lbg, ubg, ca.vec(D), 0.0, 0.0, (pi, "defects", None))
+            self._add(acc, ca.vec(D), 0.0, 0.0, (pi, "defects", None))
             for name, (lo, hi) in ph.path.items():
                 sc = m.outputs[name].scale
-                self._add(g, lbg, ubg, Y(name).T / sc, lo / sc, hi / sc, (pi, "path", name))
+                self._add(acc, Y(name).T / sc, lo / sc, hi / sc, (pi, "path", name))
             ends = (("initial", ph.initial_outputs, 0, 0), ("final", ph.final_outputs, lay.npts - 1, lay.nupts - 1))
             for where, names, kx, ku in ends:
                 if not names:
@@ -160,8 +165,8 @@ class Transcribed:
                 yb = values.boundary(pi, lay, where, X[:, kx], U[:, ku])
                 for name, (lo, hi) in names.items():
                     sc = m.outputs[name].scale
-                    self._add(g, lbg, ubg, yb(name) / sc, lo / sc, hi / sc, (pi, f"{where} output", name))
-            self._add(g, lbg, ubg, T / lay.t_scale, 1e-6, np.inf, (pi, "duration", None))
+                    self._add(acc, yb(name) / sc, lo / sc, hi / sc, (pi, f"{where} output", name))
+            self._add(acc, T / lay.t_scale, 1e-6, np.inf, (pi, "duration", None))
             if obj.kind == "integral":
                 J = J + ca.dot(ca.DM(t.quadrature()), Y(obj.name).T) * T
             if pi == (obj.phase % len(self.layouts)) and obj.kind == "final":
@@ -173,21 +178,24 @@ class Transcribed:
                 for i, name in enumerate(m.states.names):
                     if name in pm.states:
                         k = pm.states.index(name)
-                        self._add(g, lbg, ubg, (w[lay.ix[i, 0]] * sx[i] - w[prev.ix[k, -1]] * pm.states.scales[k]) / sx[i],
+                        self._add(acc, (w[lay.ix[i, 0]] * sx[i] - w[prev.ix[k, -1]] * pm.states.scales[k]) / sx[i],
                                   0.0, 0.0, (pi, "link", name))
-                self._add(g, lbg, ubg, t0 / lay.t_scale - w[prev.itf] * prev.t_scale / lay.t_scale, 0.0, 0.0,
+                self._add(acc, t0 / lay.t_scale - w[prev.itf] * prev.t_scale / lay.t_scale, 0.0, 0.0,
                           (pi, "link", "time"))
         if obj.kind == "final_time":
             J = w[self.layouts[-1].itf]
         J = J if obj.sense == "min" else -J
-        return ca.vertcat(*g), J, np.concatenate(lbg), np.concatenate(ubg), self.g_info
+        g, lbg, ubg, info = acc
+        return ca.vertcat(*g), J, np.concatenate(lbg), np.concatenate(ubg), info
 
-    def _add(self, g, lbg, ubg, expr, lo, hi, info):
+    @staticmethod
+    def _add(acc, expr, lo, hi, info):
+        g, lbg, ubg, labels = acc
         n = expr.shape[0]
         g.append(expr)
         lbg.append(np.broadcast_to(np.asarray(lo, float), (n,)).copy())
         ubg.append(np.broadcast_to(np.asarray(hi, float), (n,)).copy())
-        self.g_info.extend([(info, k) for k in range(n)])
+        labels.extend([(info, k) for k in range(n)])
 
     def bounds(self):
         lbw = np.full(self.nvar, -np.inf)
@@ -293,7 +301,7 @@ class Transcribed:
         stats = solver.stats()
         w = np.asarray(sol["x"]).ravel()
         g = np.asarray(sol["g"]).ravel()
-        result = Solution.from_vector(self, w, g, stats, wall, build,
+        result = Solution.from_vector(self, w, g, float(sol["f"]), stats, wall, build,
                                       (np.asarray(sol["lam_x"]).ravel(), np.asarray(sol["lam_g"]).ravel()))
         if not result.converged:
             raise OCPError(self.report(w, g, stats, lbw, ubw), result)
@@ -301,7 +309,7 @@ class Transcribed:
 
     def report(self, w, g, stats, lbw, ubw):
         """Violated constraints (by name and node), active bounds and the IPOPT status."""
-        viol = np.maximum(np.maximum(self.lbg - g, g - self.ubg), 0.0)
+        viol = constraint_violation(g, self.lbg, self.ubg)
         order = np.argsort(-viol)
         out = []
         for k in order[:10]:

@@ -106,7 +106,6 @@ class Radau(Transcription):
             tau.extend(self.mesh[k] + self.h[k] * r)
         self.tau_x = np.array(tau)
         self.with_u = np.arange(1, len(tau))        # the collocation points
-        self.pts = pts
 
     def defects(self, X, F, T):
         """X: nx x (N d + 1) states; F: nx x (N d) derivatives at the collocation points."""
@@ -125,9 +124,6 @@ class Radau(Transcription):
         for k in range(self.N):
             w[k * self.d:(k + 1) * self.d] = self.h[k] * self.B[1:]
         return w
-
-    def interval_of(self, i):
-        return max(0, (i - 1) // self.d)
 
 
 def make(phase):
