@@ -174,6 +174,15 @@ def _jacobian_function(model, coords, states, inputs, outputs):
     return fn
 
 
+def _operating_point(result):
+    """(coordinates or None, dynamics Function, coordinate names, units, state at the trim in them)."""
+    model = result.model
+    coords = _coordinates(model)
+    if coords is not None:
+        return coords, coords.f, coords.names, coords.units, np.asarray(coords.from_model(result.x)).ravel()
+    return None, model.f, model.states.names, model.states.units, result.x.copy()
+
+
 def linearize(result, states=None, inputs=None, outputs=None):
     """The exact linear model at a trim.
 
@@ -189,19 +198,15 @@ def linearize(result, states=None, inputs=None, outputs=None):
     LinearModel
     """
     model = result.model
-    coords = _coordinates(model)
+    coords, _, names, units, xfull = _operating_point(result)
     if coords is not None:
         states = states or [n for n in DEFAULT_STATES_6DOF if n in coords.names]
         inputs = inputs or list(DEFAULT_INPUTS_6DOF)
         outputs = outputs if outputs is not None else list(DEFAULT_OUTPUTS_6DOF)
-        names, units = coords.names, coords.units
-        xfull = np.asarray(coords.from_model(result.x)).ravel()
     else:
         states = states or [n for n in DEFAULT_STATES_WS if n in model.states] or model.states.names
         inputs = inputs or model.controls.names
         outputs = outputs if outputs is not None else [n for n in DEFAULT_OUTPUTS_WS if n in model.outputs or n in model.states]
-        names, units = model.states.names, model.states.units
-        xfull = result.x
     for n in states:
         if n not in names:
             raise GHVInputError(f"linearize: unknown state {n!r}; valid: {', '.join(names)}")
@@ -261,10 +266,7 @@ def linearize_fd(result, states=None, inputs=None, **kw):
     :func:`linearize`; returns (A, B, evaluations)."""
     lin = linearize(result, states, inputs, outputs=[])
     model = result.model
-    coords = _coordinates(model)
-    f = coords.f if coords is not None else model.f
-    names = coords.names if coords is not None else model.states.names
-    xfull = np.asarray(coords.from_model(result.x)).ravel() if coords is not None else result.x.copy()
+    _, f, names, _, xfull = _operating_point(result)
     si = [names.index(n) for n in lin.state_names]
     ui = [model.controls.index(n) for n in lin.input_names]
 
