@@ -86,16 +86,17 @@ def cmd_model(args):
 
     from .atmosphere import ALT_MAX_FT, US76
     from .frames import body_velocity, quaternion_from_euler
-    from .vehicles.ghv import build
+    from .aero.keshmiri import ALPHA_RANGE_DEG, DEFLECTION_RANGE_DEG, MACH_RANGE
+    from .vehicles.ghv import WEIGHT_RANGE_LBF, build
     alt = parse_length_ft(args.alt, "--alt")
-    _in_range("mach", args.mach, 0.3, 24.2)
+    _in_range("mach", args.mach, *MACH_RANGE)
     _in_range("alt", alt, 0.0, ALT_MAX_FT, " ft")
-    _in_range("alpha", args.alpha, -1.0, 12.0, " deg")
+    _in_range("alpha", args.alpha, *ALPHA_RANGE_DEG, " deg")
     _in_range("beta", args.beta, -10.0, 10.0, " deg")
     for name in ("right_elevon", "left_elevon", "rudder"):
-        _in_range(name.replace("_", "-"), getattr(args, name), -20.0, 20.0, " deg")
+        _in_range(name.replace("_", "-"), getattr(args, name), *DEFLECTION_RANGE_DEG, " deg")
     _in_range("throttle", args.throttle, 0.0, 1.0)
-    _in_range("weight", args.weight, 140000.0, 300000.0, " lbf")
+    _in_range("weight", args.weight, *WEIGHT_RANGE_LBF, " lbf")
     model = build("flat", aero_options=_aero_options(args))
     speed = args.mach * US76(smooth=True)(alt)["speed_of_sound"]
     v_b = np.asarray(body_velocity(speed, args.alpha * DEG, args.beta * DEG)).ravel()
@@ -166,12 +167,14 @@ def _model(args):
 
 
 def _check_condition(args, mach, alt):
+    from .aero.keshmiri import MACH_RANGE
     from .atmosphere import ALT_MAX_FT
-    lo, hi = (0.3, 24.2) if args.vehicle == "ghv" else (1.0, 30.0)
+    from .vehicles.ghv import WEIGHT_RANGE_LBF
+    lo, hi = MACH_RANGE if args.vehicle == "ghv" else (1.0, 30.0)
     _in_range("mach", mach, lo, hi)
     _in_range("alt", alt, 0.0, ALT_MAX_FT, " ft")
     if args.vehicle == "ghv":
-        _in_range("weight", args.weight, 140000.0, 300000.0, " lbf")
+        _in_range("weight", args.weight, *WEIGHT_RANGE_LBF, " lbf")
     _in_range("gamma", args.gamma, -30.0, 30.0, " deg")
     if args.bank is not None:
         _in_range("bank", args.bank, -80.0, 80.0, " deg")

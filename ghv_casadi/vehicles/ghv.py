@@ -63,7 +63,8 @@ _RB_COMMON = [
     _S("q", "rad/s", 0.1, -INF, INF, "body pitch rate (relative to inertial space)"),
     _S("r", "rad/s", 0.1, -INF, INF, "body yaw rate (relative to inertial space)"),
 ]
-_WEIGHT = _S("weight", "lbf", 1e5, 140000.0, 300000.0,
+WEIGHT_RANGE_LBF = (140000.0, 300000.0)     # the mass data: empty to gross (models/ghv/mass_properties.json)
+_WEIGHT = _S("weight", "lbf", 1e5, *WEIGHT_RANGE_LBF,
              "vehicle weight (mass x g0); falls by the fuel flow; bounds: the mass data (empty to gross)")
 _THRUST = _S("thrust", "lbf", 1e5, 0.0, INF, "engine thrust (state of the first-order engine lag)")
 _PARAMS = [_S("xcg_offset", "ft", 1.0, -10.0, 10.0, "c.g. shift aft of the TM Fig. 33 schedule")]
