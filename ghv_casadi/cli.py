@@ -331,8 +331,8 @@ def cmd_optimize(args):
 
     from .data import ocp_dir
     from .optimal_control import problem_file
-    from .optimal_control.mesh import refine
-    from .optimal_control.solve import OCPError, Transcribed
+    from .optimal_control.driver import run
+    from .optimal_control.solve import OCPError
     path = Path(args.file)
     if not path.exists() and (ocp_dir() / args.file).exists():
         path = ocp_dir() / args.file          # a built-in problem by name, e.g. shuttle_reentry.toml
@@ -346,14 +346,11 @@ def cmd_optimize(args):
     if progress:
         print(f"optimizing {problem.name} ({path})", file=sys.stderr)
     try:
-        tol = problem.mesh_tolerance if args.mesh_tolerance is None else args.mesh_tolerance
-        if tol:
-            sol, rounds = refine(problem, tol=tol, progress=progress)
-            if progress:
-                for k, rd in enumerate(rounds):
-                    print(f"  mesh round {k}: intervals {rd.intervals}, max error {rd.max_error:.2e}", file=sys.stderr)
-        else:
-            sol = Transcribed(problem).solve(progress=progress)
+        result = run(problem, mesh_tolerance=args.mesh_tolerance, progress=progress)
+        sol = result.solution
+        if progress:
+            for k, rd in enumerate(result.rounds):
+                print(f"  mesh round {k}: intervals {rd.intervals}, max error {rd.max_error:.2e}", file=sys.stderr)
     except OCPError as exc:
         rep = exc.report
         lines = [f"optimisation failed: IPOPT {rep['status']} after {rep['iterations']} iterations, "

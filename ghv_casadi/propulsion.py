@@ -41,19 +41,32 @@ class PropulsionOptions:
     engine_lag_s : float or None
         Time constant [s] of a first-order lag of thrust behind its command (a ``thrust`` state in
         the equations of motion); None (default): no lag.
+    turbojet_to_ramjet_mach, ramjet_to_rocket_mach : (float, float) or None
+        Mach window of the C2 blend from one cycle to the next; None (default): the windows of
+        ``models/ghv/propulsion.json`` (1.75-2.25 and 3.75-4.25, from the seeds' M 2 and K05's M 4).
     """
 
     rocket_isp_s: float | None = None
     engine_lag_s: float | None = None
+    turbojet_to_ramjet_mach: tuple | None = None
+    ramjet_to_rocket_mach: tuple | None = None
 
     def __post_init__(self):
         for name in ("rocket_isp_s", "engine_lag_s"):
             v = getattr(self, name)
             if v is not None and not (v > 0):
                 raise GHVInputError(f"{name}: must be positive (or None), got {v!r}")
+        for name in ("turbojet_to_ramjet_mach", "ramjet_to_rocket_mach"):
+            v = getattr(self, name)
+            if v is not None:
+                if len(v) != 2 or not 0 < v[0] < v[1]:
+                    raise GHVInputError(f"{name}: expected (start, end) Mach with 0 < start < end, got {v!r}")
+                object.__setattr__(self, name, (float(v[0]), float(v[1])))
 
     def as_dict(self):
-        return {"rocket_isp_s": self.rocket_isp_s, "engine_lag_s": self.engine_lag_s}
+        return {"rocket_isp_s": self.rocket_isp_s, "engine_lag_s": self.engine_lag_s,
+                "turbojet_to_ramjet_mach": self.turbojet_to_ramjet_mach,
+                "ramjet_to_rocket_mach": self.ramjet_to_rocket_mach}
 
 
 class CombinedCycleEngine:
@@ -75,8 +88,15 @@ class CombinedCycleEngine:
         self._rk_above = {k: number(above, k, p) for k in ("constant", "pla")}
         win = require(doc, "mode_windows_mach", p, dict)
         self.windows = {k: tuple(numbers(win, k, p, length=2)) for k in ("turbojet_to_ramjet", "ramjet_to_rocket")}
+        for k in self.windows:
+            override = getattr(self.options, k + "_mach")
+            if override is not None:
+                self.windows[k] = override
         (a, b), (c, d) = self.windows["turbojet_to_ramjet"], self.windows["ramjet_to_rocket"]
         if not a < b <= c < d:
+            if options is not None and (options.turbojet_to_ramjet_mach or options.ramjet_to_rocket_mach):
+                raise GHVInputError(f"mode windows: turbojet->ramjet {self.windows['turbojet_to_ramjet']} and "
+                                    f"ramjet->rocket {self.windows['ramjet_to_rocket']} must be increasing and not overlap")
             raise DataFileError(p, "mode_windows_mach", "windows must be increasing and not overlap")
         self._isp = numbers(doc, "isp_s_mach_powers", p)
         self._eps = number(doc, "floor_smoothing_lbf", p)

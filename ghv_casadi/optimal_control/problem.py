@@ -146,10 +146,14 @@ class Problem:
     mesh_tolerance: float = None      # refine the mesh to this scaled interval error (None: no refinement)
     corridor_psf: list = None         # dynamic-pressure lines drawn on the plots
     source: str = ""                  # the problem file, if any
+    relax_first: list = None          # path constraints left out of a first solve that warms the full one
 
     def __post_init__(self):
         if not self.phases:
             raise GHVInputError(f"{self.name}: a problem needs at least one phase")
+        for name in self.relax_first or ():
+            if not any(name in ph.path for ph in self.phases):
+                raise GHVInputError(f"{self.name}: relax_first: {name!r} is not a path constraint of any phase")
         o = self.objective
         if o.kind == "final":
             self.phases[o.phase].model.states.index(o.name)

@@ -10,6 +10,11 @@ Schema (every dimensioned value carries its unit; angles may be given in ``deg``
     intervals = 100
     degree = 3                           # radau only
     mesh_tolerance = 1e-6                # optional: refine the mesh to this scaled error
+    relax_first = ["Cm_cg"]              # optional: solve first without these path constraints, then
+                                         # the full problem from that solution (ghv_casadi.optimal_control.driver)
+    corridor_psf = [500, 2260]           # optional: dynamic-pressure lines drawn on the plots
+    propulsion = { turbojet_to_ramjet_mach = [1.1, 1.5] }   # optional: PropulsionOptions of the GHV
+                                         # engine (mode windows [start, end]; rocket_isp_s = {value, unit})
 
     [objective]
     maximize = "latitude"                # a state at the final time; or minimize = "...",
@@ -32,8 +37,12 @@ Schema (every dimensioned value carries its unit; angles may be given in ``deg``
     final = { longitude = { value = 75, unit = "deg" } }
     controls = { alpha = { value = 17.4, unit = "deg" }, bank = { value = [-75, 0], unit = "deg" } }
 
+    [parameters]                         # model parameters (default: the model's), e.g. a c.g. shift
+    xcg_offset = { value = -4, unit = "ft" }
+
     [[phase]]                            # optional: several phases; each may hold the tables above
-    name = "turbojet"                    # (time, initial, final, bounds, path, guess, model, intervals)
+    name = "turbojet"                    # (time, initial, final, bounds, path, guess, parameters,
+                                         #  model, transcription, intervals, degree)
 
 An unknown key, a missing or unknown unit, a bound with lower > upper, or a name the model does not
 have raises :class:`ProblemFileError` naming the file, the key and the reason.
@@ -68,21 +77,30 @@ UNITS = {
     "slug/ft^3": {"slug/ft^3": 1.0},
 }
 MODELS = ("shuttle", "ghv_point_mass", "ghv_point_mass_glide")
-SECTION_KEYS = {"problem", "objective", "time", "initial", "final", "bounds", "path", "guess", "phase", "ipopt"}
-PHASE_KEYS = {"name", "model", "transcription", "intervals", "degree", "time", "initial", "final", "bounds", "path",
-              "guess"}
+SECTION_KEYS = {"problem", "objective", "time", "initial", "final", "bounds", "path", "guess", "parameters", "phase",
+                "ipopt"}
+PHASE_SECTIONS = ("time", "initial", "final", "bounds", "path", "guess", "parameters")
+PHASE_KEYS = {"name", "model", "transcription", "intervals", "degree", *PHASE_SECTIONS}
 PROBLEM_KEYS = {"name", "description", "model", "transcription", "intervals", "degree", "mesh_tolerance",
-                "corridor_psf"}
+                "corridor_psf", "relax_first", "propulsion"}
 
 
-def build_model(name, path="<problem>"):
-    """The model a problem file names (see :data:`MODELS`)."""
+PROPULSION_KEYS = {"turbojet_to_ramjet_mach", "ramjet_to_rocket_mach", "rocket_isp_s"}
+
+
+def build_model(name, path="<problem>", propulsion=None):
+    """The model a problem file names (see :data:`MODELS`); ``propulsion``: ``PropulsionOptions`` fields."""
     if name == "shuttle":
         from ..vehicles.shuttle import build
         return build()
     if name in ("ghv_point_mass", "ghv_point_mass_glide"):
+        from ..propulsion import PropulsionOptions
         from ..vehicles.ghv import build
-        return build("point_mass")
+        try:
+            opts = PropulsionOptions(**(propulsion or {}))
+            return build("point_mass", propulsion_options=opts)
+        except GHVInputError as exc:
+            raise ProblemFileError(path, "problem.propulsion", str(exc)) from None
     raise ProblemFileError(path, "problem.model", f"unknown model {name!r}; valid: {', '.join(MODELS)}")
 
 
@@ -166,12 +184,24 @@ def load(path, overrides=None):
             r.fail("problem.corridor_psf", "expected a list of dynamic pressures [psf]")
         for i, q in enumerate(prob["corridor_psf"]):
             r.number(q, f"problem.corridor_psf[{i}]")
+    relax = prob.get("relax_first")
+    if relax is not None and (not isinstance(relax, list) or not all(isinstance(n, str) for n in relax)):
+        r.fail("problem.relax_first", "expected a list of path-constraint names, e.g. [\"Cm_cg\"]")
+    prop = prob.get("propulsion", {})
+    r.check_keys(prop, PROPULSION_KEYS, "problem.propulsion")
+    for k, v in prop.items():
+        if k.endswith("_mach"):
+            if not isinstance(v, list) or len(v) != 2:
+                r.fail(f"problem.propulsion.{k}", "expected [start, end] Mach numbers")
+            prop[k] = tuple(r.number(x, f"problem.propulsion.{k}") for x in v)
+        else:
+            r.check_keys(v, {"value", "unit"}, f"problem.propulsion.{k}")
+            prop[k] = r.convert(v.get("value"), v.get("unit"), "s", f"problem.propulsion.{k}")
     base = {k: prob[k] for k in ("model", "transcription", "intervals", "degree") if k in prob}
     base.update({k: v for k, v in (overrides or {}).items() if v is not None})
-    phase_tables = doc.get("phase") or [{k: doc[k] for k in ("time", "initial", "final", "bounds", "path", "guess")
-                                         if k in doc}]
+    phase_tables = doc.get("phase") or [{k: doc[k] for k in PHASE_SECTIONS if k in doc}]
     if "phase" in doc:
-        for k in ("time", "initial", "final", "bounds", "path", "guess"):
+        for k in PHASE_SECTIONS:
             if k in doc:
                 r.fail(k, "with [[phase]] tables, put this inside each phase")
     models = {}
@@ -187,8 +217,11 @@ def load(path, overrides=None):
         if mname is None:
             r.fail(pre + "model", "missing (problem.model or the phase's model)")
         if mname not in models:
-            models[mname] = build_model(mname, r.path)
-        phases.append(_phase(r, pt, models[mname], mname, opts, pre, pt.get("name", f"phase{i}")))
+            models[mname] = build_model(mname, r.path, prop)
+        phases.append(_phase(r, pt, models[mname], mname, opts, pre, pt.get("name", f"phase{i}"), first=i == 0))
+    for n in relax or ():
+        if not any(n in ph.path for ph in phases):
+            r.fail("problem.relax_first", f"{n!r} is not a path constraint of any phase")
     obj = doc.get("objective")
     if obj is None:
         r.fail("objective", "missing")
@@ -213,10 +246,11 @@ def load(path, overrides=None):
             objective = Objective("final", name, sense, ph)
     ipopt = doc.get("ipopt", {})
     return Problem(prob["name"], phases, objective, prob.get("description", ""), ipopt,
-                   mesh_tolerance=prob.get("mesh_tolerance"), corridor_psf=prob.get("corridor_psf"), source=str(path))
+                   mesh_tolerance=prob.get("mesh_tolerance"), corridor_psf=prob.get("corridor_psf"), source=str(path),
+                   relax_first=relax)
 
 
-def _phase(r, pt, model, mname, opts, pre, name):
+def _phase(r, pt, model, mname, opts, pre, name, first=True):
     tr = opts.get("transcription", "hermite_simpson")
     if tr not in TRANSCRIPTIONS:
         r.fail(pre + "transcription", f"{tr!r} is not one of {', '.join(TRANSCRIPTIONS)}")
@@ -228,7 +262,9 @@ def _phase(r, pt, model, mname, opts, pre, name):
         r.fail(pre + "degree", f"must be an integer 1..9, got {degree!r}")
     time = pt.get("time", {})
     r.check_keys(time, {"initial", "final"}, pre + "time")
-    t0 = r.bound(time.get("initial", {"value": 0.0, "unit": "s"}), "s", pre + "time.initial")
+    # the first phase starts at t = 0 unless told; a later one starts when the one before ends (free)
+    t0 = r.bound(time.get("initial", {"value": 0.0, "unit": "s"} if first else {"lower": 0.0, "unit": "s"}), "s",
+                 pre + "time.initial")
     (tf, tf_guess) = r.bound(time["final"], "s", pre + "time.final", allow_guess=True) if "final" in time else \
         ((1.0, 1e5), None)
 
@@ -285,7 +321,20 @@ def _phase(r, pt, model, mname, opts, pre, name):
         guess["controls"][key] = tuple(v) if isinstance(v, list) else v
     if tf_guess is not None:
         guess["final_time_s"] = tf_guess
+    params = np.array(m.default_params, dtype=float)
+    ptab = pt.get("parameters", {})
+    r.check_keys(ptab, set(m.params.names), pre + "parameters")
+    for key, entry in ptab.items():
+        full = f"{pre}parameters.{key}"
+        r.check_keys(entry, {"value", "unit"}, full)
+        if "value" not in entry:
+            r.fail(full, "give value")
+        sig = m.params[key]
+        v = r.convert(entry["value"], entry.get("unit"), sig.unit, full)
+        if not sig.lower <= v <= sig.upper:
+            r.fail(full, f"{v:g} {sig.unit} is outside the valid range [{sig.lower:g}, {sig.upper:g}] {sig.unit}")
+        params[m.params.index(key)] = v
     if mname == "ghv_point_mass_glide":
         cb["throttle"] = (0.0, 0.0)          # unpowered
-    return Phase(m, name, intervals, tr, degree, t0, tf, initial, final, sb, cb, path_c, guess,
+    return Phase(m, name, intervals, tr, degree, t0, tf, initial, final, sb, cb, path_c, guess, params=params,
                  initial_outputs=initial_y, final_outputs=final_y)

@@ -1,0 +1,217 @@
+"""The GHV trajectory problems of ocp/ (ascent in the corridor, pitch-trimmed reentry), the problem-file
+keys they use, and the two findings that shape them (no transonic trim, no turbojet acceleration)."""
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from ghv_casadi.data import ocp_dir
+from ghv_casadi.earth import SphericalEarth
+from ghv_casadi.optimal_control import problem_file
+from ghv_casadi.optimal_control.driver import relaxed_problem, run
+from ghv_casadi.performance import excess_power_map, excess_thrust
+from ghv_casadi.propulsion import CombinedCycleEngine, PropulsionOptions
+from ghv_casadi.units import DEG
+from ghv_casadi.vehicles import ghv
+
+TOL = 1e-6
+
+
+def _outputs(ps):
+    """Outputs at every collocation point (states with the controls of that point)."""
+    m = ps.model
+    x, u = ps.sample(ps.t)
+    n = x.shape[1]
+    y = np.asarray(m.f.map(n)(x, u, np.tile(np.asarray(ps.phase.params)[:, None], (1, n)))[1])
+    return {name: y[i] for i, name in enumerate(m.outputs.names)}, x, u
+
+
+@pytest.fixture(scope="module")
+def ascent():
+    return run(problem_file.load(ocp_dir() / "ascent.toml"))
+
+
+@pytest.fixture(scope="module")
+def reentry():
+    return run(problem_file.load(ocp_dir() / "reentry.toml"))
+
+
+def test_ascent_meets_every_constraint(ascent):
+    s = ascent.solution
+    assert s.converged and ascent.rounds[-1].max_error <= 1e-3
+    m = s.phases[0].model
+    for ps in s.phases:
+        y, x, u = _outputs(ps)
+        assert np.all(y["dynamic_pressure"] >= 500 * (1 - TOL)) and np.all(y["dynamic_pressure"] <= 2260 * (1 + TOL))
+        assert np.abs(y["Cm_cg"]).max() < 1e-7                                   # pitch trimmed at every point
+        assert np.abs(u[m.controls.index("elevon")]).max() <= 20 * DEG + 1e-9     # with the elevons in limits
+        assert np.all(np.diff(x[m.states.index("weight")]) <= 1e-6)               # fuel only burns
+    last, _, _ = _outputs(s.phases[-1])
+    fs = s.final_state()
+    assert last["mach"][-1] >= 12 - TOL and fs["altitude"] >= 100000 - 1e-3 and abs(fs["gamma"]) < 1e-9
+    fuel = 290000 - fs["weight"]
+    assert 0 < fuel <= 160000
+    # the ramjet -> rocket switch: the phase boundary at Mach 4, the centre of the engine's blend window
+    first, _, _ = _outputs(s.phases[0])
+    assert first["mach"][-1] == pytest.approx(4.0, abs=1e-6)
+
+
+def test_ascent_obeys_the_rocket_equation_bound(ascent):
+    """Velocity gained <= the ideal g0 Isp_max ln(W0/W1) of the fuel burnt (drag and gravity only take
+    away; the Earth's rotation adds at most omega*r*(1 - cos) ~ 0, the path staying on the equator)."""
+    s = ascent.solution
+    isp = max(float(np.max(_outputs(ps)[0]["isp"])) for ps in s.phases)
+    x0 = s.phases[0].x[:, 0]
+    m = s.phases[0].model
+    fs = s.final_state()
+    dv = fs["velocity"] - x0[m.states.index("velocity")]
+    assert 0 < dv < 32.174 * isp * np.log(x0[m.states.index("weight")] / fs["weight"])
+
+
+def test_ascent_survives_forward_simulation(ascent):
+    _, worst = ascent.solution.simulate()
+    assert worst < 0.1
+
+
+def test_reentry_trimmed_meets_every_constraint(reentry):
+    s = reentry.solution
+    assert s.converged and reentry.rounds[-1].max_error <= 1e-3
+    m = s.phases[0].model
+    for ps in s.phases:
+        y, x, u = _outputs(ps)
+        assert np.abs(y["Cm_cg"]).max() < 1e-7
+        assert np.abs(u[m.controls.index("elevon")]).max() <= 20 * DEG + 1e-9
+        assert y["dynamic_pressure"].max() <= 2260 * (1 + TOL)
+        assert y["heating_rate"].max() <= 120 * (1 + TOL)
+        assert y["load_factor"].max() <= 3 * (1 + TOL)
+        assert np.all(u[m.controls.index("throttle")] == 0)                       # a glide
+        # the file's c.g. shift is in force: 4 ft forward of the TM Fig. 33 schedule
+        sched = ghv.build("point_mass")
+        w = x[m.states.index("weight"), 0]
+        y0 = sched.evaluate(sched.state({"altitude": 1e5, "velocity": 5e3, "weight": w}), sched.control({}))["y"]
+        assert y["xcg"][0] == pytest.approx(y0["xcg"] - 4.0, abs=1e-9)
+    last, _, _ = _outputs(s.phases[-1])
+    fs = s.final_state()
+    assert last["mach"][-1] == pytest.approx(3.0, abs=1e-6) and fs["altitude"] == pytest.approx(80000, abs=1e-3)
+    first, _, _ = _outputs(s.phases[0])
+    assert first["mach"][0] == pytest.approx(10.0, abs=1e-6)
+    assert 15.0 < np.degrees(s.objective) < 30.0
+    _, worst = s.simulate()
+    assert worst < 0.1
+
+
+def test_no_pitch_trim_exists_at_mach_1_05_to_1_1():
+    """The finding that keeps the transonic leg out of ocp/ascent.toml: at Mach 1.05-1.1 the pitching
+    moment about the c.g. has the same sign at -20 and +20 deg of elevon for every alpha of the fits'
+    box and every weight, with the TM Fig. 33 c.g. and with it 4 ft forward (the K05 fits have no canard)."""
+    m = ghv.build("point_mass")
+    iy = m.outputs.index("Cm_cg")
+    for mach in (1.05, 1.08, 1.1):
+        for w in (150000, 225000, 300000):
+            for off in (-4.0, 0.0):
+                for a in np.arange(-1.0, 12.01, 0.5):
+                    x = m.state({"altitude": 40000, "velocity": mach * 968.08, "weight": w})
+                    c = [m(x, m.control({"alpha": a * DEG, "elevon": d * DEG}), {"xcg_offset": off})[1][iy]
+                         for d in (-20, 20)]
+                    assert c[0] * c[1] > 0, (mach, w, off, a)
+
+
+def test_turbojet_cannot_accelerate_between_mach_1_2_and_1_75():
+    """The finding that keeps the subsonic start out of ocp/ascent.toml: at 290,000 lb the specific
+    excess power is negative at every altitude (0-60,000 ft) from Mach 1.2 to 1.75, so the energy
+    height falls across the band on any path (Rutowski's energy-state argument)."""
+    m = ghv.build("point_mass")
+    ps = excess_power_map(m, np.array([1.2, 1.35, 1.5, 1.65, 1.75]), np.arange(0.0, 60001.0, 5000.0), 290000)
+    assert np.all(np.isfinite(ps[0]))                  # lift is available at sea level
+    assert np.nanmax(ps) < 0
+    # and it is positive subsonic (the climb-out works) and on the ramjet at Mach 2.5, 50,000 ft
+    assert excess_thrust(m, 0.8, 10000, 290000)[0] > 0 and excess_thrust(m, 2.5, 50000, 290000)[0] > 0
+
+
+def test_excess_thrust_is_taken_where_lift_carries_the_weight():
+    m = ghv.build("point_mass")
+    d, alpha = excess_thrust(m, 6.0, 90000, 250000)
+    x = m.state({"altitude": 90000, "velocity": 1.0, "weight": 250000})
+    a = m.evaluate(x, m.control({}))["y"]["speed_of_sound"]
+    x = m.state({"altitude": 90000, "velocity": 6.0 * a, "weight": 250000, "heading": 90 * DEG})
+    ev = m.evaluate(x, m.control({"alpha": alpha * DEG, "throttle": 1.0}))
+    assert abs(ev["xdot"]["gamma"]) < 1e-9                          # level: gamma-dot = 0
+    y = ev["y"]
+    # heading east on the equator the rotation terms have no along-path part: m dV/dt = T cos(alpha) - D
+    assert d == pytest.approx(y["thrust_out"] * np.cos(alpha * DEG) - y["drag"], rel=1e-9)
+    # and lift plus the thrust's normal part carry m (g - V^2/r - 2 omega V - omega^2 r): gravity less the
+    # centrifugal relief and, flying east, the upward Coriolis and Earth-rotation centrifugal terms
+    e = SphericalEarth()
+    r = e.radius_ft + 90000
+    v, om, mass = 6.0 * a, e.rotation_rad_s, 250000 / 32.174048556430446
+    need = mass * (e.mu_ft3_s2 / r ** 2 - v * v / r - 2 * om * v - om * om * r)
+    assert y["lift"] + y["thrust_out"] * np.sin(alpha * DEG) == pytest.approx(need, rel=1e-9)
+    assert np.isnan(excess_thrust(m, 0.5, 60000, 300000)[0])     # no lift enough: reported, not guessed
+
+
+def test_engine_mode_windows_option():
+    e = CombinedCycleEngine(PropulsionOptions(turbojet_to_ramjet_mach=(1.1, 1.5)))
+    w = [float(v) for v in e.mode_weights(1.3)]
+    assert w == pytest.approx([0.5, 0.5, 0.0])
+    assert e.describe()["mode_windows_mach"]["turbojet_to_ramjet"] == [1.1, 1.5]
+    with pytest.raises(Exception, match="turbojet_to_ramjet_mach"):
+        PropulsionOptions(turbojet_to_ramjet_mach=(2.0, 1.0))
+    with pytest.raises(Exception, match="must be increasing"):
+        CombinedCycleEngine(PropulsionOptions(turbojet_to_ramjet_mach=(3.0, 5.0)))
+
+
+BASE = (ocp_dir() / "reentry_untrimmed.toml").read_text()
+
+
+def _write(tmp_path, text):
+    p = Path(tmp_path) / "p.toml"
+    p.write_text(text)
+    return p
+
+
+@pytest.mark.parametrize("insert,key,reason", [
+    ('[parameters]\nxcg_offset = { value = 30, unit = "ft" }\n', "parameters.xcg_offset", "outside the valid range"),
+    ('[parameters]\nballast = { value = 3, unit = "ft" }\n', "parameters.ballast", "unknown key"),
+    ('[parameters]\nxcg_offset = { value = 3 }\n', "parameters.xcg_offset", "missing unit"),
+])
+def test_parameters_table_errors(tmp_path, insert, key, reason):
+    with pytest.raises(problem_file.ProblemFileError) as info:
+        problem_file.load(_write(tmp_path, BASE + "\n" + insert))
+    assert f"key '{key}'" in str(info.value) and reason in str(info.value)
+
+
+def test_parameters_propulsion_and_relax_first_keys(tmp_path):
+    text = BASE.replace("mesh_tolerance = 1e-3", 'mesh_tolerance = 1e-3\nrelax_first = ["load_factor"]\n'
+                        'propulsion = { turbojet_to_ramjet_mach = [1.2, 1.6] }')
+    p = problem_file.load(_write(tmp_path, text + '\n[parameters]\nxcg_offset = { value = -2, unit = "ft" }\n'))
+    ph = p.phases[0]
+    assert ph.params[ph.model.params.index("xcg_offset")] == -2.0
+    assert ph.model.info["mode_windows_mach"]["turbojet_to_ramjet"] == [1.2, 1.6]
+    assert p.relax_first == ["load_factor"] and "load_factor" not in relaxed_problem(p, p.relax_first).phases[0].path
+    bad = BASE.replace("mesh_tolerance = 1e-3", 'mesh_tolerance = 1e-3\nrelax_first = ["Cm_cg"]')
+    with pytest.raises(problem_file.ProblemFileError, match="'Cm_cg' is not a path constraint"):
+        problem_file.load(_write(tmp_path, bad))
+    bad = BASE.replace("mesh_tolerance = 1e-3", 'mesh_tolerance = 1e-3\npropulsion = { turbojet_to_ramjet_mach = [5, 6] }')
+    with pytest.raises(problem_file.ProblemFileError, match="problem.propulsion"):
+        problem_file.load(_write(tmp_path, bad))
+
+
+def test_later_phases_start_when_the_previous_ends():
+    p = problem_file.load(ocp_dir() / "reentry.toml")
+    assert p.phases[0].initial_time_s == (0.0, 0.0) and p.phases[1].initial_time_s == (0.0, np.inf)
+
+
+def test_relax_first_solves_the_relaxed_problem_then_the_full_one():
+    """Shuttle with the heating limit, stage 1 without it: the stage-1 optimum is the unconstrained
+    benchmark (34.1412 deg), the final one the heating-limited optimum of a direct solve."""
+    p = problem_file.load(ocp_dir() / "shuttle_reentry_heating.toml", {"intervals": 50})
+    direct = run(p).solution
+    staged = run(replace_relax(p, ["heating_rate"]))
+    assert np.degrees(staged.relaxed.objective) == pytest.approx(34.1412, abs=0.01)
+    assert staged.solution.objective == pytest.approx(direct.objective, rel=1e-6)
+    assert staged.solution.objective < staged.relaxed.objective
+
+
+def replace_relax(p, names):
+    from dataclasses import replace
+    return replace(p, relax_first=names)
