@@ -133,3 +133,62 @@ def eigenvalues_vs_mach(results, lins=None):
     fig.colorbar(plt.cm.ScalarMappable(norm=plt.Normalize(lo, hi), cmap=cmap), ax=(a1, a2), label="Mach")
     fig.suptitle(f"eigenvalues of the trimmed GHV, Mach {lo:g}-{hi:g}", fontsize=10)
     return fig
+
+
+def envelope_lines(ax, corridor_psf=(500.0, 2260.0), mass_flux_lbm_ft2_s=(1.0, 10.0, 100.0), mach_max=14.0,
+                   altitude_max_ft=160000.0):
+    """Draw on ``ax`` (altitude [1000 ft] vs Mach) the lines of constant dynamic pressure (the corridor,
+    red dashed) and of constant freestream mass flow per unit area rho V (grey dotted, in lbm/(ft^2 s),
+    seed 001 Fig. 3: what an air-breathing inlet swallows), US76 atmosphere."""
+    from .atmosphere import US76
+    from .units import G0_FT_S2
+    h = np.linspace(0.0, altitude_max_ft, 400)
+    atm = US76()(h)
+    rho, a = atm["density"], atm["speed_of_sound"]
+    for q in corridor_psf or ():
+        m = np.sqrt(2.0 * q / rho) / a
+        keep = m <= mach_max
+        ax.plot(m[keep], h[keep] / 1e3, "r--", lw=0.9)
+        if keep.any():
+            k = np.flatnonzero(keep)[-1]
+            ax.annotate(f"q = {q:g} psf", (m[k], h[k] / 1e3), fontsize=7, color="r", ha="right", va="bottom")
+    for f in mass_flux_lbm_ft2_s or ():
+        m = f / G0_FT_S2 / rho / a          # rho V = f [lbm/(ft^2 s)] / g0 [slug/(ft^2 s)]
+        keep = m <= mach_max
+        ax.plot(m[keep], h[keep] / 1e3, ":", color="0.45", lw=0.9)
+        if keep.any():
+            k = np.flatnonzero(keep)[-1]
+            ax.annotate(f"ρV = {f:g} lbm/(ft² s)", (m[k], h[k] / 1e3), fontsize=7, color="0.35", ha="right", va="bottom")
+    ax.set_xlim(0, mach_max)
+    ax.set_ylim(0, altitude_max_ft / 1e3)
+    ax.set_xlabel("Mach")
+    ax.set_ylabel("altitude [1000 ft]")
+
+
+def ascent_envelope(solutions, labels=None, corridor_psf=(500.0, 2260.0), mass_flux_lbm_ft2_s=(1.0, 10.0, 100.0),
+                    engine=None):
+    """Altitude vs Mach of trajectory solutions over the corridor and constant mass-flow lines, the
+    engine mode windows shaded (seed 001 Fig. 3 style)."""
+    from .propulsion import CombinedCycleEngine
+    engine = engine or CombinedCycleEngine()
+    plt = _plt()
+    fig, ax = plt.subplots(figsize=(7, 4.6))
+    top = 0.0
+    mmax = 0.0
+    for j, sol in enumerate(solutions):
+        for ps in sol.phases:
+            t, x, u, y = ps.dense()
+            mach = y[ps.model.outputs.index("mach")]
+            alt = x[ps.model.states.index("altitude")]
+            lab = f"{labels[j] if labels else sol.problem.name}: {ps.phase.name}"
+            ax.plot(mach, alt / 1e3, lw=2, label=lab)
+            top, mmax = max(top, alt.max()), max(mmax, mach.max())
+    for lo, hi in engine.windows.values():
+        ax.axvspan(lo, hi, color="0.9", zorder=0)
+    envelope_lines(ax, corridor_psf, mass_flux_lbm_ft2_s, mach_max=max(4.0, np.ceil(mmax + 1)),
+                   altitude_max_ft=max(60000.0, 1.25 * top))
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=7, loc="upper left")
+    ax.set_title("altitude vs Mach: corridor (red), constant rho V (grey), engine mode windows (shaded)", fontsize=9)
+    fig.tight_layout()
+    return fig

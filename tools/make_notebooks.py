@@ -112,31 +112,79 @@ NOTEBOOKS = {
                  "ax.set_xlabel('t [s]'); ax.set_ylabel('heating rate [BTU/(ft^2 s)]'); ax.legend()"),
     ],
     "ghv_reentry.ipynb": [
-        ("markdown", "# GHV reentry glide (without the pitch-trim constraint)\n\nFrom Mach 10 at 60 km (seed 002's "
-                     "condition) to Mach 3 at 80,000 ft, maximum downrange, on the rotating spherical Earth, with "
-                     "q-bar <= 2260 psf, heating <= 60 BTU/(ft^2 s) and load factor <= 2.5 "
-                     "(`ocp/reentry_untrimmed.toml`). The issue's problem also asks for pitch trim with the "
-                     "elevons at every node; that version does not converge yet (see the last cell)."),
+        ("markdown", "# GHV reentry glide, pitch trimmed at every node\n\n`ocp/reentry.toml`: unpowered glide from "
+                     "Mach 10 at 180,000 ft to Mach 3 at 80,000 ft, maximum downrange, on the rotating spherical Earth, "
+                     "with q-bar <= 2260 psf, heating <= 120 BTU/(ft^2 s), load factor <= 3 and pitch trim "
+                     "(Cm_cg = 0 with |elevon| <= 20 deg) at every collocation point. The c.g. is 4 ft forward of the "
+                     "TM Fig. 33 schedule (the file's `[parameters]`): with the schedule's c.g. only alpha <= 2.5 deg "
+                     "trims at Mach 10 and the glide cannot pull out of its first dive within the limits. The same "
+                     "glide without the trim constraint (`ocp/reentry_untrimmed.toml`, from 60 km, heating <= 60) is "
+                     "shown for comparison."),
         ("code", "import numpy as np\nimport matplotlib.pyplot as plt\nfrom ghv_casadi.data import ocp_dir\n"
-                 "from ghv_casadi.optimal_control import problem_file\nfrom ghv_casadi.optimal_control.mesh import refine\n"
-                 "p = problem_file.load(ocp_dir() / 'reentry_untrimmed.toml')\n"
-                 "s, rounds = refine(p, tol=p.mesh_tolerance)   # coarse meshes do not survive the forward simulation\n"
-                 "for r in rounds:\n    print('mesh', r.intervals, f'max interval error {r.max_error:.1e}')\n"
+                 "from ghv_casadi.optimal_control import problem_file\nfrom ghv_casadi.optimal_control.driver import run\n"
+                 "r = run(problem_file.load(ocp_dir() / 'reentry.toml'))   # solve, then refine the mesh to 1e-3\n"
+                 "s = r.solution\nfor k in r.rounds:\n    print('mesh', k.intervals, f'max interval error {k.max_error:.1e}')\n"
                  "print(s.status, f'downrange {np.degrees(s.objective):.2f} deg of longitude, t_f = {s.final_time_s:.0f} s')"),
-        ("code", "fig = s.plot()"),
-        ("markdown", "Path constraints along the glide, and the forward simulation of the optimal controls:"),
-        ("code", "ps = s.phases[0]\nt, x, u, y = ps.dense()\nm = ps.model\n"
-                 "fig, axes = plt.subplots(1, 3, figsize=(13, 3.2))\n"
-                 "for ax, name, lim in zip(axes, ('dynamic_pressure', 'heating_rate', 'load_factor'), (2260, 60, 2.5)):\n"
-                 "    ax.plot(t, y[m.outputs.index(name)]); ax.axhline(lim, color='r', ls='--')\n"
-                 "    ax.set_title(f'{name} [{m.outputs[name].unit}]', fontsize=9); ax.set_xlabel('t [s]')\n"
+        ("code", "fig = s.plot(corridor_psf=[2260])"),
+        ("markdown", "Path constraints, the trim (elevon and Cm_cg) and the forward simulation of the optimal controls:"),
+        ("code", "fig, axes = plt.subplots(1, 4, figsize=(15, 3.2))\n"
+                 "for ps in s.phases:\n    t, x, u, y = ps.dense()\n    m = ps.model\n"
+                 "    for ax, name, lim in zip(axes, ('dynamic_pressure', 'heating_rate', 'load_factor'), (2260, 120, 3)):\n"
+                 "        ax.plot(t, y[m.outputs.index(name)], label=ps.phase.name); ax.axhline(lim, color='r', ls='--')\n"
+                 "        ax.set_title(f'{name} [{m.outputs[name].unit}]', fontsize=9); ax.set_xlabel('t [s]')\n"
+                 "    axes[3].plot(y[m.outputs.index('mach')], np.degrees(u[m.controls.index('elevon')]), label=ps.phase.name)\n"
+                 "axes[3].axhline(-20, color='r', ls='--'); axes[3].set_xlabel('Mach'); axes[3].invert_xaxis()\n"
+                 "axes[3].set_title('trim elevon [deg]', fontsize=9); axes[0].legend(fontsize=8)\n"
                  "runs, worst = s.simulate()\nprint('max scaled deviation of the simulation from the collocation:', worst)"),
-        ("markdown", "How far from pitch trim is this optimum? The pitching-moment coefficient about the c.g. "
-                     "with the elevons as flown (a trimmed trajectory needs Cm_cg = 0 with |elevon| <= 20 deg):"),
-        ("code", "cm = y[m.outputs.index('Cm_cg')]\nmach = y[m.outputs.index('mach')]\n"
-                 "fig, ax = plt.subplots(figsize=(6, 3))\nax.plot(mach, cm); ax.axhline(0, color='k', lw=0.8)\n"
-                 "ax.set_xlabel('Mach'); ax.set_ylabel('Cm about the c.g.'); ax.invert_xaxis()\n"
-                 "print('max |Cm_cg| along the untrimmed optimum:', np.abs(cm).max())"),
+        ("markdown", "What trimming costs: the untrimmed glide flies higher angles of attack than the elevons can "
+                     "hold. Its Cm_cg with the elevons as flown, against the trimmed solution's:"),
+        ("code", "u_r = run(problem_file.load(ocp_dir() / 'reentry_untrimmed.toml')).solution\n"
+                 "print(f'untrimmed: {np.degrees(u_r.objective):.2f} deg downrange; trimmed: {np.degrees(s.objective):.2f} deg')\n"
+                 "fig, (a1, a2) = plt.subplots(1, 2, figsize=(12, 3.2))\n"
+                 "for sol, lab in ((u_r, 'untrimmed'), (s, 'trimmed')):\n    for ps in sol.phases:\n"
+                 "        t, x, u, y = ps.dense(); m = ps.model; mach = y[m.outputs.index('mach')]\n"
+                 "        a1.plot(mach, np.degrees(u[m.controls.index('alpha')]), label=f'{lab} {ps.phase.name}')\n"
+                 "        a2.plot(mach, y[m.outputs.index('Cm_cg')], label=f'{lab} {ps.phase.name}')\n"
+                 "for ax, title in ((a1, 'alpha [deg]'), (a2, 'Cm about the c.g.')):\n"
+                 "    ax.set_xlabel('Mach'); ax.invert_xaxis(); ax.set_title(title, fontsize=9); ax.legend(fontsize=7)"),
+    ],
+    "ghv_ascent.ipynb": [
+        ("markdown", "# GHV ascent through the dynamic-pressure corridor, minimum fuel\n\n`ocp/ascent.toml`: from the "
+                     "corridor entry (Mach 2 at 45,000 ft, 290,000 lb) to level flight at Mach >= 12 above 100,000 ft, "
+                     "500 <= q-bar <= 2260 psf and pitch trim at every node, one phase per engine cycle (ramjet, "
+                     "rocket) with a free switching time. The issue's ascent starts subsonic on the turbojet; the "
+                     "last section shows why that leg cannot be flown with the seeds' engine and aero data."),
+        ("code", "import numpy as np\nimport matplotlib.pyplot as plt\nfrom ghv_casadi import plots\n"
+                 "from ghv_casadi.data import ocp_dir\nfrom ghv_casadi.optimal_control import problem_file\n"
+                 "from ghv_casadi.optimal_control.driver import run\n"
+                 "r = run(problem_file.load(ocp_dir() / 'ascent.toml'))\ns = r.solution\nfs = s.final_state()\n"
+                 "print(s.status, f'fuel used {290000 - fs[\"weight\"]:.0f} lb in {s.final_time_s:.1f} s')\n"
+                 "for ps in s.phases:\n    t, x, u, y = ps.dense(); m = ps.model\n"
+                 "    print(f'{ps.phase.name:7s} Mach {y[m.outputs.index(\"mach\")][0]:.2f} -> {y[m.outputs.index(\"mach\")][-1]:.2f}, '\n"
+                 "          f't = {t[0]:.1f} -> {t[-1]:.1f} s')"),
+        ("markdown", "Altitude vs Mach over the corridor lines and the lines of constant freestream mass flow "
+                     "per unit area (seed 001 Fig. 3); the engine mode windows are shaded:"),
+        ("code", "fig = plots.ascent_envelope([s])"),
+        ("code", "fig = s.plot(corridor_psf=[500, 2260])"),
+        ("markdown", "Trim along the ascent (the elevon that zeroes Cm_cg) and the fuel flow:"),
+        ("code", "fig, (a1, a2) = plt.subplots(1, 2, figsize=(12, 3.2))\nfor ps in s.phases:\n"
+                 "    t, x, u, y = ps.dense(); m = ps.model; mach = y[m.outputs.index('mach')]\n"
+                 "    a1.plot(mach, np.degrees(u[m.controls.index('elevon')]), label=ps.phase.name)\n"
+                 "    a2.plot(mach, y[m.outputs.index('fuel_flow')], label=ps.phase.name)\n"
+                 "a1.axhline(-20, color='r', ls='--'); a1.set_title('trim elevon [deg]', fontsize=9)\n"
+                 "a2.set_title('fuel flow [lb/s]', fontsize=9)\nfor ax in (a1, a2):\n    ax.set_xlabel('Mach'); ax.legend(fontsize=8)"),
+        ("markdown", "## Why the ascent does not start subsonic\n\nThe specific excess power P_s = (m dV/dt) V / W "
+                     "in level flight at full throttle (`ghv_casadi.performance`), at 290,000 lb: between Mach 1.2 and "
+                     "1.75 it is negative at every altitude, so the energy height falls across that band on any path "
+                     "(the turbojet polynomial loses thrust with altitude faster than the drag falls). And no elevon "
+                     "setting trims the vehicle at Mach 1.05-1.1 (the K05 fits omit the canard)."),
+        ("code", "from ghv_casadi.performance import excess_power_map\nfrom ghv_casadi.vehicles import ghv\n"
+                 "m = ghv.build('point_mass')\nmachs = np.linspace(0.7, 3.0, 24); alts = np.arange(0, 70001, 5000.0)\n"
+                 "ps = excess_power_map(m, machs, alts, 290000)\nfig, ax = plt.subplots(figsize=(7, 4))\n"
+                 "c = ax.contourf(machs, alts / 1e3, ps, levels=np.arange(-1000, 501, 100), cmap='RdBu', extend='both')\n"
+                 "ax.contour(machs, alts / 1e3, ps, levels=[0], colors='k')\nfig.colorbar(c, label='P_s [ft/s]')\n"
+                 "ax.set_xlabel('Mach'); ax.set_ylabel('altitude [1000 ft]'); ax.set_title('specific excess power, 290,000 lb (black: 0)', fontsize=9)\n"
+                 "print('best P_s over altitude, Mach 1.2-1.75:', np.nanmax(ps[:, (machs >= 1.2) & (machs <= 1.75)], axis=0).round(0))"),
     ],
 }
 

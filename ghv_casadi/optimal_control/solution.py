@@ -266,6 +266,7 @@ class Solution:
         rows = int(np.ceil(panels / cols))
         fig, axes = plt.subplots(rows, cols, figsize=(14, 2.8 * rows))
         axes = axes.ravel()
+        env = (0.0, 0.0)
         for ps in self.phases:
             t, x, u, y = ps.dense()
             k = 0
@@ -282,8 +283,13 @@ class Solution:
                     axes[k].axhline(q, color="r", ls="--", lw=0.8)
                 k += 1
             if has_mach:
-                axes[k].plot(y[ps.model.outputs.index("mach")], x[ps.model.states.index("altitude")] / 1e3)
+                mach, alt = y[ps.model.outputs.index("mach")], x[ps.model.states.index("altitude")]
+                axes[k].plot(mach, alt / 1e3)
                 axes[k].set_title("altitude [1000 ft] vs Mach", fontsize=9)
+                env = (max(env[0], mach.max()), max(env[1], alt.max()))
+        if has_mach and corridor_psf:          # the corridor and the constant mass-flow lines behind the path
+            plots.envelope_lines(axes[panels - 1], corridor_psf, mach_max=np.ceil(env[0] + 0.5),
+                                 altitude_max_ft=min(1.2 * env[1], 280000.0))
         for ax in axes:
             ax.grid(alpha=0.3)
         for ax in axes[panels:]:
