@@ -378,6 +378,13 @@ def cmd_optimize(args):
     for name, v in fs.items():
         unit = m.states[name].unit
         print(f"  {name:<12} {v * RAD2DEG if unit == 'rad' else v:>14.6g} {'deg' if unit == 'rad' else unit}")
+    summary = sol.summary()
+    if "fuel_used_lbf" in summary:
+        print(f"  fuel used {summary['fuel_used_lbf']:.6g} lbf")
+    if len(sol.phases) > 1:                   # where the phases (e.g. engine modes) hand over
+        for ph in summary["phases"]:
+            mach = f", Mach {ph['mach_start']:.4g} -> {ph['mach_end']:.4g}" if "mach_start" in ph else ""
+            print(f"  phase {ph['name']}: t {ph['t0_s']:.2f} -> {ph['tf_s']:.2f} s{mach}")
     for label, f in (("written", out), ("plot", args.plot)):
         if f:
             print(f"  {label}: {f}")

@@ -10,8 +10,9 @@ in level flight at that point; the specific excess power P_s = (m dV/dt) V / W [
 of change of the energy height h + V^2 / (2 g) (the energy-state method of Rutowski, J. Aeronaut.
 Sci. 21, 1954).
 
-Where P_s < 0 at every altitude of a Mach band, the energy height falls across the band whatever the
-path: an ascent can cross it only by trading altitude for speed.
+Where P_s < 0 at every altitude of a Mach band, the vehicle cannot accelerate through the band in
+level or climbing flight; it can only trade altitude for speed, or fly below 1 g (less lift, less
+induced drag), which this level-flight figure does not cover.
 """
 import numpy as np
 from scipy.optimize import brentq

@@ -118,12 +118,22 @@ def test_no_pitch_trim_exists_at_mach_1_05_to_1_1():
 
 def test_turbojet_cannot_accelerate_between_mach_1_2_and_1_75():
     """The finding that keeps the subsonic start out of ocp/ascent.toml: at 290,000 lb the specific
-    excess power is negative at every altitude (0-60,000 ft) from Mach 1.2 to 1.75, so the energy
-    height falls across the band on any path (Rutowski's energy-state argument)."""
+    excess power in level flight is negative at every altitude (0-60,000 ft) from Mach 1.2 to 1.75, and
+    from Mach 1.5 even the best angle of attack (any load factor) leaves T cos(alpha) - D < 0 up to
+    50,000 ft: the energy height can only fall there (Rutowski's energy-state argument)."""
     m = ghv.build("point_mass")
     ps = excess_power_map(m, np.array([1.2, 1.35, 1.5, 1.65, 1.75]), np.arange(0.0, 60001.0, 5000.0), 290000)
     assert np.all(np.isfinite(ps[0]))                  # lift is available at sea level
     assert np.nanmax(ps) < 0
+    for h in np.arange(0.0, 50001.0, 10000.0):
+        a = m.evaluate(m.state({"altitude": h, "velocity": 1e3, "weight": 290000}), m.control({}))["y"]["speed_of_sound"]
+        for mach in (1.5, 1.6, 1.75):
+            x = m.state({"altitude": h, "velocity": mach * a, "weight": 290000})
+            best = -np.inf
+            for al in np.arange(-1.0, 12.01, 0.25):
+                y = m.evaluate(x, m.control({"alpha": al * DEG, "throttle": 1.0}))["y"]
+                best = max(best, y["thrust_out"] * np.cos(al * DEG) - y["drag"])
+            assert best < 0, (h, mach, best)
     # and it is positive subsonic (the climb-out works) and on the ramjet at Mach 2.5, 50,000 ft
     assert excess_thrust(m, 0.8, 10000, 290000)[0] > 0 and excess_thrust(m, 2.5, 50000, 290000)[0] > 0
 
@@ -215,3 +225,24 @@ def test_relax_first_solves_the_relaxed_problem_then_the_full_one():
 def replace_relax(p, names):
     from dataclasses import replace
     return replace(p, relax_first=names)
+
+
+def test_cli_reports_fuel_and_the_mode_change_mach(tmp_path):
+    import json
+    import subprocess
+    import sys
+    exe = Path(sys.executable).with_name("ghv")
+    cmd = [str(exe)] if exe.exists() else [sys.executable, "-m", "ghv_casadi"]
+    r = subprocess.run(cmd + ["optimize", "ascent.toml", "--quiet", "--json", "-o", str(tmp_path / "a.csv")],
+                       capture_output=True, text=True, timeout=600)
+    assert r.returncode == 0, r.stderr
+    out = json.loads(r.stdout)
+    assert out["fuel_used_lbf"] == pytest.approx(290000 - out["final_state"]["weight"])
+    assert [p["name"] for p in out["phases"]] == ["ramjet", "rocket"]
+    assert out["phases"][0]["mach_end"] == pytest.approx(4.0, abs=1e-6) == out["phases"][1]["mach_start"]
+    assert out["phases"][0]["tf_s"] == pytest.approx(out["phases"][1]["t0_s"])
+    header = (tmp_path / "a.csv").read_text().splitlines()[0].split(",")
+    for col in ("time_s", "altitude_ft", "velocity_ft_s", "mach", "dynamic_pressure_psf", "weight_lbf"):
+        assert col in header
+    r = subprocess.run(cmd + ["optimize", "ascent.toml", "--quiet"], capture_output=True, text=True, timeout=600)
+    assert "fuel used" in r.stdout and "phase rocket" in r.stdout and "Mach 4 -> 12" in r.stdout

@@ -175,8 +175,9 @@ NOTEBOOKS = {
                  "a2.set_title('fuel flow [lb/s]', fontsize=9)\nfor ax in (a1, a2):\n    ax.set_xlabel('Mach'); ax.legend(fontsize=8)"),
         ("markdown", "## Why the ascent does not start subsonic\n\nThe specific excess power P_s = (m dV/dt) V / W "
                      "in level flight at full throttle (`ghv_casadi.performance`), at 290,000 lb: between Mach 1.2 and "
-                     "1.75 it is negative at every altitude, so the energy height falls across that band on any path "
-                     "(the turbojet polynomial loses thrust with altitude faster than the drag falls). And no elevon "
+                     "1.75 it is negative at every altitude (and from Mach 1.5 even the best angle of attack leaves T cos(alpha) "
+                     "- D < 0 up to 50,000 ft): the energy height can only fall there (the turbojet polynomial loses "
+                     "thrust with altitude faster than the drag falls). And no elevon "
                      "setting trims the vehicle at Mach 1.05-1.1 (the K05 fits omit the canard)."),
         ("code", "from ghv_casadi.performance import excess_power_map\nfrom ghv_casadi.vehicles import ghv\n"
                  "m = ghv.build('point_mass')\nmachs = np.linspace(0.7, 3.0, 24); alts = np.arange(0, 70001, 5000.0)\n"

@@ -89,6 +89,14 @@ class PhaseSolution:
     def final_state(self):
         return self.model.states.as_dict(self.x[:, -1])
 
+    def end_outputs(self, names=("mach", "dynamic_pressure")):
+        """``{name: (value at the start, value at the end)}`` of the outputs the model has."""
+        x, u = self.sample(np.array([self.t[0], self.t[-1]]))
+        p = np.asarray(self.phase.params, float)
+        y = [np.asarray(self.model.f(x[:, k], u[:, k], p)[1]).ravel() for k in (0, 1)]
+        return {n: (float(y[0][self.model.outputs.index(n)]), float(y[1][self.model.outputs.index(n)]))
+                for n in names if n in self.model.outputs}
+
 
 @dataclass
 class Solution:
@@ -198,10 +206,20 @@ class Solution:
                 "objective_spec": vars(self.problem.objective), "final_time_s": self.final_time_s,
                 "final_state": self.final_state(), "iterations": self.iterations, "nodes": self.nodes,
                 "solve_wall_s": self.solve_wall_s, "build_wall_s": self.build_wall_s,
-                "max_violation": self.max_violation,
+                "max_violation": self.max_violation, **self._fuel(),
                 "phases": [{"name": ps.phase.name, "transcription": ps.phase.transcription,
                             "intervals": ps.phase.intervals, "t0_s": float(ps.t[0]), "tf_s": float(ps.t[-1]),
+                            **{f"{k}_start": v[0] for k, v in ps.end_outputs().items()},
+                            **{f"{k}_end": v[1] for k, v in ps.end_outputs().items()},
                             "final_state": ps.final_state()} for ps in self.phases]}
+
+    def _fuel(self):
+        """``{'fuel_used_lbf': ...}`` where the model carries weight as a state (else empty)."""
+        first, last = self.phases[0], self.phases[-1]
+        if "weight" not in first.model.states or "weight" not in last.model.states:
+            return {}
+        i0, i1 = first.model.states.index("weight"), last.model.states.index("weight")
+        return {"fuel_used_lbf": float(first.x[i0, 0] - last.x[i1, -1])}
 
     def to_json(self, path=None, per_interval=10):
         names, rows = self.table(per_interval)
