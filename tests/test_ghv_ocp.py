@@ -246,3 +246,17 @@ def test_cli_reports_fuel_and_the_mode_change_mach(tmp_path):
         assert col in header
     r = subprocess.run(cmd + ["optimize", "ascent.toml", "--quiet"], capture_output=True, text=True, timeout=600)
     assert "fuel used" in r.stdout and "phase rocket" in r.stdout and "Mach 4 -> 12" in r.stdout
+
+
+def test_reentry_crossrange_variant_trimmed():
+    r = run(problem_file.load(ocp_dir() / "reentry_crossrange.toml"))
+    s = r.solution
+    assert s.converged and r.rounds[-1].max_error <= 1e-3
+    for ps in s.phases:
+        y, x, u = _outputs(ps)
+        assert np.abs(y["Cm_cg"]).max() < 1e-7 and np.abs(u[ps.model.controls.index("elevon")]).max() <= 20 * DEG + 1e-9
+        assert y["heating_rate"].max() <= 120 * (1 + TOL) and y["load_factor"].max() <= 3 * (1 + TOL)
+    fs = s.final_state()
+    assert fs["altitude"] == pytest.approx(80000, abs=1e-3)
+    # banked turn towards the north: crossrange, and less downrange than the downrange optimum (22.2 deg)
+    assert 8.0 < np.degrees(fs["latitude"]) < 20.0 and np.degrees(fs["longitude"]) < 20.0

@@ -91,6 +91,8 @@ PROPULSION_KEYS = {"turbojet_to_ramjet_mach", "ramjet_to_rocket_mach", "rocket_i
 def build_model(name, path="<problem>", propulsion=None):
     """The model a problem file names (see :data:`MODELS`); ``propulsion``: ``PropulsionOptions`` fields."""
     if name == "shuttle":
+        if propulsion:
+            raise ProblemFileError(path, "problem.propulsion", "the shuttle model has no engine")
         from ..vehicles.shuttle import build
         return build()
     if name in ("ghv_point_mass", "ghv_point_mass_glide"):
