@@ -53,7 +53,8 @@ def excess_thrust(model, mach, altitude_ft, weight_lbf, throttle=1.0, alpha_rang
 
 
 def excess_power_map(model, machs, altitudes_ft, weight_lbf, **kw):
-    """Specific excess power P_s = (T - D) V / W [ft/s] on a Mach x altitude grid (nan: no lift)."""
+    """Specific excess power P_s = (m dV/dt) V / W [ft/s] in level flight on a Mach x altitude grid
+    (rows: altitudes; nan where no alpha keeps the path level)."""
     ps = np.full((len(altitudes_ft), len(machs)), np.nan)
     for i, h in enumerate(altitudes_ft):
         a = _speed_of_sound(model, h, weight_lbf)

@@ -168,9 +168,17 @@ def envelope_lines(ax, corridor_psf=(500.0, 2260.0), mass_flux_lbm_ft2_s=(1.0, 1
 def ascent_envelope(solutions, labels=None, corridor_psf=(500.0, 2260.0), mass_flux_lbm_ft2_s=(1.0, 10.0, 100.0),
                     engine=None):
     """Altitude vs Mach of trajectory solutions over the corridor and constant mass-flow lines, the
-    engine mode windows shaded (seed 001 Fig. 3 style)."""
-    from .propulsion import CombinedCycleEngine
-    engine = engine or CombinedCycleEngine()
+    engine mode windows shaded (seed 001 Fig. 3 style): those of ``engine``, else those recorded in
+    the first solution's model, else the default engine's."""
+    if engine is not None:
+        windows = list(engine.windows.values())
+    else:
+        recorded = solutions[0].phases[0].model.info.get("mode_windows_mach") if solutions else None
+        if recorded:
+            windows = [tuple(v) for v in recorded.values()]
+        else:
+            from .propulsion import CombinedCycleEngine
+            windows = list(CombinedCycleEngine().windows.values())
     plt = _plt()
     fig, ax = plt.subplots(figsize=(7, 4.6))
     top = 0.0
@@ -183,7 +191,7 @@ def ascent_envelope(solutions, labels=None, corridor_psf=(500.0, 2260.0), mass_f
             lab = f"{labels[j] if labels else sol.problem.name}: {ps.phase.name}"
             ax.plot(mach, alt / 1e3, lw=2, label=lab)
             top, mmax = max(top, alt.max()), max(mmax, mach.max())
-    for lo, hi in engine.windows.values():
+    for lo, hi in windows:
         ax.axvspan(lo, hi, color="0.9", zorder=0)
     envelope_lines(ax, corridor_psf, mass_flux_lbm_ft2_s, mach_max=max(4.0, np.ceil(mmax + 1)),
                    altitude_max_ft=max(60000.0, 1.25 * top))

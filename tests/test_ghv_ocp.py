@@ -260,3 +260,28 @@ def test_reentry_crossrange_variant_trimmed():
     assert fs["altitude"] == pytest.approx(80000, abs=1e-3)
     # banked turn towards the north: crossrange, and less downrange than the downrange optimum (22.2 deg)
     assert 8.0 < np.degrees(fs["latitude"]) < 20.0 and np.degrees(fs["longitude"]) < 20.0
+
+
+def test_envelope_plot_lines_are_constant_q_and_constant_mass_flux(ascent):
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    from ghv_casadi import plots
+    from ghv_casadi.atmosphere import US76
+    from ghv_casadi.units import G0_FT_S2
+    fig = plots.ascent_envelope([ascent.solution])
+    ax = fig.axes[0]
+    dashed = [ln for ln in ax.get_lines() if ln.get_linestyle() == "--"]
+    dotted = [ln for ln in ax.get_lines() if ln.get_linestyle() == ":"]
+    assert len(dashed) == 2 and len(dotted) == 3
+    atm = US76()
+    for ln, q in zip(dashed, (500.0, 2260.0)):
+        m, h = ln.get_xdata()[50], ln.get_ydata()[50] * 1e3
+        a = atm(h)
+        assert 0.5 * a["density"] * (m * a["speed_of_sound"]) ** 2 == pytest.approx(q, rel=1e-9)
+    for ln, f in zip(dotted, (1.0, 10.0, 100.0)):
+        m, h = ln.get_xdata()[50], ln.get_ydata()[50] * 1e3
+        a = atm(h)
+        assert a["density"] * m * a["speed_of_sound"] * G0_FT_S2 == pytest.approx(f, rel=1e-9)
+    plt.close(fig)
