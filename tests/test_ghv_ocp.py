@@ -18,12 +18,9 @@ TOL = 1e-6
 
 
 def _outputs(ps):
-    """Outputs at every collocation point (states with the controls of that point)."""
-    m = ps.model
-    x, u = ps.sample(ps.t)
-    n = x.shape[1]
-    y = np.asarray(m.f.map(n)(x, u, np.tile(np.asarray(ps.phase.params)[:, None], (1, n)))[1])
-    return {name: y[i] for i, name in enumerate(m.outputs.names)}, x, u
+    """Outputs (by name), states and controls at every collocation point."""
+    x, u, y = ps.at(ps.t)
+    return {name: y[i] for i, name in enumerate(ps.model.outputs.names)}, x, u
 
 
 @pytest.fixture(scope="module")

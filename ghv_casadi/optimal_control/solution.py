@@ -75,27 +75,29 @@ class PhaseSolution:
         U = np.clip(U, lo[:, None], hi[:, None])
         return X, U
 
+    def at(self, times):
+        """(x, u, y) at ``times`` [s]: the sampled states and controls and the model's outputs there."""
+        times = np.asarray(times, float)
+        x, u = self.sample(times)
+        P = np.tile(np.asarray(self.phase.params, float)[:, None], (1, len(times)))
+        y = np.asarray(self.model.f.map(len(times))(x, u, P)[1])
+        return x, u, y
+
     def dense(self, per_interval=10):
         """(t, x, u, y) on ``per_interval`` samples a mesh interval."""
         mesh = self.transcription.mesh
         tau = np.unique(np.concatenate([np.linspace(a, b, per_interval + 1) for a, b in zip(mesh[:-1], mesh[1:])]))
         t = self.t[0] + (self.t[-1] - self.t[0]) * tau
-        x, u = self.sample(t)
-        m = self.model
-        P = np.tile(np.asarray(self.phase.params, float)[:, None], (1, len(t)))
-        y = np.asarray(m.f.map(len(t))(x, u, P)[1])
-        return t, x, u, y
+        return (t, *self.at(t))
 
     def final_state(self):
         return self.model.states.as_dict(self.x[:, -1])
 
     def end_outputs(self, names=("mach", "dynamic_pressure")):
         """``{name: (value at the start, value at the end)}`` of the outputs the model has."""
-        x, u = self.sample(np.array([self.t[0], self.t[-1]]))
-        p = np.asarray(self.phase.params, float)
-        y = [np.asarray(self.model.f(x[:, k], u[:, k], p)[1]).ravel() for k in (0, 1)]
-        return {n: (float(y[0][self.model.outputs.index(n)]), float(y[1][self.model.outputs.index(n)]))
-                for n in names if n in self.model.outputs}
+        y = self.at([self.t[0], self.t[-1]])[2]
+        return {n: (float(y[i, 0]), float(y[i, 1]))
+                for n in names if n in self.model.outputs for i in [self.model.outputs.index(n)]}
 
 
 @dataclass
@@ -207,11 +209,14 @@ class Solution:
                 "final_state": self.final_state(), "iterations": self.iterations, "nodes": self.nodes,
                 "solve_wall_s": self.solve_wall_s, "build_wall_s": self.build_wall_s,
                 "max_violation": self.max_violation, **self._fuel(),
-                "phases": [{"name": ps.phase.name, "transcription": ps.phase.transcription,
-                            "intervals": ps.phase.intervals, "t0_s": float(ps.t[0]), "tf_s": float(ps.t[-1]),
-                            **{f"{k}_start": v[0] for k, v in ps.end_outputs().items()},
-                            **{f"{k}_end": v[1] for k, v in ps.end_outputs().items()},
-                            "final_state": ps.final_state()} for ps in self.phases]}
+                "phases": [self._phase_summary(ps) for ps in self.phases]}
+
+    @staticmethod
+    def _phase_summary(ps):
+        ends = ps.end_outputs()
+        return {"name": ps.phase.name, "transcription": ps.phase.transcription, "intervals": ps.phase.intervals,
+                "t0_s": float(ps.t[0]), "tf_s": float(ps.t[-1]), **{f"{k}_start": v[0] for k, v in ends.items()},
+                **{f"{k}_end": v[1] for k, v in ends.items()}, "final_state": ps.final_state()}
 
     def _fuel(self):
         """``{'fuel_used_lbf': ...}`` where the model carries weight as a state (else empty)."""
