@@ -14,10 +14,8 @@ import time
 from dataclasses import replace
 from pathlib import Path
 
-import numpy as np
-
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-from _common import write_results  # noqa: E402
+from _common import plot_cost_vs_nodes, write_results  # noqa: E402
 
 SIZES = (50, 100, 200, 400)
 
@@ -39,9 +37,11 @@ def main():
     res["file_final_nodes"] = s.nodes
     res["file_rounds"] = len(r.rounds)
     res["file_iterations_last_solve"] = s.iterations
-    res["file_fuel_used_lbf"] = float(290000 - s.final_state()["weight"])
+    summary = s.summary()
+    res["file_fuel_used_lbf"] = summary["fuel_used_lbf"]
     res["file_final_time_s"] = s.final_time_s
-    res["file_mode_change_mach"] = 4.0
+    res["file_mode_change_mach"] = summary["phases"][0]["mach_end"]     # where the ramjet phase hands over
+    res["file_mode_change_time_s"] = summary["phases"][0]["tf_s"]
     for n in SIZES:
         per_phase = max(1, round((n / 2 - 1) / 2))
         p = problem_file.load(path)
@@ -49,37 +49,24 @@ def main():
         t1 = time.perf_counter()
         try:
             sol = Transcribed(p).solve()
-            ok, it, nodes, wall, obj = True, sol.iterations, sol.nodes, sol.solve_wall_s, sol.objective
+            ok, it, nodes, wall, fuel = True, sol.iterations, sol.nodes, sol.solve_wall_s, sol.summary()["fuel_used_lbf"]
         except OCPError as exc:
             ok, it, nodes = False, exc.report["iterations"], exc.solution.nodes
-            wall, obj = exc.solution.solve_wall_s, float("nan")
+            wall, fuel = exc.solution.solve_wall_s, float("nan")
         res[f"n{n}_nodes"] = nodes
         res[f"n{n}_converged"] = ok
         res[f"n{n}_total_s"] = time.perf_counter() - t1
         res[f"n{n}_iterations"] = it
         res[f"n{n}_s_per_iteration"] = wall / max(it, 1)
-        res[f"n{n}_fuel_used_lbf"] = float(290000 - obj)
+        res[f"n{n}_fuel_used_lbf"] = fuel
         print(f"nodes {nodes}: converged {ok}, {it} iterations, {res[f'n{n}_total_s']:.2f} s", flush=True)
     write_results(res, args.out, "ascent", _plot)
 
 
 def _plot(res, path):
-    import matplotlib
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    from ghv_casadi.plots import save
-    nodes = np.array([res[f"n{n}_nodes"] for n in SIZES])
-    fig, ax = plt.subplots(figsize=(6, 3.4))
-    ax.loglog(nodes, [res[f"n{n}_total_s"] for n in SIZES], "o-", label="total [s]")
-    ax.loglog(nodes, [1e3 * res[f"n{n}_s_per_iteration"] for n in SIZES], "s-", label="per IPOPT iteration [ms]")
-    ax.loglog(nodes, res[f"n{SIZES[0]}_total_s"] * nodes / nodes[0], "k:", lw=0.8, label="linear in nodes")
-    ax.set_xlabel("nodes (Hermite-Simpson, two phases)")
-    ax.set_title(f"GHV ascent (ascent.toml): cost vs nodes; as shipped {res['file_total_s']:.1f} s", fontsize=10)
-    ax.grid(alpha=0.3, which="both")
-    ax.legend(fontsize=8)
-    fig.tight_layout()
-    save(fig, path)
+    plot_cost_vs_nodes(res, SIZES, path, "nodes (Hermite-Simpson, two phases)",
+                       f"GHV ascent (ascent.toml): cost vs nodes; as shipped {res['file_total_s']:.1f} s",
+                       linear_reference=True)
 
 
 if __name__ == "__main__":

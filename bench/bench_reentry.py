@@ -10,7 +10,9 @@ from pathlib import Path
 import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-from _common import write_results  # noqa: E402
+from _common import plot_cost_vs_nodes, write_results  # noqa: E402
+
+SIZES = (25, 50, 100)
 
 
 def main():
@@ -21,7 +23,7 @@ def main():
     from ghv_casadi.optimal_control import problem_file
     from ghv_casadi.optimal_control.solve import Transcribed
     res = {}
-    for n in (25, 50, 100):
+    for n in SIZES:
         t0 = time.perf_counter()
         s = Transcribed(problem_file.load(ocp_dir() / "reentry_untrimmed.toml", {"intervals": n})).solve()
         res[f"n{n}_nodes"] = s.nodes
@@ -33,22 +35,8 @@ def main():
 
 
 def _plot(res, path):
-    import matplotlib
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    from ghv_casadi.plots import save
-    ns = [25, 50, 100]
-    nodes = [res[f"n{n}_nodes"] for n in ns]
-    fig, ax = plt.subplots(figsize=(6, 3.4))
-    ax.loglog(nodes, [res[f"n{n}_total_s"] for n in ns], "o-", label="total [s]")
-    ax.loglog(nodes, [1e3 * res[f"n{n}_s_per_iteration"] for n in ns], "s-", label="per IPOPT iteration [ms]")
-    ax.set_xlabel("nodes (Hermite-Simpson)")
-    ax.set_title("GHV glide (reentry_untrimmed.toml): cost vs nodes", fontsize=10)
-    ax.grid(alpha=0.3, which="both")
-    ax.legend(fontsize=8)
-    fig.tight_layout()
-    save(fig, path)
+    plot_cost_vs_nodes(res, SIZES, path, "nodes (Hermite-Simpson)",
+                       "GHV glide (reentry_untrimmed.toml): cost vs nodes")
 
 
 if __name__ == "__main__":
