@@ -23,6 +23,23 @@ def _outputs(ps):
     return {name: y[i] for i, name in enumerate(ps.model.outputs.names)}, x, u
 
 
+def _check_trimmed_path(ps, lower=(), upper=()):
+    """At every collocation point of ``ps``: pitch trimmed (|Cm_cg| < 1e-7) with the elevons within
+    +-20 deg, and each output of ``lower`` / ``upper`` (``{name: bound}``) within its bound.
+    Returns (outputs by name, states, controls)."""
+    y, x, u = _outputs(ps)
+    assert np.abs(y["Cm_cg"]).max() < 1e-7                                          # pitch trimmed
+    assert np.abs(u[ps.model.controls.index("elevon")]).max() <= 20 * DEG + 1e-9     # with the elevons in limits
+    for name, lo in dict(lower).items():
+        assert np.all(y[name] >= lo * (1 - TOL)), name
+    for name, hi in dict(upper).items():
+        assert np.all(y[name] <= hi * (1 + TOL)), name
+    return y, x, u
+
+
+REENTRY_LIMITS = {"dynamic_pressure": 2260, "heating_rate": 120, "load_factor": 3}
+
+
 @pytest.fixture(scope="module")
 def ascent():
     return run(problem_file.load(ocp_dir() / "ascent.toml"))
@@ -38,10 +55,7 @@ def test_ascent_meets_every_constraint(ascent):
     assert s.converged and ascent.rounds[-1].max_error <= 1e-3
     m = s.phases[0].model
     for ps in s.phases:
-        y, x, u = _outputs(ps)
-        assert np.all(y["dynamic_pressure"] >= 500 * (1 - TOL)) and np.all(y["dynamic_pressure"] <= 2260 * (1 + TOL))
-        assert np.abs(y["Cm_cg"]).max() < 1e-7                                   # pitch trimmed at every point
-        assert np.abs(u[m.controls.index("elevon")]).max() <= 20 * DEG + 1e-9     # with the elevons in limits
+        y, x, u = _check_trimmed_path(ps, lower={"dynamic_pressure": 500}, upper={"dynamic_pressure": 2260})
         assert np.all(np.diff(x[m.states.index("weight")]) <= 1e-6)               # fuel only burns
     last, _, _ = _outputs(s.phases[-1])
     fs = s.final_state()
@@ -74,16 +88,11 @@ def test_reentry_trimmed_meets_every_constraint(reentry):
     s = reentry.solution
     assert s.converged and reentry.rounds[-1].max_error <= 1e-3
     m = s.phases[0].model
+    sched = ghv.build("point_mass")
     for ps in s.phases:
-        y, x, u = _outputs(ps)
-        assert np.abs(y["Cm_cg"]).max() < 1e-7
-        assert np.abs(u[m.controls.index("elevon")]).max() <= 20 * DEG + 1e-9
-        assert y["dynamic_pressure"].max() <= 2260 * (1 + TOL)
-        assert y["heating_rate"].max() <= 120 * (1 + TOL)
-        assert y["load_factor"].max() <= 3 * (1 + TOL)
+        y, x, u = _check_trimmed_path(ps, upper=REENTRY_LIMITS)
         assert np.all(u[m.controls.index("throttle")] == 0)                       # a glide
         # the file's c.g. shift is in force: 4 ft forward of the TM Fig. 33 schedule
-        sched = ghv.build("point_mass")
         w = x[m.states.index("weight"), 0]
         y0 = sched.evaluate(sched.state({"altitude": 1e5, "velocity": 5e3, "weight": w}), sched.control({}))["y"]
         assert y["xcg"][0] == pytest.approx(y0["xcg"] - 4.0, abs=1e-9)
@@ -250,9 +259,7 @@ def test_reentry_crossrange_variant_trimmed():
     s = r.solution
     assert s.converged and r.rounds[-1].max_error <= 1e-3
     for ps in s.phases:
-        y, x, u = _outputs(ps)
-        assert np.abs(y["Cm_cg"]).max() < 1e-7 and np.abs(u[ps.model.controls.index("elevon")]).max() <= 20 * DEG + 1e-9
-        assert y["heating_rate"].max() <= 120 * (1 + TOL) and y["load_factor"].max() <= 3 * (1 + TOL)
+        _check_trimmed_path(ps, upper=REENTRY_LIMITS)
     fs = s.final_state()
     assert fs["altitude"] == pytest.approx(80000, abs=1e-3)
     # banked turn towards the north: crossrange, and less downrange than the downrange optimum (22.2 deg)
