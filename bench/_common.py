@@ -25,7 +25,7 @@ def plot_cost_vs_nodes(res, sizes, path, xlabel, title, linear_reference=False):
     import matplotlib.pyplot as plt
     import numpy as np
 
-    from ghv_casadi.plots import save
+    from ghv_casadi.interface.plots import save
     nodes = np.array([res[f"n{n}_nodes"] for n in sizes])
     fig, ax = plt.subplots(figsize=(6, 3.4))
     ax.loglog(nodes, [res[f"n{n}_total_s"] for n in sizes], "o-", label="total [s]")

@@ -24,10 +24,10 @@ def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("--out", default=str(Path(__file__).resolve().parent / "results"))
     args = ap.parse_args()
-    from ghv_casadi.data import ocp_dir
-    from ghv_casadi.optimal_control import problem_file
+    from ghv_casadi.core.data import ocp_dir
+    from ghv_casadi.interface import problem_file
     from ghv_casadi.optimal_control.driver import run
-    from ghv_casadi.optimal_control.solve import OCPError, Transcribed
+    from ghv_casadi.optimal_control.nlp import CollocationNLP, OCPError
     path = ocp_dir() / "ascent.toml"
     res = {}
     t0 = time.perf_counter()
@@ -48,8 +48,9 @@ def main():
         p = replace(p, mesh_tolerance=None, phases=[replace(ph, intervals=per_phase, mesh=None) for ph in p.phases])
         t1 = time.perf_counter()
         try:
-            sol = Transcribed(p).solve()
-            ok, it, nodes, wall, fuel = True, sol.iterations, sol.nodes, sol.solve_wall_s, sol.summary()["fuel_used_lbf"]
+            sol = CollocationNLP(p).solve()
+            ok, it, nodes, wall = True, sol.iterations, sol.nodes, sol.solve_wall_s
+            fuel = sol.summary()["fuel_used_lbf"]
         except OCPError as exc:
             ok, it, nodes = False, exc.report["iterations"], exc.solution.nodes
             wall, fuel = exc.solution.solve_wall_s, float("nan")

@@ -13,9 +13,8 @@ import time
 from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-from _common import write_results  # noqa: E402
-
 import numpy as np
+from _common import write_results  # noqa: E402
 
 TARGETS = {  # issue 2
     "flat_f_call_us": 50.0,
@@ -50,13 +49,14 @@ def main():
     args = ap.parse_args()
     import casadi as ca
 
-    from ghv_casadi.model import compiled
+    from ghv_casadi.core.model import compiled
     from ghv_casadi.vehicles.ghv import build
 
     res = {"machine": {"python": sys.version.split()[0], "casadi": ca.__version__, "cpus": os.cpu_count()}}
     res["bare_import_casadi_numpy_scipy_s"] = _startup("import casadi, numpy, scipy")
     res["import_and_build_s"] = _startup("import ghv_casadi; from ghv_casadi.vehicles.ghv import build; build('flat')")
-    res["cli_model_command_s"] = _startup("from ghv_casadi.cli import main; main(['model','--mach','5','--alt','65000'])")
+    res["cli_model_command_s"] = _startup("from ghv_casadi.interface.cli import main; "
+                                          "main(['model','--mach','5','--alt','65000'])")
 
     for eom in ("flat", "spherical", "point_mass"):
         t0 = time.perf_counter()
@@ -115,7 +115,7 @@ def _plot(res, path):
     ax.invert_yaxis()
     ax.set_title("ghv_casadi model speed", fontsize=10)
     fig.tight_layout()
-    from ghv_casadi.plots import save
+    from ghv_casadi.interface.plots import save
     save(fig, path)
 
 

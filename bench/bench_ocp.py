@@ -15,8 +15,8 @@ from pathlib import Path
 import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-from _common import write_results  # noqa: E402
 import opti_shuttle_baseline  # noqa: E402
+from _common import write_results  # noqa: E402
 
 
 def main():
@@ -24,9 +24,9 @@ def main():
     ap.add_argument("--out", default=str(Path(__file__).resolve().parent / "results"))
     ap.add_argument("--repeat", type=int, default=5)
     args = ap.parse_args()
-    from ghv_casadi.data import ocp_dir
-    from ghv_casadi.optimal_control import problem_file
-    from ghv_casadi.optimal_control.solve import Transcribed
+    from ghv_casadi.core.data import ocp_dir
+    from ghv_casadi.interface import problem_file
+    from ghv_casadi.optimal_control.nlp import CollocationNLP
 
     path = ocp_dir() / "shuttle_reentry.toml"
     opti, ours_ex, ours_mx, ours_sx = [], [], [], []
@@ -35,7 +35,7 @@ def main():
         opti.append(wall)
         for store, sym in ((ours_ex, "exact"), (ours_mx, "MX"), (ours_sx, "SX")):
             t0 = time.perf_counter()
-            s = Transcribed(problem_file.load(path), sym).solve()
+            s = CollocationNLP(problem_file.load(path), sym).solve()
             store.append((time.perf_counter() - t0, s.solve_wall_s, s.build_wall_s, s))
     res = {"opti_hs100_s": statistics.median(opti), "opti_theta_deg": theta_o, "opti_tf_s": tf_o}
     for label, store in (("exact", ours_ex), ("mx", ours_mx), ("sx", ours_sx)):
@@ -50,7 +50,7 @@ def main():
     res["ours_iterations"] = s.iterations
     for tr, n in (("trapezoidal", 100), ("radau", 30)):
         t0 = time.perf_counter()
-        st = Transcribed(problem_file.load(path, {"transcription": tr, "intervals": n})).solve()
+        st = CollocationNLP(problem_file.load(path, {"transcription": tr, "intervals": n})).solve()
         res[f"{tr}_{n}_theta_deg"] = float(np.degrees(st.objective))
         res[f"{tr}_{n}_tf_s"] = st.final_time_s
         res[f"{tr}_{n}_total_s"] = time.perf_counter() - t0
@@ -63,12 +63,14 @@ def _plot(res, path):
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    from ghv_casadi.plots import save
+    from ghv_casadi.interface.plots import save
     rows = [("Opti script (build + solve)", res["opti_hs100_s"]),
             ("ghv_casadi (default): build + solve", res["ours_exact_total_s"]),
             ("ghv_casadi (default): IPOPT solve", res["ours_exact_ipopt_solve_s"]),
-            ("ghv_casadi MX: build + solve", res["ours_mx_total_s"]), ("ghv_casadi MX: IPOPT solve", res["ours_mx_ipopt_solve_s"]),
-            ("ghv_casadi SX: build + solve", res["ours_sx_total_s"]), ("ghv_casadi SX: IPOPT solve", res["ours_sx_ipopt_solve_s"])]
+            ("ghv_casadi MX: build + solve", res["ours_mx_total_s"]),
+            ("ghv_casadi MX: IPOPT solve", res["ours_mx_ipopt_solve_s"]),
+            ("ghv_casadi SX: build + solve", res["ours_sx_total_s"]),
+            ("ghv_casadi SX: IPOPT solve", res["ours_sx_ipopt_solve_s"])]
     fig, ax = plt.subplots(figsize=(7.5, 3.6))
     ax.barh([r[0] for r in rows], [r[1] for r in rows],
             color=["0.5", "tab:red", "salmon", "tab:blue", "tab:cyan", "tab:green", "tab:olive"])

@@ -19,13 +19,13 @@ def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("--out", default=str(Path(__file__).resolve().parent / "results"))
     args = ap.parse_args()
-    from ghv_casadi.data import ocp_dir
-    from ghv_casadi.optimal_control import problem_file
-    from ghv_casadi.optimal_control.solve import Transcribed
+    from ghv_casadi.core.data import ocp_dir
+    from ghv_casadi.interface import problem_file
+    from ghv_casadi.optimal_control.nlp import CollocationNLP
     res = {}
     for n in SIZES:
         t0 = time.perf_counter()
-        s = Transcribed(problem_file.load(ocp_dir() / "reentry_untrimmed.toml", {"intervals": n})).solve()
+        s = CollocationNLP(problem_file.load(ocp_dir() / "reentry_untrimmed.toml", {"intervals": n})).solve()
         res[f"n{n}_nodes"] = s.nodes
         res[f"n{n}_total_s"] = time.perf_counter() - t0
         res[f"n{n}_iterations"] = s.iterations

@@ -13,9 +13,8 @@ import time
 from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-from _common import write_results  # noqa: E402
-
 import numpy as np
+from _common import write_results  # noqa: E402
 
 TARGETS = {"cli_trim_over_bare_import": 2.0, "trim_solve_warm_ms": 20.0, "linearize_ms": 5.0,
            "sweep_trims_per_s": 50.0, "ad_vs_fd_relative_difference": 1e-6}
@@ -31,9 +30,9 @@ def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("--out", default=str(Path(__file__).resolve().parent / "results"))
     args = ap.parse_args()
-    from ghv_casadi import trim
-    from ghv_casadi.linearize import linearize, linearize_fd
-    from ghv_casadi.sweep import sweep
+    from ghv_casadi.analysis import trim
+    from ghv_casadi.analysis.linearize import linearize, linearize_fd
+    from ghv_casadi.analysis.sweep import sweep
     from ghv_casadi.vehicles.ghv import build
 
     ghv = shutil.which("ghv") or str(Path(sys.executable).with_name("ghv"))
@@ -95,7 +94,8 @@ def _plot(res, path):
             ("trim solve, warm [ms]", res["trim_solve_warm_ms"], TARGETS["trim_solve_warm_ms"], False),
             ("linearization [ms]", res["linearize_ms"], TARGETS["linearize_ms"], False),
             ("sweep [trims/s]", res["sweep_trims_per_s"], TARGETS["sweep_trims_per_s"], True),
-            ("|A_FD - A_AD| / |A_AD|", res["ad_vs_fd_relative_difference"], TARGETS["ad_vs_fd_relative_difference"], False)]
+            ("|A_FD - A_AD| / |A_AD|", res["ad_vs_fd_relative_difference"],
+             TARGETS["ad_vs_fd_relative_difference"], False)]
     ratio = [(t / v if higher else v / t) for _, v, t, higher in rows]
     fig, ax = plt.subplots(figsize=(7.5, 3.2))
     ax.barh([r[0] for r in rows], ratio, color=["tab:green" if q <= 1 else "tab:red" for q in ratio])
@@ -109,7 +109,7 @@ def _plot(res, path):
     ax.set_xlabel("relative to target (< 1 meets it; log scale)")
     ax.set_title(f"trim and linearization (FD is {res['fd_over_ad_time']:.0f}x slower than AD)", fontsize=10)
     fig.tight_layout()
-    from ghv_casadi.plots import save
+    from ghv_casadi.interface.plots import save
     save(fig, path)
 
 

@@ -1,6 +1,7 @@
 """Baseline: a plain CasADi Opti Hermite-Simpson script of Betts' shuttle reentry (100 intervals).
 
-Written the straightforward way (MX variables scaled like the project's, the dynamics as one CasADi Function called at each
+Written the straightforward way (MX variables scaled like the project's, the dynamics as one CasADi
+Function called at each
 point, constraints added in Python loops, as in CasADi's own examples), as the reference the
 project's transcription is compared with (bench/bench_ocp.py).  Inlining the dynamics as MX
 expressions instead makes it ~7 s here, and expand=True on that ~12 s.  Returns theta(tf)
@@ -35,7 +36,8 @@ def solve(N=100):
         return ca.vertcat(v * ca.sin(gam), v / r * ca.cos(gam) * ca.sin(psi) / ca.cos(th),
                           v / r * ca.cos(gam) * ca.cos(psi), -Dr / m - g * ca.sin(gam),
                           L / (m * v) * ca.cos(bank) + ca.cos(gam) * (v / r - g / v),
-                          L * ca.sin(bank) / (m * v * ca.cos(gam)) + v / (r * ca.cos(th)) * ca.cos(gam) * ca.sin(psi) * ca.sin(th))
+                          L * ca.sin(bank) / (m * v * ca.cos(gam))
+                          + v / (r * ca.cos(th)) * ca.cos(gam) * ca.sin(psi) * ca.sin(th))
 
     xs, us = ca.SX.sym("x", 6), ca.SX.sym("u", 2)
     f = ca.Function("f", [xs, us], [dynamics(xs, us)])   # the dynamics as one Function, called per point

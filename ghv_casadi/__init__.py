@@ -3,25 +3,92 @@
 The equations of motion, the aerodynamic fits and the engine curves are CasADi symbolic graphs.
 Units inside the library: ft, slug, lbf, s, angles in rad (see :mod:`ghv_casadi.units`).
 
-Quick start::
+The public API is flat and loaded lazily (a name's module is imported on first use, so ``import
+ghv_casadi`` and the CLI start fast)::
 
     import ghv_casadi as ghv
-    model = ghv.ghv_model("flat")          # flat-Earth 6-DOF; also "spherical", "point_mass"
-    xdot, y = model(x, u)                  # numeric; model.f is the casadi.Function f(x, u, p)
-"""
-from ._version import __version__
-from .aero.keshmiri import AeroOptions
-from .atmosphere import US76, ExponentialAtmosphere
-from .earth import FlatEarth, SphericalEarth
-from .errors import DataFileError, GHVInputError
-from .propulsion import PropulsionOptions
+    model = ghv.ghv_model("flat")                      # also "spherical", "point_mass"; ghv.vehicle(name)
+    r = ghv.solve_trim(model, ghv.trim(model, "level", mach=5.0, altitude_ft=65000.0))
+    lin = ghv.linearize(r)
+    ghv.save_mat(lin, "ghv_m5.mat")
+    sol = ghv.run(ghv.load_problem("ascent.toml")).solution
 
-__all__ = ["__version__", "ghv_model", "wang_stengel_model", "AeroOptions", "PropulsionOptions", "US76",
-           "ExponentialAtmosphere", "FlatEarth", "SphericalEarth", "GHVInputError", "DataFileError"]
+The layers below it (``core`` -> ``physics`` -> ``vehicles`` -> ``analysis`` -> ``optimal_control`` ->
+``interface``) import only downwards; see ``docs/library.md``.
+"""
+import importlib
+
+from ._version import __version__
+from .errors import DataFileError, GHVInputError
+
+#: public name -> (module, attribute)
+_API = {
+    # models and vehicles
+    "Model": ("core.model", "Model"),
+    "Signal": ("core.signals", "Signal"),
+    "Vehicle": ("core.vehicle", "Vehicle"),
+    "compiled": ("core.model", "compiled"),
+    "vehicle": ("vehicles", "build"),
+    "RigidBodyTemplates": ("vehicles.templates", "RigidBodyTemplates"),
+    "AeroOptions": ("physics.aero.keshmiri", "AeroOptions"),
+    "PropulsionOptions": ("physics.propulsion", "PropulsionOptions"),
+    "US76": ("physics.atmosphere", "US76"),
+    "ExponentialAtmosphere": ("physics.atmosphere", "ExponentialAtmosphere"),
+    "FlatEarth": ("physics.earth", "FlatEarth"),
+    "SphericalEarth": ("physics.earth", "SphericalEarth"),
+    # analysis
+    "simulate": ("analysis.simulate", "simulate"),
+    "trim": ("analysis.trim", "make_spec"),
+    "TrimSpec": ("analysis.trim", "TrimSpec"),
+    "TrimProblem": ("analysis.trim", "TrimProblem"),
+    "TrimError": ("analysis.trim", "TrimError"),
+    "solve_trim": ("analysis.trim", "solve_trim"),
+    "linearize": ("analysis.linearize", "linearize"),
+    "linearize_fd": ("analysis.linearize", "linearize_fd"),
+    "LinearModel": ("analysis.linearize", "LinearModel"),
+    "modes": ("analysis.modes", "modes"),
+    "sweep": ("analysis.sweep", "sweep"),
+    "excess_thrust": ("analysis.performance", "excess_thrust"),
+    "excess_power_map": ("analysis.performance", "excess_power_map"),
+    # optimal control
+    "Problem": ("optimal_control.problem", "Problem"),
+    "Phase": ("optimal_control.problem", "Phase"),
+    "Objective": ("optimal_control.problem", "Objective"),
+    "CollocationNLP": ("optimal_control.nlp", "CollocationNLP"),
+    "OCPError": ("optimal_control.nlp", "OCPError"),
+    "run": ("optimal_control.driver", "run"),
+    "refine_mesh": ("optimal_control.mesh", "refine"),
+    # interface
+    "load_problem": ("interface.problem_file", "load_problem"),
+    "save_mat": ("interface.export", "save_mat"),
+    "save_grid_mat": ("interface.export", "save_grid_mat"),
+    "write_json": ("interface.export", "write_json"),
+    "write_solution": ("interface.export", "write_solution"),
+    "write_sweep": ("interface.export", "write_sweep"),
+    "trim_report": ("interface.report", "trim_report"),
+    "modes_table": ("interface.report", "modes_table"),
+    "plots": ("interface.plots", None),
+}
+
+__all__ = ["__version__", "GHVInputError", "DataFileError", "ghv_model", "wang_stengel_model", *_API]
+
+
+def __getattr__(name):
+    if name not in _API:
+        raise AttributeError(f"module 'ghv_casadi' has no attribute {name!r}")
+    module, attr = _API[name]
+    mod = importlib.import_module(f"{__name__}.{module}")
+    value = mod if attr is None else getattr(mod, attr)
+    globals()[name] = value            # later look-ups skip this function
+    return value
+
+
+def __dir__():
+    return sorted(__all__)
 
 
 def ghv_model(eom="flat", **options):
-    """The GHV as a :class:`~ghv_casadi.model.Model`; see :func:`ghv_casadi.vehicles.ghv.build`."""
+    """The GHV as a :class:`~ghv_casadi.core.model.Model`; see :func:`ghv_casadi.vehicles.ghv.build`."""
     from .vehicles.ghv import build
     return build(eom, **options)
 

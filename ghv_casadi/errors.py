@@ -16,3 +16,11 @@ class DataFileError(GHVInputError):
     def __init__(self, path, key, reason):
         self.path, self.key, self.reason = str(path), key, reason
         super().__init__(f"{path}: key '{key}': {reason}")
+
+
+class VehicleOptionError(GHVInputError):
+    """A vehicle builder refused the value of one of its options; ``option`` names it."""
+
+    def __init__(self, option, reason):
+        self.option, self.reason = option, reason
+        super().__init__(f"{option}: {reason}")

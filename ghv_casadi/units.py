@@ -12,7 +12,6 @@ FT_PER_M = 1.0 / 0.3048          # exact by definition of the international foot
 M_PER_FT = 0.3048
 KG_PER_SLUG = 14.59390293720636  # 1 lbf s^2/ft in kg
 PA_PER_PSF = 47.88025898033584   # 1 lbf/ft^2 in Pa
-N_PER_LBF = 4.4482216152605
 G0_FT_S2 = 32.17404855643044     # standard gravity 9.80665 m/s^2 in ft/s^2
 DEG = math.pi / 180.0
 RAD2DEG = 180.0 / math.pi
@@ -34,3 +33,19 @@ def parse_length_ft(text, name="length", default_unit="ft"):
     if unit not in _LENGTH:
         raise GHVInputError(f"{name}: unknown unit {unit!r} in {text!r}; use one of {', '.join(_LENGTH)}")
     return float(m.group(1)) * _LENGTH[unit]
+
+
+#: accepted units of the files (problem files, scenario files) for each library unit, with the
+#: factor to the library unit
+UNITS = {
+    "ft": {"ft": 1.0, "m": FT_PER_M, "km": 1000 * FT_PER_M, "kft": 1000.0},
+    "rad": {"rad": 1.0, "deg": DEG},
+    "ft/s": {"ft/s": 1.0, "m/s": FT_PER_M},
+    "lbf/ft^2": {"lbf/ft^2": 1.0, "psf": 1.0},
+    "lbf": {"lbf": 1.0},
+    "lbf/s": {"lbf/s": 1.0},
+    "s": {"s": 1.0},
+    "-": {"-": 1.0, "": 1.0},
+    "BTU/(ft^2 s)": {"BTU/(ft^2 s)": 1.0},
+    "slug/ft^3": {"slug/ft^3": 1.0},
+}

@@ -26,13 +26,13 @@ def point_mass():
 
 @pytest.fixture(scope="session")
 def aero():
-    from ghv_casadi.aero.keshmiri import KeshmiriAero
+    from ghv_casadi.physics.aero.keshmiri import KeshmiriAero
     return KeshmiriAero()
 
 
 @pytest.fixture(scope="session")
 def aero_keep():
-    from ghv_casadi.aero.keshmiri import AeroOptions, KeshmiriAero
+    from ghv_casadi.physics.aero.keshmiri import AeroOptions, KeshmiriAero
     return KeshmiriAero(AeroOptions(control_residuals="keep"))
 
 

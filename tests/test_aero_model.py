@@ -7,9 +7,9 @@ import casadi as ca
 import numpy as np
 import pytest
 
-from ghv_casadi.aero.keshmiri import COEFFICIENTS, AeroOptions, KeshmiriAero
-from ghv_casadi.aero.tables import TabulatedAero
 from ghv_casadi.errors import DataFileError, GHVInputError
+from ghv_casadi.physics.aero.keshmiri import COEFFICIENTS, AeroOptions, KeshmiriAero
+from ghv_casadi.physics.aero.tables import TabulatedAero
 
 D = np.pi / 180
 
@@ -100,10 +100,10 @@ def test_validity_policy():
     assert clip(26.0, 3 * D) == clip(24.2, 3 * D)
     assert clip(10.0, 3 * D, right_elevon_rad=30 * D) == clip(10.0, 3 * D, right_elevon_rad=20 * D)
     with pytest.raises(GHVInputError, match=r"alpha = 15 deg is outside .* \[-1, 12\] deg"):
-        KeshmiriAero.check_validity(10.0, 15.0)
+        clip.check_validity(10.0, 15.0)
     with pytest.raises(GHVInputError, match="rudder"):
-        KeshmiriAero.check_validity(10.0, 2.0, rudder_deg=-25)
-    KeshmiriAero.check_validity(10.0, 2.0, 20.0, -20.0, 0.0)
+        clip.check_validity(10.0, 2.0, rudder_deg=-25)
+    clip.check_validity(10.0, 2.0, 20.0, -20.0, 0.0)
 
 
 def test_bad_options():
@@ -147,7 +147,7 @@ def test_tables_file_matches_generator():
         import make_aero_tables
     except ImportError:
         pytest.skip("tools/ not beside the tests")
-    from ghv_casadi.data import models_dir
+    from ghv_casadi.core.data import models_dir
     stored = json.loads((models_dir() / "ghv" / "aero_tables_nasa_breakpoints.json").read_text())
     fresh = make_aero_tables.build()
     assert stored["breakpoints"] == fresh["breakpoints"]
@@ -170,6 +170,20 @@ def test_tables_are_differentiable(tables):
     assert np.all(np.isfinite(np.array(out[1])))
 
 
+def test_both_databases_share_one_interface(tables, aero):
+    """The tables check validity against their own breakpoint range and break down into parts, as the
+    polynomials do; the parts add up to the coefficients at zero sideslip and rates."""
+    assert tables.box[0] == (0.3, 24.2) and tables.box[1] == (-1.0, 12.0)
+    with pytest.raises(GHVInputError, match="mach = 30 is outside"):
+        tables.check_validity(30.0, 2.0)
+    for db in (tables, aero):
+        pf = db.parts_function()
+        out = pf(mach=6.0, alpha_rad=3 * D, right_elevon_rad=-4 * D, left_elevon_rad=-4 * D, rudder_rad=0.0)
+        total = db(6.0, 3 * D, 0.0, -4 * D, -4 * D, 0.0)
+        cm = sum(float(v) for k, v in out.items() if k.startswith("Cm.") and k.split(".")[1] not in ("q",))
+        assert cm == pytest.approx(total["Cm"], rel=1e-9, abs=1e-12)
+
+
 def _write(tmp_path, doc):
     path = tmp_path / "aero.json"
     path.write_text(json.dumps(doc))
@@ -177,11 +191,12 @@ def _write(tmp_path, doc):
 
 
 def test_malformed_data_file_names_file_and_key(tmp_path):
-    from ghv_casadi.data import models_dir
+    from ghv_casadi.core.data import models_dir
     good = json.loads((models_dir() / "ghv" / "aero_keshmiri2005.json").read_text())
     bad = json.loads(json.dumps(good))
     bad["regimes"]["hypersonic"]["CL"]["basic"]["terms"][2] = [1.0, "alpha^2 gamma"]
-    with pytest.raises(DataFileError, match=r"aero\.json: key 'regimes\.hypersonic\.CL\.basic\.terms\[2\]': unknown factor 'gamma'"):
+    with pytest.raises(DataFileError,
+                       match=r"aero\.json: key 'regimes\.hypersonic\.CL\.basic\.terms\[2\]': unknown factor 'gamma'"):
         KeshmiriAero(path=_write(tmp_path, bad))
     bad = json.loads(json.dumps(good))
     del bad["regimes"]["supersonic"]["Cm"]

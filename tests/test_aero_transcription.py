@@ -1,9 +1,11 @@
 """Transcription of the Keshmiri (AIAA 2005-6257) polynomial database.
 
 Three independent checks:
-1. each stored polynomial against the reference text (ghv_public_data.md section 2.4), parsed here
-   by a different method (the text turned into a Python expression) at random points;
-2. published / independently computed values (seed_notes.md section 4, ghv_public_data.md 2.3, 5);
+1. each stored polynomial against the reference text of [K05] section IV (``tests/data/
+   keshmiri2005_polynomials.md``, with its source), parsed here by a different method (the text
+   turned into a Python expression) at random points;
+2. published / independently computed values: each regime's fit at zero deflection at three angles
+   of attack, and the hypersonic trim table derived from the same fits;
 3. a digest of every polynomial, so that any later edit of a single coefficient is caught.
 """
 import hashlib
@@ -15,10 +17,10 @@ import numpy as np
 import pytest
 import scipy.optimize as so
 
-from ghv_casadi.data import models_dir
+from ghv_casadi.core.data import models_dir
 
 D = np.pi / 180
-REFERENCE = Path(__file__).resolve().parents[2] / "shared" / "reference" / "ghv_public_data.md"
+REFERENCE = Path(__file__).resolve().parent / "data" / "keshmiri2005_polynomials.md"
 KEYMAP = {"C_L,a": ("CL", "basic"), "C_L,δa": ("CL", "right_elevon"), "C_D,a": ("CD", "basic"),
           "C_D,δa": ("CD", "right_elevon"), "C_D,δr": ("CD", "rudder"), "C_Yβ": ("CY", "beta"),
           "C_Y,δa": ("CY", "right_elevon"), "C_Y,δr": ("CY", "rudder"), "C_lβ": ("Cl", "beta"),
@@ -34,7 +36,7 @@ def _reference_expressions():
         h = re.match(r"#### (\w+) set", line)
         if h:
             regime = h.group(1).lower()
-        if line.startswith("### 2.5"):
+        if line.startswith("### 2.5"):     # the end of the tables
             break
         m = re.match(r"- \*\*(\S+)[^*]*\*\* = (.*)", line.strip())
         if regime and m and m.group(1) in KEYMAP and not m.group(2).startswith(("identical", "−(")):
@@ -45,7 +47,6 @@ def _reference_expressions():
     return out
 
 
-@pytest.mark.skipif(not REFERENCE.exists(), reason="reference text ../shared/reference not beside the checkout")
 def test_every_polynomial_matches_the_reference_text(aero_keep):
     ref = _reference_expressions()
     assert len(ref) == 3 * 22
@@ -60,8 +61,9 @@ def test_every_polynomial_matches_the_reference_text(aero_keep):
             assert got == pytest.approx(expected, rel=1e-9, abs=1e-13), (regime, coeff, part)
 
 
-# seed_notes.md section 4: each regime's fit at zero deflection, (CL, CD, Cm_mrc) at alpha 2, 6, 10 deg
-SEED_TABLE = {
+# each regime's [K05] fit at zero deflection, (CL, CD, Cm_mrc) at alpha 2, 6, 10 deg, as evaluated independently
+# from the paper's tables (a regression check of the transcription at the regime boundaries)
+BOUNDARY_TABLE = {
     ("subsonic", 1.20): [(0.0549, 0.1536, -0.0258), (0.1484, 0.1735, -0.0432), (0.2535, -0.1396, -0.2997)],
     ("supersonic", 1.25): [(0.0888, 0.0490, -0.0403), (0.1677, 0.0652, -0.0565), (0.2729, 0.0974, -0.0760)],
     ("supersonic", 3.99): [(0.0142, 0.0246, 0.0017), (0.0493, 0.0290, 0.0023), (0.0980, 0.0428, 0.0052)],
@@ -69,10 +71,10 @@ SEED_TABLE = {
 }
 
 
-@pytest.mark.parametrize("regime,mach", SEED_TABLE)
-def test_seed_notes_coefficient_table(aero_keep, regime, mach):
+@pytest.mark.parametrize("regime,mach", BOUNDARY_TABLE)
+def test_regime_boundary_coefficient_table(aero_keep, regime, mach):
     zero = {"right_elevon": 0.0, "left_elevon": 0.0, "rudder": 0.0}
-    for alpha, (cl, cd, cm) in zip((2.0, 6.0, 10.0), SEED_TABLE[(regime, mach)]):
+    for alpha, (cl, cd, cm) in zip((2.0, 6.0, 10.0), BOUNDARY_TABLE[(regime, mach)]):
         parts = aero_keep.regime_parts(regime, mach, alpha, zero)
         total = {c: float(sum(v for k, v in parts[c].items() if k not in ("beta", "p", "q", "r"))) for c in parts}
         assert total["CL"] == pytest.approx(cl, abs=6e-5)
@@ -81,7 +83,7 @@ def test_seed_notes_coefficient_table(aero_keep, regime, mach):
 
 
 def test_derived_cross_checks_against_nasa_figures(aero):
-    """ghv_public_data.md 2.3: hypersonic fits at M 15 against NASA TM-102610 figure read-offs."""
+    """The hypersonic fits at M 15 against NASA TM-102610 figure read-offs ([K05] transcription check)."""
     parts = aero.parts_function()
     at = lambda a_deg: {k: float(v) for k, v in parts(mach=15, alpha_rad=a_deg * D, right_elevon_rad=0,  # noqa: E731
                                                        left_elevon_rad=0, rudder_rad=0).items()}
@@ -96,7 +98,7 @@ def test_derived_cross_checks_against_nasa_figures(aero):
 
 
 def test_elevon_effectiveness_and_rudder_residual(aero_keep):
-    """ghv_public_data.md 5: dCm/d(delta) = 2.13e-4 and dCL/d(delta) = -2.95e-4 per deg and elevon at
+    """Derived from the [K05] fits: dCm/d(delta) = 2.13e-4 and dCL/d(delta) = -2.95e-4 per deg and elevon at
     M 15, alpha 2 deg; the Mach-only residual of C_m,dr is -5.76e-4 there."""
     parts = aero_keep.parts_function()
     f = lambda d: {k: float(v) for k, v in parts(mach=15, alpha_rad=2 * D, right_elevon_rad=d * D,  # noqa: E731
@@ -108,7 +110,7 @@ def test_elevon_effectiveness_and_rudder_residual(aero_keep):
 
 
 def test_published_hypersonic_trim_table(aero_keep):
-    """ghv_public_data.md 5: derived trim at M 15, 110,000 ft (Wang-Stengel atmosphere), level flight with
+    """Derived from the [K05] fits: the trim at M 15, 110,000 ft (Wang-Stengel atmosphere), level flight with
     centrifugal relief, thrust neglected, symmetric elevons, residuals kept.  That computation keeps the
     C_m,dr residual but not the C_D,dr fit, as is reproduced here (its C_D is 0.00014 above ours)."""
     parts = aero_keep.parts_function()

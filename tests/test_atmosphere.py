@@ -3,8 +3,14 @@ import casadi as ca
 import numpy as np
 import pytest
 
-from ghv_casadi.atmosphere import ALT_MAX_FT, H_BASE, R0, US76, ExponentialAtmosphere
 from ghv_casadi.errors import GHVInputError
+from ghv_casadi.physics.atmosphere import (
+    ALT_MAX_FT,
+    H_BASE,
+    R0,
+    US76,
+    ExponentialAtmosphere,
+)
 from ghv_casadi.units import KG_PER_SLUG, M_PER_FT, PA_PER_PSF
 
 # U.S. Standard Atmosphere, 1976 (NOAA-S/T 76-1562), Table I, geometric altitude:
@@ -39,8 +45,8 @@ def test_us76_table(z_km, smooth):
     hgp = R0 * z_km * 1000 / (R0 + z_km * 1000)
     in_window = smooth and min(abs(hgp - hb) for hb in H_BASE[1:]) < 250.0   # only 20 km here
     tol = 2e-3 if in_window else 1e-4
-    assert T == pytest.approx(T_ref, rel=tol)
-    assert P == pytest.approx(P_ref, rel=1e-4)
+    assert pytest.approx(T_ref, rel=tol) == T
+    assert pytest.approx(P_ref, rel=1e-4) == P
     assert rho == pytest.approx(rho_ref, rel=tol)
 
 

@@ -7,7 +7,7 @@ from pathlib import Path
 
 import pytest
 
-from ghv_casadi.cli import main
+from ghv_casadi.interface.cli import main
 
 
 def run(*args):
@@ -41,7 +41,7 @@ def test_model_command_reports_forces_and_mass_properties():
     assert r.returncode == 0, r.stderr
     out = json.loads(r.stdout)
     y = out["outputs"]
-    for key in ("lift", "drag", "thrust_out", "fuel_flow", "pitch_moment", "xcg", "Ixx", "Iyy", "Izz", "mass"):
+    for key in ("lift", "drag", "thrust", "fuel_flow", "pitch_moment", "xcg", "Ixx", "Iyy", "Izz", "mass"):
         assert key in y and key in out["units"]
     assert y["mach"] == pytest.approx(5.0, rel=1e-9)
     assert out["units"]["lift"] == "lbf" and out["units"]["fuel_flow"] == "lbf/s"
@@ -78,7 +78,7 @@ def test_signals_lists_units():
     assert r.returncode == 0
     assert "velocity" in r.stdout and "ft/s" in r.stdout and "controls (4)" in r.stdout
     r = run("signals", "--vehicle", "wang-stengel")
-    assert r.returncode == 0 and "throttle_command" in r.stdout
+    assert r.returncode == 0 and "engine_setting" in r.stdout
 
 
 def test_main_returns_codes(capsys):
@@ -94,9 +94,11 @@ def test_version():
 
 def test_data_found_from_the_installed_package(tmp_path):
     """From a neutral directory the package finds its data; when installed, inside the package."""
-    code = ("import ghv_casadi, ghv_casadi.data as d, pathlib; import ghv_casadi.vehicles.ghv as g; g.build('flat');"
+    code = ("import ghv_casadi, ghv_casadi.core.data as d, pathlib; import ghv_casadi.vehicles.ghv as g; "
+            "g.build('flat');"
             "print(pathlib.Path(ghv_casadi.__file__).parent); print(d.models_dir()); print(d.ocp_dir())")
-    env = {k: v for k, v in os.environ.items() if k != "PYTHONPATH"} if "site-packages" in __import__("ghv_casadi").__file__ else None
+    installed = "site-packages" in __import__("ghv_casadi").__file__
+    env = {k: v for k, v in os.environ.items() if k != "PYTHONPATH"} if installed else None
     r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, cwd=tmp_path, env=env)
     assert r.returncode == 0, r.stderr
     pkg, models, ocp = (Path(p) for p in r.stdout.split())
@@ -131,7 +133,7 @@ def test_trim_human_table_and_modes():
     r = run("trim", "--mach", "5", "--alt", "65000", "--mode", "turn", "--bank", "30")
     assert r.returncode == 0 and "TRIMMED" in r.stdout and "deg" in r.stdout and "lbf/ft^2" in r.stdout
     r = run("trim", "--mach", "15", "--alt", "110000", "--vehicle", "wang-stengel", "--json")
-    assert r.returncode == 0 and json.loads(r.stdout)["throttle_command"] == pytest.approx(0.1762, abs=2e-4)
+    assert r.returncode == 0 and json.loads(r.stdout)["throttle"] == pytest.approx(0.1762, abs=2e-4)
 
 
 def test_no_trim_exits_3_and_writes_nothing(tmp_path):
@@ -190,4 +192,4 @@ def test_trim_on_the_spherical_earth():
     assert b["status"] == "trimmed" and b["alpha_deg"] < a["alpha_deg"] - 0.5
     assert b["options"]["earth"] == "spherical"
     r = run("trim", "--mach", "5", "--alt", "65000", "--earth", "spherical", "--mode", "turn", "--bank", "20")
-    assert r.returncode == 2 and "'level' and 'climb' only" in r.stderr
+    assert r.returncode == 2 and "is not one of level, climb" in r.stderr

@@ -8,9 +8,14 @@ import numpy as np
 import pytest
 import scipy.io as sio
 
-from ghv_casadi import trim
-from ghv_casadi.export import linear_model_dict, save_grid_mat, save_mat, write_json
-from ghv_casadi.linearize import linearize
+from ghv_casadi.analysis import trim
+from ghv_casadi.analysis.linearize import linearize
+from ghv_casadi.interface.export import (
+    linear_model_dict,
+    save_grid_mat,
+    save_mat,
+    write_json,
+)
 
 OCTAVE = shutil.which("octave-cli") or shutil.which("octave")
 
@@ -64,7 +69,8 @@ def test_octave_loads_and_builds_ss(lin, tmp_path):
     path = save_mat(lin, tmp_path / "ghv_m5.mat")
     script = (f"load('{path}'); pkg load control; sys = ss(A, B, C, D, 'stname', StateName, 'inname', InputName, "
               "'outname', OutputName); p = sort(abs(pole(sys))); printf('%d %d %d\\n', size(A,1), size(B,2), "
-              "size(C,1)); printf('%s\\n', sys.stname{3}); printf('%.12g\\n', p); printf('%.6g\\n', OperatingPoint.mach);")
+              "size(C,1)); printf('%s\\n', sys.stname{3}); printf('%.12g\\n', p); "
+              "printf('%.6g\\n', OperatingPoint.mach);")
     r = subprocess.run([OCTAVE, "--no-gui", "--quiet", "--eval", script], capture_output=True, text=True, timeout=300)
     assert r.returncode == 0, r.stderr
     lines = r.stdout.split()

@@ -5,16 +5,22 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from ghv_casadi.data import ocp_dir
-from ghv_casadi.earth import SphericalEarth
-from ghv_casadi.optimal_control import problem_file
+from ghv_casadi.analysis.performance import excess_power_map, excess_thrust
+from ghv_casadi.core.data import ocp_dir
+from ghv_casadi.interface import problem_file
 from ghv_casadi.optimal_control.driver import relaxed_problem, run
-from ghv_casadi.performance import excess_power_map, excess_thrust
-from ghv_casadi.propulsion import CombinedCycleEngine, PropulsionOptions
+from ghv_casadi.physics.earth import SphericalEarth
+from ghv_casadi.physics.propulsion import CombinedCycleEngine, PropulsionOptions
 from ghv_casadi.units import DEG
 from ghv_casadi.vehicles import ghv
 
 TOL = 1e-6
+pytestmark = pytest.mark.slow          # each problem solves in seconds; the module takes about a minute
+
+#: Regression values: this project's own results, pinned so that a change is seen (not literature
+#: values: no published optimum exists for these problems).  docs/trajectories.md reports them.
+REGRESSION = {"ascent_fuel_lbf": 44838.0, "ascent_time_s": 375.8, "reentry_longitude_deg": 22.25,
+              "reentry_time_s": 1148.6, "crossrange_latitude_deg": 12.26}
 
 
 def _outputs(ps):
@@ -65,6 +71,8 @@ def test_ascent_meets_every_constraint(ascent):
     # the ramjet -> rocket switch: the phase boundary at Mach 4, the centre of the engine's blend window
     first, _, _ = _outputs(s.phases[0])
     assert first["mach"][-1] == pytest.approx(4.0, abs=1e-6)
+    assert fuel == pytest.approx(REGRESSION["ascent_fuel_lbf"], rel=2e-3)              # regression
+    assert s.final_time_s == pytest.approx(REGRESSION["ascent_time_s"], abs=1.0)       # regression
 
 
 def test_ascent_obeys_the_rocket_equation_bound(ascent):
@@ -101,7 +109,11 @@ def test_reentry_trimmed_meets_every_constraint(reentry):
     assert last["mach"][-1] == pytest.approx(3.0, abs=1e-6) and fs["altitude"] == pytest.approx(80000, abs=1e-3)
     first, _, _ = _outputs(s.phases[0])
     assert first["mach"][0] == pytest.approx(10.0, abs=1e-6)
-    assert 15.0 < np.degrees(s.objective) < 30.0
+    assert np.degrees(s.objective) == pytest.approx(REGRESSION["reentry_longitude_deg"], abs=0.02)  # regression
+    assert s.final_time_s == pytest.approx(REGRESSION["reentry_time_s"], abs=2.0)                  # regression
+    # the phases hand over where one ends: time and state continuity at the junction
+    assert s.phases[1].t[0] == pytest.approx(s.phases[0].t[-1], abs=1e-9)
+    np.testing.assert_allclose(s.phases[1].x[:, 0], s.phases[0].x[:, -1], rtol=1e-9, atol=1e-9)
     _, worst = s.simulate()
     assert worst < 0.1
 
@@ -132,13 +144,13 @@ def test_turbojet_cannot_accelerate_between_mach_1_2_and_1_75():
     assert np.all(np.isfinite(ps[0]))                  # lift is available at sea level
     assert np.nanmax(ps) < 0
     for h in np.arange(0.0, 50001.0, 10000.0):
-        a = m.evaluate(m.state({"altitude": h, "velocity": 1e3, "weight": 290000}), m.control({}))["y"]["speed_of_sound"]
+        a = m.speed_of_sound(h)
         for mach in (1.5, 1.6, 1.75):
             x = m.state({"altitude": h, "velocity": mach * a, "weight": 290000})
             best = -np.inf
             for al in np.arange(-1.0, 12.01, 0.25):
                 y = m.evaluate(x, m.control({"alpha": al * DEG, "throttle": 1.0}))["y"]
-                best = max(best, y["thrust_out"] * np.cos(al * DEG) - y["drag"])
+                best = max(best, y["thrust"] * np.cos(al * DEG) - y["drag"])
             assert best < 0, (h, mach, best)
     # and it is positive subsonic (the climb-out works) and on the ramjet at Mach 2.5, 50,000 ft
     assert excess_thrust(m, 0.8, 10000, 290000)[0] > 0 and excess_thrust(m, 2.5, 50000, 290000)[0] > 0
@@ -154,14 +166,14 @@ def test_excess_thrust_is_taken_where_lift_carries_the_weight():
     assert abs(ev["xdot"]["gamma"]) < 1e-9                          # level: gamma-dot = 0
     y = ev["y"]
     # heading east on the equator the rotation terms have no along-path part: m dV/dt = T cos(alpha) - D
-    assert d == pytest.approx(y["thrust_out"] * np.cos(alpha * DEG) - y["drag"], rel=1e-9)
+    assert d == pytest.approx(y["thrust"] * np.cos(alpha * DEG) - y["drag"], rel=1e-9)
     # and lift plus the thrust's normal part carry m (g - V^2/r - 2 omega V - omega^2 r): gravity less the
     # centrifugal relief and, flying east, the upward Coriolis and Earth-rotation centrifugal terms
     e = SphericalEarth()
     r = e.radius_ft + 90000
     v, om, mass = 6.0 * a, e.rotation_rad_s, 250000 / 32.174048556430446
     need = mass * (e.mu_ft3_s2 / r ** 2 - v * v / r - 2 * om * v - om * om * r)
-    assert y["lift"] + y["thrust_out"] * np.sin(alpha * DEG) == pytest.approx(need, rel=1e-9)
+    assert y["lift"] + y["thrust"] * np.sin(alpha * DEG) == pytest.approx(need, rel=1e-9)
     assert np.isnan(excess_thrust(m, 0.5, 60000, 300000)[0])     # no lift enough: reported, not guessed
 
 
@@ -207,12 +219,15 @@ def test_parameters_propulsion_and_relax_first_keys(tmp_path):
     bad = BASE.replace("mesh_tolerance = 1e-3", 'mesh_tolerance = 1e-3\nrelax_first = ["Cm_cg"]')
     with pytest.raises(problem_file.ProblemFileError, match="'Cm_cg' is not a path constraint"):
         problem_file.load(_write(tmp_path, bad))
-    bad = BASE.replace("mesh_tolerance = 1e-3", 'mesh_tolerance = 1e-3\npropulsion = { turbojet_to_ramjet_mach = [5, 6] }')
+    bad = BASE.replace("mesh_tolerance = 1e-3",
+                       'mesh_tolerance = 1e-3\npropulsion = { turbojet_to_ramjet_mach = [5, 6] }')
     with pytest.raises(problem_file.ProblemFileError, match="problem.propulsion"):
         problem_file.load(_write(tmp_path, bad))
 
 
-def test_later_phases_start_when_the_previous_ends():
+def test_later_phases_start_at_a_free_time():
+    """The first phase starts at t = 0; a later one at a free time (the link to the previous phase's
+    end, checked on the solved reentry above, fixes it)."""
     p = problem_file.load(ocp_dir() / "reentry.toml")
     assert p.phases[0].initial_time_s == (0.0, 0.0) and p.phases[1].initial_time_s == (0.0, np.inf)
 
@@ -264,6 +279,7 @@ def test_reentry_crossrange_variant_trimmed():
     assert fs["altitude"] == pytest.approx(80000, abs=1e-3)
     # banked turn towards the north: crossrange, and less downrange than the downrange optimum (22.2 deg)
     assert 8.0 < np.degrees(fs["latitude"]) < 20.0 and np.degrees(fs["longitude"]) < 20.0
+    assert np.degrees(fs["latitude"]) == pytest.approx(REGRESSION["crossrange_latitude_deg"], abs=0.02)  # regression
 
 
 def test_envelope_plot_lines_are_constant_q_and_constant_mass_flux(ascent):
@@ -271,8 +287,8 @@ def test_envelope_plot_lines_are_constant_q_and_constant_mass_flux(ascent):
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    from ghv_casadi import plots
-    from ghv_casadi.atmosphere import US76
+    from ghv_casadi.interface import plots
+    from ghv_casadi.physics.atmosphere import US76
     from ghv_casadi.units import G0_FT_S2
     fig = plots.ascent_envelope([ascent.solution])
     ax = fig.axes[0]

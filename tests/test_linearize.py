@@ -1,11 +1,12 @@
-"""Exact linear models at a trim: structure, AD against the seed's finite differences, modes, partitions."""
+"""Exact linear models at a trim: structure, AD against Keshmiri et al.'s finite differences, modes, partitions."""
 import numpy as np
 import pytest
 
-from ghv_casadi import trim, wang_stengel_model
-from ghv_casadi.linearize import FlightCoordinates, linearize, linearize_fd
-from ghv_casadi.modes import modes
-from ghv_casadi.propulsion import PropulsionOptions
+from ghv_casadi import wang_stengel_model
+from ghv_casadi.analysis import trim
+from ghv_casadi.analysis.linearize import FlightCoordinates, linearize, linearize_fd
+from ghv_casadi.analysis.modes import modes
+from ghv_casadi.physics.propulsion import PropulsionOptions
 from ghv_casadi.vehicles.ghv import build
 
 D = np.pi / 180
@@ -17,7 +18,7 @@ def m5(flat):
     return r, linearize(r)
 
 
-def test_default_sets_are_seed_000s(m5):
+def test_default_sets_are_keshmiri_2006s(m5):
     _, lin = m5
     assert lin.state_names == ["airspeed", "altitude", "alpha", "theta", "q", "beta", "phi", "p", "r"]
     assert lin.input_names == ["throttle", "right_elevon", "left_elevon", "rudder"]
@@ -26,9 +27,9 @@ def test_default_sets_are_seed_000s(m5):
     assert np.max(np.abs(lin.dx0)) < 1e-9
 
 
-def test_structure_matches_the_seed_model(m5):
-    """seed_notes section 2: theta_dot = q; h_dot row +-V; V_dot/theta = -g; beta_dot/r = -cos(alpha);
-    beta_dot/p = sin(alpha); alpha_dot/q = 1 (decoded from seed 000's Mach 5, 65,000 ft model)."""
+def test_structure_matches_keshmiri_2006s_model(m5):
+    """Keshmiri et al., AIAA 2006-6694 (decoded from its Mach 5, 65,000 ft model): theta_dot = q; h_dot
+    row +-V; V_dot/theta = -g; beta_dot/r = -cos(alpha); beta_dot/p = sin(alpha); alpha_dot/q = 1."""
     r, lin = m5
     A = lin.A
     i = {n: k for k, n in enumerate(lin.state_names)}
@@ -40,13 +41,13 @@ def test_structure_matches_the_seed_model(m5):
     assert A[i["beta"], i["r"]] == pytest.approx(-np.cos(a), rel=1e-9)
     assert A[i["beta"], i["p"]] == pytest.approx(np.sin(a), rel=1e-9)
     assert A[i["alpha"], i["q"]] == pytest.approx(1.0, rel=1e-3)
-    # statically unstable in pitch with the c.g. aft of the moment reference (seed_notes section 4)
+    # statically unstable in pitch with the c.g. aft of the moment reference (a property of the fits, tested)
     assert A[i["q"], i["alpha"]] > 0
     assert np.max(np.linalg.eigvals(A[:5, :5]).real) > 0.5
 
 
 def test_exact_decoupling(m5):
-    """Exact AD gives exact zeros where the seed's finite differences gave 1e-13..1e-24."""
+    """Exact AD gives exact zeros where Keshmiri et al.'s finite differences gave 1e-13..1e-24."""
     _, lin = m5
     lon = [lin.state_names.index(n) for n in ("airspeed", "altitude", "alpha", "theta", "q")]
     lat = [lin.state_names.index(n) for n in ("beta", "phi", "p", "r")]
@@ -59,7 +60,7 @@ def test_exact_decoupling(m5):
     np.testing.assert_allclose(ev, np.sort_complex(lin.eigenvalues()), rtol=1e-9, atol=1e-12)
 
 
-def test_ad_agrees_with_the_seeds_finite_differences(m5):
+def test_ad_agrees_with_central_finite_differences(m5):
     r, lin = m5
     A, B, evals = linearize_fd(r)
     assert np.linalg.norm(A - lin.A) / np.linalg.norm(lin.A) < 1e-6
@@ -109,7 +110,7 @@ def test_modes_named(m5):
     # phugoid with the density gradient (Etkin & Reid, Dynamics of Flight; Regan & Anandakrishnan):
     # omega^2 ~ 2 (g/V)^2 + g / H_rho with H_rho the local density scale height.  At Mach 5 the gradient
     # term is 17 times Lanchester's, so the period is ~ 1/4 of pi sqrt(2) V / g.
-    from ghv_casadi.atmosphere import US76
+    from ghv_casadi.physics.atmosphere import US76
     V, h, g = lin.operating_point["velocity_ft_s"], lin.operating_point["altitude_ft"], 32.174
     rho = US76(smooth=False)(np.array([h - 100.0, h + 100.0]))["density"]
     H = 200.0 / np.log(rho[0] / rho[1])
@@ -122,7 +123,7 @@ def test_wang_stengel_linear_model_and_engine_mode():
     ws = wang_stengel_model()
     r = trim.solve_trim(ws, trim.level(ws, 15.0, 110000.0))
     lin = linearize(r)
-    assert lin.state_names == ["velocity", "gamma", "altitude", "alpha", "q", "throttle", "throttle_rate"]
+    assert lin.state_names == ["velocity", "gamma", "altitude", "alpha", "q", "engine_setting", "engine_setting_rate"]
     ms = modes(lin)
     engine = [m for m in ms if m.name == "engine"]
     assert engine and engine[0].natural_frequency_rad_s == pytest.approx(20.0, rel=1e-6)
@@ -139,8 +140,8 @@ def test_engine_lag_state_in_linear_model():
     m = build("flat", propulsion_options=PropulsionOptions(engine_lag_s=0.5))
     r = trim.solve_trim(m, trim.level(m, 5.0, 65000.0))
     lin = linearize(r)
-    assert "thrust" in lin.state_names
-    k = lin.state_names.index("thrust")
+    assert "thrust_state" in lin.state_names
+    k = lin.state_names.index("thrust_state")
     assert lin.A[k, k] == pytest.approx(-2.0, rel=1e-9)
     assert any(md.name == "engine" for md in modes(lin))
 

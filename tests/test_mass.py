@@ -3,7 +3,7 @@ import casadi as ca
 import numpy as np
 import pytest
 
-from ghv_casadi.mass import MassModel
+from ghv_casadi.physics.mass import MassModel
 
 
 @pytest.fixture(scope="module")
@@ -33,7 +33,8 @@ def test_end_points_and_fuel(mass):
 def test_smooth_and_monotonic(mass):
     w = ca.SX.sym("w")
     out = mass.symbolic(w)
-    f = ca.Function("f", [w], [ca.jacobian(ca.vertcat(out["xcg_aft_of_mrc_ft"], out["iyy_slug_ft2"], out["ixx_slug_ft2"]), w)])
+    props = ca.vertcat(out["xcg_aft_of_mrc_ft"], out["iyy_slug_ft2"], out["ixx_slug_ft2"])
+    f = ca.Function("f", [w], [ca.jacobian(props, w)])
     for wi in np.linspace(140000, 300000, 33):
         dx, diyy, dixx = np.array(f(wi)).ravel()
         assert dx < 0 and diyy > 0                 # c.g. moves forward and inertia grows with fuel

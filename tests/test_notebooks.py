@@ -7,15 +7,23 @@ import pytest
 
 matplotlib.use("Agg")
 NOTEBOOKS = sorted((Path(__file__).resolve().parents[1] / "notebooks").glob("*.ipynb"))
+pytestmark = pytest.mark.slow
+#: notebooks that use an optional dependency (the test extra installs it)
+NEEDS = {"trim_and_linear_models.ipynb": "control"}
 
 
-def test_there_are_notebooks():
-    assert NOTEBOOKS
+def test_the_documented_notebooks_are_there():
+    names = {p.name for p in NOTEBOOKS}
+    assert {"model_overview.ipynb", "trim_and_linear_models.ipynb", "shuttle_reentry.ipynb",
+            "ghv_reentry.ipynb", "ghv_ascent.ipynb"} <= names
 
 
 @pytest.mark.parametrize("path", NOTEBOOKS, ids=lambda p: p.name)
 def test_notebook_runs(path):
+    """A smoke test: every code cell runs without an exception (the cells assert what they show)."""
     import matplotlib.pyplot as plt
+    if path.name in NEEDS:
+        pytest.importorskip(NEEDS[path.name])
     nb = json.loads(path.read_text())
     namespace = {"__name__": "__notebook__"}
     for i, c in enumerate(nb["cells"]):

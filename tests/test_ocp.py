@@ -8,11 +8,11 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from ghv_casadi.data import ocp_dir
-from ghv_casadi.optimal_control import problem_file
+from ghv_casadi.core.data import ocp_dir
+from ghv_casadi.interface import problem_file
 from ghv_casadi.optimal_control.mesh import interval_errors, refine
+from ghv_casadi.optimal_control.nlp import CollocationNLP, OCPError
 from ghv_casadi.optimal_control.problem import Objective, Problem
-from ghv_casadi.optimal_control.solve import OCPError, Transcribed
 
 # Betts, Practical Methods (2010), Example 6.1 (benchmarks.md): theta(tf) = 34.1412 deg, tf = 2008.59 s
 THETA_DEG, TF_S = 34.1412, 2008.59
@@ -25,7 +25,7 @@ def _load(**over):
 
 @pytest.fixture(scope="module")
 def hermite_simpson():
-    return Transcribed(_load()).solve()
+    return CollocationNLP(_load()).solve()
 
 
 def test_shuttle_hermite_simpson_100(hermite_simpson):
@@ -39,15 +39,16 @@ def test_shuttle_hermite_simpson_100(hermite_simpson):
 
 
 def test_shuttle_radau(hermite_simpson):
-    s = Transcribed(_load(transcription="radau", intervals=30)).solve()
+    s = CollocationNLP(_load(transcription="radau", intervals=30)).solve()
     assert np.degrees(s.objective) == pytest.approx(THETA_DEG, abs=1e-3)
     assert s.final_time_s == pytest.approx(TF_S, abs=0.1)
     assert np.degrees(s.objective) == pytest.approx(np.degrees(hermite_simpson.objective), abs=1e-3)
 
 
+@pytest.mark.slow
 def test_shuttle_trapezoidal_with_mesh_refinement(hermite_simpson):
     """The trapezoidal rule is second order: 100 intervals leave 0.0015 deg; refinement closes the gap."""
-    coarse = Transcribed(_load(transcription="trapezoidal", intervals=100)).solve()
+    coarse = CollocationNLP(_load(transcription="trapezoidal", intervals=100)).solve()
     assert abs(np.degrees(coarse.objective) - THETA_DEG) > 1e-3
     s, rounds = refine(_load(transcription="trapezoidal", intervals=100), coarse, tol=1e-4)
     assert rounds[-1].max_error <= 1e-4 and rounds[0].max_error > rounds[-1].max_error
@@ -63,8 +64,9 @@ def test_forward_simulation_follows_the_collocated_states(hermite_simpson):
     assert errs.max() < 1e-3
 
 
+@pytest.mark.slow
 def test_heating_limit_in_the_same_format(hermite_simpson):
-    s = Transcribed(problem_file.load(ocp_dir() / "shuttle_reentry_heating.toml")).solve()
+    s = CollocationNLP(problem_file.load(ocp_dir() / "shuttle_reentry_heating.toml")).solve()
     assert s.converged
     ps = s.phases[0]
     m = ps.model
@@ -74,6 +76,9 @@ def test_heating_limit_in_the_same_format(hermite_simpson):
     free = hermite_simpson.phases[0]
     yf = np.asarray(m.f.map(free.x.shape[1])(free.x, free.u, np.zeros((0, free.x.shape[1])))[1])
     assert yf[m.outputs.index("heating_rate")].max() > 70.0                           # and is active
+    # Betts (2010) Example 6.1 with the heating limit: 30.6255 deg, 2198.67 s (as dymos' test pins it)
+    assert np.degrees(s.objective) == pytest.approx(30.6255, abs=1e-3)
+    assert s.final_time_s == pytest.approx(2198.67, abs=0.5)
 
 
 def test_two_linked_phases_reproduce_the_single_phase(hermite_simpson):
@@ -83,17 +88,17 @@ def test_two_linked_phases_reproduce_the_single_phase(hermite_simpson):
                     guess={**ph.guess, "final_time_s": 1000.0, "final": {}})
     second = replace(ph, name="lower", initial={}, initial_time_s=(100.0, 3000.0), intervals=50, mesh=None)
     two = Problem("two", [first, second], Objective("final", "latitude", "max"))
-    s = Transcribed(two).solve()
+    s = CollocationNLP(two).solve()
     assert np.degrees(s.objective) == pytest.approx(np.degrees(hermite_simpson.objective), abs=2e-3)
     assert s.phases[0].t[-1] == pytest.approx(s.phases[1].t[0], abs=1e-9)
     np.testing.assert_allclose(s.phases[0].x[:, -1], s.phases[1].x[:, 0], rtol=1e-8, atol=1e-8)
 
 
-def test_lagrange_objective_is_the_integral(hermite_simpson):
+def test_lagrange_objective_is_the_integral():
     """Minimum heat load (integral of the heating rate) to the same end conditions."""
     p = _load(intervals=60)
     p = replace(p, objective=Objective("integral", "heating_rate", "min"))
-    s = Transcribed(p).solve(hermite_simpson and None)
+    s = CollocationNLP(p).solve()
     t, x, u, y = s.phases[0].dense(20)
     heat = y[s.phases[0].model.outputs.index("heating_rate")]
     integral = np.trapezoid(heat, t) if hasattr(np, "trapezoid") else np.trapz(heat, t)
@@ -106,7 +111,7 @@ def test_failure_report_names_constraints(tmp_path):
     ph = p.phases[0]
     p = replace(p, phases=[replace(ph, path={"heating_rate": (0.0, 5.0)}, mesh=None, intervals=30)])
     with pytest.raises(OCPError) as info:
-        Transcribed(p).solve(max_iter=200)
+        CollocationNLP(p).solve(max_iter=200)
     rep = info.value.report
     assert rep["status"] != "Solve_Succeeded" and rep["violations"]
     assert any("path constraint heating_rate at node" in v for v in rep["violations"])
@@ -126,13 +131,16 @@ BASE = SHUTTLE.read_text()
     (lambda t: t.replace('intervals = 100', 'intervals = 100\ncolour = "red"'), "problem.colour", "unknown key"),
     (lambda t: t.replace('altitude = { value = 260000, unit = "ft" }', 'altitude = { value = 260000 }'),
      "initial.altitude.value", "missing unit"),
-    (lambda t: t.replace('alpha = { lower = -90, upper = 90, unit = "deg" }', 'alpha = { lower = 90, upper = -90, unit = "deg" }'),
+    (lambda t: t.replace('alpha = { lower = -90, upper = 90, unit = "deg" }',
+                         'alpha = { lower = 90, upper = -90, unit = "deg" }'),
      "bounds.alpha", "lower bound 90 > upper bound -90"),
     (lambda t: t.replace('altitude = { value = 80000, unit = "ft" }', 'altitude = { value = 80000, unit = "furlong" }'),
      "final.altitude.value", "unit 'furlong' does not fit 'ft'"),
     (lambda t: t.replace('maximize = "latitude"', 'maximize = "happiness"'), "objective", "unknown state 'happiness'"),
-    (lambda t: t.replace('[final]', '[final]\nmach = { value = 3, unit = "-" }'), "final.mach", "has no such signal"),
-    (lambda t: t.replace('[final]', '[final]\ndynamic_pressure = { value = 3, unit = "ft" }'), "final.dynamic_pressure.value",
+    (lambda t: t.replace('[final]', '[final]\nmach = { value = 3, unit = "-" }'), "final.mach",
+     "has no state or output 'mach'"),
+    (lambda t: t.replace('[final]', '[final]\ndynamic_pressure = { value = 3, unit = "ft" }'),
+     "final.dynamic_pressure.value",
      "unit 'ft' does not fit 'lbf/ft^2'"),
 ])
 def test_problem_file_errors_name_file_key_and_reason(tmp_path, edit, key, reason):
@@ -149,6 +157,7 @@ def _cli(*args, cwd=None):
     return subprocess.run(cmd + list(args), capture_output=True, text=True, timeout=600, cwd=cwd)
 
 
+@pytest.mark.slow
 def test_cli_optimize_json_csv_plot(tmp_path):
     r = _cli("optimize", str(SHUTTLE), "--json", "-o", str(tmp_path / "s.csv"), "--plot", str(tmp_path / "s.png"))
     assert r.returncode == 0, r.stderr
@@ -163,6 +172,7 @@ def test_cli_optimize_json_csv_plot(tmp_path):
     assert (tmp_path / "s.png").stat().st_size > 5000
 
 
+@pytest.mark.slow
 def test_cli_optimize_failure_exit_3_no_file(tmp_path):
     path = _write(tmp_path, BASE + '\n[path]\nheating_rate = { upper = 5, unit = "BTU/(ft^2 s)" }\n')
     out = tmp_path / "s.csv"
@@ -183,9 +193,14 @@ def test_cli_optimize_bad_file_exit_2(tmp_path):
 
 @pytest.mark.parametrize("path", sorted(ocp_dir().glob("*.toml")), ids=lambda p: p.name)
 def test_every_shipped_problem_file_is_valid(path):
+    """Every shipped file loads and its NLP builds: units, names and bounds all resolve, and the NLP
+    has variables for every phase's states and controls at every point."""
     p = problem_file.load(path)
-    assert p.phases and p.objective
-    Transcribed(p)      # the NLP builds (units, names and bounds all resolve)
+    nlp = CollocationNLP(p)
+    lbw, ubw = nlp.bounds()
+    assert np.all(lbw <= ubw)
+    expected = sum(lay.nx * lay.npts + lay.nu * lay.nupts + 2 for lay in nlp.layouts)
+    assert nlp.nvar == expected and nlp.g.shape[0] == len(nlp.lbg) > 0
 
 
 def test_mesh_tolerance_and_corridor_keys(tmp_path):
@@ -195,7 +210,8 @@ def test_mesh_tolerance_and_corridor_keys(tmp_path):
     path = _write(tmp_path, BASE.replace('intervals = 100', 'intervals = 100\ncorridor_psf = [500, "x"]'))
     with pytest.raises(problem_file.ProblemFileError, match=r"corridor_psf\[1\]'"):
         problem_file.load(path)
-    path = _write(tmp_path, BASE.replace('intervals = 100', 'intervals = 40\nmesh_tolerance = 1e-3\ncorridor_psf = [500, 2260]'))
+    path = _write(tmp_path, BASE.replace('intervals = 100',
+                                         'intervals = 40\nmesh_tolerance = 1e-3\ncorridor_psf = [500, 2260]'))
     p = problem_file.load(path)
     assert p.mesh_tolerance == 1e-3 and p.corridor_psf == [500, 2260]
     s, rounds = refine(p, tol=p.mesh_tolerance)
@@ -209,12 +225,13 @@ def test_boundary_conditions_on_outputs(hermite_simpson):
     final = {k: v for k, v in ph.final.items() if k != "altitude"}
     q_end = 250.0
     p = replace(p, phases=[replace(ph, final=final, final_outputs={"dynamic_pressure": (q_end, q_end)}, mesh=None)])
-    s = Transcribed(p).solve()
+    s = CollocationNLP(p).solve()
     ps = s.phases[0]
     y = np.asarray(ps.model.f(ps.x[:, -1], ps.u[:, -1], ps.phase.params)[1]).ravel()
     assert y[ps.model.outputs.index("dynamic_pressure")] == pytest.approx(q_end, rel=1e-8)
 
 
+@pytest.mark.slow
 def test_ghv_glide_converges_and_survives_forward_simulation():
     """ocp/reentry_untrimmed.toml with its mesh refinement: Mach 3 at 80,000 ft, path limits held, and the
     optimal controls flown open loop stay close to the collocated path."""
@@ -248,9 +265,9 @@ def test_exact_derivatives_equal_automatic_differentiation(variant):
         p = Problem("two", [first, second], Objective("integral", "heating_rate", "min"))
     else:
         p = _load(transcription=variant, intervals=5)
-    tx = Transcribed(p)                                   # the default: exact assembled derivatives
+    tx = CollocationNLP(p)                                   # the default: exact assembled derivatives
     jac_g, hess = tx.derivative_options["jac_g"], tx.derivative_options["hess_lag"]
-    ref = Transcribed(p, "MX")
+    ref = CollocationNLP(p, "MX")
     lam_f, lam_g = ca.MX.sym("lf"), ca.MX.sym("lg", ref.g.shape[0])
     L = lam_f * ref.f + ca.dot(lam_g, ref.g)
     ad = ca.Function("ad", [ref.w, lam_f, lam_g], [ref.g, ca.jacobian(ref.g, ref.w), ca.triu(ca.hessian(L, ref.w)[0])])

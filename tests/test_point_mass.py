@@ -3,9 +3,9 @@ import casadi as ca
 import numpy as np
 import pytest
 
-from ghv_casadi.atmosphere import US76
-from ghv_casadi.earth import SphericalEarth
-from ghv_casadi.eom.point_mass import point_mass
+from ghv_casadi.physics.atmosphere import US76
+from ghv_casadi.physics.earth import SphericalEarth
+from ghv_casadi.physics.eom.point_mass import point_mass
 
 
 def _fn(earth):
@@ -30,13 +30,15 @@ def test_matches_betts_equations_without_rotation():
                  v / r * np.cos(gam) * np.cos(psi),
                  -D / m - g * np.sin(gam),
                  L / (m * v) * np.cos(beta) + np.cos(gam) * (v / r - g / v),
-                 L * np.sin(beta) / (m * v * np.cos(gam)) + v / (r * np.cos(lat)) * np.cos(gam) * np.sin(psi) * np.sin(lat)]
+                 L * np.sin(beta) / (m * v * np.cos(gam))
+                 + v / (r * np.cos(lat)) * np.cos(gam) * np.sin(psi) * np.sin(lat)]
         ours = np.array(f([h, lon, lat, v, gam, psi], -D, L, beta, m)).ravel()
         np.testing.assert_allclose(ours, betts, rtol=1e-10, atol=1e-12)
 
 
-def test_centrifugal_to_gravity_ratio_seed_002():
-    """Seed 002 Fig. 2: the Earth-radius centrifugal term V^2/r reaches ~100 % of gravity near Mach 25."""
+def test_centrifugal_to_gravity_ratio_wang_liu_li():
+    """Wang, Liu, Li, APISAT 2014 Fig. 2: the Earth-radius centrifugal term V^2/r reaches ~100 % of
+    gravity near Mach 25."""
     earth = SphericalEarth(rotation_rad_s=0.0)
     f = _fn(earth)
     atm = US76()
@@ -66,5 +68,5 @@ def test_rotation_terms_eastward_at_equator():
     west = float(f([h, 0, 0, V, 0.0, -np.pi / 2], 0.0, 0.0, 0.0, 5000.0)[4])
     assert V * east == pytest.approx(V * V / r - g + 2 * W * V + W * W * r, rel=1e-10)
     assert V * west == pytest.approx(V * V / r - g - 2 * W * V + W * W * r, rel=1e-10)
-    # seed 002: the rotation terms are of the order of 1 % of gravity or less
+    # Wang, Liu, Li, APISAT 2014: the rotation terms are of the order of 1 % of gravity or less
     assert 2 * W * V / g < 0.03 and W * W * r / g < 0.004

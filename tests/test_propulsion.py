@@ -1,10 +1,10 @@
-"""The combined-cycle engine: seed values, non-negativity, continuity across modes, fuel flow."""
+"""The combined-cycle engine: published values, non-negativity, continuity across modes, fuel flow."""
 import casadi as ca
 import numpy as np
 import pytest
 
 from ghv_casadi.errors import GHVInputError
-from ghv_casadi.propulsion import CombinedCycleEngine, PropulsionOptions
+from ghv_casadi.physics.propulsion import CombinedCycleEngine, PropulsionOptions
 
 
 @pytest.fixture(scope="module")
@@ -16,9 +16,10 @@ def _num(expr_dict):
     return {k: float(v) for k, v in expr_dict.items()}
 
 
-def test_seed_values(engine):
-    """seed_notes.md section 3: turbojet 2.99e5 + 3750 M at sea level; ramjet 328k (M 2), 282k (M 3),
-    137k (M 4); rocket -16,452 + 345,318 PLA at 57,000 ft (continuous reading)."""
+def test_published_values(engine):
+    """AIAA 2006-6694/2006-8087 polynomials as read in models/ghv/propulsion.json: turbojet 2.99e5 +
+    3750 M at sea level; ramjet 328k (M 2), 282k (M 3), 137k (M 4); rocket -16,452 + 345,318 PLA at
+    57,000 ft (continuous reading)."""
     c = _num(engine.cycle_thrust(1.0, 1.0, 0.0))
     assert c["turbojet"] == pytest.approx(299000 + 3750, rel=1e-4)
     for mach, ref in [(2.0, 328384), (2.5, 332485), (3.0, 281811), (4.0, 137152)]:

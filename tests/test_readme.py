@@ -1,4 +1,5 @@
-"""Every command of the README works: the ``$ ghv ...`` lines, the Python example, the CI commands."""
+"""Every command of the README and of the docs works: the ``$ ghv ...`` lines, the Python examples,
+the CI commands."""
 import re
 import shlex
 import subprocess
@@ -7,15 +8,25 @@ from pathlib import Path
 
 import pytest
 
-README = Path(__file__).resolve().parents[1] / "README.md"
+ROOT = Path(__file__).resolve().parents[1]
+README = ROOT / "README.md"
 TEXT = README.read_text(encoding="utf-8") if README.exists() else ""
+DOCS = [README, *sorted((ROOT / "docs").glob("*.md")), ROOT / "bench" / "README.md", ROOT / "ocp" / "README.md"]
 
 
-def _blocks(lang):
-    return re.findall(rf"```{lang}\n(.*?)```", TEXT, flags=re.S)
+def _blocks(lang, path):
+    return re.findall(rf"```{lang}\n(.*?)```", path.read_text(encoding="utf-8"), flags=re.S)
 
 
-CONSOLE = [line[2:] for b in _blocks("console") for line in b.splitlines() if line.startswith("$ ")]
+CONSOLE = [(p.relative_to(ROOT).as_posix(), line[2:]) for p in DOCS for b in _blocks("console", p)
+           for line in b.splitlines() if line.startswith("$ ")]
+PYTHON = [(p.relative_to(ROOT).as_posix(), code) for p in DOCS for code in _blocks("python", p)]
+SLOW = ("optimize",)       # commands that solve a trajectory take seconds
+
+
+def _ghv():
+    exe = Path(sys.executable).with_name("ghv")
+    return [str(exe)] if exe.exists() else [sys.executable, "-m", "ghv_casadi"]
 
 
 def test_readme_has_the_two_fresh_machine_commands():
@@ -27,13 +38,27 @@ def test_readme_has_the_two_fresh_machine_commands():
     assert TEXT.index("ci:setup") < 2000      # near the top
 
 
-@pytest.mark.parametrize("command", CONSOLE)
-def test_console_command_runs(command, tmp_path):
+def test_readme_is_a_short_front_page():
+    assert len(README.read_bytes()) <= 10_000
+    for link in re.findall(r"\]\(([^)#]+)\)", TEXT):
+        assert (ROOT / link).exists(), link
+
+
+def test_the_docs_link_to_files_that_exist():
+    for page in DOCS:
+        for link in re.findall(r"\]\(([^)#:]+)\)", page.read_text(encoding="utf-8")):
+            assert (page.parent / link).exists(), f"{page.name}: {link}"
+
+
+def _marks(cmd):
+    return [pytest.mark.slow] if cmd.split()[1] in SLOW else []
+
+
+@pytest.mark.parametrize("where,command", [pytest.param(w, c, marks=_marks(c), id=f"{w}: {c}") for w, c in CONSOLE])
+def test_console_command_runs(where, command, tmp_path):
     args = shlex.split(command)
     assert args[0] == "ghv"
-    exe = Path(sys.executable).with_name("ghv")
-    cmd = [str(exe)] if exe.exists() else [sys.executable, "-m", "ghv_casadi"]
-    r = subprocess.run(cmd + args[1:], capture_output=True, text=True, timeout=120, cwd=tmp_path)
+    r = subprocess.run(_ghv() + args[1:], capture_output=True, text=True, timeout=300, cwd=tmp_path)
     assert r.returncode == 0, r.stderr
     assert r.stdout
 
@@ -43,15 +68,15 @@ def test_setup_main_job_runs():
     setup = re.search(r"<!-- ci:setup -->\n```bash\n(.+)\n", TEXT).group(1)
     job = shlex.split(setup.split("&&")[-1].strip())
     assert job[0].endswith("ghv")
-    exe = Path(sys.executable).with_name("ghv")
-    cmd = [str(exe)] if exe.exists() else [sys.executable, "-m", "ghv_casadi"]
-    r = subprocess.run(cmd + job[1:], capture_output=True, text=True, timeout=120)
+    r = subprocess.run(_ghv() + job[1:], capture_output=True, text=True, timeout=120)
     assert r.returncode == 0, r.stderr
-    assert "lbf" in r.stdout
+    assert "lbf" in r.stdout and "TRIMMED" in r.stdout
 
 
-@pytest.mark.parametrize("code", _blocks("python"))
-def test_python_example_runs(code, tmp_path, monkeypatch):
-    monkeypatch.chdir(tmp_path)            # the examples write files
+@pytest.mark.slow
+@pytest.mark.parametrize("where,code", PYTHON, ids=[f"{w}[{i}]" for i, (w, _) in enumerate(PYTHON)])
+def test_python_example_runs(where, code, tmp_path, monkeypatch):
+    """A smoke test: the example runs without an exception (the examples write files into a temporary folder)."""
+    monkeypatch.chdir(tmp_path)
     namespace = {}
-    exec(compile(code, "README.md", "exec"), namespace)  # noqa: S102 - our own README
+    exec(compile(code, where, "exec"), namespace)  # noqa: S102 - our own docs

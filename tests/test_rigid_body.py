@@ -3,13 +3,18 @@ import casadi as ca
 import numpy as np
 import pytest
 
-from ghv_casadi.earth import SphericalEarth
-from ghv_casadi.eom import rigid_body as rb
-from ghv_casadi.frames import (body_velocity, dcm_body_to_ned, euler_from_quaternion, quaternion_from_euler,
-                               wind_angles)
-from ghv_casadi.model import Model
-from ghv_casadi.signals import Signal
-from ghv_casadi.simulate import simulate
+from ghv_casadi.analysis.simulate import simulate
+from ghv_casadi.core.model import Model
+from ghv_casadi.core.signals import Signal
+from ghv_casadi.physics.earth import SphericalEarth
+from ghv_casadi.physics.eom import rigid_body as rb
+from ghv_casadi.physics.frames import (
+    body_velocity,
+    dcm_body_to_ned,
+    euler_from_quaternion,
+    quaternion_from_euler,
+    wind_angles,
+)
 
 J = np.array([[8.0e5, 0.0, -2.0e4], [0.0, 8.0e6, 0.0], [-2.0e4, 0.0, 8.2e6]])   # with a product of inertia
 
@@ -29,7 +34,8 @@ def _rigid_model(kind, force_b=(0.0, 0.0, 0.0), moment_b=(0.0, 0.0, 0.0), mass=1
     H_ned = ca.mtimes(C, ca.mtimes(ca.DM(J), x[7:10]))
     w = x[7:10]
     energy = 0.5 * ca.dot(w, ca.mtimes(ca.DM(J), w))
-    f = ca.Function(kind, [x, u, p], [xdot, ca.vertcat(H_ned, energy, ca.norm_2(x[3:7]))], ["x", "u", "p"], ["xdot", "y"])
+    f = ca.Function(kind, [x, u, p], [xdot, ca.vertcat(H_ned, energy, ca.norm_2(x[3:7]))], ["x", "u", "p"],
+                    ["xdot", "y"])
     states = [Signal(n, "-", 1, -np.inf, np.inf, n) for n in names]
     outs = [Signal(n, "-", 1, -np.inf, np.inf, n) for n in ("Hn", "He", "Hd", "energy", "qnorm")]
     return Model(kind, f, states, [], [], outs, [], {})

@@ -2,10 +2,14 @@
 import numpy as np
 import pytest
 
-from ghv_casadi import trim, wang_stengel_model
-from ghv_casadi.aero.keshmiri import AeroOptions
+from ghv_casadi import wang_stengel_model
+from ghv_casadi.analysis import trim
+from ghv_casadi.analysis.sweep import corridor_altitude_ft, dynamic_pressure_psf, sweep
 from ghv_casadi.errors import GHVInputError
-from ghv_casadi.sweep import corridor_altitude_ft, dynamic_pressure_psf, sweep
+from ghv_casadi.interface import plots
+from ghv_casadi.interface.export import sweep_csv, write_sweep
+from ghv_casadi.interface.report import trim_report
+from ghv_casadi.physics.aero.keshmiri import AeroOptions
 from ghv_casadi.vehicles.ghv import build
 
 D = np.pi / 180
@@ -26,8 +30,8 @@ def test_level_trim_is_an_equilibrium(flat, level5):
     assert abs(r.output("gamma")) < 1e-12 and r.output("beta") == 0.0 and r.output("phi") == 0.0
     # force balance along the flight path: thrust balances drag (thrust along body x at alpha)
     a = r.output("alpha")
-    assert r.output("thrust_out") * np.cos(a) == pytest.approx(r.output("drag"), rel=1e-8)
-    assert r.output("lift") + r.output("thrust_out") * np.sin(a) == pytest.approx(250000.0, rel=1e-8)
+    assert r.output("thrust") * np.cos(a) == pytest.approx(r.output("drag"), rel=1e-8)
+    assert r.output("lift") + r.output("thrust") * np.sin(a) == pytest.approx(250000.0, rel=1e-8)
     # symmetric controls, nothing asked of the rudder
     assert r.control("right_elevon") == r.control("left_elevon") and r.control("rudder") == 0.0
     assert 0 < r.control("throttle") < 1 and 0 < a < 12 * D
@@ -37,7 +41,7 @@ def test_climb_trim(flat):
     r = trim.solve_trim(flat, trim.climb(flat, 5.0, 65000.0, 3 * D))
     assert r.output("gamma") == pytest.approx(3 * D, abs=1e-10)
     assert r.output("theta") == pytest.approx(r.output("alpha") + 3 * D, abs=1e-10)
-    a, T = r.output("alpha"), r.output("thrust_out")
+    a, T = r.output("alpha"), r.output("thrust")
     assert T * np.cos(a) - r.output("drag") == pytest.approx(250000.0 * np.sin(3 * D), rel=1e-6)
 
 
@@ -58,16 +62,22 @@ def test_pullup(flat):
     assert r.output("load_factor") == pytest.approx(2.0, abs=1e-9)
     # centripetal balance at the bottom of the pull-up: m V q = L + T sin(alpha) - W
     m = r.output("mass")
-    assert m * V * r.state("q") == pytest.approx(r.output("lift") + r.output("thrust_out") * np.sin(a) - W, rel=1e-6)
+    assert m * V * r.state("q") == pytest.approx(r.output("lift") + r.output("thrust") * np.sin(a) - W, rel=1e-6)
     assert r.state("q") == pytest.approx(G0 * (2.0 - 1.0) / V, rel=0.01)   # ~ g (n - 1) / V
 
 
 def test_objective_picks_among_redundant_controls(flat):
-    """Differential elevons and rudder are redundant in a turn: the objective picks the least deflection."""
+    """Differential elevons and rudder are redundant in a turn: 'min_deflection' picks the least
+    deflection, 'min_fuel' the least fuel flow; each is no worse than the other on its own measure."""
     spec = trim.turn(flat, 5.0, 65000.0, bank_rad=20 * D)
     r = trim.solve_trim(flat, spec)
     fuel = trim.solve_trim(flat, trim.turn(flat, 5.0, 65000.0, bank_rad=20 * D, objective="min_fuel"))
     assert r.success and fuel.success
+
+    def deflection(res):
+        return sum(res.control(n) ** 2 for n in ("right_elevon", "left_elevon", "rudder"))
+
+    assert deflection(r) <= deflection(fuel) + 1e-9
     assert fuel.output("fuel_flow") <= r.output("fuel_flow") + 1e-6
 
 
@@ -89,14 +99,14 @@ def test_failure_names_the_cause(flat):
     assert any(r.startswith("thrust:") for r in res.reasons)
     assert any(r.startswith("corridor:") for r in res.reasons)
     assert "throttle at upper bound" in res.active_bounds
-    assert "why: thrust" in res.report()
+    assert "why: thrust" in trim_report(res)
 
 
 def test_residuals_kept_cannot_trim_at_high_mach():
-    """seed_notes section 4: with the residuals kept, trim needs more than 20 deg of elevon near Mach 20+."""
+    """A property of the [K05] fits: with the residuals kept, trim needs more than 20 deg of elevon near Mach 20+."""
     keep = build("flat", aero_options=AeroOptions(control_residuals="keep"))
     res = trim.solve_trim(keep, trim.level(keep, 22.0, 125000.0), raise_on_failure=False)
-    assert not res.success and any(r.startswith("elevon:") for r in res.reasons)
+    assert not res.success and any(r.startswith("surface:") for r in res.reasons)
     ok = trim.solve_trim(build("flat"), trim.level(build("flat"), 22.0, 125000.0))
     assert ok.success
 
@@ -110,12 +120,12 @@ def test_warm_start_reuses_the_solution(flat, level5):
 
 
 def test_wang_stengel_trim_matches_published():
-    """ghv_public_data.md 3.6: alpha 0.0315 rad, throttle 0.183, elevator -0.0066 rad (Wang & Stengel);
-    the re-solve there: 0.03123, 0.1762, -0.00695."""
+    """Wang & Stengel (2000) through [WAL]: alpha 0.0315 rad, throttle 0.183, elevator -0.0066 rad; an
+    independent re-solve of the same equations: 0.03123, 0.1762, -0.00695."""
     ws = wang_stengel_model()
     r = trim.solve_trim(ws, trim.level(ws, 15.0, 110000.0))
     assert r.state("alpha") == pytest.approx(0.03123, abs=2e-5)
-    assert r.control("throttle_command") == pytest.approx(0.1762, abs=2e-4)
+    assert r.control("throttle") == pytest.approx(0.1762, abs=2e-4)
     assert r.control("elevator") == pytest.approx(-0.00695, abs=2e-5)
     assert r.state("velocity") == pytest.approx(15060.0, rel=1e-4)
 
@@ -152,7 +162,7 @@ def test_sweep_along_the_corridor(flat):
     assert set(np.round(qs, 6)) == {1500.0, 2260.0}
     alphas = [r["alpha_deg"] for r in res.rows if r["dynamic_pressure_psf"] == 1500.0]
     assert all(0 < a < 12 for a in alphas)
-    text = res.to_csv()
+    text = sweep_csv(res)
     assert text.splitlines()[0].startswith("mach,altitude_ft,dynamic_pressure_psf,status")
 
 
@@ -160,8 +170,8 @@ def test_sweep_grid_reports_why(flat, tmp_path):
     res = sweep(flat, [2.0, 6.0, 10.0], altitudes_ft=[40000.0, 90000.0])
     bad = [r for r in res.rows if r["status"] != "trimmed"]
     assert bad and all(r["reason"] for r in bad)
-    res.plot_feasibility(tmp_path / "map.png")
-    res.to_json(tmp_path / "sweep.json")
+    plots.save(plots.sweep_feasibility(res), tmp_path / "map.png")
+    write_sweep(res, tmp_path / "sweep.json")
     assert (tmp_path / "map.png").stat().st_size > 1000 and (tmp_path / "sweep.json").exists()
 
 
@@ -174,7 +184,7 @@ def test_spherical_earth_trim_includes_centrifugal_relief(spherical, flat):
     V, a, m = r15.output("airspeed"), r15.output("alpha"), r15.output("mass")
     assert r15.state("q") == pytest.approx(-(W + V / R), rel=1e-9)
     assert r15.output("psi") == pytest.approx(np.pi / 2) and abs(r15.output("gamma")) < 1e-12
-    lift = r15.output("lift") * np.cos(0.0) + r15.output("thrust_out") * np.sin(a)
+    lift = r15.output("lift") * np.cos(0.0) + r15.output("thrust") * np.sin(a)
     # lift + drag components normal to the flight path: at gamma = 0 the normal is vertical
     assert lift == pytest.approx(m * (mu / R ** 2 - (V + W * R) ** 2 / R), rel=1e-6)
     flat15 = trim.solve_trim(flat, trim.level(flat, 15.0, 110000.0))
@@ -187,7 +197,7 @@ def test_spherical_earth_trim_includes_centrifugal_relief(spherical, flat):
     # at Mach 0.6, 20,000 ft lift runs out at the 12 deg limit of the data: the diagnosis says so
     low = trim.solve_trim(flat, trim.level(flat, 0.6, 20000.0), raise_on_failure=False)
     assert not low.success and any(r.startswith("alpha:") for r in low.reasons)
-    with pytest.raises(GHVInputError, match="'level' and 'climb' only"):
+    with pytest.raises(GHVInputError, match="is not one of level, climb"):
         trim.make_spec(spherical, "pullup", 5.0, 65000.0, load_factor=2.0)
 
 

@@ -3,17 +3,17 @@ import numpy as np
 import pytest
 
 from ghv_casadi import ghv_model, wang_stengel_model
+from ghv_casadi.analysis.simulate import simulate
+from ghv_casadi.core.model import compiled
 from ghv_casadi.errors import GHVInputError
-from ghv_casadi.frames import body_velocity, quaternion_from_euler
-from ghv_casadi.model import compiled
-from ghv_casadi.propulsion import PropulsionOptions
-from ghv_casadi.simulate import simulate
+from ghv_casadi.physics.frames import body_velocity, quaternion_from_euler
+from ghv_casadi.physics.propulsion import PropulsionOptions
 
 D = np.pi / 180
 
 
 def level_state(model, mach=5.0, alt=65000.0, alpha=2 * D, weight=250000.0, beta=0.0, rates=(0, 0, 0), phi=0.0):
-    from ghv_casadi.atmosphere import US76
+    from ghv_casadi.physics.atmosphere import US76
     V = mach * US76()(alt)["speed_of_sound"]
     v = np.asarray(body_velocity(V, alpha, beta)).ravel()
     q = np.asarray(quaternion_from_euler(phi, alpha, 0.0)).ravel()
@@ -66,13 +66,14 @@ def test_point_mass_jacobians_match_central_differences(point_mass):
 
 def test_wang_stengel_jacobians_match_central_differences():
     ws = wang_stengel_model()
-    x = ws.state({"velocity": 15060, "altitude": 110000, "alpha": 0.03, "q": 0.001, "throttle": 0.18, "gamma": 0.001})
-    _fd_check(ws, x, ws.control({"throttle_command": 0.18, "elevator": -0.007}))
+    x = ws.state({"velocity": 15060, "altitude": 110000, "alpha": 0.03, "q": 0.001, "engine_setting": 0.18,
+                  "gamma": 0.001})
+    _fd_check(ws, x, ws.control({"throttle": 0.18, "elevator": -0.007}))
 
 
 def test_longitudinal_and_lateral_decouple_exactly(flat):
     """Wings level, no sideslip, no rates, symmetric elevons: the cross-coupling entries are exact zeros
-    (finite differences give 1e-13..1e-24 there, seed 000)."""
+    (finite differences give 1e-13..1e-24 there, Keshmiri et al., AIAA 2006-6694)."""
     x = level_state(flat)
     u = flat.control({"throttle": 0.5, "right_elevon": -5 * D, "left_elevon": -5 * D})
     A, B, _, _ = (np.array(m) for m in flat.jacobians(x, u, flat.default_params))
@@ -86,7 +87,8 @@ def test_longitudinal_and_lateral_decouple_exactly(flat):
 
 
 def test_statically_unstable_in_pitch_at_hypersonic_speed(flat):
-    """c.g. 9.5-14.9 ft aft of the moment reference: d(pitch moment about c.g.)/d(alpha) > 0 (seed 002)."""
+    """c.g. 9.5-14.9 ft aft of the moment reference: d(pitch moment about c.g.)/d(alpha) > 0 (Wang, Liu,
+    Li, APISAT 2014)."""
     for mach in (6.0, 10.0, 15.0):
         ys = []
         for a in (2.0 * D - 1e-4, 2.0 * D + 1e-4):
@@ -119,15 +121,15 @@ def test_level_flight_outputs(flat):
 
 def test_engine_lag_state():
     model = ghv_model("flat", propulsion_options=PropulsionOptions(engine_lag_s=0.5))
-    assert "thrust" in model.states.names
+    assert "thrust_state" in model.states.names
     x0 = level_state(model)
     sim = simulate(model, x0, model.control({"throttle": 0.8}), 3.0, 0.005)
-    T = sim.state("thrust")
+    T = sim.state("thrust_state")
     assert T[0] == 0.0
-    cmd = sim.output("thrust_out")   # thrust acting now = the lagged state
+    cmd = sim.output("thrust")   # thrust acting now = the lagged state
     np.testing.assert_allclose(cmd, T)
     # first-order response: 63 % of the (slowly varying) command after one time constant
-    from ghv_casadi.propulsion import CombinedCycleEngine
+    from ghv_casadi.physics.propulsion import CombinedCycleEngine
     target = float(CombinedCycleEngine().symbolic(0.8, 5.0, 65000.0)["thrust_lbf"])
     i = int(0.5 / 0.005)
     assert T[i] / target == pytest.approx(1 - np.exp(-1), rel=0.02)
@@ -173,22 +175,23 @@ def test_signal_tables_have_units_and_descriptions(flat, spherical, point_mass):
                 assert s.unit and s.description and s.scale > 0 and s.lower <= s.upper
 
 
-def test_wang_stengel_published_trim():
-    """ghv_public_data.md 3.6: V 15,060 ft/s, 110,000 ft, alpha 0.0315 rad, beta 0.183, delta_e -0.0066 rad
-    (Wang & Stengel via Wallace); an independent solve gives 0.03123, 0.1762, -0.00695."""
+def test_wang_stengel_equations_give_the_published_trim_by_a_root_solve():
+    """Wang & Stengel (2000) through [WAL]: V 15,060 ft/s, 110,000 ft, alpha 0.0315 rad, beta 0.183,
+    delta_e -0.0066 rad.  Here the model's equations alone, by scipy's root finder (not the trim NLP,
+    which test_trim.py checks against the same values): 0.03123, 0.1762, -0.00695."""
     import scipy.optimize as so
     ws = wang_stengel_model()
-    base = {"velocity": 15060.0, "gamma": 0.0, "altitude": 110000.0, "q": 0.0, "throttle_rate": 0.0}
+    base = {"velocity": 15060.0, "gamma": 0.0, "altitude": 110000.0, "q": 0.0, "engine_setting_rate": 0.0}
 
     def res(z):
-        xd, _ = ws({**base, "alpha": z[0], "throttle": z[1]}, {"throttle_command": z[1], "elevator": z[2]})
+        xd, _ = ws({**base, "alpha": z[0], "engine_setting": z[1]}, {"throttle": z[1], "elevator": z[2]})
         return [xd[0], xd[1], xd[4]]
 
     a, b, de = so.fsolve(res, [0.03, 0.2, -0.005], xtol=1e-12)
     assert a == pytest.approx(0.03123, abs=2e-5) and b == pytest.approx(0.1762, abs=2e-4)
     assert de == pytest.approx(-0.00695, abs=2e-5)
     assert a == pytest.approx(0.0315, abs=5e-4) and b == pytest.approx(0.183, abs=0.01)
-    _, y = ws({**base, "alpha": a, "throttle": b}, {"throttle_command": b, "elevator": de})
+    _, y = ws({**base, "alpha": a, "engine_setting": b}, {"throttle": b, "elevator": de})
     assert y[ws.outputs.index("mach")] == pytest.approx(15.0, abs=1e-3)
     assert y[ws.outputs.index("dynamic_pressure")] == pytest.approx(2758.7, rel=1e-4)
 
@@ -203,10 +206,10 @@ def test_wang_stengel_published_trim():
 def test_malformed_mass_and_propulsion_files_name_file_and_key(tmp_path, kind, key, value, needle):
     import json
 
-    from ghv_casadi.data import models_dir
+    from ghv_casadi.core.data import models_dir
     from ghv_casadi.errors import DataFileError
-    from ghv_casadi.mass import MassModel
-    from ghv_casadi.propulsion import CombinedCycleEngine
+    from ghv_casadi.physics.mass import MassModel
+    from ghv_casadi.physics.propulsion import CombinedCycleEngine
     name = {"mass": "mass_properties.json", "propulsion": "propulsion.json"}[kind]
     doc = json.loads((models_dir() / "ghv" / name).read_text())
     if value is None:

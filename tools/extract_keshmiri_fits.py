@@ -1,9 +1,9 @@
-"""Convert the Keshmiri (AIAA 2005-6257) polynomial tables of ghv_public_data.md section 2.4 to JSON.
+"""Convert the Keshmiri (AIAA 2005-6257) polynomial tables (tests/data/keshmiri2005_polynomials.md) to JSON.
 
 Developer tool, run once to create ``models/ghv/aero_keshmiri2005.json``; the JSON (not this script)
 is the project's data.  Usage::
 
-    python tools/extract_keshmiri_fits.py ../shared/reference/ghv_public_data.md models/ghv/aero_keshmiri2005.json
+    python tools/extract_keshmiri_fits.py tests/data/keshmiri2005_polynomials.md models/ghv/aero_keshmiri2005.json
 
 Only the numbers and the term structure are taken from the markdown; each term is stored as
 ``[coefficient, "factor^power factor ..."]`` with the factors ``alpha`` (deg), ``mach``,
@@ -74,9 +74,10 @@ def main(src, dst):
         "schema": "ghv_casadi.aero_polynomials/1",
         "name": "keshmiri2005",
         "source": ("Keshmiri, Colgren, Mirmirani, 'Development of an Aerodynamic Database for a Generic "
-                   "Hypersonic Air Vehicle', AIAA 2005-6257, section IV; transcribed from "
-                   "ghv_public_data.md section 2.4 (numbers of K05 as cross-checked there against the "
-                   "GHV_open MATLAB code and an independent C++ transcription)."),
+                   "Hypersonic Air Vehicle', AIAA 2005-6257, section IV; transcribed from the paper's tables "
+                   "(read on the page images, where the text layer loses the Greek letters) and cross-checked "
+                   "against the GHV_open MATLAB code and an independent C++ transcription; the reference text "
+                   "is tests/data/keshmiri2005_polynomials.md."),
         "units": {"alpha": "deg", "delta": "deg (the surface's own deflection, trailing edge up / "
                   "rudder trailing edge left positive)", "mach": "-", "CLa": "basic-vehicle lift of the same regime",
                   "beta": "rad (the 'beta' parts multiply sideslip in rad)",

@@ -1,46 +1,38 @@
-"""Write the README figures to docs/ (``python tools/make_figures.py``)."""
-import sys
-from pathlib import Path
-
+"""Write the figures of the docs to docs/ (``python tools/make_figures.py``)."""
 import matplotlib
+import numpy as np
 
 matplotlib.use("Agg")
-sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
+from pathlib import Path  # noqa: E402
 
-from ghv_casadi import plots  # noqa: E402
+import ghv_casadi as ghv  # noqa: E402
 
+plots = ghv.plots
 docs = Path(__file__).resolve().parent.parent / "docs"
 docs.mkdir(exist_ok=True)
-plots.save(plots.aero_maps(), docs / "aero_maps.png")
-plots.save(plots.propulsion_curves(), docs / "propulsion.png")
-plots.save(plots.mass_properties(), docs / "mass_properties.png")
-import numpy as np  # noqa: E402
+model = ghv.ghv_model("flat")
+plots.save(plots.aero_maps(model.vehicle.aero), docs / "aero_maps.png")
+plots.save(plots.propulsion_curves(model.vehicle.engine), docs / "propulsion.png")
+plots.save(plots.mass_properties(model.vehicle.mass), docs / "mass_properties.png")
 
-from ghv_casadi.sweep import sweep  # noqa: E402
-from ghv_casadi.vehicles.ghv import build  # noqa: E402
-
-model = build("flat")
-lines = sweep(model, np.arange(2.0, 24.01, 0.5), qbars_psf=[500.0, 1000.0, 1500.0, 2000.0, 2260.0])
-plots.save(lines.plot_trim_lines(), docs / "trim_corridor.png")
-grid = sweep(model, np.arange(1.0, 24.01, 1.0), altitudes_ft=np.arange(20000.0, 170001.0, 10000.0))
-plots.save(grid.plot_feasibility(), docs / "trim_feasibility.png")
+lines = ghv.sweep(model, np.arange(2.0, 24.01, 0.5), qbars_psf=[500.0, 1000.0, 1500.0, 2000.0, 2260.0])
+plots.save(plots.sweep_trim_lines(lines), docs / "trim_corridor.png")
+grid = ghv.sweep(model, np.arange(1.0, 24.01, 1.0), altitudes_ft=np.arange(20000.0, 170001.0, 10000.0))
+plots.save(plots.sweep_feasibility(grid), docs / "trim_feasibility.png")
 ok = [r for r in lines.results if r.success and abs(r.output("dynamic_pressure") - 1500.0) < 1]
 plots.save(plots.eigenvalues_vs_mach(ok), docs / "eigenvalues_vs_mach.png")
 
 # trajectory optimisation: the ascent over the corridor / mass-flow lines, the trimmed reentry, and the
 # specific-excess-power map that keeps the subsonic start out of the ascent
-from ghv_casadi.data import ocp_dir  # noqa: E402
-from ghv_casadi.optimal_control import problem_file  # noqa: E402
-from ghv_casadi.optimal_control.driver import run  # noqa: E402
-from ghv_casadi.performance import excess_power_map  # noqa: E402
-
-asc = run(problem_file.load(ocp_dir() / "ascent.toml")).solution
+asc = ghv.run(ghv.load_problem("ascent.toml")).solution
 plots.save(plots.ascent_envelope([asc]), docs / "ascent_envelope.png")
-plots.save(asc.plot(corridor_psf=[500, 2260]), docs / "ascent.png")
-ree = run(problem_file.load(ocp_dir() / "reentry.toml")).solution
-plots.save(ree.plot(corridor_psf=[2260]), docs / "reentry.png")
+plots.save(plots.solution(asc), docs / "ascent.png")
+ree = ghv.run(ghv.load_problem("reentry.toml")).solution
+plots.save(plots.solution(ree), docs / "reentry.png")
+shuttle = ghv.run(ghv.load_problem("shuttle_reentry.toml")).solution
+plots.save(plots.solution(shuttle), docs / "shuttle_reentry.png")
 machs, alts = np.linspace(0.7, 3.0, 24), np.arange(0.0, 70001.0, 5000.0)
-ps = excess_power_map(build("point_mass"), machs, alts, 290000.0)
+ps = ghv.excess_power_map(ghv.vehicle("ghv_point_mass"), machs, alts, 290000.0)
 fig, ax = plots._plt().subplots(figsize=(7, 4))
 c = ax.contourf(machs, alts / 1e3, ps, levels=np.arange(-1000, 501, 100), cmap="RdBu", extend="both")
 ax.contour(machs, alts / 1e3, ps, levels=[0], colors="k")

@@ -12,17 +12,18 @@ NOTEBOOKS = {
                      "specific impulse vs Mach, mass properties vs weight. Everything here is evaluated from "
                      "the same CasADi graphs the trim and trajectory tools use."),
         ("code", "import numpy as np\nimport matplotlib.pyplot as plt\nimport ghv_casadi as ghv\n"
-                 "from ghv_casadi import plots\nfrom ghv_casadi.aero.keshmiri import KeshmiriAero\n"
-                 "from ghv_casadi.units import DEG\nprint(ghv.__version__)"),
+                 "from ghv_casadi.units import DEG\nprint(ghv.__version__)\n"
+                 "model = ghv.ghv_model('flat')\nvehicle = model.vehicle     # the GHV's aero, engine and mass models"),
         ("markdown", "## Aerodynamic coefficients\n\nThe three Keshmiri regimes are blended over the grey Mach "
                      "windows (C2). The control-increment residuals are removed by default; the second "
                      "figure shows the pitching moment with them kept, where the rudder fit's Mach-only "
                      "terms push C_m up at high Mach."),
-        ("code", "fig = plots.aero_maps()"),
-        ("code", "keep = KeshmiriAero(ghv.AeroOptions(control_residuals='keep'))\nfig = plots.aero_maps(keep)"),
+        ("code", "fig = ghv.plots.aero_maps(vehicle.aero)"),
+        ("code", "keep = ghv.ghv_model('flat', aero_options=ghv.AeroOptions(control_residuals='keep')).vehicle.aero\n"
+                 "fig = ghv.plots.aero_maps(keep)"),
         ("markdown", "A coefficient map over Mach and alpha (C_L / C_D) shows where the vehicle flies "
                      "efficiently:"),
-        ("code", "aero = KeshmiriAero()\nmach = np.linspace(0.5, 24, 120)\nalpha = np.linspace(-1, 12, 53)\n"
+        ("code", "aero = vehicle.aero\nmach = np.linspace(0.5, 24, 120)\nalpha = np.linspace(-1, 12, 53)\n"
                  "M, A = np.meshgrid(mach, alpha)\nF = aero.function.map(M.size)\n"
                  "out = F(M.ravel()[None, :], A.ravel()[None, :] * DEG, 0, 0, 0, 0, 0, 0, 0)\n"
                  "LD = (np.asarray(out[0]) / np.asarray(out[1])).reshape(M.shape)\n"
@@ -31,40 +32,40 @@ NOTEBOOKS = {
                  "assert np.all(np.isfinite(LD))"),
         ("markdown", "## Propulsion\n\nTurbojet below Mach 2, ramjet to Mach 4, rocket above, blended over "
                      "the grey windows; fuel flow is thrust over the NASA TM-102610 Fig. 35 specific impulse."),
-        ("code", "fig = plots.propulsion_curves()"),
+        ("code", "fig = ghv.plots.propulsion_curves(vehicle.engine)"),
         ("markdown", "## Mass properties\n\nSmooth fits through the NASA TM-102610 Fig. 33 readings."),
-        ("code", "fig = plots.mass_properties()"),
+        ("code", "fig = ghv.plots.mass_properties(vehicle.mass)"),
         ("markdown", "## One evaluation of the 6-DOF model"),
-        ("code", "model = ghv.ghv_model('flat')\nprint(model)\n"
+        ("code", "print(model)\n"
                  "x = model.state({'u': 4830.0, 'w': 169.0, 'q0': np.cos(0.0175), 'q2': np.sin(0.0175),\n"
                  "                 'altitude': 65000.0, 'weight': 250000.0})\n"
                  "u = model.control({'throttle': 0.4, 'right_elevon': -0.1, 'left_elevon': -0.1})\n"
                  "res = model.evaluate(x, u)\n"
-                 "for name in ('mach', 'dynamic_pressure', 'lift', 'drag', 'thrust_out', 'fuel_flow', 'pitch_moment'):\n"
+                 "for name in ('mach', 'dynamic_pressure', 'lift', 'drag', 'thrust', 'fuel_flow', 'pitch_moment'):\n"
                  "    print(f\"{name:<18} {res['y'][name]:12.5g} {model.outputs[name].unit}\")"),
     ],
     "trim_and_linear_models.ipynb": [
         ("markdown", "# Trim, linear models and their use in python-control\n\nEach trim is one NLP solved by "
-                     "IPOPT; each linear model is an exact AD Jacobian in the flight-mechanics coordinates of the "
-                     "seed paper (Vt, altitude, alpha, theta, q, beta, phi, p, r)."),
+                     "IPOPT; each linear model is an exact AD Jacobian in the flight-mechanics coordinates of "
+                     "Keshmiri et al., AIAA 2006-6694 (Vt, altitude, alpha, theta, q, beta, phi, p, r)."),
         ("code", "import numpy as np\nimport matplotlib.pyplot as plt\nimport ghv_casadi as ghv\n"
-                 "from ghv_casadi import trim, plots\nfrom ghv_casadi.linearize import linearize\n"
-                 "from ghv_casadi.modes import modes, table\nfrom ghv_casadi.sweep import sweep\n"
                  "model = ghv.ghv_model('flat')"),
         ("markdown", "## One trim and its report"),
-        ("code", "r = trim.solve_trim(model, trim.level(model, 5.0, 65000.0))\nprint(r.report())"),
-        ("markdown", "## Trims along the dynamic-pressure corridor (seed 001, Figs. 4-8)\n\nAlong constant q-bar "
+        ("code", "r = ghv.solve_trim(model, ghv.trim(model, 'level', mach=5.0, altitude_ft=65000.0))\n"
+                 "print(ghv.trim_report(r))"),
+        ("markdown", "## Trims along the dynamic-pressure corridor (Keshmiri et al., AIAA 2006-8087, Figs. 4-8)\n\n"
+                     "Along constant q-bar "
                      "lines; points without a trim say why (CSV column `reason`)."),
-        ("code", "lines = sweep(model, np.arange(2.0, 16.01, 1.0), qbars_psf=[1000.0, 1500.0, 2260.0])\n"
-                 "print(lines.trimmed, 'of', len(lines.rows), 'trimmed')\nfig = lines.plot_trim_lines()"),
+        ("code", "lines = ghv.sweep(model, np.arange(2.0, 16.01, 1.0), qbars_psf=[1000.0, 1500.0, 2260.0])\n"
+                 "print(lines.trimmed, 'of', len(lines.rows), 'trimmed')\nfig = ghv.plots.sweep_trim_lines(lines)"),
         ("markdown", "## Eigenvalues vs Mach\n\nThe short period splits into a stable and an unstable real root: "
                      "with the c.g. aft of the moment reference the vehicle is statically unstable in pitch."),
         ("code", "ok = [res for res in lines.results if res.success and abs(res.output('dynamic_pressure') - 1500) < 1]\n"
-                 "fig = plots.eigenvalues_vs_mach(ok)\nprint(table(modes(linearize(ok[3]))))"),
+                 "fig = ghv.plots.eigenvalues_vs_mach(ok)\nprint(ghv.modes_table(ghv.modes(ghv.linearize(ok[3]))))"),
         ("markdown", "## An LTI export and its use in python-control\n\nThe `.mat` file carries the names and "
                      "units; MATLAB/Octave read it with `load`, python-control through scipy."),
-        ("code", "import tempfile, os, scipy.io as sio\nimport control\nfrom ghv_casadi.export import save_mat\n"
-                 "lin = linearize(r)\npath = os.path.join(tempfile.mkdtemp(), 'ghv_m5.mat')\nsave_mat(lin, path)\n"
+        ("code", "import tempfile, os, scipy.io as sio\nimport control\n"
+                 "lin = ghv.linearize(r)\npath = os.path.join(tempfile.mkdtemp(), 'ghv_m5.mat')\nghv.save_mat(lin, path)\n"
                  "d = sio.loadmat(path, simplify_cells=True)\n"
                  "sys = control.ss(d['A'], d['B'], d['C'], d['D'], states=list(d['StateName']),\n"
                  "                 inputs=list(d['InputName']), outputs=list(d['OutputName']))\n"
@@ -84,27 +85,26 @@ NOTEBOOKS = {
         ("markdown", "# The Betts shuttle reentry benchmark\n\nMaximum crossrange (Betts 2010, Example 6.1): "
                      "published optimum 34.1412 deg at t_f = 2008.59 s. Solved from the problem file "
                      "`ocp/shuttle_reentry.toml` with each transcription."),
-        ("code", "import numpy as np\nimport matplotlib.pyplot as plt\nfrom ghv_casadi.data import ocp_dir\n"
-                 "from ghv_casadi.optimal_control import problem_file\nfrom ghv_casadi.optimal_control.solve import Transcribed\n"
-                 "from ghv_casadi.optimal_control.mesh import refine\npath = ocp_dir() / 'shuttle_reentry.toml'"),
+        ("code", "import numpy as np\nimport matplotlib.pyplot as plt\nimport ghv_casadi as ghv\n"
+                 "path = 'shuttle_reentry.toml'      # a built-in problem file, by name"),
         ("code", "results = {}\nfor tr, n in (('hermite_simpson', 100), ('radau', 30), ('trapezoidal', 100)):\n"
-                 "    s = Transcribed(problem_file.load(path, {'transcription': tr, 'intervals': n})).solve()\n"
+                 "    s = ghv.CollocationNLP(ghv.load_problem(path, {'transcription': tr, 'intervals': n})).solve()\n"
                  "    results[tr] = s\n"
                  "    print(f'{tr:<16} theta(tf) = {np.degrees(s.objective):.5f} deg, tf = {s.final_time_s:.3f} s, '\n"
                  "          f'{s.iterations} iterations, {s.solve_wall_s:.2f} s')"),
         ("markdown", "The trapezoidal rule is second order; mesh refinement driven by the interval error closes "
                      "the gap:"),
-        ("code", "s, rounds = refine(problem_file.load(path, {'transcription': 'trapezoidal', 'intervals': 100}),\n"
-                 "                   results['trapezoidal'], tol=1e-4)\n"
+        ("code", "s, rounds = ghv.refine_mesh(ghv.load_problem(path, {'transcription': 'trapezoidal', 'intervals': 100}),\n"
+                 "                            results['trapezoidal'], tol=1e-4)\n"
                  "for r in rounds:\n    print(r.intervals, f'{r.max_error:.2e}', f'{np.degrees(r.objective):.5f} deg')"),
-        ("code", "fig = results['hermite_simpson'].plot()"),
+        ("code", "fig = ghv.plots.solution(results['hermite_simpson'])"),
         ("markdown", "The optimal controls, integrated forward (RK4), against the collocated states:"),
         ("code", "runs, worst = results['hermite_simpson'].simulate()\nt, xc, xs = runs[0]\n"
                  "fig, ax = plt.subplots()\nax.plot(t, xc[0] / 1e3, label='collocated')\n"
                  "ax.plot(t, xs[0] / 1e3, '--', label='simulated')\nax.set_xlabel('t [s]'); ax.set_ylabel('altitude [1000 ft]')\n"
                  "ax.legend(); print('max scaled deviation', worst)"),
         ("markdown", "With the heating rate limited to 70 BTU/(ft^2 s) (the same file format, a `[path]` table):"),
-        ("code", "h = Transcribed(problem_file.load(ocp_dir() / 'shuttle_reentry_heating.toml')).solve()\n"
+        ("code", "h = ghv.CollocationNLP(ghv.load_problem('shuttle_reentry_heating.toml')).solve()\n"
                  "print(f'theta(tf) = {np.degrees(h.objective):.4f} deg, tf = {h.final_time_s:.1f} s')\n"
                  "t, x, u, y = h.phases[0].dense()\nt0, x0, u0, y0 = results['hermite_simpson'].phases[0].dense()\n"
                  "k = h.phases[0].model.outputs.index('heating_rate')\nfig, ax = plt.subplots()\n"
@@ -120,12 +120,11 @@ NOTEBOOKS = {
                      "trims at Mach 10 and the glide cannot pull out of its first dive within the limits. The same "
                      "glide without the trim constraint (`ocp/reentry_untrimmed.toml`, from 60 km, heating <= 60) is "
                      "shown for comparison."),
-        ("code", "import numpy as np\nimport matplotlib.pyplot as plt\nfrom ghv_casadi.data import ocp_dir\n"
-                 "from ghv_casadi.optimal_control import problem_file\nfrom ghv_casadi.optimal_control.driver import run\n"
-                 "r = run(problem_file.load(ocp_dir() / 'reentry.toml'))   # solve, then refine the mesh to 1e-3\n"
+        ("code", "import numpy as np\nimport matplotlib.pyplot as plt\nimport ghv_casadi as ghv\n"
+                 "r = ghv.run(ghv.load_problem('reentry.toml'))   # solve, then refine the mesh to 1e-3\n"
                  "s = r.solution\nfor k in r.rounds:\n    print('mesh', k.intervals, f'max interval error {k.max_error:.1e}')\n"
                  "print(s.status, f'downrange {np.degrees(s.objective):.2f} deg of longitude, t_f = {s.final_time_s:.0f} s')"),
-        ("code", "fig = s.plot(corridor_psf=[2260])"),
+        ("code", "fig = ghv.plots.solution(s)"),
         ("markdown", "Path constraints, the trim (elevon and Cm_cg) and the forward simulation of the optimal controls:"),
         ("code", "fig, axes = plt.subplots(1, 4, figsize=(15, 3.2))\n"
                  "for ps in s.phases:\n    t, x, u, y = ps.dense()\n    m = ps.model\n"
@@ -138,7 +137,7 @@ NOTEBOOKS = {
                  "runs, worst = s.simulate()\nprint('max scaled deviation of the simulation from the collocation:', worst)"),
         ("markdown", "What trimming costs: the untrimmed glide flies higher angles of attack than the elevons can "
                      "hold. Its Cm_cg with the elevons as flown, against the trimmed solution's:"),
-        ("code", "u_r = run(problem_file.load(ocp_dir() / 'reentry_untrimmed.toml')).solution\n"
+        ("code", "u_r = ghv.run(ghv.load_problem('reentry_untrimmed.toml')).solution\n"
                  "print(f'untrimmed: {np.degrees(u_r.objective):.2f} deg downrange; trimmed: {np.degrees(s.objective):.2f} deg')\n"
                  "fig, (a1, a2) = plt.subplots(1, 2, figsize=(12, 3.2))\n"
                  "for sol, lab in ((u_r, 'untrimmed'), (s, 'trimmed')):\n    for ps in sol.phases:\n"
@@ -152,20 +151,18 @@ NOTEBOOKS = {
         ("markdown", "# GHV ascent through the dynamic-pressure corridor, minimum fuel\n\n`ocp/ascent.toml`: from the "
                      "corridor entry (Mach 2 at 45,000 ft, 290,000 lb) to level flight at Mach >= 12 above 100,000 ft, "
                      "500 <= q-bar <= 2260 psf and pitch trim at every node, one phase per engine cycle (ramjet, "
-                     "rocket) with a free switching time. The issue's ascent starts subsonic on the turbojet; the "
-                     "last section shows why that leg cannot be flown with the seeds' engine and aero data."),
-        ("code", "import numpy as np\nimport matplotlib.pyplot as plt\nfrom ghv_casadi import plots\n"
-                 "from ghv_casadi.data import ocp_dir\nfrom ghv_casadi.optimal_control import problem_file\n"
-                 "from ghv_casadi.optimal_control.driver import run\n"
-                 "r = run(problem_file.load(ocp_dir() / 'ascent.toml'))\ns = r.solution\nfs = s.final_state()\n"
+                     "rocket) with a free switching time. A whole ascent would start subsonic on the turbojet; the "
+                     "last section shows why that leg cannot be flown with the published engine and aero fits."),
+        ("code", "import numpy as np\nimport matplotlib.pyplot as plt\nimport ghv_casadi as ghv\n"
+                 "r = ghv.run(ghv.load_problem('ascent.toml'))\ns = r.solution\nfs = s.final_state()\n"
                  "print(s.status, f'fuel used {290000 - fs[\"weight\"]:.0f} lb in {s.final_time_s:.1f} s')\n"
                  "for ps in s.phases:\n    t, x, u, y = ps.dense(); m = ps.model\n"
                  "    print(f'{ps.phase.name:7s} Mach {y[m.outputs.index(\"mach\")][0]:.2f} -> {y[m.outputs.index(\"mach\")][-1]:.2f}, '\n"
                  "          f't = {t[0]:.1f} -> {t[-1]:.1f} s')"),
         ("markdown", "Altitude vs Mach over the corridor lines and the lines of constant freestream mass flow "
-                     "per unit area (seed 001 Fig. 3); the engine mode windows are shaded:"),
-        ("code", "fig = plots.ascent_envelope([s])"),
-        ("code", "fig = s.plot(corridor_psf=[500, 2260])"),
+                     "per unit area (Keshmiri et al., AIAA 2006-8087, Fig. 3); the engine mode windows are shaded:"),
+        ("code", "fig = ghv.plots.ascent_envelope([s])"),
+        ("code", "fig = ghv.plots.solution(s)"),
         ("markdown", "Trim along the ascent (the elevon that zeroes Cm_cg) and the fuel flow:"),
         ("code", "fig, (a1, a2) = plt.subplots(1, 2, figsize=(12, 3.2))\nfor ps in s.phases:\n"
                  "    t, x, u, y = ps.dense(); m = ps.model; mach = y[m.outputs.index('mach')]\n"
@@ -174,14 +171,13 @@ NOTEBOOKS = {
                  "a1.axhline(-20, color='r', ls='--'); a1.set_title('trim elevon [deg]', fontsize=9)\n"
                  "a2.set_title('fuel flow [lb/s]', fontsize=9)\nfor ax in (a1, a2):\n    ax.set_xlabel('Mach'); ax.legend(fontsize=8)"),
         ("markdown", "## Why the ascent does not start subsonic\n\nThe specific excess power P_s = (m dV/dt) V / W "
-                     "in level flight at full throttle (`ghv_casadi.performance`), at 290,000 lb: between Mach 1.2 and "
+                     "in level flight at full throttle (`ghv.excess_power_map`), at 290,000 lb: between Mach 1.2 and "
                      "1.75 it is negative at every altitude (and from Mach 1.5 even the best angle of attack leaves T cos(alpha) "
                      "- D < 0 up to 50,000 ft): the energy height can only fall there (the turbojet polynomial loses "
                      "thrust with altitude faster than the drag falls). And no elevon "
                      "setting trims the vehicle at Mach 1.05-1.1 (the K05 fits omit the canard)."),
-        ("code", "from ghv_casadi.performance import excess_power_map\nfrom ghv_casadi.vehicles import ghv\n"
-                 "m = ghv.build('point_mass')\nmachs = np.linspace(0.7, 3.0, 24); alts = np.arange(0, 70001, 5000.0)\n"
-                 "ps = excess_power_map(m, machs, alts, 290000)\nfig, ax = plt.subplots(figsize=(7, 4))\n"
+        ("code", "m = ghv.vehicle('ghv_point_mass')\nmachs = np.linspace(0.7, 3.0, 24); alts = np.arange(0, 70001, 5000.0)\n"
+                 "ps = ghv.excess_power_map(m, machs, alts, 290000)\nfig, ax = plt.subplots(figsize=(7, 4))\n"
                  "c = ax.contourf(machs, alts / 1e3, ps, levels=np.arange(-1000, 501, 100), cmap='RdBu', extend='both')\n"
                  "ax.contour(machs, alts / 1e3, ps, levels=[0], colors='k')\nfig.colorbar(c, label='P_s [ft/s]')\n"
                  "ax.set_xlabel('Mach'); ax.set_ylabel('altitude [1000 ft]'); ax.set_title('specific excess power, 290,000 lb (black: 0)', fontsize=9)\n"

@@ -16,6 +16,8 @@ tens of milliseconds, instead of a symbolic Hessian of the whole expanded graph.
 import casadi as ca
 import numpy as np
 
+from .nlp import assemble
+
 
 class _AtomValues:
     """Point values as slices of atom symbols (for building g~(w, Phi))."""
@@ -78,13 +80,11 @@ def _scatter(values, rows, cols, shape):
     return ca.MX(sp, ca.mtimes(A, values))
 
 
-def exact_derivative_functions(tx):
-    """(jac_g, hess_lag) Functions for ``nlpsol`` (signatures nlp_jac_g and nlp_hess_l), the MX
-    variables and expressions of g and f, and the bounds and labels of g, for a
-    :class:`~.solve.Transcribed` problem."""
-    av = _AtomValues(tx)
+def _cheap_functions(tx, av):
+    """The cheap parts, as SX-speed MX Functions of (w, Phi): g, f and their first derivatives; and of
+    (w, Phi, lam_f, lam_g): the second derivatives of the Lagrangian and mu = dL/dPhi."""
     ws = ca.MX.sym("w", tx.nvar)                       # the cheap graph: matrix operations only
-    g_t, f_t, lbg, ubg, g_info = tx._assemble(ws, av)
+    g_t, f_t, lbg, ubg, g_info = assemble(tx.layouts, tx.problem, ws, av)
     phis = ca.vertcat(*[ca.vec(d["sym"]) for d in av.phases])
     lam_g = ca.MX.sym("lam_g", g_t.shape[0])
     lam_f = ca.MX.sym("lam_f")
@@ -94,17 +94,16 @@ def exact_derivative_functions(tx):
     Lw, Lphi = ca.gradient(Lt, ws), ca.gradient(Lt, phis)
     cheap2 = ca.Function("cheap2", [ws, phis, lam_f, lam_g],
                          [ca.jacobian(Lw, ws), ca.jacobian(Lw, phis), ca.jacobian(Lphi, phis), Lphi])
-    # --- MX: atoms at the points, per phase
-    w = ca.MX.sym("w", tx.nvar)
-    p = ca.MX.sym("p", 0)
-    lf = ca.MX.sym("lam_f")
-    lg = ca.MX.sym("lam_g", g_t.shape[0])
-    phi_vals, jrows, jcols, jvals, hrows, hcols = [], [], [], [], [], []
+    return cheap, cheap2, g_t.shape[0], lbg, ubg, g_info
+
+
+def _jacobian_blocks(tx, av, w):
+    """Phi (the atoms at every point) and its block-diagonal Jacobian Phi_w as a sparse MX matrix;
+    records on each phase of ``av`` the point variables Z and where its atoms sit."""
+    phi_vals, jrows, jcols, jvals = [], [], [], []
     offset = 0
-    hessians = []
     for lay, d in zip(tx.layouts, av.phases):
-        fphi, fjac, fhess = _atom_functions(lay, d["needed"])
-        hessians.append(fhess)
+        fphi, fjac, d["hess"] = _atom_functions(lay, d["needed"])
         zidx = np.array([np.concatenate([lay.ix[:, a], lay.iu[:, b]]) for a, b in d["atoms"]]).T   # nz x natoms
         n = zidx.shape[1]
         Z = ca.reshape(w[zidx.T.ravel().tolist()], zidx.shape[0], n)
@@ -122,16 +121,16 @@ def exact_derivative_functions(tx):
         offset += nphi * n
     Phi = ca.vertcat(*phi_vals)
     Phi_w = _scatter(ca.vertcat(*jvals), np.concatenate(jrows), np.concatenate(jcols), (offset, tx.nvar))
-    g, f, gw, gphi = cheap(w, Phi)
-    jac = gw + ca.mtimes(gphi, Phi_w)
-    jac_g = ca.Function("nlp_jac_g", [w, p], [g, jac], ["x", "p"], ["g", "jac_g_x"])
-    # Hessian of the Lagrangian
-    Lww, LwPhi, LPhiPhi, mu = cheap2(w, Phi, lf, lg)
-    parts = []
-    for fhess, d in zip(hessians, av.phases):
+    return Phi, Phi_w
+
+
+def _hessian_blocks(tx, av, mu):
+    """The sum over the points of d2(mu_k' phi)(z_k), as a sparse MX matrix (nvar x nvar)."""
+    hrows, hcols, parts = [], [], []
+    for d in av.phases:
         n, nphi, zidx = d["n"], d["nphi"], d["zidx"]
         M = ca.reshape(mu[d["offset"]:d["offset"] + nphi * n], nphi, n)
-        H = fhess.map(n)(d["Z"], M)                            # nz x (nz n)
+        H = d["hess"].map(n)(d["Z"], M)                        # nz x (nz n)
         nz = zidx.shape[0]
         # H is nz x (nz n): entry (r, k nz + c) -> (zidx[r, k], zidx[c, k])
         r, c, k = np.meshgrid(np.arange(nz), np.arange(nz), np.arange(n), indexing="ij")
@@ -139,9 +138,25 @@ def exact_derivative_functions(tx):
         hrows.append(zidx[r, k].ravel()[order])
         hcols.append(zidx[c, k].ravel()[order])
         parts.append(ca.vec(H))
-    H_atoms = _scatter(ca.vertcat(*parts), np.concatenate(hrows), np.concatenate(hcols), (tx.nvar, tx.nvar))
+    return _scatter(ca.vertcat(*parts), np.concatenate(hrows), np.concatenate(hcols), (tx.nvar, tx.nvar))
+
+
+def exact_derivative_functions(tx):
+    """(jac_g, hess_lag) Functions for ``nlpsol`` (signatures nlp_jac_g and nlp_hess_l), the MX
+    variables and expressions of g and f, and the bounds and labels of g, for a
+    :class:`~.nlp.CollocationNLP`."""
+    av = _AtomValues(tx)
+    cheap, cheap2, ng, lbg, ubg, g_info = _cheap_functions(tx, av)
+    w = ca.MX.sym("w", tx.nvar)
+    p = ca.MX.sym("p", 0)
+    lf = ca.MX.sym("lam_f")
+    lg = ca.MX.sym("lam_g", ng)
+    Phi, Phi_w = _jacobian_blocks(tx, av, w)
+    g, f, gw, gphi = cheap(w, Phi)
+    jac_g = ca.Function("nlp_jac_g", [w, p], [g, gw + ca.mtimes(gphi, Phi_w)], ["x", "p"], ["g", "jac_g_x"])
+    Lww, LwPhi, LPhiPhi, mu = cheap2(w, Phi, lf, lg)
     cross = ca.mtimes(LwPhi, Phi_w)
-    H = Lww + cross + cross.T + ca.mtimes(ca.mtimes(Phi_w.T, LPhiPhi), Phi_w) + H_atoms
+    H = Lww + cross + cross.T + ca.mtimes(ca.mtimes(Phi_w.T, LPhiPhi), Phi_w) + _hessian_blocks(tx, av, mu)
     hess = ca.Function("nlp_hess_l", [w, p, lf, lg], [ca.triu(H)], ["x", "p", "lam_f", "lam_g"],
                        ["triu_hess_gamma_x_x"])
     return jac_g, hess, w, g, f, lbg, ubg, g_info

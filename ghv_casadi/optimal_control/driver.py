@@ -11,12 +11,12 @@
 3. If a mesh tolerance is set, the mesh is refined until every interval's error is below it
    (:func:`.mesh.refine`).
 
-A failure at any stage raises :class:`~.solve.OCPError` with that stage's report.
+A failure at any stage raises :class:`~.nlp.OCPError` with that stage's report.
 """
 from dataclasses import dataclass, field, replace
 
 from .mesh import refine
-from .solve import Transcribed
+from .nlp import CollocationNLP
 
 
 @dataclass
@@ -38,7 +38,7 @@ def run(problem, mesh_tolerance=None, progress=None, **solve_kw):
     """Solve ``problem`` as described in the module docstring; returns :class:`RunResult`.
 
     ``mesh_tolerance`` overrides ``problem.mesh_tolerance`` (0 or None with no problem tolerance: no
-    refinement); ``solve_kw`` go to :meth:`.solve.Transcribed.solve` (``max_iter``, ``tol``).
+    refinement); ``solve_kw`` go to :meth:`.nlp.CollocationNLP.solve` (``max_iter``, ``tol``).
     """
     tol = problem.mesh_tolerance if mesh_tolerance is None else mesh_tolerance
     relaxed = None
@@ -47,14 +47,14 @@ def run(problem, mesh_tolerance=None, progress=None, **solve_kw):
         if progress:
             _say(progress, f"stage 1: without the path constraints {', '.join(problem.relax_first)}")
         rp = relaxed_problem(problem, problem.relax_first)
-        relaxed = Transcribed(rp).solve(progress=progress, **solve_kw)
+        relaxed = CollocationNLP(rp).solve(progress=progress, **solve_kw)
         if tol:
             relaxed, _ = refine(rp, solution=relaxed, tol=tol, progress=progress, **solve_kw)
         problem = replace(problem, phases=[replace(ph, mesh=rph.mesh, intervals=rph.intervals)
                                            for ph, rph in zip(problem.phases, relaxed.problem.phases)])
         if progress:
             _say(progress, "stage 2: the full problem, from the stage-1 solution")
-    tx = Transcribed(problem)
+    tx = CollocationNLP(problem)
     if relaxed is not None:
         w0 = tx.guess_from(relaxed)
     solution = tx.solve(w0, progress=progress, **solve_kw)

@@ -10,33 +10,28 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 
-from .solve import Transcribed
-
-ORDER = {"trapezoidal": 2, "hermite_simpson": 4, "radau": 5}
+from ..analysis.simulate import rk4_chain
+from . import transcription as tr
+from .nlp import CollocationNLP
 
 
 def interval_errors(phase_solution, substeps=8):
-    """Scaled end-of-interval error of each mesh interval of a phase solution."""
+    """Scaled end-of-interval error of each mesh interval of a phase solution (all intervals
+    integrated in one mapped call)."""
     ps = phase_solution
     m, mesh = ps.model, ps.transcription.mesh
-    f = lambda xx, uu: np.asarray(m.f(xx, uu, ps.phase.params)[0]).ravel()  # noqa: E731
     t0, tf = ps.t[0], ps.t[-1]
-    err = np.zeros(len(mesh) - 1)
-    for k in range(len(mesh) - 1):
-        ta, tb = t0 + (tf - t0) * mesh[k], t0 + (tf - t0) * mesh[k + 1]
-        ts = np.linspace(ta, tb, substeps + 1)
-        xs, us = ps.sample(ts)
-        mids = ps.sample(0.5 * (ts[:-1] + ts[1:]))[1]
-        x = xs[:, 0].copy()
-        for j in range(substeps):
-            h = ts[j + 1] - ts[j]
-            k1 = f(x, us[:, j])
-            k2 = f(x + h / 2 * k1, mids[:, j])
-            k3 = f(x + h / 2 * k2, mids[:, j])
-            k4 = f(x + h * k3, us[:, j + 1])
-            x = x + h / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
-        err[k] = np.max(np.abs(x - xs[:, -1]) / m.states.scales)
-    return err
+    N = len(mesh) - 1
+    frac = np.linspace(0.0, 1.0, substeps + 1)
+    ts = t0 + (tf - t0) * (mesh[:-1, None] + np.diff(mesh)[:, None] * frac[None, :])   # N x (substeps + 1)
+    xs, us = ps.sample(ts.ravel())
+    xs = xs.reshape(len(m.states), N, substeps + 1)
+    us = us.reshape(len(m.controls), N, substeps + 1)
+    um = ps.sample(0.5 * (ts[:, :-1] + ts[:, 1:]).ravel())[1]
+    X = rk4_chain(m, xs[:, :, 0], us[:, :, :-1].reshape(len(m.controls), -1), um,
+                  us[:, :, 1:].reshape(len(m.controls), -1), ps.phase.params, np.diff(ts, axis=1).ravel(), chains=N)
+    ends = X.reshape(len(m.states), N, substeps)[:, :, -1]
+    return np.max(np.abs(ends - xs[:, :, -1]) / m.states.scales[:, None], axis=0)
 
 
 @dataclass
@@ -54,7 +49,7 @@ def refine(problem, solution=None, tol=1e-6, max_rounds=6, max_intervals=2000, p
     """
     rounds = []
     if solution is None:
-        solution = Transcribed(problem).solve(progress=progress, **solve_kw)
+        solution = CollocationNLP(problem).solve(progress=progress, **solve_kw)
     for _ in range(max_rounds):
         errs = [interval_errors(ps) for ps in solution.phases]
         worst = max(float(e.max()) for e in errs)
@@ -65,7 +60,7 @@ def refine(problem, solution=None, tol=1e-6, max_rounds=6, max_intervals=2000, p
         for ph, e in zip(problem.phases, errs):
             mesh = ph.mesh
             new = [mesh[0]]
-            order = ORDER[ph.transcription]
+            order = tr.make(ph).order
             for k, ek in enumerate(e):
                 pieces = 1 if ek <= tol else int(min(8, max(2, np.ceil((ek / tol) ** (1.0 / order)))))
                 new.extend(np.linspace(mesh[k], mesh[k + 1], pieces + 1)[1:])
@@ -75,6 +70,6 @@ def refine(problem, solution=None, tol=1e-6, max_rounds=6, max_intervals=2000, p
         if all(len(p.mesh) == len(q.mesh) for p, q in zip(phases, problem.phases)):
             break
         problem = replace(problem, phases=phases)
-        tx = Transcribed(problem)
+        tx = CollocationNLP(problem)
         solution = tx.solve(tx.guess_from(solution), progress=progress, **solve_kw)
     return solution, rounds

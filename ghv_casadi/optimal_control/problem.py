@@ -8,9 +8,9 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from ..core.model import Model
 from ..errors import GHVInputError
-
-TRANSCRIPTIONS = ("trapezoidal", "hermite_simpson", "radau")
+from .transcription import TRANSCRIPTIONS
 
 
 @dataclass
@@ -45,7 +45,7 @@ class Phase:
         Interval boundaries in [0, 1] (default uniform); set by mesh refinement.
     """
 
-    model: object
+    model: Model
     name: str = "phase"
     intervals: int = 50
     transcription: str = "hermite_simpson"
@@ -80,10 +80,10 @@ class Phase:
             for name, (lo, hi) in names.items():
                 table.index(name)
                 if lo > hi:
-                    raise GHVInputError(f"{self.name}.{where}.{name}: lower bound {lo:g} > upper bound {hi:g}")
+                    raise GHVInputError(f"{where}.{name}: lower bound {lo:g} > upper bound {hi:g} (phase {self.name})")
         for name, (lo, hi) in (("initial_time_s", self.initial_time_s), ("final_time_s", self.final_time_s)):
             if lo > hi:
-                raise GHVInputError(f"{self.name}.{name}: lower bound {lo:g} > upper bound {hi:g}")
+                raise GHVInputError(f"{name}: lower bound {lo:g} > upper bound {hi:g} (phase {self.name})")
         if self.mesh is None:
             self.mesh = np.linspace(0.0, 1.0, int(self.intervals) + 1)
         self.mesh = np.asarray(self.mesh, dtype=float)
@@ -108,7 +108,7 @@ class Objective:
 
     Attributes
     ----------
-    kind : {'final', 'integral'}
+    kind : {'final', 'integral', 'final_time'}
         ``'final'``: a state at the end of ``phase`` (Mayer); ``'integral'``: the integral of an
         output over every phase (Lagrange); ``'final_time'``: the end time of the last phase.
     name : str
@@ -139,7 +139,7 @@ class Problem:
     """
 
     name: str
-    phases: list
+    phases: list[Phase]
     objective: Objective
     description: str = ""
     ipopt_options: dict = field(default_factory=dict)
@@ -150,13 +150,16 @@ class Problem:
 
     def __post_init__(self):
         if not self.phases:
-            raise GHVInputError(f"{self.name}: a problem needs at least one phase")
+            raise GHVInputError(f"phases: a problem needs at least one phase ({self.name})")
         for name in self.relax_first or ():
             if not any(name in ph.path for ph in self.phases):
-                raise GHVInputError(f"{self.name}: relax_first: {name!r} is not a path constraint of any phase")
+                raise GHVInputError(f"relax_first: {name!r} is not a path constraint of any phase")
         o = self.objective
-        if o.kind == "final":
-            self.phases[o.phase].model.states.index(o.name)
-        elif o.kind == "integral":
+        if o.kind == "final" and o.name not in self.phases[o.phase].model.states:
+            raise GHVInputError(f"objective: unknown state {o.name!r}; valid: "
+                                f"{', '.join(self.phases[o.phase].model.states.names)}")
+        if o.kind == "integral":
             for ph in self.phases:
-                ph.model.outputs.index(o.name)
+                if o.name not in ph.model.outputs:
+                    raise GHVInputError(f"objective: unknown output {o.name!r} of phase {ph.name}; valid: "
+                                        f"{', '.join(ph.model.outputs.names)}")

@@ -1,28 +1,12 @@
-"""Solutions of a transcribed problem: dense sampling, outputs, files, plots, forward simulation."""
-import csv
-import io
+"""Solutions of a transcribed problem, as data: the states and controls at the nodes, dense sampling
+and outputs, a summary, and the forward-simulation check.  Files and figures of a solution are in
+:mod:`ghv_casadi.interface` (``export.write_solution``, ``plots.solution``)."""
 from dataclasses import dataclass
 
 import numpy as np
 
-from ..export import _atomic_write, write_json
-from ..units import RAD2DEG
-
-#: CSV columns named with units, from the signal names (the issue's names where they apply)
-COLUMN_NAMES = {"altitude": "altitude_ft", "velocity": "velocity_ft_s", "mach": "mach",
-                "dynamic_pressure": "dynamic_pressure_psf", "weight": "weight_lbf"}
-
-
-def _lagrange(tnodes, values, t):
-    """Evaluate the Lagrange polynomial through (tnodes, values[:, j]) at t."""
-    out = np.zeros((values.shape[0], len(t)))
-    for j, tj in enumerate(tnodes):
-        L = np.ones_like(t)
-        for k, tk in enumerate(tnodes):
-            if k != j:
-                L *= (t - tk) / (tj - tk)
-        out += values[:, j:j + 1] * L
-    return out
+from ..analysis.simulate import rk4_chain
+from .layout import decode
 
 
 @dataclass
@@ -41,39 +25,12 @@ class PhaseSolution:
     def model(self):
         return self.phase.model
 
-    def _interval_points(self, k):
-        tr = self.transcription
-        name = tr.name
-        if name == "trapezoidal":
-            ix = [k, k + 1]
-            iu = [k, k + 1]
-        elif name == "hermite_simpson":
-            ix = [2 * k, 2 * k + 1, 2 * k + 2]
-            iu = ix
-        else:
-            d = tr.d
-            ix = list(range(k * d, (k + 1) * d + 1))
-            iu = list(range(k * d, (k + 1) * d))          # collocation points (control indices)
-        return ix, iu
-
     def sample(self, times):
-        """States and controls at ``times`` [s] (interpolated as the transcription represents them)."""
-        times = np.asarray(times, float)
-        t0, tf = self.t[0], self.t[-1]
-        tau = (times - t0) / (tf - t0) if tf > t0 else np.zeros_like(times)
-        mesh = self.transcription.mesh
-        k_of = np.clip(np.searchsorted(mesh, tau, side="right") - 1, 0, len(mesh) - 2)
-        X = np.zeros((self.x.shape[0], len(times)))
-        U = np.zeros((self.u.shape[0], len(times)))
-        for k in np.unique(k_of):
-            sel = k_of == k
-            ix, iu = self._interval_points(k)
-            X[:, sel] = _lagrange(self.t[ix], self.x[:, ix], times[sel])
-            tu = self.t_u[iu]
-            U[:, sel] = _lagrange(tu, self.u[:, iu], times[sel]) if len(iu) > 1 else self.u[:, iu]
+        """States and controls at ``times`` [s], interpolated as the transcription represents them
+        (controls clipped to their bounds)."""
+        X, U = self.transcription.interpolate(self.t, self.x, self.t_u, self.u, times)
         lo, hi = self.phase.bounds("controls")
-        U = np.clip(U, lo[:, None], hi[:, None])
-        return X, U
+        return X, np.clip(U, lo[:, None], hi[:, None])
 
     def at(self, times):
         """(x, u, y) at ``times`` [s]: the sampled states and controls and the model's outputs there."""
@@ -125,29 +82,19 @@ class Solution:
     w: np.ndarray = None
 
     @classmethod
-    def from_vector(cls, tx, w, g, J, stats, wall, build, lam):
-        """From the solver's variables ``w``, constraints ``g`` and objective ``J`` (scaled, minimised)."""
-        from .solve import constraint_violation
-        phases = []
-        nodes = 0
-        for lay in tx.layouts:
-            m = lay.phase.model
-            x = w[lay.ix] * m.states.scales[:, None]
-            u = w[lay.iu] * m.controls.scales[:, None]
-            t0, tf = w[lay.it0] * lay.t_scale, w[lay.itf] * lay.t_scale
-            t = t0 + (tf - t0) * lay.tr.tau_x
-            phases.append(PhaseSolution(lay.phase, lay.tr, t, x, t[lay.tr.with_u], u))
-            nodes += lay.npts
-        viol = constraint_violation(g, tx.lbg, tx.ubg)
-        maxv = float(viol.max()) if viol.size else 0.0
-        obj = tx.problem.objective
+    def from_vector(cls, problem, layouts, w, violation, J, stats, wall, build, lam):
+        """From the solver's variables ``w`` (laid out as ``layouts``), the constraint ``violation`` and
+        the objective ``J`` (scaled, minimised)."""
+        phases = [PhaseSolution(lay.phase, lay.tr, *decode(lay, w)) for lay in layouts]
+        nodes = sum(lay.npts for lay in layouts)
+        maxv = float(violation.max()) if violation.size else 0.0
+        obj = problem.objective
         value = -J if obj.sense == "max" else J
         if obj.kind == "final":
-            m = tx.layouts[obj.phase % len(tx.layouts)].phase.model
-            value *= m.states[obj.name].scale
+            value *= layouts[obj.phase % len(layouts)].phase.model.states[obj.name].scale
         elif obj.kind == "final_time":
-            value *= tx.layouts[-1].t_scale
-        return cls(tx.problem, phases, bool(stats["success"]) and maxv < 1e-6, stats["return_status"], value,
+            value *= layouts[-1].t_scale
+        return cls(problem, phases, bool(stats["success"]) and maxv < 1e-6, stats["return_status"], value,
                    int(stats["iter_count"]), wall, build, maxv, nodes, lam, w)
 
     @property
@@ -156,46 +103,6 @@ class Solution:
 
     def final_state(self):
         return self.phases[-1].final_state()
-
-    # ------------------------------------------------------------------ tables and files
-    def table(self, per_interval=10):
-        """Column names (with units) and rows of the dense samples of every phase."""
-        first = self.phases[0].model
-        names = ["time_s", "phase"]
-        cols = []
-        for kind, table in (("x", first.states), ("u", first.controls), ("y", first.outputs)):
-            for s in table:
-                col = COLUMN_NAMES.get(s.name)
-                if col is None:
-                    unit = {"rad": "deg", "-": ""}.get(s.unit, s.unit)
-                    col = s.name + ("_" + unit.replace("/", "_").replace("^", "").replace(" ", "_")
-                                    .replace("(", "").replace(")", "") if unit else "")
-                if col not in names:
-                    names.append(col)
-                    cols.append((kind, s.name, RAD2DEG if s.unit == "rad" else 1.0))
-        rows = []
-        for ps in self.phases:
-            t, x, u, y = ps.dense(per_interval)
-            m = ps.model
-            for k in range(len(t)):
-                row = [float(t[k]), ps.phase.name]
-                for kind, name, f in cols:
-                    table = {"x": m.states, "u": m.controls, "y": m.outputs}[kind]
-                    data = {"x": x, "u": u, "y": y}[kind]
-                    row.append(float(data[table.index(name), k] * f) if name in table else None)
-                rows.append(row)
-        return names, rows
-
-    def to_csv(self, path=None, per_interval=10):
-        names, rows = self.table(per_interval)
-        buf = io.StringIO()
-        wr = csv.writer(buf)
-        wr.writerow(names)
-        wr.writerows(rows)
-        text = buf.getvalue()
-        if path is not None:
-            _atomic_write(path, lambda fh: fh.write(text), mode="w")
-        return text
 
     def summary(self):
         """The JSON summary (the CLI's ``--json``)."""
@@ -226,106 +133,25 @@ class Solution:
         i0, i1 = first.model.states.index("weight"), last.model.states.index("weight")
         return {"fuel_used_lbf": float(first.x[i0, 0] - last.x[i1, -1])}
 
-    def to_json(self, path=None, per_interval=10):
-        names, rows = self.table(per_interval)
-        doc = {**self.summary(), "columns": names, "rows": rows}
-        if path is not None:
-            write_json(doc, path)
-        return doc
-
-    def to_mat(self, path, per_interval=10):
-        from scipy.io import savemat
-        names, rows = self.table(per_interval)
-        data = {"columns": np.array(names, dtype=object).reshape(-1, 1),
-                "data": np.array([[np.nan if v is None or isinstance(v, str) else v for v in r] for r in rows]),
-                "phase": np.array([r[1] for r in rows], dtype=object).reshape(-1, 1),
-                "objective": self.objective, "final_time_s": self.final_time_s,
-                "converged": self.converged, "status": self.status}
-        return _atomic_write(path, lambda fh: savemat(fh, data, do_compression=True))
-
     # ------------------------------------------------------------------ checks and plots
     def simulate(self, steps_per_interval=20):
-        """Integrate the dynamics (RK4) with the optimal controls interpolated, from the initial state;
-        returns ``[(t, x_collocated, x_simulated), ...]`` per phase and the max relative deviation."""
+        """Integrate the dynamics (RK4, one chained call a phase) with the optimal controls
+        interpolated, from the initial state, each phase from the end of the simulation of the one
+        before; returns ``[(t, x_collocated, x_simulated), ...]`` per phase and the largest deviation
+        (scaled by the states' nominal scales)."""
         out, worst = [], 0.0
         x0 = None
         for ps in self.phases:
             m = ps.model
             mesh = ps.transcription.mesh
-            tau = np.unique(np.concatenate([np.linspace(a, b, steps_per_interval + 1) for a, b in zip(mesh[:-1], mesh[1:])]))
+            tau = np.unique(np.concatenate([np.linspace(a, b, steps_per_interval + 1)
+                                            for a, b in zip(mesh[:-1], mesh[1:])]))
             t = ps.t[0] + (ps.t[-1] - ps.t[0]) * tau
             xc, uc = ps.sample(t)
-            x = xc[:, 0].copy() if x0 is None else x0
-            xs = [x.copy()]
-            f = lambda xx, uu: np.asarray(m.f(xx, uu, ps.phase.params)[0]).ravel()  # noqa: E731
-            for k in range(len(t) - 1):
-                h = t[k + 1] - t[k]
-                tm = 0.5 * (t[k] + t[k + 1])
-                um = ps.sample(np.array([tm]))[1][:, 0]
-                k1 = f(x, uc[:, k])
-                k2 = f(x + h / 2 * k1, um)
-                k3 = f(x + h / 2 * k2, um)
-                k4 = f(x + h * k3, uc[:, k + 1])
-                x = x + h / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
-                xs.append(x.copy())
-            xs = np.array(xs).T
-            dev = np.max(np.abs(xs - xc) / m.states.scales[:, None])
-            worst = max(worst, dev)
+            um = ps.sample(0.5 * (t[:-1] + t[1:]))[1]
+            start = xc[:, 0] if x0 is None else x0
+            xs = np.column_stack([start, rk4_chain(m, start, uc[:, :-1], um, uc[:, 1:], ps.phase.params, np.diff(t))])
+            worst = max(worst, float(np.max(np.abs(xs - xc) / m.states.scales[:, None])))
             out.append((t, xc, xs))
-            x0 = x
+            x0 = xs[:, -1]
         return out, worst
-
-    def plot(self, path=None, corridor_psf=None):
-        """States, controls, dynamic pressure (with the corridor) and altitude vs Mach."""
-        import matplotlib.pyplot as plt
-
-        from .. import plots
-        m = self.phases[0].model
-        n_s, n_c = len(m.states), len(m.controls)
-        has_q = "dynamic_pressure" in m.outputs
-        has_mach = "mach" in m.outputs
-        panels = n_s + n_c + has_q + has_mach
-        cols = 4
-        rows = int(np.ceil(panels / cols))
-        fig, axes = plt.subplots(rows, cols, figsize=(14, 2.8 * rows))
-        axes = axes.ravel()
-        env = (0.0, 0.0)
-        for ps in self.phases:
-            t, x, u, y = ps.dense()
-            k = 0
-            for table, data in ((ps.model.states, x), (ps.model.controls, u)):
-                for i, s in enumerate(table):
-                    f = RAD2DEG if s.unit == "rad" else 1.0
-                    axes[k].plot(t, data[i] * f, label=ps.phase.name)
-                    axes[k].set_title(f"{s.name} [{'deg' if s.unit == 'rad' else s.unit}]", fontsize=9)
-                    k += 1
-            if has_q:
-                axes[k].plot(t, y[ps.model.outputs.index("dynamic_pressure")])
-                axes[k].set_title("dynamic pressure [lbf/ft^2]", fontsize=9)
-                for q in corridor_psf or ():
-                    axes[k].axhline(q, color="r", ls="--", lw=0.8)
-                k += 1
-            if has_mach:
-                mach, alt = y[ps.model.outputs.index("mach")], x[ps.model.states.index("altitude")]
-                axes[k].plot(mach, alt / 1e3)
-                axes[k].set_title("altitude [1000 ft] vs Mach", fontsize=9)
-                env = (max(env[0], mach.max()), max(env[1], alt.max()))
-        if has_mach and corridor_psf:          # the corridor and the constant mass-flow lines behind the path
-            plots.envelope_lines(axes[panels - 1], corridor_psf, mach_max=np.ceil(env[0] + 0.5),
-                                 altitude_max_ft=min(1.2 * env[1], 280000.0))
-        for ax in axes:
-            ax.grid(alpha=0.3)
-        for ax in axes[panels:]:
-            ax.set_visible(False)
-        value, unit = self.objective, self.summary()["objective_unit"]
-        if unit == "rad":
-            value, unit = value * RAD2DEG, "deg"
-        for ax in axes[:n_s + n_c + has_q]:
-            ax.set_xlabel("t [s]", fontsize=8)
-        fig.suptitle(f"{self.problem.name}: objective {value:.6g} {unit}, t_f = {self.final_time_s:.2f} s"
-                     f"{'' if self.converged else ' (NOT CONVERGED)'}", fontsize=10)
-        fig.tight_layout()
-        if path is not None:
-            plots.save(fig, path)
-        return fig
-

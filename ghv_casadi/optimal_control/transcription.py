@@ -1,8 +1,12 @@
 """Direct transcriptions of a phase: trapezoidal, Hermite-Simpson (separated), Legendre-Gauss-Radau.
 
-Each transcription lays its state and control points on the phase's mesh (in normalised time
-tau in [0, 1]) and returns, for symbolic point values, the defect constraints and the quadrature
-weights.  References: Betts, *Practical Methods* (2010) sec. 4.5 (trapezoidal, separated
+Each transcription is one class that owns everything specific to it: its state and control points
+on the phase's mesh (in normalised time tau in [0, 1]), the defect constraints and quadrature
+weights for symbolic point values, its order of accuracy (for mesh refinement), which points
+belong to a mesh interval, and how the solution is interpolated between them.  A new transcription
+is one subclass, registered in :data:`TRANSCRIPTIONS`.
+
+References: Betts, *Practical Methods* (2010) sec. 4.5 (trapezoidal, separated
 Hermite-Simpson); Garg et al., Automatica 46 (2010) and the CasADi direct-collocation example
 (Radau points, Lagrange-polynomial differentiation).
 """
@@ -10,25 +14,68 @@ import casadi as ca
 import numpy as np
 
 
+def lagrange(tnodes, values, t):
+    """Evaluate the Lagrange polynomial through (tnodes, values[:, j]) at the times t."""
+    out = np.zeros((values.shape[0], len(t)))
+    for j, tj in enumerate(tnodes):
+        L = np.ones_like(t)
+        for k, tk in enumerate(tnodes):
+            if k != j:
+                L *= (t - tk) / (tj - tk)
+        out += values[:, j:j + 1] * L
+    return out
+
+
 class Transcription:
-    """Base: ``tau_x`` (state points), ``tau_u`` (control points, with a state at each) and the
-    indices of the state points that carry controls (``with_u``)."""
+    """Base: ``tau_x`` (the state points in normalised time) and ``with_u`` (the indices of the
+    state points that carry the controls, in control order).
+
+    Subclasses set ``name`` and ``order`` (the order of accuracy of the state between nodes) and
+    implement :meth:`defects`, :meth:`quadrature` and :meth:`interval_points`.
+    """
+
+    name = ""
+    order = 1
 
     def __init__(self, mesh):
         self.mesh = np.asarray(mesh, float)
         self.N = len(self.mesh) - 1
         self.h = np.diff(self.mesh)
 
+    def interval_points(self, k):
+        """(state point indices, control point indices) of mesh interval ``k``."""
+        raise NotImplementedError
+
+    def interpolate(self, t_x, x, t_u, u, times):
+        """States and controls at ``times`` from their values at the state points (times ``t_x``) and
+        control points (``t_u``): per interval, the Lagrange polynomial through that interval's points."""
+        times = np.asarray(times, float)
+        t0, tf = t_x[0], t_x[-1]
+        tau = (times - t0) / (tf - t0) if tf > t0 else np.zeros_like(times)
+        k_of = np.clip(np.searchsorted(self.mesh, tau, side="right") - 1, 0, self.N - 1)
+        X = np.zeros((x.shape[0], len(times)))
+        U = np.zeros((u.shape[0], len(times)))
+        for k in np.unique(k_of):
+            sel = k_of == k
+            ix, iu = self.interval_points(k)
+            X[:, sel] = lagrange(t_x[ix], x[:, ix], times[sel])
+            U[:, sel] = lagrange(t_u[iu], u[:, iu], times[sel]) if len(iu) > 1 else u[:, iu]
+        return X, U
+
 
 class Trapezoidal(Transcription):
     """States and controls at the N+1 mesh points; x_{k+1} - x_k = h/2 (f_k + f_{k+1})."""
 
     name = "trapezoidal"
+    order = 2
 
     def __init__(self, mesh):
         super().__init__(mesh)
         self.tau_x = self.mesh.copy()
         self.with_u = np.arange(len(self.tau_x))
+
+    def interval_points(self, k):
+        return [k, k + 1], [k, k + 1]
 
     def defects(self, X, F, T):
         """X, F: nx x points (states and their time derivatives at the control-carrying points); T = duration."""
@@ -47,6 +94,11 @@ class HermiteSimpson(Transcription):
     x_m = (x_k + x_{k+1})/2 + h/8 (f_k - f_{k+1}),  x_{k+1} - x_k = h/6 (f_k + 4 f_m + f_{k+1})."""
 
     name = "hermite_simpson"
+    order = 4
+
+    def interval_points(self, k):
+        ix = [2 * k, 2 * k + 1, 2 * k + 2]
+        return ix, ix
 
     def __init__(self, mesh):
         super().__init__(mesh)
@@ -80,6 +132,14 @@ class Radau(Transcription):
     the d Radau points.  Controls live at the collocation points."""
 
     name = "radau"
+
+    @property
+    def order(self):
+        return 2 * self.d - 1
+
+    def interval_points(self, k):
+        d = self.d
+        return list(range(k * d, (k + 1) * d + 1)), list(range(k * d, (k + 1) * d))
 
     def __init__(self, mesh, degree=3):
         super().__init__(mesh)
@@ -126,9 +186,11 @@ class Radau(Transcription):
         return w
 
 
+#: the transcriptions by name
+TRANSCRIPTIONS = {cls.name: cls for cls in (Trapezoidal, HermiteSimpson, Radau)}
+
+
 def make(phase):
-    if phase.transcription == "trapezoidal":
-        return Trapezoidal(phase.mesh)
-    if phase.transcription == "hermite_simpson":
-        return HermiteSimpson(phase.mesh)
-    return Radau(phase.mesh, phase.degree)
+    """The transcription object of a :class:`~.problem.Phase` (its name, mesh and Radau degree)."""
+    cls = TRANSCRIPTIONS[phase.transcription]
+    return cls(phase.mesh, phase.degree) if cls is Radau else cls(phase.mesh)

@@ -1,1 +1,98 @@
-"""Built-in vehicles: the 6-DOF GHV (three equation sets) and the Wang-Stengel longitudinal model."""
+"""Built-in vehicles, and how a vehicle is found by name.
+
+* ``ghv``: the winged-cone Generic Hypersonic Vehicle (:mod:`.ghv`), options ``eom`` ('flat',
+  'spherical' or 'point_mass'), ``aero`` ('polynomial' or 'tables'), ``residuals`` ('remove' or
+  'keep'), ``propulsion`` (a dict of :class:`~ghv_casadi.physics.propulsion.PropulsionOptions` fields);
+* ``ghv_point_mass``: the same with ``eom='point_mass'`` (the trajectory problems' model);
+* ``wang-stengel``: the Wang-Stengel longitudinal winged-cone model (:mod:`.wang_stengel`);
+* ``shuttle``: Betts' shuttle reentry benchmark (:mod:`.shuttle`).
+
+Any other vehicle is named ``module:function`` (an importable module) or ``path/to/file.py:function``;
+``function(**options)`` returns a :class:`~ghv_casadi.core.model.Model`.  A builder refuses options
+it does not take with a :class:`~ghv_casadi.errors.GHVInputError`.
+"""
+import importlib
+import importlib.util
+import inspect
+import sys
+from pathlib import Path
+
+from ..errors import GHVInputError, VehicleOptionError
+
+DEFAULT_VEHICLE = "ghv"
+
+
+def _ghv(eom="flat", aero="polynomial", residuals="remove", propulsion=None):
+    from ..physics.aero.keshmiri import AeroOptions
+    from ..physics.propulsion import CombinedCycleEngine, PropulsionOptions
+    from .ghv import build
+    try:
+        engine = PropulsionOptions(**(propulsion or {}))
+        CombinedCycleEngine(engine)          # the engine checks its options against its data here
+    except (TypeError, GHVInputError) as exc:
+        raise VehicleOptionError("propulsion", str(exc)) from None
+    try:
+        aero_options = AeroOptions(control_residuals=residuals)
+    except GHVInputError as exc:
+        raise VehicleOptionError("residuals", str(exc)) from None
+    return build(eom, aero=aero, aero_options=aero_options, propulsion_options=engine)
+
+
+def _ghv_point_mass(aero="polynomial", residuals="remove", propulsion=None):
+    return _ghv("point_mass", aero, residuals, propulsion)
+
+
+def _wang_stengel():
+    from .wang_stengel import build
+    return build()
+
+
+def _shuttle():
+    from .shuttle import build
+    return build()
+
+
+BUILTIN = {"ghv": _ghv, "ghv_point_mass": _ghv_point_mass, "wang-stengel": _wang_stengel, "shuttle": _shuttle}
+
+
+def builder(name):
+    """The function that builds vehicle ``name`` (a built-in name, ``module:function`` or ``file.py:function``)."""
+    if name in BUILTIN:
+        return BUILTIN[name]
+    if ":" not in name:
+        raise GHVInputError(f"vehicle: unknown vehicle {name!r}; built-in: {', '.join(BUILTIN)}; or give "
+                            "module:function or path/to/file.py:function")
+    where, _, func = name.rpartition(":")
+    if where.endswith(".py"):
+        path = Path(where)
+        if not path.is_file():
+            raise GHVInputError(f"vehicle: no file {where!r}")
+        mod_name = f"_ghv_vehicle_{path.stem}"
+        spec = importlib.util.spec_from_file_location(mod_name, path)
+        module = importlib.util.module_from_spec(spec)
+        sys.modules[mod_name] = module
+        try:
+            spec.loader.exec_module(module)
+        except Exception as exc:        # a user's file: say which and why, in one line
+            raise GHVInputError(f"vehicle: {where} failed to load: {type(exc).__name__}: {exc}") from None
+    else:
+        try:
+            module = importlib.import_module(where)
+        except ImportError as exc:
+            raise GHVInputError(f"vehicle: cannot import module {where!r} ({exc})") from None
+    fn = getattr(module, func, None)
+    if not callable(fn):
+        raise GHVInputError(f"vehicle: {where} has no function {func!r}")
+    return fn
+
+
+def build(name=DEFAULT_VEHICLE, **options):
+    """The model of vehicle ``name`` built with ``options`` (those it does not take are refused)."""
+    fn = builder(name)
+    params = inspect.signature(fn).parameters
+    takes_any = any(p.kind is p.VAR_KEYWORD for p in params.values())
+    for key in options:
+        if key not in params and not takes_any:
+            valid = ", ".join(params) or "none"
+            raise VehicleOptionError(key, f"vehicle {name!r} takes no such option (its options: {valid})")
+    return fn(**options)

@@ -1,13 +1,13 @@
-"""The winged-cone Generic Hypersonic Vehicle as a :class:`~ghv_casadi.model.Model`.
+"""The winged-cone Generic Hypersonic Vehicle as a :class:`~ghv_casadi.core.model.Model`.
 
 Composition (all CasADi SX graphs): US76 atmosphere (smooth form), the Keshmiri polynomial
 aerodynamics (or their NASA-breakpoint tables), the combined-cycle engine, the TM Fig. 33 mass
 properties, and one of three equation sets:
 
-* ``'flat'``: flat-Earth 6-DOF (seeds 000/001): body velocity, quaternion, body rates,
-  north/east/altitude, weight;
-* ``'spherical'``: spherical rotating-Earth 6-DOF (seed 002): inverse-square gravity, Coriolis and
-  centrifugal terms; latitude/longitude/altitude;
+* ``'flat'``: flat-Earth 6-DOF (Keshmiri et al., AIAA 2006-6694 and 2006-8087): body velocity,
+  quaternion, body rates, north/east/altitude, weight;
+* ``'spherical'``: spherical rotating-Earth 6-DOF (Wang, Liu, Li, APISAT 2014): inverse-square
+  gravity, Coriolis and centrifugal terms; latitude/longitude/altitude;
 * ``'point_mass'``: 3-DOF over the spherical rotating Earth (altitude, longitude, latitude, speed,
   flight-path angle, heading, weight) with alpha, bank, throttle and a symmetric elevon as controls.
 
@@ -17,27 +17,40 @@ are about the moment reference centre (MRC) and transferred to the c.g., which l
 it on the body x-axis: M_cg = M_mrc - x_cg Z, N_cg = N_mrc + x_cg Y (no rolling-moment transfer).
 Thrust acts along body x through the c.g.  Weight falls by the fuel flow.
 
-Heating rate: the Chapman stagnation-point correlation in the form of Betts' shuttle benchmark,
-q = 17700 sqrt(rho / R_n) (1e-4 V)^3.07 BTU/(ft^2 s) (rho in slug/ft^3, V in ft/s, R_n nose radius
-in ft; R_n = 1 ft by default, an assumption: the sources give no nose radius).
+Heating rate: :func:`~ghv_casadi.physics.heating.stagnation_heating_rate` with R_n = 1 ft (an
+assumption: the sources give no nose radius).
+
+Everything else the generic analysis needs (air data, states at a flight condition, the trim modes,
+the linearization sets of Keshmiri et al., AIAA 2006-6694, the validity ranges of the data and the
+500-2260 psf corridor of AIAA 2006-8087) is the :class:`GHVVehicle` on each model.
 """
 import casadi as ca
 import numpy as np
 
-from ..aero.keshmiri import AeroOptions, KeshmiriAero
-from ..aero.tables import TabulatedAero
-from ..atmosphere import US76
-from ..data import load_json, models_dir, number, require
-from ..earth import FlatEarth, SphericalEarth
-from ..eom import point_mass as pm
-from ..eom import rigid_body as rb
+from ..core.cache import cached_function
+from ..core.data import load_json, models_dir, number, require
+from ..core.model import Model
+from ..core.signals import Signal
+from ..core.vehicle import DEFAULT_RANGES, Vehicle
 from ..errors import GHVInputError
-from ..frames import euler_from_quaternion, euler_rates, wind_angles
-from ..mass import MassModel
-from ..model import Model
-from ..propulsion import CombinedCycleEngine, PropulsionOptions
-from ..signals import Signal
+from ..physics.aero.keshmiri import (
+    ALPHA_RANGE_DEG,
+    DEFLECTION_RANGE_DEG,
+    MACH_RANGE,
+    AeroOptions,
+    KeshmiriAero,
+)
+from ..physics.aero.tables import TabulatedAero
+from ..physics.atmosphere import ALT_MAX_FT, US76
+from ..physics.earth import FlatEarth, SphericalEarth
+from ..physics.eom import point_mass as pm
+from ..physics.eom import rigid_body as rb
+from ..physics.frames import euler_from_quaternion, euler_rates, wind_angles
+from ..physics.heating import stagnation_heating_rate
+from ..physics.mass import MassModel
+from ..physics.propulsion import CombinedCycleEngine, PropulsionOptions
 from ..units import DEG
+from .templates import RigidBodyTemplates
 
 INF = np.inf
 EOMS = ("flat", "spherical", "point_mass")
@@ -45,28 +58,33 @@ AEROS = ("polynomial", "tables")
 MAX_DEFL = 20 * DEG
 
 _S = Signal
+_LON, _LAT = "longitudinal", "lateral"
 _CONTROLS_6DOF = [
-    _S("throttle", "-", 1.0, 0.0, 1.0, "engine throttle (PLA) command, 0..1"),
-    _S("right_elevon", "rad", 0.1, -MAX_DEFL, MAX_DEFL, "right elevon deflection, trailing edge up positive"),
-    _S("left_elevon", "rad", 0.1, -MAX_DEFL, MAX_DEFL, "left elevon deflection, trailing edge up positive"),
-    _S("rudder", "rad", 0.1, -MAX_DEFL, MAX_DEFL, "rudder deflection, trailing edge left positive"),
+    _S("throttle", "-", 1.0, 0.0, 1.0, "engine throttle (PLA) command, 0..1", _LON, "throttle"),
+    _S("right_elevon", "rad", 0.1, -MAX_DEFL, MAX_DEFL, "right elevon deflection, trailing edge up positive",
+       role="surface"),
+    _S("left_elevon", "rad", 0.1, -MAX_DEFL, MAX_DEFL, "left elevon deflection, trailing edge up positive",
+       role="surface"),
+    _S("rudder", "rad", 0.1, -MAX_DEFL, MAX_DEFL, "rudder deflection, trailing edge left positive", _LAT, "surface"),
 ]
 _RB_COMMON = [
-    _S("u", "ft/s", 1e4, -INF, INF, "body-x velocity relative to the Earth"),
-    _S("v", "ft/s", 1e2, -INF, INF, "body-y velocity relative to the Earth"),
-    _S("w", "ft/s", 1e3, -INF, INF, "body-z velocity relative to the Earth"),
+    _S("u", "ft/s", 1e4, -INF, INF, "body-x velocity relative to the Earth", _LON, typical=100.0),
+    _S("v", "ft/s", 1e2, -INF, INF, "body-y velocity relative to the Earth", _LAT, typical=10.0),
+    _S("w", "ft/s", 1e3, -INF, INF, "body-z velocity relative to the Earth", _LON, typical=10.0),
     _S("q0", "-", 1.0, -1.0, 1.0, "attitude quaternion (NED -> body), scalar part"),
     _S("q1", "-", 1.0, -1.0, 1.0, "attitude quaternion, x part"),
     _S("q2", "-", 1.0, -1.0, 1.0, "attitude quaternion, y part"),
     _S("q3", "-", 1.0, -1.0, 1.0, "attitude quaternion, z part"),
-    _S("p", "rad/s", 0.1, -INF, INF, "body roll rate (relative to inertial space)"),
-    _S("q", "rad/s", 0.1, -INF, INF, "body pitch rate (relative to inertial space)"),
-    _S("r", "rad/s", 0.1, -INF, INF, "body yaw rate (relative to inertial space)"),
+    _S("p", "rad/s", 0.1, -INF, INF, "body roll rate (relative to inertial space)", _LAT),
+    _S("q", "rad/s", 0.1, -INF, INF, "body pitch rate (relative to inertial space)", _LON),
+    _S("r", "rad/s", 0.1, -INF, INF, "body yaw rate (relative to inertial space)", _LAT),
 ]
 WEIGHT_RANGE_LBF = (140000.0, 300000.0)     # the mass data: empty to gross (models/ghv/mass_properties.json)
 _WEIGHT = _S("weight", "lbf", 1e5, *WEIGHT_RANGE_LBF,
-             "vehicle weight (mass x g0); falls by the fuel flow; bounds: the mass data (empty to gross)")
-_THRUST = _S("thrust", "lbf", 1e5, 0.0, INF, "engine thrust (state of the first-order engine lag)")
+             "vehicle weight (mass x g0); falls by the fuel flow; bounds: the mass data (empty to gross)", _LON,
+             typical=1e3)
+_THRUST = _S("thrust_state", "lbf", 1e5, 0.0, INF, "engine thrust (state of the first-order engine lag)", "engine",
+             typical=1e4)
 _PARAMS = [_S("xcg_offset", "ft", 1.0, -10.0, 10.0, "c.g. shift aft of the TM Fig. 33 schedule")]
 _OUT_AIR = [
     _S("mach", "-", 10.0, 0, INF, "Mach number"),
@@ -78,14 +96,14 @@ _OUT_AIR = [
 _OUT_FORCES = [
     _S("lift", "lbf", 1e5, -INF, INF, "lift, normal to the velocity in the plane of symmetry"),
     _S("drag", "lbf", 1e5, -INF, INF, "drag"),
-    _S("thrust_out", "lbf", 1e5, 0, INF, "thrust acting now"),
+    _S("thrust", "lbf", 1e5, 0, INF, "thrust acting now"),
     _S("fuel_flow", "lbf/s", 1e2, 0, INF, "fuel weight flow T / Isp"),
     _S("isp", "s", 1e3, 0, INF, "effective specific impulse"),
     _S("load_factor", "-", 1.0, -INF, INF, "normal load factor: -Z_body / weight (1 in level flight)"),
     _S("lift_over_drag", "-", 1.0, -INF, INF, "L/D"),
     _S("heating_rate", "BTU/(ft^2 s)", 1e2, 0, INF, "stagnation heating rate (Chapman, R_n = nose radius)"),
 ]
-_OUT_COEFF = [_S(c, "-", 0.01, -INF, INF, f"{c} about the moment reference centre")
+_OUT_COEFF = [_S(c, "-", 0.01, -INF, INF, f"{c} about the moment reference centre", _LAT if c in "CY Cl Cn" else _LON)
               for c in ("CL", "CD", "CY", "Cl", "Cm", "Cn")]
 _OUT_MASS = [
     _S("mass", "slug", 1e4, 0, INF, "mass"),
@@ -94,6 +112,15 @@ _OUT_MASS = [
     _S("Iyy", "slug ft^2", 1e7, 0, INF, "pitch moment of inertia"),
     _S("Izz", "slug ft^2", 1e7, 0, INF, "yaw moment of inertia"),
 ]
+
+
+def _data_files():
+    """The bytes of every GHV data file, hashed: any edit rebuilds the cached model Function."""
+    import hashlib
+    h = hashlib.sha256()
+    for path in sorted((models_dir() / "ghv").glob("*.json")):
+        h.update(path.read_bytes())
+    return h.hexdigest()
 
 
 def _geometry(path=None):
@@ -147,7 +174,7 @@ class GHVComponents:
         prop = self.engine.symbolic(throttle, mach, altitude)
         thrust = prop["thrust_lbf"] if thrust_state is None else thrust_state
         flow = thrust / prop["isp_s"]
-        heating = 17700.0 * ca.sqrt(rho / g["nose_radius_ft"]) * (1e-4 * speed) ** 3.07
+        heating = stagnation_heating_rate(rho, speed, g["nose_radius_ft"])
         return {
             "force_b": ca.vertcat(X + thrust, side, Z), "moment_b": moments, "coef": coef,
             "mass": mp, "xcg": xcg, "thrust_cmd": prop["thrust_lbf"], "thrust": thrust, "fuel_flow": flow,
@@ -193,70 +220,119 @@ def build(eom="flat", aero="polynomial", aero_options=None, propulsion_options=N
     return _build_6dof(comp, eom, earth, lag, quaternion_gain)
 
 
-_OUTPUTS_6DOF = _OUT_AIR + [_S("alpha", "rad", 0.1, -INF, INF, "angle of attack"),
-                 _S("beta", "rad", 0.1, -INF, INF, "sideslip angle"),
-                 _S("phi", "rad", 1.0, -INF, INF, "roll (bank) angle, 3-2-1 Euler"),
-                 _S("theta", "rad", 1.0, -INF, INF, "pitch angle, 3-2-1 Euler"),
-                 _S("psi", "rad", 1.0, -INF, INF, "heading (yaw) angle, 3-2-1 Euler"),
-                 _S("gamma", "rad", 0.1, -INF, INF, "flight-path angle"),
-                 _S("phi_dot", "rad/s", 0.1, -INF, INF, "roll-angle rate (3-2-1 Euler)"),
-                 _S("theta_dot", "rad/s", 0.1, -INF, INF, "pitch-angle rate (3-2-1 Euler)"),
-                 _S("psi_dot", "rad/s", 0.1, -INF, INF, "heading rate (turn rate, 3-2-1 Euler)"),
-                 _S("normal_accel", "ft/s^2", 32.0, -INF, INF, "normal acceleration -Z_body/m (up positive)"),
-                 _S("side_force", "lbf", 1e4, -INF, INF, "side force"),
-                 _S("roll_moment", "ft lbf", 1e6, -INF, INF, "rolling moment about the c.g."),
-                 _S("pitch_moment", "ft lbf", 1e6, -INF, INF, "pitching moment about the c.g."),
-                 _S("yaw_moment", "ft lbf", 1e6, -INF, INF, "yawing moment about the c.g."),
+_OUTPUTS_6DOF = _OUT_AIR + [_S("alpha", "rad", 0.1, -INF, INF, "angle of attack", _LON),
+                 _S("beta", "rad", 0.1, -INF, INF, "sideslip angle", _LAT),
+                 _S("phi", "rad", 1.0, -INF, INF, "roll (bank) angle, 3-2-1 Euler", _LAT),
+                 _S("theta", "rad", 1.0, -INF, INF, "pitch angle, 3-2-1 Euler", _LON),
+                 _S("psi", "rad", 1.0, -INF, INF, "heading (yaw) angle, 3-2-1 Euler", _LAT),
+                 _S("gamma", "rad", 0.1, -INF, INF, "flight-path angle", _LON),
+                 _S("phi_dot", "rad/s", 0.1, -INF, INF, "roll-angle rate (3-2-1 Euler)", _LAT),
+                 _S("theta_dot", "rad/s", 0.1, -INF, INF, "pitch-angle rate (3-2-1 Euler)", _LON),
+                 _S("psi_dot", "rad/s", 0.1, -INF, INF, "heading rate (turn rate, 3-2-1 Euler)", _LAT),
+                 _S("normal_accel", "ft/s^2", 32.0, -INF, INF, "normal acceleration -Z_body/m (up positive)", _LON),
+                 _S("side_force", "lbf", 1e4, -INF, INF, "side force", _LAT),
+                 _S("roll_moment", "ft lbf", 1e6, -INF, INF, "rolling moment about the c.g.", _LAT),
+                 _S("pitch_moment", "ft lbf", 1e6, -INF, INF, "pitching moment about the c.g.", _LON),
+                 _S("yaw_moment", "ft lbf", 1e6, -INF, INF, "yawing moment about the c.g.", _LAT),
                  _S("quaternion_norm", "-", 1.0, 0, INF, "|q| (1 on the unit sphere)")] \
         + _OUT_FORCES + _OUT_COEFF + _OUT_MASS
 
 
-def _cached_function(name, key_parts, make):
-    """``make()`` -> casadi.Function, cached on disk (see :mod:`ghv_casadi.compiled` for the folder).
+#: The dynamic-pressure corridor of the air-breathing ascent (Keshmiri et al., AIAA 2006-8087), lbf/ft^2.
+CORRIDOR_PSF = (500.0, 2260.0)
+#: The linearization sets of Keshmiri et al. (AIAA 2006-6694): 'thrust_state' joins with the engine lag.
+LINEARIZATION_6DOF = {
+    "states": ["airspeed", "altitude", "alpha", "theta", "q", "thrust_state", "beta", "phi", "p", "r"],
+    "inputs": ["throttle", "right_elevon", "left_elevon", "rudder"],
+    "outputs": ["alpha", "q", "normal_accel"],
+}
+ALPHA_BOUNDS_RAD = (ALPHA_RANGE_DEG[0] * DEG, ALPHA_RANGE_DEG[1] * DEG)
 
-    Loading a serialized Function takes ~3 ms where building the GHV graph takes ~80 ms, which
-    matters for the CLI's start-up.  The key hashes the package and CasADi versions, the options
-    and the bytes of every data file, so any change rebuilds.  ``GHV_CASADI_NO_CACHE=1`` disables it.
+
+class GHVVehicle(Vehicle):
+    """The GHV's answers to the generic analysis (see :mod:`ghv_casadi.core.vehicle`).
+
+    Trim modes: those of :class:`~ghv_casadi.vehicles.templates.RigidBodyTemplates` with the elevons
+    linked and the rudder at zero in wings-level flight, within the aerodynamic data's alpha range
+    (the point-mass model has none: it is trimmed in pitch inside the trajectory problems instead).
     """
-    import hashlib
-    import os
 
-    from .._version import __version__
-    from ..compiled import cache_dir
-    if os.environ.get("GHV_CASADI_NO_CACHE"):
-        return make()
-    h = hashlib.sha256(repr((__version__, ca.__version__, key_parts)).encode())
-    for path in sorted((models_dir() / "ghv").glob("*.json")):
-        h.update(path.read_bytes())
-    path = cache_dir() / f"{name}_{h.hexdigest()[:20]}.casadi"
-    if path.exists():
-        try:
-            return ca.Function.load(str(path))
-        except RuntimeError:
-            pass   # a damaged cache file: rebuild it
-    f = make()
-    try:
-        path.parent.mkdir(parents=True, exist_ok=True)
-        tmp = path.with_suffix(f".{os.getpid()}.tmp")
-        f.save(str(tmp))
-        os.replace(tmp, path)
-    except (OSError, RuntimeError):   # CasADi reports an unwritable file as RuntimeError
-        pass       # a read-only cache folder only costs speed
-    return f
+    name = "ghv"
+    corridor_psf = CORRIDOR_PSF
+    default_weight_lbf = 250000.0
+    TEMPLATES = RigidBodyTemplates(
+        links={"left_elevon": "right_elevon"}, wings_level_zero=("rudder",),
+        control_guess={"throttle": 0.5, "right_elevon": -5 * DEG, "left_elevon": -5 * DEG},
+        alpha_bounds_rad=ALPHA_BOUNDS_RAD, alpha_note="of the aerodynamic data; lift cannot balance the weight")
+
+    def __init__(self, comp, eom):
+        self.comp, self.eom = comp, eom
+        self.trim_modes = {"flat": ("level", "climb", "turn", "pullup"), "spherical": ("level", "climb")}.get(eom, ())
+        self.linearization = LINEARIZATION_6DOF if eom != "point_mass" else Vehicle.linearization
+        self.ranges = {**DEFAULT_RANGES, "mach": MACH_RANGE, "altitude_ft": (0.0, ALT_MAX_FT),
+                       "weight_lbf": WEIGHT_RANGE_LBF, "alpha_deg": ALPHA_RANGE_DEG, "beta_deg": (-10.0, 10.0),
+                       "deflection_deg": DEFLECTION_RANGE_DEG}
+        self._air = None
+
+    @property
+    def aero(self):
+        """The aerodynamic database (:class:`~ghv_casadi.physics.aero.keshmiri.KeshmiriAero` or its tables)."""
+        return self.comp.aero
+
+    @property
+    def engine(self):
+        """The combined-cycle engine (:class:`~ghv_casadi.physics.propulsion.CombinedCycleEngine`)."""
+        return self.comp.engine
+
+    @property
+    def mass(self):
+        """The mass properties vs weight (:class:`~ghv_casadi.physics.mass.MassModel`)."""
+        return self.comp.mass
+
+    def air_data(self, altitude_ft):
+        if self._air is None:
+            h = ca.SX.sym("h")
+            atm = self.comp.atmosphere.symbolic(h)
+            self._air = ca.Function("air_data", [h], [atm["density"], atm["speed_of_sound"]])
+        rho, a = self._air(altitude_ft)
+        return float(rho), float(a)
+
+    def state_at(self, model, mach, altitude_ft, alpha_rad=0.0, beta_rad=0.0, weight_lbf=None):
+        weight = self.default_weight_lbf if weight_lbf is None else weight_lbf
+        speed = mach * self.speed_of_sound(altitude_ft)
+        if self.eom == "point_mass":
+            return model.state({"altitude": altitude_ft, "velocity": speed, "weight": weight, "heading": np.pi / 2})
+        return self.TEMPLATES.state_at(model, speed, altitude_ft, alpha_rad, beta_rad, weight)
+
+    def trim_template(self, model, mode, speed_ft_s, mach, altitude_ft, weight_lbf=None, **kw):
+        weight = self.default_weight_lbf if weight_lbf is None else weight_lbf
+        return self.TEMPLATES.template(model, mode, speed_ft_s, mach, altitude_ft, weight, **kw)
+
+    def aero_coefficients(self, mach, alpha_rad, beta_rad, surfaces):
+        s = {"right_elevon": 0.0, "left_elevon": 0.0, "rudder": 0.0, **surfaces}
+        self.comp.aero.check_validity(mach, alpha_rad / DEG, s["right_elevon"] / DEG, s["left_elevon"] / DEG,
+                                      s["rudder"] / DEG)
+        return self.comp.aero(mach, alpha_rad, beta_rad, s["right_elevon"], s["left_elevon"], s["rudder"])
+
+    def aero_description(self):
+        return (f"GHV aerodynamic coefficients about the moment reference centre ({self.comp.aero.name})",
+                self.comp.aero.describe())
 
 
 def _build_6dof(comp, eom, earth, lag, quaternion_gain):
-    pos = ([_S("north", "ft", 1e5, -INF, INF, "north position"), _S("east", "ft", 1e5, -INF, INF, "east position")]
+    pos = ([_S("north", "ft", 1e5, -INF, INF, "north position", _LON, typical=1e3),
+            _S("east", "ft", 1e5, -INF, INF, "east position", _LAT, typical=1e3)]
            if eom == "flat" else
-           [_S("latitude", "rad", 1.0, -np.pi / 2, np.pi / 2, "geocentric latitude"),
-            _S("longitude", "rad", 1.0, -INF, INF, "longitude")])
-    states = _RB_COMMON + pos + [_S("altitude", "ft", 1e5, 0.0, INF, "altitude above the reference surface"),
+           [_S("latitude", "rad", 1.0, -np.pi / 2, np.pi / 2, "geocentric latitude", typical=1e-3),
+            _S("longitude", "rad", 1.0, -INF, INF, "longitude", typical=1e-3)])
+    states = _RB_COMMON + pos + [_S("altitude", "ft", 1e5, 0.0, INF, "altitude above the reference surface", _LON,
+                                     typical=1e3),
                                   _WEIGHT] + ([_THRUST] if lag else [])
     outputs = _OUTPUTS_6DOF
     info = {**comp.info(), "eom": f"{eom}_6dof", **earth.as_dict(), "quaternion_gain": quaternion_gain}
-    f = _cached_function(f"ghv_{eom}6dof", info,
+    f = cached_function(f"ghv_{eom}6dof", (info, _data_files()),
                          lambda: _graph_6dof(comp, eom, earth, lag, quaternion_gain, states, outputs))
-    return Model(f.name(), f, states, _CONTROLS_6DOF, _PARAMS, outputs, [0.0], info)
+    return Model(f.name(), f, states, _CONTROLS_6DOF, _PARAMS, outputs, [0.0], info, GHVVehicle(comp, eom))
 
 
 def _graph_6dof(comp, eom, earth, lag, quaternion_gain, states, outputs):
@@ -287,7 +363,8 @@ def _graph_6dof(comp, eom, earth, lag, quaternion_gain, states, outputs):
     y = {
         "mach": ld["mach"], "dynamic_pressure": ld["qbar"], "airspeed": speed, "density": ld["rho"],
         "speed_of_sound": ld["a"], "alpha": alpha, "beta": beta, "phi": phi, "theta": theta, "psi": psi,
-        "gamma": gamma, "phi_dot": phi_dot, "theta_dot": theta_dot, "psi_dot": psi_dot, "normal_accel": -ld["Z"] / mp["mass_slug"], "side_force": ld["side"],
+        "gamma": gamma, "phi_dot": phi_dot, "theta_dot": theta_dot, "psi_dot": psi_dot,
+        "normal_accel": -ld["Z"] / mp["mass_slug"], "side_force": ld["side"],
         "roll_moment": ld["moment_b"][0], "pitch_moment": ld["moment_b"][1], "yaw_moment": ld["moment_b"][2],
         "quaternion_norm": ca.norm_2(quat),
         **_force_outputs(ld, weight), **{k: c[k] for k in c}, **_mass_outputs(ld),
@@ -303,7 +380,7 @@ def _function(name, x, u, p, xdot, y):
 
 
 def _force_outputs(ld, weight):
-    return {"lift": ld["lift"], "drag": ld["drag"], "thrust_out": ld["thrust"], "fuel_flow": ld["fuel_flow"],
+    return {"lift": ld["lift"], "drag": ld["drag"], "thrust": ld["thrust"], "fuel_flow": ld["fuel_flow"],
             "isp": ld["isp"], "load_factor": -ld["Z"] / weight,
             "lift_over_drag": ld["lift"] / ld["drag"], "heating_rate": ld["heating"]}
 
@@ -324,16 +401,19 @@ def _build_point_mass(comp, earth, lag):
         _S("heading", "rad", 1.0, -INF, INF, "heading, from north towards east"),
         _WEIGHT] + ([_THRUST] if lag else [])
     controls = [
-        _S("alpha", "rad", 0.1, -1 * DEG, 12 * DEG, "angle of attack (within the aero data)"),
+        _S("alpha", "rad", 0.1, *ALPHA_BOUNDS_RAD, "angle of attack (within the aero data)"),
         _S("bank", "rad", 1.0, -np.pi / 2, np.pi / 2, "bank angle about the velocity, right positive"),
-        _S("throttle", "-", 1.0, 0.0, 1.0, "engine throttle (PLA) command"),
-        _S("elevon", "rad", 0.1, -MAX_DEFL, MAX_DEFL, "symmetric elevon deflection (both surfaces), TE up positive"),
+        _S("throttle", "-", 1.0, 0.0, 1.0, "engine throttle (PLA) command", role="throttle"),
+        _S("elevon", "rad", 0.1, -MAX_DEFL, MAX_DEFL, "symmetric elevon deflection (both surfaces), TE up positive",
+           role="surface"),
     ]
     outputs = _OUT_AIR + _OUT_FORCES + _OUT_COEFF + [
-        _S("Cm_cg", "-", 0.01, -INF, INF, "pitching-moment coefficient about the c.g. (0 when trimmed in pitch)")] + _OUT_MASS
+        _S("Cm_cg", "-", 0.01, -INF, INF, "pitching-moment coefficient about the c.g. (0 when trimmed in pitch)", _LON)
+    ] + _OUT_MASS
     info = {**comp.info(), "eom": "point_mass_3dof", **earth.as_dict()}
-    f = _cached_function("ghv_point_mass", info, lambda: _graph_point_mass(comp, earth, lag, states, controls, outputs))
-    return Model(f.name(), f, states, controls, _PARAMS, outputs, [0.0], info)
+    f = cached_function("ghv_point_mass", (info, _data_files()),
+                        lambda: _graph_point_mass(comp, earth, lag, states, controls, outputs))
+    return Model(f.name(), f, states, controls, _PARAMS, outputs, [0.0], info, GHVVehicle(comp, "point_mass"))
 
 
 def _graph_point_mass(comp, earth, lag, states, controls, outputs):

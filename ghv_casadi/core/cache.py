@@ -1,0 +1,104 @@
+"""Disk caches of CasADi Functions: serialized model graphs, and optional native compilation.
+
+:func:`cached_function` keeps a built Function on disk (``Function.save``/``load``) under a key of
+the package and CasADi versions and the caller's options: loading takes ~3 ms where building the
+GHV graph takes ~80 ms, which matters for the CLI's start-up.  ``GHV_CASADI_NO_CACHE=1`` disables it.
+
+CasADi evaluates SX Functions in a virtual machine (a few ns per instruction).  For heavy work
+(long simulations, Monte Carlo, maps over many points) the same Function can be generated as C,
+compiled once with the system C compiler and loaded with ``casadi.external``.  The shared library
+is cached under ``$GHV_CASADI_CACHE`` (default ``~/.cache/ghv_casadi``) by a hash of the generated
+code, so each distinct model compiles once per machine.
+
+Without a C compiler (``$CC`` or ``cc``/``gcc`` on the PATH) :func:`compile_function` warns once
+and returns the Function unchanged: results are identical, only slower.
+"""
+import hashlib
+import os
+import shutil
+import subprocess
+import tempfile
+import warnings
+from pathlib import Path
+
+import casadi as ca
+
+_WARNED = False
+
+
+def cache_dir():
+    """The cache folder: ``$GHV_CASADI_CACHE``, default ``~/.cache/ghv_casadi``."""
+    return Path(os.environ.get("GHV_CASADI_CACHE", Path.home() / ".cache" / "ghv_casadi"))
+
+
+def cached_function(name, key_parts, make):
+    """``make()`` -> casadi.Function, cached on disk under a hash of ``key_parts`` (with the package
+    and CasADi versions).  A damaged cache file is rebuilt; an unwritable cache folder only costs speed."""
+    from .._version import __version__
+    if os.environ.get("GHV_CASADI_NO_CACHE"):
+        return make()
+    h = hashlib.sha256(repr((__version__, ca.__version__, key_parts)).encode())
+    path = cache_dir() / f"{name}_{h.hexdigest()[:20]}.casadi"
+    if path.exists():
+        try:
+            return ca.Function.load(str(path))
+        except RuntimeError:
+            pass   # a damaged cache file: rebuild it
+    f = make()
+    try:
+        path.parent.mkdir(parents=True, exist_ok=True)
+        tmp = path.with_suffix(f".{os.getpid()}.tmp")
+        f.save(str(tmp))
+        os.replace(tmp, path)
+    except (OSError, RuntimeError):   # CasADi reports an unwritable file as RuntimeError
+        pass
+    return f
+
+
+def find_compiler():
+    """Path of the C compiler to use, or None."""
+    cc = os.environ.get("CC")
+    if cc and shutil.which(cc):
+        return shutil.which(cc)
+    for name in ("cc", "gcc", "clang"):
+        if shutil.which(name):
+            return shutil.which(name)
+    return None
+
+
+def compile_function(f, flags=("-O2",)):
+    """A natively compiled equivalent of ``f`` (same name, inputs and outputs), or ``f`` itself.
+
+    Parameters
+    ----------
+    f : casadi.Function
+    flags : sequence of str
+        Compiler optimisation flags (default ``-O2``).
+    """
+    global _WARNED
+    cc = find_compiler()
+    if cc is None:
+        if not _WARNED:
+            warnings.warn("no C compiler found (set CC): using CasADi's virtual machine instead", stacklevel=2)
+            _WARNED = True
+        return f
+    with tempfile.TemporaryDirectory() as tmp:
+        cname = f"{f.name()}.c"
+        gen = ca.CodeGenerator(cname, {"with_header": False})
+        gen.add(f)
+        gen.generate(tmp + os.sep)
+        code = Path(tmp, cname).read_bytes()
+        digest = hashlib.sha256(code + " ".join(flags).encode() + ca.__version__.encode()).hexdigest()[:16]
+        out_dir = cache_dir()
+        lib = out_dir / f"{f.name()}_{digest}.so"
+        if not lib.exists():
+            out_dir.mkdir(parents=True, exist_ok=True)
+            tmp_lib = Path(tmp, lib.name)
+            cmd = [cc, "-shared", "-fPIC", *flags, "-o", str(tmp_lib), str(Path(tmp, cname)), "-lm"]
+            res = subprocess.run(cmd, capture_output=True, text=True)
+            if res.returncode != 0:
+                warnings.warn(f"compiling {f.name()} failed ({res.stderr.strip()[:200]}); using the VM", stacklevel=2)
+                return f
+            shutil.move(str(tmp_lib), lib.with_suffix(".tmp"))
+            os.replace(lib.with_suffix(".tmp"), lib)
+    return ca.external(f.name(), str(lib))

@@ -1,0 +1,75 @@
+"""Where the vehicle data files live, and strict loading of them.
+
+The files under the top-level ``models/`` folder of the checkout are installed as the package
+``ghv_casadi.models`` (see ``pyproject.toml``), so a non-editable install finds them through
+:mod:`importlib` (the package's search location).  Running from a checkout without installing falls back to the folder
+beside the package.
+"""
+import importlib.util
+import json
+import math
+from pathlib import Path
+
+from ..errors import DataFileError
+
+
+def _root(sub):
+    # the data folders are namespace packages (no __init__.py): take the spec's search location
+    spec = importlib.util.find_spec(f"ghv_casadi.{sub}")
+    if spec is not None and spec.submodule_search_locations:
+        for location in spec.submodule_search_locations:
+            if Path(location).is_dir():
+                return Path(location)
+    return Path(__file__).resolve().parents[2] / sub
+
+
+def models_dir() -> Path:
+    """The folder holding the vehicle data (``models/`` of the checkout)."""
+    return _root("models")
+
+
+def ocp_dir() -> Path:
+    """The folder holding the optimal-control problem files (``ocp/`` of the checkout)."""
+    return _root("ocp")
+
+
+def load_json(path):
+    """Read a data file; a syntax error becomes a :class:`DataFileError` naming the file."""
+    path = Path(path)
+    try:
+        with open(path, encoding="utf-8") as fh:
+            return json.load(fh)
+    except FileNotFoundError:
+        raise DataFileError(path, "<file>", "file not found") from None
+    except json.JSONDecodeError as exc:
+        raise DataFileError(path, f"<line {exc.lineno}>", f"invalid JSON: {exc.msg}") from None
+
+
+def require(doc, key, path, kind=None):
+    """Return ``doc[key]`` or raise :class:`DataFileError` naming ``path`` and ``key``."""
+    if not isinstance(doc, dict) or key not in doc:
+        raise DataFileError(path, key, "missing")
+    value = doc[key]
+    if kind is not None and not isinstance(value, kind):
+        raise DataFileError(path, key, f"expected {getattr(kind, '__name__', kind)}, "
+                            f"got {type(value).__name__}")
+    return value
+
+
+def number(doc, key, path):
+    """A finite number at ``doc[key]``."""
+    value = require(doc, key, path)
+    if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
+        raise DataFileError(path, key, f"expected a finite number, got {value!r}")
+    return float(value)
+
+
+def numbers(doc, key, path, length=None):
+    """A list of finite numbers at ``doc[key]`` (of ``length`` if given)."""
+    value = require(doc, key, path, list)
+    if length is not None and len(value) != length:
+        raise DataFileError(path, key, f"expected {length} numbers, got {len(value)}")
+    for i, v in enumerate(value):
+        if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v):
+            raise DataFileError(path, f"{key}[{i}]", f"expected a finite number, got {v!r}")
+    return [float(v) for v in value]

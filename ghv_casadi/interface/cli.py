@@ -1,0 +1,514 @@
+"""The ``ghv`` command line.  No physics here: it parses, calls the library, and prints.
+
+Every command works on any vehicle (``--vehicle NAME``, a built-in name or ``module:function`` or
+``path/to/file.py:function``, see :mod:`ghv_casadi.vehicles`); what a vehicle is (its controls,
+trim modes, validity ranges, corridor) is asked of its model.
+
+Exit codes: 0 success; 2 bad input (one line naming the parameter and its valid range);
+3 no trim exists at the condition, or the optimisation failed (the report is printed, no file is
+written).
+"""
+import argparse
+import json
+import math
+import sys
+from pathlib import Path
+
+from .. import __version__
+from ..errors import GHVInputError
+from ..units import DEG, RAD2DEG, parse_length_ft
+
+VEHICLE_OPTION_COMMANDS = ("aero", "model")
+DESCRIPTION = ("Flight dynamics and optimal control of a vehicle as CasADi graphs: trim, exact linear models, "
+               "sweeps and trajectory optimisation (the built-in vehicles: 'ghv signals --help'). Angles in degrees "
+               "at the command line.")      # commands whose flags include the vehicle's controls
+
+
+class _Parser(argparse.ArgumentParser):
+    def error(self, message):
+        raise GHVInputError(message)
+
+
+def _finite(name):
+    def conv(text):
+        try:
+            v = float(text)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"--{name}: {text!r} is not a number") from None
+        if not math.isfinite(v):
+            raise argparse.ArgumentTypeError(f"--{name}: must be finite, got {text!r}")
+        return v
+    return conv
+
+
+def _in_range(name, value, lo, hi, unit=""):
+    if not lo <= value <= hi:
+        raise GHVInputError(f"--{name} = {value:g}{unit} is outside the valid range [{lo:g}, {hi:g}]{unit}")
+
+
+def _check(vehicle, key, flag, value, unit=""):
+    """``value`` against ``vehicle.ranges[key]`` (unchecked where the vehicle gives no range)."""
+    if key in vehicle.ranges:
+        _in_range(flag, value, *vehicle.ranges[key], unit)
+
+
+# ----------------------------------------------------------------------------- the vehicle
+
+def _vehicle_args(p, earth=True):
+    from ..vehicles import DEFAULT_VEHICLE
+    p.add_argument("--vehicle", default=DEFAULT_VEHICLE,
+                   help=f"vehicle: a built-in name (default {DEFAULT_VEHICLE}; see 'ghv signals --help') or "
+                        "module:function or path/to/file.py:function returning a Model")
+    if earth:
+        p.add_argument("--earth", choices=("flat", "spherical"), default=None,
+                       help="equations of motion: flat Earth (the default) or spherical rotating Earth "
+                            "(level/climb, heading east at the equator: includes the centrifugal relief)")
+    p.add_argument("--residuals", choices=("remove", "keep"), default=None,
+                   help="zero-deflection residuals of the control fits (the vehicle's 'residuals' option, where it "
+                        "has one; default remove)")
+
+
+def _vehicle_options(args):
+    """The builder options the user set (only those: a vehicle refuses options it does not take)."""
+    opts = {}
+    if getattr(args, "earth", None):
+        opts["eom"] = args.earth
+    if getattr(args, "eom", None):
+        opts["eom"] = args.eom
+    if getattr(args, "residuals", None):
+        opts["residuals"] = args.residuals
+    if getattr(args, "tables", False):
+        opts["aero"] = "tables"
+    return opts
+
+
+def _model(args):
+    from ..vehicles import build
+    return build(args.vehicle, **_vehicle_options(args))
+
+
+def _flag(signal):
+    return "--" + signal.name.replace("_", "-")
+
+
+def _control_args(p, controls):
+    """One flag a control (deg for an angle); not given: surfaces at 0, throttles at mid-range."""
+    g = p.add_argument_group("controls of the vehicle (not given: surfaces 0, throttles at mid-range)")
+    for s in controls:
+        unit = "deg" if s.unit == "rad" else s.unit
+        lo, hi = (s.lower * RAD2DEG, s.upper * RAD2DEG) if s.unit == "rad" else (s.lower, s.upper)
+        g.add_argument(_flag(s), dest=f"control_{s.name}", type=_finite(s.name.replace("_", "-")), default=None,
+                       metavar=unit.upper() if unit != "-" else "VALUE",
+                       help=f"{s.description} [{unit}] ({lo:g} to {hi:g})")
+
+
+def _controls_from_args(args, model, signals):
+    values = {}
+    for s in signals:
+        v = getattr(args, f"control_{s.name}")
+        if v is None:
+            v = 0.5 * (s.lower + s.upper) if s.role == "throttle" else 0.0
+            values[s.name] = v
+            continue
+        rad = s.unit == "rad"
+        lo, hi = (s.lower * RAD2DEG, s.upper * RAD2DEG) if rad else (s.lower, s.upper)
+        _in_range(s.name.replace("_", "-"), v, lo, hi, " deg" if rad else "")
+        values[s.name] = v * DEG if rad else v
+    return values
+
+
+# ----------------------------------------------------------------------------- aero, model, signals
+
+def cmd_aero(args, model):
+    v = model.vehicle
+    _check(v, "mach", "mach", args.mach)
+    _check(v, "alpha_deg", "alpha", args.alpha, " deg")
+    _check(v, "beta_deg", "beta", args.beta, " deg")
+    surfaces = _controls_from_args(args, model, model.controls.with_role("surface"))
+    coef = v.aero_coefficients(args.mach, args.alpha * DEG, args.beta * DEG, surfaces)
+    title, options = v.aero_description()
+    inputs = {"mach": args.mach, "alpha_deg": args.alpha, "beta_deg": args.beta,
+              **{f"{k}_deg": val * RAD2DEG for k, val in surfaces.items()}}
+    if args.json:
+        print(json.dumps({**coef, "reference": title, "inputs": inputs, "options": options}, indent=2))
+        return
+    print(title)
+    print("  " + ", ".join(f"{k} = {val:g}" for k, val in inputs.items()))
+    for k, val in coef.items():
+        print(f"  {k:<3} {val: .6f}")
+    print("  options: " + ", ".join(f"{k}={val}" for k, val in options.items()
+                                    if isinstance(val, (str, int, float, bool, tuple, list)) and len(str(val)) <= 40))
+
+
+def cmd_model(args, model):
+    v = model.vehicle
+    alt = parse_length_ft(args.alt, "--alt")
+    _check(v, "mach", "mach", args.mach)
+    _check(v, "altitude_ft", "alt", alt, " ft")
+    _check(v, "alpha_deg", "alpha", args.alpha, " deg")
+    _check(v, "beta_deg", "beta", args.beta, " deg")
+    if args.weight is not None:
+        _check(v, "weight_lbf", "weight", args.weight, " lbf")
+    x = model.state_at(args.mach, alt, args.alpha * DEG, args.beta * DEG, args.weight)
+    controls = _controls_from_args(args, model, model.controls)
+    y = model.evaluate(x, model.control(controls))["y"]
+    weight = y.get("weight", model.states.as_dict(x).get("weight"))
+    inputs = {"mach": args.mach, "altitude_ft": alt, "alpha_deg": args.alpha, "beta_deg": args.beta,
+              "weight_lbf": weight, **{(f"{k}_deg" if model.controls[k].unit == "rad" else k):
+                                       (val * RAD2DEG if model.controls[k].unit == "rad" else val)
+                                       for k, val in controls.items()}}
+    if args.json:
+        units = {s.name: s.unit for s in model.outputs}
+        print(json.dumps({"inputs": inputs, "outputs": y, "units": units, "options": model.info}, indent=2))
+        return
+    w = f", weight {weight:,.0f} lbf" if weight is not None else ""
+    print(f"{v.name} ({model.name}) at Mach {args.mach:g}, {alt:,.0f} ft, alpha {args.alpha:g} deg, "
+          f"beta {args.beta:g} deg{w} (wings level, gamma = 0)")
+    print("  controls: " + ", ".join(f"{k} = {val:g}" for k, val in inputs.items() if k not in
+                                     ("mach", "altitude_ft", "alpha_deg", "beta_deg", "weight_lbf")))
+    for s in model.outputs:
+        print(f"  {s.name:<18} {y[s.name]:>16.6g}  {s.unit:<14} {s.description}")
+
+
+def cmd_signals(args):
+    model = _model(args)
+    for table in (model.states, model.controls, model.params, model.outputs):
+        print(f"{table.kind}s ({len(table)}):")
+        print(table.describe() if len(table) else "  (none)")
+        print()
+
+
+# ----------------------------------------------------------------------------- trim, linearize, sweep
+
+def _condition_args(p, sweep=False):
+    if not sweep:
+        p.add_argument("--mach", type=_finite("mach"), required=True, help="Mach number")
+        p.add_argument("--alt", required=True, help="altitude, e.g. 65000, 65000ft, 65kft, 20km (feet by default)")
+    p.add_argument("--mode", default="level", help="trim mode: level (default), climb, turn, pullup, or another "
+                                                   "the vehicle knows")
+    p.add_argument("--gamma", type=_finite("gamma"), default=0.0, help="flight-path angle [deg] (climb mode)")
+    p.add_argument("--bank", type=_finite("bank"), default=None, help="bank angle [deg] (turn mode)")
+    p.add_argument("--turn-rate", type=_finite("turn-rate"), default=None, help="turn rate [deg/s] (turn mode)")
+    p.add_argument("--load-factor", type=_finite("load-factor"), default=None, help="load factor (pullup mode)")
+    p.add_argument("--weight", type=_finite("weight"), default=None,
+                   help="weight [lbf] (default: the vehicle's)")
+    _vehicle_args(p)
+    p.add_argument("--objective", choices=("min_deflection", "min_fuel"), default="min_deflection",
+                   help="picks among redundant controls (default min_deflection)")
+    p.add_argument("--json", action="store_true", help="machine-readable output on stdout")
+
+
+def _check_condition(vehicle, args, mach, alt):
+    _check(vehicle, "mach", "mach", mach)
+    _check(vehicle, "altitude_ft", "alt", alt, " ft")
+    if args.weight is not None:
+        _check(vehicle, "weight_lbf", "weight", args.weight, " lbf")
+    _check(vehicle, "gamma_deg", "gamma", args.gamma, " deg")
+    if args.bank is not None:
+        _check(vehicle, "bank_deg", "bank", args.bank, " deg")
+    if args.turn_rate is not None:
+        _check(vehicle, "turn_rate_deg_s", "turn-rate", args.turn_rate, " deg/s")
+    if args.load_factor is not None:
+        _check(vehicle, "load_factor", "load-factor", args.load_factor)
+
+
+def _spec_options(args):
+    return {"gamma_rad": args.gamma * DEG, "weight_lbf": args.weight, "objective": args.objective,
+            "bank_rad": None if args.bank is None else args.bank * DEG,
+            "turn_rate_rad_s": None if args.turn_rate is None else args.turn_rate * DEG,
+            "load_factor": args.load_factor}
+
+
+def _trim(args):
+    from ..analysis.trim import make_spec, solve_trim
+    alt = parse_length_ft(args.alt, "--alt")
+    model = _model(args)
+    _check_condition(model.vehicle, args, args.mach, alt)
+    spec = make_spec(model, args.mode, args.mach, alt, **_spec_options(args))
+    return solve_trim(model, spec)
+
+
+def _no_trim(args, exc):
+    from .report import trim_report
+    if args.json:
+        print(json.dumps(exc.result.to_dict(), indent=2, default=str))
+    else:
+        print(trim_report(exc.result))
+    print(f"ghv: no trim: {'; '.join(exc.result.reasons)}", file=sys.stderr)
+    return 3
+
+
+def _output_path(value, suffixes, flag="-o/--output"):
+    """Check an output path before any work: a known suffix, an existing folder, not a folder itself."""
+    if value is None:
+        return None
+    path = Path(value)
+    if path.suffix.lower() not in suffixes:
+        raise GHVInputError(f"{flag}: {value!r} must end in {' or '.join(suffixes)}")
+    if path.is_dir():
+        raise GHVInputError(f"{flag}: {value!r} is a folder")
+    if not path.parent.is_dir():
+        raise GHVInputError(f"{flag}: folder {str(path.parent)!r} does not exist")
+    return path
+
+
+def cmd_trim(args):
+    from ..analysis.trim import TrimError
+    from .export import write_trim
+    from .report import trim_report
+    out = _output_path(args.output, (".json",))
+    try:
+        res = _trim(args)
+    except TrimError as exc:
+        return _no_trim(args, exc)
+    if out is not None:
+        write_trim(res, out)
+    print(json.dumps(res.to_dict(), indent=2, default=str) if args.json else trim_report(res))
+    return 0
+
+
+def _names(text):
+    return None if text is None else [n.strip() for n in text.split(",") if n.strip()]
+
+
+def cmd_linearize(args):
+    from ..analysis.linearize import linearize
+    from ..analysis.modes import modes
+    from ..analysis.trim import TrimError
+    from .export import linear_model_dict, write_linear_model
+    from .report import linear_model_report, trim_report
+    out = _output_path(args.output, (".mat", ".json"))
+    try:
+        res = _trim(args)
+    except TrimError as exc:
+        return _no_trim(args, exc)
+    lin = linearize(res, _names(args.states), _names(args.inputs), _names(args.outputs))
+    if out is not None:
+        write_linear_model(lin, out)
+    if args.json:
+        print(json.dumps({"trim": res.to_dict(), "linear_model": linear_model_dict(lin)}, indent=2, default=str))
+        return 0
+    print(trim_report(res))
+    print()
+    print(linear_model_report(lin, modes(lin)))
+    if out is not None:
+        print(f"\nwrote {out}")
+    return 0
+
+
+def _range(text, name):
+    try:
+        if ":" in text:
+            parts = [float(v) for v in text.split(":")]
+            if len(parts) != 3 or parts[2] <= 0 or parts[1] < parts[0]:
+                raise ValueError
+            n = int(round((parts[1] - parts[0]) / parts[2])) + 1
+            return [parts[0] + i * parts[2] for i in range(n)]
+        return [float(v) for v in text.split(",") if v.strip()]
+    except ValueError:
+        raise GHVInputError(f"--{name}: {text!r} is not a list a,b,c or a range start:stop:step") from None
+
+
+def cmd_sweep(args):
+    from ..analysis.sweep import sweep
+    from . import plots
+    from .export import sweep_csv, sweep_dict, write_sweep
+    out = _output_path(args.output, (".csv", ".json"))
+    plot = _output_path(args.plot, plots.FIGURE_SUFFIXES, "--plot")
+    machs = _range(args.mach, "mach")
+    if (args.alt is None) == (args.qbar is None):
+        raise GHVInputError("sweep: give --alt (a Mach x altitude grid) or --qbar (constant dynamic-pressure lines)")
+    alts = None if args.alt is None else [parse_length_ft(a, "--alt") for a in args.alt.split(",")] \
+        if ":" not in args.alt else _range(args.alt, "alt")
+    qbars = None if args.qbar is None else _range(args.qbar, "qbar")
+    model = _model(args)
+    for m in machs:
+        _check_condition(model.vehicle, args, m, alts[0] if alts else 0.0)
+    for a in alts or []:
+        _check_condition(model.vehicle, args, machs[0], a)
+    for q in qbars or []:
+        _in_range("qbar", q, 10.0, 10000.0, " psf")
+    total = len(machs) * len(alts or qbars)
+
+    tty = sys.stderr.isatty()
+
+    def progress(done, n):
+        if tty:
+            print(f"\rtrim {done}/{n}", end="" if done < n else "\n", file=sys.stderr, flush=True)
+        elif done == n or done % 50 == 0:
+            print(f"trim {done}/{n}", file=sys.stderr, flush=True)
+
+    res = sweep(model, machs, altitudes_ft=alts, qbars_psf=qbars, mode=args.mode, progress=progress,
+                **_spec_options(args))
+    if out is not None:
+        write_sweep(res, out)
+    if plot is not None:
+        plots.save(plots.sweep_feasibility(res) if alts else plots.sweep_trim_lines(res), plot)
+    if args.json:
+        print(json.dumps(sweep_dict(res), indent=2, default=str))
+    else:
+        print(f"{res.trimmed} of {total} points trimmed in {res.wall_s:.2f} s ({total / res.wall_s:.0f} trims/s)")
+        print(sweep_csv(res), end="")
+    return 0
+
+
+# ----------------------------------------------------------------------------- optimize
+
+def cmd_optimize(args):
+    from ..optimal_control.driver import run
+    from ..optimal_control.nlp import OCPError
+    from . import plots, problem_file
+    from .report import ocp_failure_report, solution_report
+    path = problem_file.resolve(args.file)      # a built-in problem by name also works
+    out = _output_path(args.output, (".csv", ".json", ".mat"))
+    plot = _output_path(args.plot, plots.FIGURE_SUFFIXES, "--plot")
+    if args.intervals is not None and args.intervals < 1:
+        raise GHVInputError(f"--intervals: must be >= 1, got {args.intervals}")
+    problem = problem_file.load(path, {"transcription": args.transcription, "intervals": args.intervals})
+    progress = not args.quiet
+    if progress:
+        print(f"optimizing {problem.name} ({path})", file=sys.stderr)
+    try:
+        result = run(problem, mesh_tolerance=args.mesh_tolerance, progress=progress)
+        sol = result.solution
+        if progress:
+            for k, rd in enumerate(result.rounds):
+                print(f"  mesh round {k}: intervals {rd.intervals}, max error {rd.max_error:.2e}", file=sys.stderr)
+    except OCPError as exc:
+        print(ocp_failure_report(exc.report))
+        if args.keep_last_iterate:
+            _write_solution(exc.solution, out, plot)
+            print("ghv: kept the last iterate, marked as not converged", file=sys.stderr)
+        print(f"ghv: no solution: IPOPT {exc.report['status']}", file=sys.stderr)
+        return 3
+    _write_solution(sol, out, plot)
+    summary = sol.summary()
+    if args.json:
+        print(json.dumps(summary, indent=2, default=str))
+        return 0
+    print(solution_report(sol, summary))
+    for label, f in (("written", out), ("plot", plot)):
+        if f:
+            print(f"  {label}: {f}")
+    return 0
+
+
+def _write_solution(sol, out, plot):
+    from . import plots
+    from .export import write_solution
+    if out is not None:
+        write_solution(sol, out)
+    if plot is not None:
+        plots.save(plots.solution(sol), plot)
+
+
+# ----------------------------------------------------------------------------- the parser
+
+def make_parser(model=None):
+    """The argument parser; ``model`` adds its controls as flags of ``aero`` and ``model``."""
+    p = _Parser(prog="ghv", description=DESCRIPTION)
+    p.add_argument("--version", action="version", version=f"ghv_casadi {__version__}")
+    sub = p.add_subparsers(dest="command", required=True, parser_class=_Parser)
+
+    a = sub.add_parser("aero", help="the aerodynamic coefficients of the vehicle's database at a condition")
+    a.add_argument("--mach", type=_finite("mach"), required=True, help="Mach number (within the vehicle's data)")
+    a.add_argument("--alpha", type=_finite("alpha"), required=True, help="angle of attack [deg] (within the data)")
+    a.add_argument("--beta", type=_finite("beta"), default=0.0, help="sideslip [deg] (default 0)")
+    a.add_argument("--tables", action="store_true",
+                   help="use the database's tabulated form (the vehicle's aero='tables' option, where it has one)")
+    _vehicle_args(a, earth=False)
+    a.add_argument("--json", action="store_true", help="machine-readable output")
+    if model is not None:
+        _control_args(a, model.controls.with_role("surface"))
+    a.set_defaults(func=cmd_aero)
+
+    m = sub.add_parser("model", help="the model's outputs (forces, moments, thrust, fuel flow, mass properties...) "
+                                     "at a flight condition")
+    m.add_argument("--mach", type=_finite("mach"), required=True, help="Mach number")
+    m.add_argument("--alt", required=True, help="altitude, e.g. 65000, 65000ft, 20km (feet by default)")
+    m.add_argument("--alpha", type=_finite("alpha"), default=2.0, help="angle of attack [deg] (default 2)")
+    m.add_argument("--beta", type=_finite("beta"), default=0.0, help="sideslip [deg] (default 0)")
+    m.add_argument("--weight", type=_finite("weight"), default=None,
+                   help="weight [lbf] (default: the vehicle's)")
+    _vehicle_args(m)
+    m.add_argument("--json", action="store_true", help="machine-readable output")
+    if model is not None:
+        _control_args(m, model.controls)
+    m.set_defaults(func=cmd_model)
+
+    t = sub.add_parser("trim", help="trim the vehicle at a flight condition (one NLP, IPOPT)")
+    _condition_args(t)
+    t.add_argument("-o", "--output", help="also write the trim as JSON to this file")
+    t.set_defaults(func=cmd_trim)
+
+    lz = sub.add_parser("linearize", help="trim, then the exact linear model (A, B, C, D) and its modes")
+    _condition_args(lz)
+    lz.add_argument("-o", "--output", help="write the linear model: .mat (MATLAB/Octave) or .json")
+    lz.add_argument("--states", help="comma-separated state names (default: the vehicle's set)")
+    lz.add_argument("--inputs", help="comma-separated input names")
+    lz.add_argument("--outputs", help="comma-separated output names")
+    lz.set_defaults(func=cmd_linearize)
+
+    sw = sub.add_parser("sweep", help="trim over a Mach x altitude grid or along constant dynamic-pressure lines")
+    sw.add_argument("--mach", required=True, help="Mach numbers: a,b,c or start:stop:step")
+    sw.add_argument("--alt", help="altitudes [ft] (a,b,c or start:stop:step; units allowed in a list)")
+    sw.add_argument("--qbar", help="dynamic pressures [lbf/ft^2] (a,b,c or start:stop:step), e.g. 500,2260")
+    _condition_args(sw, sweep=True)
+    sw.add_argument("-o", "--output", help="write the table: .csv or .json")
+    sw.add_argument("--plot", help="write a figure (.png): feasibility map (grid) or trim vs Mach (corridor)")
+    sw.set_defaults(func=cmd_sweep)
+
+    o = sub.add_parser("optimize", help="solve a trajectory optimisation problem file (ocp/*.toml)")
+    o.add_argument("file", help="problem file (TOML); a name in the installed ocp/ folder also works")
+    o.add_argument("-o", "--output", help="write the solution: .csv (dense samples), .json or .mat")
+    o.add_argument("--plot", help="write a figure of states, controls, dynamic pressure, altitude vs Mach")
+    o.add_argument("--transcription", choices=("trapezoidal", "hermite_simpson", "radau"), help="override the file's")
+    o.add_argument("--intervals", type=int, help="override the file's number of intervals")
+    o.add_argument("--mesh-tolerance", type=float, help="refine the mesh to this scaled error")
+    o.add_argument("--keep-last-iterate", action="store_true", help="on failure, still write the last iterate")
+    o.add_argument("--quiet", action="store_true", help="no progress on stderr")
+    o.add_argument("--json", action="store_true", help="machine-readable summary on stdout")
+    o.set_defaults(func=cmd_optimize)
+
+    from ..vehicles import BUILTIN
+    s = sub.add_parser("signals", help="list a model's states, controls, parameters and outputs with units",
+                       description=f"built-in vehicles: {', '.join(BUILTIN)}")
+    _vehicle_args(s, earth=False)
+    s.add_argument("--eom", choices=("flat", "spherical", "point_mass"), default=None,
+                   help="equations of motion (the vehicle's 'eom' option, where it has one; default flat)")
+    s.set_defaults(func=cmd_signals)
+    return p
+
+
+def _parse(argv):
+    """Parse ``argv``; for ``aero`` and ``model`` the vehicle is built first, so that its controls
+    become flags (and appear in ``--help``)."""
+    argv = list(sys.argv[1:] if argv is None else argv)
+    if argv and argv[0] in VEHICLE_OPTION_COMMANDS:
+        pre = _Parser(add_help=False)
+        _vehicle_args(pre, earth=argv[0] == "model")
+        pre.add_argument("--tables", action="store_true")
+        known, _ = pre.parse_known_args(argv[1:])
+        model = _model(known)
+        args = make_parser(model).parse_args(argv)
+        return args, (model,)
+    return make_parser().parse_args(argv), ()
+
+
+def main(argv=None):
+    from ..analysis.trim import TrimError
+    try:
+        args, extra = _parse(argv)
+        return args.func(args, *extra) or 0
+    except TrimError as exc:   # a trim failing where a command did not expect it
+        print(f"ghv: no trim: {'; '.join(exc.result.reasons)}", file=sys.stderr)
+        return 3
+    except GHVInputError as exc:
+        print(f"ghv: error: {exc}", file=sys.stderr)
+        return 2
+    except BrokenPipeError:
+        return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

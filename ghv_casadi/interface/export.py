@@ -1,0 +1,298 @@
+"""Files: linear models (MATLAB/Octave ``.mat``, JSON), trims, sweeps and trajectory solutions
+(CSV, JSON, ``.mat``), all written atomically by one writer (:func:`atomic_write`).
+
+The ``.mat`` layout (MATLAB v5, via ``scipy.io.savemat``)::
+
+    A, B, C, D                        double matrices
+    StateName, InputName, OutputName  cell arrays of char (as ss() takes them)
+    StateUnit, InputUnit, OutputUnit  cell arrays of char
+    x0, u0, y0, dx0                   operating point (column vectors), in the units above
+    OperatingPoint                    struct: mach, altitude_ft, velocity_ft_s, dynamic_pressure_psf,
+                                      alpha_deg, theta_deg, weight_lbf, xcg_ft, trim_mode,
+                                      solver_status, max_residual
+    Metadata                          struct: package_version, vehicle, model, data versions, aero
+                                      options, created (UTC)
+
+In Octave::  ``load ghv_m5.mat; pkg load control; sys = ss(A, B, C, D, 'stname', StateName, ...)``.
+In Python::  ``control.ss(A, B, C, D, states=..., inputs=..., outputs=...)`` with the names.
+A grid export stacks N models as nx-by-nx-by-N arrays with the grid vectors (gain scheduling).
+"""
+import csv
+import datetime as _dt
+import io
+import json
+import os
+import tempfile
+from pathlib import Path
+
+import numpy as np
+
+from .._version import __version__
+from ..errors import GHVInputError
+from ..units import RAD2DEG
+
+
+def _umask():
+    mask = os.umask(0)
+    os.umask(mask)
+    return mask
+
+
+def atomic_write(path, writer, mode="wb"):
+    """Write ``path`` by ``writer(file)`` via a temporary file in the same folder, renamed into place:
+    no partial file is ever seen, and none is left when ``writer`` fails.  The file gets the mode a
+    new file would get (0666 less the umask)."""
+    path = Path(path)
+    if not path.parent.exists():
+        raise GHVInputError(f"output: folder {str(path.parent)!r} does not exist")
+    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
+    try:
+        with os.fdopen(fd, mode) as fh:
+            writer(fh)
+        os.chmod(tmp, 0o666 & ~_umask())
+        os.replace(tmp, path)
+    except BaseException:
+        if os.path.exists(tmp):
+            os.unlink(tmp)
+        raise
+    return path
+
+
+def write_text(text, path):
+    """Write ``text`` to ``path`` atomically."""
+    return atomic_write(path, lambda fh: fh.write(text), mode="w")
+
+
+def _cell(strings):
+    arr = np.empty((len(strings), 1), dtype=object)
+    for i, s in enumerate(strings):
+        arr[i, 0] = str(s)
+    return arr
+
+
+def _clean(value):
+    if isinstance(value, dict):
+        return {str(k): _clean(v) for k, v in value.items()}
+    if isinstance(value, (list, tuple)):
+        return [_clean(v) for v in value]
+    if value is None:
+        return ""
+    if isinstance(value, (np.floating, float)) and not np.isfinite(value):
+        return float("nan")
+    if isinstance(value, np.generic):
+        return value.item()
+    return value
+
+
+def _matlab_struct(d):
+    out = {}
+    for k, v in d.items():
+        key = "".join(c if c.isalnum() or c == "_" else "_" for c in str(k))
+        if key and key[0].isdigit():
+            key = "f_" + key
+        v = _clean(v)
+        if isinstance(v, dict):
+            v = _matlab_struct(v)
+        elif isinstance(v, list) and v and all(isinstance(x, (int, float)) and not isinstance(x, bool) for x in v):
+            v = np.asarray(v, dtype=float).reshape(-1, 1)
+        elif isinstance(v, list):
+            v = _cell([json.dumps(x) if isinstance(x, (dict, list)) else x for x in v]) if v else np.zeros((0, 1))
+        out[key[:63]] = v
+    return out
+
+
+def metadata(lin):
+    """Package version, creation time and every modelling option of the model (``model.info``)."""
+    return {"package_version": __version__, "created_utc": _dt.datetime.now(_dt.UTC).isoformat(),
+            **lin.metadata}
+
+
+def mat_dict(lin):
+    """The dictionary written to ``.mat`` for one :class:`~ghv_casadi.analysis.linearize.LinearModel`."""
+
+    def col(v):
+        return np.asarray(v, dtype=float).reshape(-1, 1)
+
+    return {"A": np.asarray(lin.A, float), "B": np.asarray(lin.B, float), "C": np.asarray(lin.C, float),
+            "D": np.asarray(lin.D, float), "StateName": _cell(lin.state_names), "InputName": _cell(lin.input_names),
+            "OutputName": _cell(lin.output_names), "StateUnit": _cell(lin.state_units),
+            "InputUnit": _cell(lin.input_units), "OutputUnit": _cell(lin.output_units),
+            "x0": col(lin.x0), "u0": col(lin.u0), "y0": col(lin.y0), "dx0": col(lin.dx0),
+            "OperatingPoint": _matlab_struct(lin.operating_point), "Metadata": _matlab_struct(metadata(lin))}
+
+
+def save_mat(lin, path):
+    """Write one linear model to ``path`` (``.mat``), atomically."""
+    from scipy.io import savemat
+    data = mat_dict(lin)
+    return atomic_write(path, lambda fh: savemat(fh, data, do_compression=True, oned_as="column"))
+
+
+def save_grid_mat(lins, grid, path):
+    """Write N linear models of identical structure on a grid.
+
+    Parameters
+    ----------
+    lins : list of LinearModel
+    grid : dict
+        ``{name: vector}`` of the grid coordinates of each model (length N), e.g.
+        ``{'mach': [...], 'altitude_ft': [...]}``.
+    """
+    from scipy.io import savemat
+    if not lins:
+        raise GHVInputError("grid export: no linear models")
+    first = lins[0]
+    for lin in lins:
+        if lin.state_names != first.state_names or lin.input_names != first.input_names or \
+                lin.output_names != first.output_names:
+            raise GHVInputError("grid export: every model must have the same states, inputs and outputs")
+
+    def stack(attr):
+        return np.stack([np.asarray(getattr(m, attr), float) for m in lins], axis=-1)
+
+    data = {"A": stack("A"), "B": stack("B"), "C": stack("C"), "D": stack("D"),
+            "x0": np.stack([m.x0 for m in lins], axis=-1), "u0": np.stack([m.u0 for m in lins], axis=-1),
+            "y0": np.stack([m.y0 for m in lins], axis=-1), "dx0": np.stack([m.dx0 for m in lins], axis=-1),
+            "StateName": _cell(first.state_names), "InputName": _cell(first.input_names),
+            "OutputName": _cell(first.output_names), "StateUnit": _cell(first.state_units),
+            "InputUnit": _cell(first.input_units), "OutputUnit": _cell(first.output_units),
+            "Grid": {k: np.asarray(v, float).reshape(-1, 1) for k, v in grid.items()},
+            "Metadata": _matlab_struct(metadata(first))}
+    return atomic_write(path, lambda fh: savemat(fh, data, do_compression=True, oned_as="column"))
+
+
+def linear_model_dict(lin, with_modes=True):
+    """JSON-able dictionary of a linear model (and its modes)."""
+    d = {"A": np.asarray(lin.A).tolist(), "B": np.asarray(lin.B).tolist(), "C": np.asarray(lin.C).tolist(),
+         "D": np.asarray(lin.D).tolist(), "state_names": lin.state_names, "state_units": lin.state_units,
+         "input_names": lin.input_names, "input_units": lin.input_units, "output_names": lin.output_names,
+         "output_units": lin.output_units, "x0": list(map(float, lin.x0)), "u0": list(map(float, lin.u0)),
+         "y0": list(map(float, lin.y0)), "dx0": list(map(float, lin.dx0)),
+         "operating_point": _clean(lin.operating_point), "metadata": _clean(metadata(lin))}
+    if with_modes:
+        from ..analysis.modes import modes
+        d["modes"] = [m.as_dict() for m in modes(lin)]
+    return d
+
+
+def write_json(obj, path):
+    """Write ``obj`` as JSON, atomically."""
+    text = json.dumps(_clean(obj), indent=2) + "\n"
+    return atomic_write(path, lambda fh: fh.write(text), mode="w")
+
+
+def write_trim(result, path):
+    """A trim result as JSON (its :meth:`~ghv_casadi.analysis.trim.TrimResult.to_dict`)."""
+    return write_json(result.to_dict(), path)
+
+
+def write_linear_model(lin, path):
+    """A linear model as ``.mat`` or ``.json`` (by the suffix)."""
+    if Path(path).suffix.lower() == ".mat":
+        return save_mat(lin, path)
+    return write_json(linear_model_dict(lin), path)
+
+
+# ----------------------------------------------------------------------------- sweeps
+
+def sweep_csv(result):
+    """The rows of a :class:`~ghv_casadi.analysis.sweep.SweepResult` as CSV text."""
+    buf = io.StringIO()
+    w = csv.DictWriter(buf, fieldnames=result.columns)
+    w.writeheader()
+    for r in result.rows:
+        w.writerow({k: r.get(k) for k in result.columns})
+    return buf.getvalue()
+
+
+def sweep_dict(result):
+    """A sweep as a JSON-able dictionary (kind, counts, columns, rows)."""
+    return {"kind": result.kind, "points": len(result.rows), "trimmed": result.trimmed, "wall_s": result.wall_s,
+            "columns": result.columns, "rows": result.rows}
+
+
+def write_sweep(result, path):
+    """A sweep as ``.csv`` or ``.json`` (by the suffix)."""
+    if Path(path).suffix.lower() == ".csv":
+        return write_text(sweep_csv(result), path)
+    return write_json(sweep_dict(result), path)
+
+
+# ----------------------------------------------------------------------------- trajectory solutions
+
+#: CSV columns named with units, from the signal names
+COLUMN_NAMES = {"altitude": "altitude_ft", "velocity": "velocity_ft_s", "mach": "mach",
+                "dynamic_pressure": "dynamic_pressure_psf", "weight": "weight_lbf"}
+
+
+def column_name(signal):
+    """A table column for a signal: its name with the unit (angles in deg), e.g. ``gamma_deg``."""
+    col = COLUMN_NAMES.get(signal.name)
+    if col is None:
+        unit = {"rad": "deg", "-": ""}.get(signal.unit, signal.unit)
+        unit = unit.replace("/", "_").replace("^", "").replace(" ", "_").replace("(", "").replace(")", "")
+        col = signal.name + ("_" + unit if unit else "")
+    return col
+
+
+def solution_table(sol, per_interval=10):
+    """Column names (with units) and rows of the dense samples of every phase of a solution."""
+    first = sol.phases[0].model
+    names = ["time_s", "phase"]
+    cols = []
+    for kind, table in (("x", first.states), ("u", first.controls), ("y", first.outputs)):
+        for s in table:
+            col = column_name(s)
+            if col not in names:
+                names.append(col)
+                cols.append((kind, s.name, RAD2DEG if s.unit == "rad" else 1.0))
+    rows = []
+    for ps in sol.phases:
+        t, x, u, y = ps.dense(per_interval)
+        m = ps.model
+        tables = {"x": (m.states, x), "u": (m.controls, u), "y": (m.outputs, y)}
+        for k in range(len(t)):
+            row = [float(t[k]), ps.phase.name]
+            for kind, name, f in cols:
+                table, data = tables[kind]
+                row.append(float(data[table.index(name), k] * f) if name in table else None)
+            rows.append(row)
+    return names, rows
+
+
+def solution_csv(sol, per_interval=10):
+    """The dense samples of a solution as CSV text."""
+    names, rows = solution_table(sol, per_interval)
+    buf = io.StringIO()
+    wr = csv.writer(buf)
+    wr.writerow(names)
+    wr.writerows(rows)
+    return buf.getvalue()
+
+
+def solution_dict(sol, per_interval=10, summary=None):
+    """The summary and the dense samples of a solution as a JSON-able dictionary."""
+    names, rows = solution_table(sol, per_interval)
+    return {**(summary or sol.summary()), "columns": names, "rows": rows}
+
+
+def solution_mat(sol, per_interval=10):
+    """The dictionary written to ``.mat`` for a solution (columns, data, phase, objective...)."""
+    names, rows = solution_table(sol, per_interval)
+    return {"columns": np.array(names, dtype=object).reshape(-1, 1),
+            "data": np.array([[np.nan if v is None or isinstance(v, str) else v for v in r] for r in rows]),
+            "phase": np.array([r[1] for r in rows], dtype=object).reshape(-1, 1),
+            "objective": sol.objective, "final_time_s": sol.final_time_s,
+            "converged": sol.converged, "status": sol.status}
+
+
+def write_solution(sol, path, per_interval=10):
+    """A solution as ``.csv`` (dense samples), ``.json`` (summary and samples) or ``.mat`` (by the suffix)."""
+    suffix = Path(path).suffix.lower()
+    if suffix == ".csv":
+        return write_text(solution_csv(sol, per_interval), path)
+    if suffix == ".json":
+        return write_json(solution_dict(sol, per_interval), path)
+    from scipy.io import savemat
+    data = solution_mat(sol, per_interval)
+    return atomic_write(path, lambda fh: savemat(fh, data, do_compression=True))

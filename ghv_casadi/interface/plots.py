@@ -1,0 +1,331 @@
+"""Figures (matplotlib, imported only when a plot is asked for): model components, sweeps, linear
+models and trajectory solutions.
+
+Each function returns the matplotlib Figure; ``save(fig, path)`` writes it atomically.
+"""
+from pathlib import Path
+
+import numpy as np
+
+from ..errors import GHVInputError
+from ..units import DEG, RAD2DEG
+from .export import atomic_write
+
+FIGURE_SUFFIXES = (".png", ".pdf", ".svg")
+
+
+def _plt():
+    import matplotlib.pyplot as plt
+    return plt
+
+
+def save(fig, path):
+    """Write ``fig`` to ``path`` (.png, .pdf or .svg) atomically (a temporary file renamed into place)."""
+    path = Path(path)
+    fmt = path.suffix.lower().lstrip(".")
+    if path.suffix.lower() not in FIGURE_SUFFIXES:
+        raise GHVInputError(f"plot: {str(path)!r} must end in {', '.join(FIGURE_SUFFIXES)}")
+    return atomic_write(path, lambda fh: fig.savefig(fh, format=fmt, dpi=110))
+
+
+def aero_maps(aero, mach=None, alphas_deg=(0, 2, 4, 6, 8, 10, 12)):
+    """CL, CD, Cm (about the MRC) and L/D vs Mach at several angles of attack, zero deflections, of
+    a polynomial aerodynamic database (e.g. ``model.vehicle.comp.aero`` of the GHV).
+
+    The shaded bands are the regime-blend windows.
+    """
+    mach = np.linspace(*aero.box[0], 800) if mach is None else np.asarray(mach)
+    F = aero.function.map(len(mach))
+    plt = _plt()
+    fig, axes = plt.subplots(2, 2, figsize=(10, 7), sharex=True)
+    for a in alphas_deg:
+        out = F(mach[None, :], a * DEG, 0, 0, 0, 0, 0, 0, 0)
+        cl, cd, cm = (np.asarray(out[i]).ravel() for i in (0, 1, 4))
+        for ax, v in zip(axes.flat, (cl, cd, cm, cl / cd)):
+            ax.plot(mach, v, label=f"α = {a}°")
+    for ax, title in zip(axes.flat, ("C_L", "C_D", "C_m about the MRC", "L/D")):
+        ax.set_title(title)
+        ax.grid(alpha=0.3)
+        for lo, hi in (aero.options.blend_sub_super, aero.options.blend_super_hyper):
+            ax.axvspan(lo, hi, color="0.85", zorder=0)
+        ax.set_xscale("log")
+    for ax in axes[1]:
+        ax.set_xlabel("Mach")
+    axes[0, 0].legend(fontsize=7, ncol=2)
+    fig.suptitle(f"aerodynamics ({aero.name}, residuals {aero.options.control_residuals}); "
+                 "grey: regime-blend windows", fontsize=10)
+    fig.tight_layout()
+    return fig
+
+
+def propulsion_curves(engine, altitudes_ft=(0, 30000, 60000, 90000, 120000), throttle=1.0):
+    """Thrust vs Mach at several altitudes, and Isp vs Mach, with the mode-change windows, of a
+    combined-cycle engine (e.g. ``model.vehicle.comp.engine`` of the GHV)."""
+    import casadi as ca
+
+    mach = np.linspace(0.0, 24.0, 600)
+    s = [ca.SX.sym(n) for n in "tmh"]
+    out = engine.symbolic(*s)
+    F = ca.Function("e", s, [out["thrust_lbf"], out["isp_s"], out["fuel_flow_lbf_s"]]).map(len(mach))
+    plt = _plt()
+    fig, (a1, a2) = plt.subplots(1, 2, figsize=(11, 4))
+    for h in altitudes_ft:
+        T, isp, _ = (np.asarray(v).ravel() for v in F(throttle, mach[None, :], h))
+        a1.plot(mach, T / 1e3, label=f"{h / 1000:.0f} kft")
+    a2.plot(mach, np.asarray(F(throttle, mach[None, :], 60000)[1]).ravel())
+    for ax in (a1, a2):
+        for lo, hi in engine.windows.values():
+            ax.axvspan(lo, hi, color="0.85", zorder=0)
+        ax.grid(alpha=0.3)
+        ax.set_xlabel("Mach")
+    a1.set_ylabel(f"thrust at throttle {throttle:g} [1000 lbf]")
+    a1.legend(fontsize=8)
+    a1.set_title("thrust: turbojet | ramjet | rocket (grey: mode windows)")
+    a2.set_ylabel("Isp [s]")
+    a2.set_title("specific impulse (NASA TM-102610 Fig. 35 fit)")
+    fig.tight_layout()
+    return fig
+
+
+def mass_properties(mass):
+    """x_cg and inertias vs weight of a mass model: the smooth fits and the readings they fit."""
+    w = np.linspace(mass.empty_weight_lbf, mass.gross_weight_lbf, 200)
+    props = [mass(wi) for wi in w]
+    d = mass.data
+    plt = _plt()
+    fig, (a1, a2) = plt.subplots(1, 2, figsize=(10, 3.8))
+    a1.plot(w / 1e3, [p.xcg_aft_of_mrc_ft for p in props], label="fit")
+    a1.plot(d["weight_lbf"] / 1e3, d["xcg_aft_of_mrc_ft"], "o", label="readings")
+    a1.set_ylabel("c.g. aft of the moment reference [ft]")
+    for key, label in (("ixx_slug_ft2", "Ixx"), ("iyy_slug_ft2", "Iyy = Izz")):
+        a2.semilogy(w / 1e3, [getattr(p, key) for p in props], label=f"{label} fit")
+        a2.semilogy(d["weight_lbf"] / 1e3, d[key], "o", label=f"{label} readings")
+    a2.set_ylabel("moment of inertia [slug ft²]")
+    for ax in (a1, a2):
+        ax.set_xlabel("weight [1000 lbf]")
+        ax.grid(alpha=0.3, which="both")
+        ax.legend(fontsize=8)
+    fig.tight_layout()
+    return fig
+
+
+def eigenvalues_vs_mach(results, lins=None):
+    """Eigenvalues of the linear models along a sweep, coloured by Mach, with the mode names."""
+    from ..analysis.linearize import linearize
+    from ..analysis.modes import modes
+    lins = lins or [linearize(r) for r in results]
+    plt = _plt()
+    fig, (a1, a2) = plt.subplots(1, 2, figsize=(11, 4.2), layout="constrained")
+    machs = [lin.operating_point["mach"] for lin in lins]
+    cmap = plt.get_cmap("viridis")
+    lo, hi = min(machs), max(machs)
+    for lin, m in zip(lins, machs):
+        c = cmap((m - lo) / (hi - lo + 1e-12))
+        for md in modes(lin):
+            ev = md.eigenvalue
+            ax = a1 if md.group == "longitudinal" else a2
+            ax.plot([ev.real, ev.real], [ev.imag, -ev.imag], "o", color=c, ms=4)
+    for ax, title in ((a1, "longitudinal"), (a2, "lateral-directional")):
+        ax.axvline(0, color="k", lw=0.8)
+        ax.set_xlabel("real part [1/s]")
+        ax.set_ylabel("imaginary part [rad/s]")
+        ax.set_title(f"{title} eigenvalues")
+        ax.grid(alpha=0.3)
+    fig.colorbar(plt.cm.ScalarMappable(norm=plt.Normalize(lo, hi), cmap=cmap), ax=(a1, a2), label="Mach")
+    vehicle = lins[0].metadata.get("vehicle", "vehicle") if lins else "vehicle"
+    fig.suptitle(f"eigenvalues of the trimmed {vehicle}, Mach {lo:g}-{hi:g}", fontsize=10)
+    return fig
+
+
+def envelope_lines(ax, corridor_psf=(), mass_flux_lbm_ft2_s=(1.0, 10.0, 100.0), mach_max=14.0,
+                   altitude_max_ft=160000.0):
+    """Draw on ``ax`` (altitude [1000 ft] vs Mach) the lines of constant dynamic pressure (the corridor,
+    red dashed) and of constant freestream mass flow per unit area rho V (grey dotted, in lbm/(ft^2 s),
+    as Keshmiri et al., AIAA 2006-8087 Fig. 3: what an air-breathing inlet swallows), US76 atmosphere."""
+    from ..physics.atmosphere import US76
+    from ..units import G0_FT_S2
+    h = np.linspace(0.0, altitude_max_ft, 400)
+    atm = US76()(h)
+    rho, a = atm["density"], atm["speed_of_sound"]
+    for q in corridor_psf or ():
+        m = np.sqrt(2.0 * q / rho) / a
+        keep = m <= mach_max
+        ax.plot(m[keep], h[keep] / 1e3, "r--", lw=0.9)
+        if keep.any():
+            k = np.flatnonzero(keep)[-1]
+            ax.annotate(f"q = {q:g} psf", (m[k], h[k] / 1e3), fontsize=7, color="r", ha="right", va="bottom")
+    for f in mass_flux_lbm_ft2_s or ():
+        m = f / G0_FT_S2 / rho / a          # rho V = f [lbm/(ft^2 s)] / g0 [slug/(ft^2 s)]
+        keep = m <= mach_max
+        ax.plot(m[keep], h[keep] / 1e3, ":", color="0.45", lw=0.9)
+        if keep.any():
+            k = np.flatnonzero(keep)[-1]
+            ax.annotate(f"ρV = {f:g} lbm/(ft² s)", (m[k], h[k] / 1e3), fontsize=7, color="0.35", ha="right",
+                        va="bottom")
+    ax.set_xlim(0, mach_max)
+    ax.set_ylim(0, altitude_max_ft / 1e3)
+    ax.set_xlabel("Mach")
+    ax.set_ylabel("altitude [1000 ft]")
+
+
+def ascent_envelope(solutions, labels=None, corridor_psf=None, mass_flux_lbm_ft2_s=(1.0, 10.0, 100.0),
+                    engine=None):
+    """Altitude vs Mach of trajectory solutions over the corridor (default: the vehicle's) and the
+    constant mass-flow lines, the engine mode windows shaded (as Keshmiri et al., AIAA 2006-8087
+    Fig. 3): those of ``engine``, else those recorded in the first solution's model (none if it
+    records none)."""
+    first = solutions[0].phases[0].model if solutions else None
+    if corridor_psf is None and first is not None:
+        corridor_psf = first.vehicle.corridor_psf
+    if engine is not None:
+        windows = list(engine.windows.values())
+    else:
+        recorded = first.info.get("mode_windows_mach") if first is not None else None
+        windows = [tuple(v) for v in recorded.values()] if recorded else []
+    plt = _plt()
+    fig, ax = plt.subplots(figsize=(7, 4.6))
+    top = 0.0
+    mmax = 0.0
+    for j, sol in enumerate(solutions):
+        for ps in sol.phases:
+            t, x, u, y = ps.dense()
+            mach = y[ps.model.outputs.index("mach")]
+            alt = x[ps.model.states.index("altitude")]
+            lab = f"{labels[j] if labels else sol.problem.name}: {ps.phase.name}"
+            ax.plot(mach, alt / 1e3, lw=2, label=lab)
+            top, mmax = max(top, alt.max()), max(mmax, mach.max())
+    for lo, hi in windows:
+        ax.axvspan(lo, hi, color="0.9", zorder=0)
+    envelope_lines(ax, corridor_psf, mass_flux_lbm_ft2_s, mach_max=max(4.0, np.ceil(mmax + 1)),
+                   altitude_max_ft=max(60000.0, 1.25 * top))
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=7, loc="upper left")
+    ax.set_title("altitude vs Mach: corridor (red), constant rho V (grey), engine mode windows (shaded)", fontsize=9)
+    fig.tight_layout()
+    return fig
+
+
+# ----------------------------------------------------------------------------- sweeps
+
+_REASON_COLORS = {"trimmed": "tab:green", "thrust": "tab:red", "surface": "tab:orange", "alpha": "tab:purple",
+                  "corridor": "tab:gray", "other": "k"}
+
+
+def sweep_feasibility(result):
+    """Mach x altitude map of a sweep: trimmed points and, for the others, what prevents trim (the
+    first word of the reason); the vehicle's corridor drawn dashed."""
+    from ..analysis.sweep import corridor_altitude_ft
+    plt = _plt()
+    rows = result.rows
+    fig, ax = plt.subplots(figsize=(8, 5))
+    for key, color in _REASON_COLORS.items():
+        if key == "trimmed":
+            pts = [r for r in rows if r["status"] == "trimmed"]
+        elif key == "other":
+            pts = [r for r in rows if r["status"] != "trimmed" and r["reason"].split(":")[0] not in _REASON_COLORS]
+        else:
+            pts = [r for r in rows if r["status"] != "trimmed" and r["reason"].split(":")[0] == key]
+        if pts:
+            ax.scatter([r["mach"] for r in pts], [r["altitude_ft"] / 1e3 for r in pts], s=14, c=color,
+                       label=key if key == "trimmed" else f"no trim: {key}")
+    model = result.model
+    if model is not None and model.vehicle.corridor_psf and rows:
+        machs = np.linspace(min(r["mach"] for r in rows), max(r["mach"] for r in rows), 40)
+        for q in model.vehicle.corridor_psf:
+            pts = []
+            for m in machs:
+                try:
+                    pts.append((m, corridor_altitude_ft(model, m, q) / 1e3))
+                except GHVInputError:   # this q is not reached at this Mach
+                    pass
+            if pts:
+                ax.plot(*zip(*pts), "--", c="0.4", lw=1)
+                ax.annotate(f"{q:g} psf", pts[-1], fontsize=8)
+    ax.set_xlabel("Mach")
+    ax.set_ylabel("altitude [1000 ft]")
+    ax.set_title(f"trim feasibility ({result.trimmed}/{len(rows)} trimmed); dashed: q̄ corridor")
+    ax.legend(fontsize=8)
+    ax.grid(alpha=0.3)
+    fig.tight_layout()
+    return fig
+
+
+def sweep_trim_lines(result):
+    """Trim alpha, theta, C_D and thrust required vs Mach for each line of a sweep (as Keshmiri et
+    al., AIAA 2006-8087 Figs. 4-8)."""
+    plt = _plt()
+    fig, axes = plt.subplots(2, 2, figsize=(10, 6.5), sharex=True)
+    key = "dynamic_pressure_psf" if result.kind == "corridor" else "altitude_ft"
+    lines = sorted({round(r[key], 3) for r in result.rows})
+    for v in lines:
+        pts = sorted([r for r in result.rows if round(r[key], 3) == v and r["status"] == "trimmed"],
+                     key=lambda r: r["mach"])
+        if not pts:
+            continue
+        m = [r["mach"] for r in pts]
+        label = f"q̄ = {v:g} psf" if key == "dynamic_pressure_psf" else f"{v / 1e3:g} kft"
+        for ax, col, scale in zip(axes.flat, ("alpha_deg", "theta_deg", "CD", "thrust_lbf"), (1, 1, 1, 1e-3)):
+            ax.plot(m, [np.nan if r[col] is None else r[col] * scale for r in pts], ".-", label=label)
+    for ax, title in zip(axes.flat, ("trim α [deg]", "pitch angle θ [deg]", "C_D", "thrust required [1000 lbf]")):
+        ax.set_title(title, fontsize=10)
+        ax.grid(alpha=0.3)
+    for ax in axes[1]:
+        ax.set_xlabel("Mach")
+    axes[0, 0].legend(fontsize=8)
+    fig.tight_layout()
+    return fig
+
+
+# ----------------------------------------------------------------------------- trajectory solutions
+
+def solution(sol, corridor_psf=None):
+    """States, controls, dynamic pressure (with the corridor) and altitude vs Mach of a trajectory
+    solution; ``corridor_psf`` defaults to the problem's."""
+    plt = _plt()
+    corridor_psf = sol.problem.corridor_psf if corridor_psf is None else corridor_psf
+    m = sol.phases[0].model
+    n_s, n_c = len(m.states), len(m.controls)
+    has_q = "dynamic_pressure" in m.outputs
+    has_mach = "mach" in m.outputs
+    panels = n_s + n_c + has_q + has_mach
+    cols = 4
+    rows = int(np.ceil(panels / cols))
+    fig, axes = plt.subplots(rows, cols, figsize=(14, 2.8 * rows))
+    axes = np.atleast_1d(axes).ravel()
+    env = (0.0, 0.0)
+    for ps in sol.phases:
+        t, x, u, y = ps.dense()
+        k = 0
+        for table, data in ((ps.model.states, x), (ps.model.controls, u)):
+            for i, s in enumerate(table):
+                f = RAD2DEG if s.unit == "rad" else 1.0
+                axes[k].plot(t, data[i] * f, label=ps.phase.name)
+                axes[k].set_title(f"{s.name} [{'deg' if s.unit == 'rad' else s.unit}]", fontsize=9)
+                k += 1
+        if has_q:
+            axes[k].plot(t, y[ps.model.outputs.index("dynamic_pressure")])
+            axes[k].set_title("dynamic pressure [lbf/ft^2]", fontsize=9)
+            for q in corridor_psf or ():
+                axes[k].axhline(q, color="r", ls="--", lw=0.8)
+            k += 1
+        if has_mach:
+            mach, alt = y[ps.model.outputs.index("mach")], x[ps.model.states.index("altitude")]
+            axes[k].plot(mach, alt / 1e3)
+            axes[k].set_title("altitude [1000 ft] vs Mach", fontsize=9)
+            env = (max(env[0], mach.max()), max(env[1], alt.max()))
+    if has_mach and corridor_psf:          # the corridor and the constant mass-flow lines behind the path
+        envelope_lines(axes[panels - 1], corridor_psf, mach_max=np.ceil(env[0] + 0.5),
+                       altitude_max_ft=min(1.2 * env[1], 280000.0))
+    for ax in axes:
+        ax.grid(alpha=0.3)
+    for ax in axes[panels:]:
+        ax.set_visible(False)
+    value, unit = sol.objective, sol.summary()["objective_unit"]
+    if unit == "rad":
+        value, unit = value * RAD2DEG, "deg"
+    for ax in axes[:n_s + n_c + has_q]:
+        ax.set_xlabel("t [s]", fontsize=8)
+    fig.suptitle(f"{sol.problem.name}: objective {value:.6g} {unit}, t_f = {sol.final_time_s:.2f} s"
+                 f"{'' if sol.converged else ' (NOT CONVERGED)'}", fontsize=10)
+    fig.tight_layout()
+    return fig

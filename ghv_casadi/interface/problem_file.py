@@ -1,0 +1,388 @@
+"""TOML problem files (the ``ocp/`` folder), read into a :class:`~.problem.Problem`.
+
+Schema (every dimensioned value carries its unit; angles may be given in ``deg``)::
+
+    [problem]
+    name = "shuttle_reentry"            # required
+    description = "..."
+    model = "shuttle"                    # a vehicle: shuttle | ghv_point_mass | module:function |
+                                         # path/to/file.py:function (relative to this file)
+    transcription = "hermite_simpson"    # trapezoidal | hermite_simpson | radau
+    intervals = 100
+    degree = 3                           # radau only
+    mesh_tolerance = 1e-6                # optional: refine the mesh to this scaled error
+    relax_first = ["Cm_cg"]              # optional: solve first without these path constraints, then
+                                         # the full problem from that solution (ghv_casadi.optimal_control.driver)
+    corridor_psf = [500, 2260]           # optional: dynamic-pressure lines drawn on the plots
+    propulsion = { turbojet_to_ramjet_mach = [1.1, 1.5] }   # optional: PropulsionOptions of the GHV
+                                         # engine (mode windows [start, end]; rocket_isp_s = {value, unit}),
+                                         # passed to the vehicle's builder as its ``propulsion`` option
+
+    [objective]
+    maximize = "latitude"                # a state at the final time; or minimize = "...",
+    # integral = "fuel_flow"             # with sense = "min" | "max": an output integrated over time
+    # minimize = "final_time"
+
+    [time]
+    initial = { value = 0, unit = "s" }
+    final = { lower = 500, upper = 4000, guess = 2000, unit = "s" }
+
+    [initial]                            # boundary conditions: value (fixed) or lower/upper (bounded),
+    altitude = { value = 260000, unit = "ft" }   # on states or on outputs (e.g. mach = { value = 3 })
+    [final]
+    gamma = { value = -5, unit = "deg" }
+    [bounds]                             # over the whole trajectory, states or controls
+    alpha = { lower = -90, upper = 90, unit = "deg" }
+    [path]                               # on named outputs at every collocation point
+    heating_rate = { upper = 70, unit = "BTU/(ft^2 s)" }
+    [guess]                              # initial/final state values and control values (or [start, end])
+    final = { longitude = { value = 75, unit = "deg" } }
+    controls = { alpha = { value = 17.4, unit = "deg" }, bank = { value = [-75, 0], unit = "deg" } }
+
+    [parameters]                         # model parameters (default: the model's), e.g. a c.g. shift
+    xcg_offset = { value = -4, unit = "ft" }
+
+    [[phase]]                            # optional: several phases; each may hold the tables above
+    name = "turbojet"                    # (time, initial, final, bounds, path, guess, parameters,
+                                         #  model, transcription, intervals, degree)
+
+An unknown key, a missing or unknown unit, a bound with lower > upper, or a name the model does not
+have raises :class:`ProblemFileError` naming the file, the key and the reason.
+"""
+import tomllib
+from pathlib import Path
+
+import numpy as np
+
+from ..errors import DataFileError, GHVInputError, VehicleOptionError
+from ..optimal_control.problem import Objective, Phase, Problem
+from ..units import UNITS
+
+
+class ProblemFileError(DataFileError):
+    """A malformed problem file; the message names the file, the key and the reason."""
+
+
+SECTION_KEYS = {"problem", "objective", "time", "initial", "final", "bounds", "path", "guess", "parameters", "phase",
+                "ipopt"}
+PHASE_SECTIONS = ("time", "initial", "final", "bounds", "path", "guess", "parameters")
+PHASE_KEYS = {"name", "model", "transcription", "intervals", "degree", *PHASE_SECTIONS}
+PROBLEM_KEYS = {"name", "description", "model", "transcription", "intervals", "degree", "mesh_tolerance",
+                "corridor_psf", "relax_first", "propulsion"}
+
+
+def build_model(name, path="<problem>", propulsion=None, key="problem.model"):
+    """The model a problem file names (a vehicle of :mod:`ghv_casadi.vehicles`; a ``file.py:function``
+    relative to the problem file); ``propulsion``: the builder's ``propulsion`` option."""
+    from ..vehicles import build
+    where, sep, func = name.rpartition(":")
+    if sep and where.endswith(".py") and not Path(where).is_absolute():
+        name = f"{Path(path).parent / where}:{func}"
+    try:
+        return build(name, **({"propulsion": propulsion} if propulsion else {}))
+    except VehicleOptionError as exc:
+        raise ProblemFileError(path, f"problem.{exc.option}", exc.reason) from None
+    except GHVInputError as exc:
+        raise ProblemFileError(path, key, str(exc)) from None
+
+
+class _Reader:
+    """Reads one file: errors name the file, the key and the reason."""
+
+    def __init__(self, path):
+        self.path = Path(path)
+
+    def read(self):
+        try:
+            with open(self.path, "rb") as fh:
+                return tomllib.load(fh)
+        except FileNotFoundError:
+            self.fail("<file>", "file not found")
+        except tomllib.TOMLDecodeError as exc:
+            self.fail("<syntax>", str(exc))
+
+    def build(self, keys, cls, *args, **kw):
+        """``cls(*args, **kw)``: the class validates its arguments itself, and its error ``"field:
+        reason"`` is reported here at the file's key ``keys(field)``."""
+        try:
+            return cls(*args, **kw)
+        except ProblemFileError:
+            raise
+        except GHVInputError as exc:
+            field, sep, reason = str(exc).partition(": ")
+            if not sep:
+                field, reason = "", str(exc)
+            raise ProblemFileError(self.path, keys(field), reason) from None
+
+    def fail(self, key, reason):
+        raise ProblemFileError(self.path, key, reason)
+
+    def check_keys(self, table, allowed, where):
+        if not isinstance(table, dict):
+            self.fail(where, f"expected a table, got {type(table).__name__}")
+        for k in table:
+            if k not in allowed:
+                self.fail(f"{where}.{k}" if where else k, f"unknown key; valid: {', '.join(sorted(allowed))}")
+
+    def convert(self, value, unit, lib_unit, key):
+        if unit is None:
+            self.fail(key, f"missing unit (the value is in {lib_unit!r}; give unit = ...)")
+        table = UNITS.get(lib_unit, {lib_unit: 1.0})
+        if unit not in table:
+            self.fail(key, f"unit {unit!r} does not fit {lib_unit!r}; use one of {', '.join(u for u in table if u)}")
+        f = table[unit]
+        if isinstance(value, list):
+            return [self.number(v, key) * f for v in value]
+        return self.number(value, key) * f
+
+    def number(self, v, key):
+        if isinstance(v, bool) or not isinstance(v, (int, float)) or not np.isfinite(v):
+            self.fail(key, f"expected a finite number, got {v!r}")
+        return float(v)
+
+    def bound(self, entry, lib_unit, key, allow_guess=False):
+        """``{value}`` or ``{lower, upper}`` -> (lo, hi) in library units (and the guess)."""
+        allowed = {"value", "lower", "upper", "unit"} | ({"guess"} if allow_guess else set())
+        self.check_keys(entry, allowed, key)
+        unit = entry.get("unit")
+        if lib_unit == "-" and unit is None:
+            unit = "-"
+
+        def conv(k):
+            return self.convert(entry[k], unit, lib_unit, f"{key}.{k}")
+
+        if "value" in entry:
+            if "lower" in entry or "upper" in entry:
+                self.fail(key, "give value, or lower/upper, not both")
+            v = conv("value")
+            out = (v, v)
+        else:
+            if "lower" not in entry and "upper" not in entry and "guess" not in entry:
+                self.fail(key, "give value, lower or upper")
+            lo = conv("lower") if "lower" in entry else -np.inf
+            hi = conv("upper") if "upper" in entry else np.inf
+            if lo > hi:
+                self.fail(key, f"lower bound {entry['lower']} > upper bound {entry['upper']}")
+            out = (lo, hi)
+        if allow_guess:
+            return out, (conv("guess") if "guess" in entry else None)
+        return out
+
+
+PHASE_OPTIONS = ("model", "transcription", "intervals", "degree")
+
+
+def load(path, overrides=None):
+    """Read a problem file.  ``overrides``: ``{'transcription': ..., 'intervals': ...}`` (CLI options).
+
+    The file is read section by section (:func:`_problem_section`, :func:`_phase`, :func:`_objective`);
+    what the problem classes validate themselves (a transcription's name, interval counts, a bound's
+    order, signal names) is validated there once and reported here with the file and key.
+    """
+    r = _Reader(path)
+    doc = r.read()
+    r.check_keys(doc, SECTION_KEYS, "")
+    prob = _problem_section(r, doc)
+    base = {k: prob[k] for k in PHASE_OPTIONS if k in prob}
+    cli = {k: v for k, v in (overrides or {}).items() if v is not None}
+    many = "phase" in doc
+    if many:
+        for k in PHASE_SECTIONS:
+            if k in doc:
+                r.fail(k, "with [[phase]] tables, put this inside each phase")
+        if not isinstance(doc["phase"], list) or not doc["phase"]:
+            r.fail("phase", "expected one or more [[phase]] tables")
+    phase_tables = doc["phase"] if many else [{k: doc[k] for k in PHASE_SECTIONS if k in doc}]
+    models, phases = {}, []
+    for i, pt in enumerate(phase_tables):
+        pre = f"phase[{i}]." if many else ""
+        r.check_keys(pt, PHASE_KEYS, pre.rstrip("."))
+        opts = {**base, **{k: pt[k] for k in PHASE_OPTIONS if k in pt}, **cli}
+        mname = opts.get("model")
+        if mname is None:
+            r.fail(pre + "model", "missing (problem.model or the phase's model)")
+        if not isinstance(mname, str):
+            r.fail(pre + "model", f"expected a vehicle name, got {mname!r}")
+        if mname not in models:
+            key = pre + "model" if "model" in pt else "problem.model"
+            models[mname] = build_model(mname, r.path, prob.get("propulsion"), key)
+        phases.append(_phase(r, pt, models[mname], opts, pre, pt.get("name", f"phase{i}"), first=i == 0))
+    objective = _objective(r, doc, phases)
+    ipopt = doc.get("ipopt", {})
+    r.check_keys(ipopt, set(ipopt), "ipopt")
+    keys = {"relax_first": "problem.relax_first", "objective": "objective", "phases": "phase"}
+    return r.build(lambda f: keys.get(f, "problem"), Problem, prob["name"], phases, objective,
+                   prob.get("description", ""), ipopt,
+                   mesh_tolerance=prob.get("mesh_tolerance"), corridor_psf=prob.get("corridor_psf"), source=str(path),
+                   relax_first=prob.get("relax_first"))
+
+
+def _problem_section(r, doc):
+    """The ``[problem]`` table, its numbers checked and its propulsion options converted."""
+    prob = doc.get("problem")
+    if prob is None:
+        r.fail("problem", "missing")
+    r.check_keys(prob, PROBLEM_KEYS, "problem")
+    if "name" not in prob:
+        r.fail("problem.name", "missing")
+    if not isinstance(prob["name"], str):
+        r.fail("problem.name", f"expected a string, got {prob['name']!r}")
+    if "mesh_tolerance" in prob and not (r.number(prob["mesh_tolerance"], "problem.mesh_tolerance") > 0):
+        r.fail("problem.mesh_tolerance", "must be positive")
+    if "corridor_psf" in prob:
+        if not isinstance(prob["corridor_psf"], list):
+            r.fail("problem.corridor_psf", "expected a list of dynamic pressures [psf]")
+        for i, q in enumerate(prob["corridor_psf"]):
+            r.number(q, f"problem.corridor_psf[{i}]")
+    relax = prob.get("relax_first")
+    if relax is not None and (not isinstance(relax, list) or not all(isinstance(n, str) for n in relax)):
+        r.fail("problem.relax_first", "expected a list of path-constraint names, e.g. [\"Cm_cg\"]")
+    if "propulsion" in prob:
+        prob = {**prob, "propulsion": _options_table(r, prob["propulsion"], "problem.propulsion")}
+    return prob
+
+
+def _options_table(r, table, where):
+    """A table of builder options: numbers, lists of numbers (as tuples), strings, and ``{value,
+    unit}`` tables converted to the library unit of their unit (e.g. ``{ value = 450, unit = "s" }``)."""
+    r.check_keys(table, set(table), where)
+    out = {}
+    for k, v in table.items():
+        key = f"{where}.{k}"
+        if isinstance(v, dict):
+            r.check_keys(v, {"value", "unit"}, key)
+            lib = next((lib for lib, units in UNITS.items() if v.get("unit") in units), None)
+            if lib is None:
+                known = ", ".join(u for t in UNITS.values() for u in t if u)
+                r.fail(key, f"unit {v.get('unit')!r} is not known; give value and a unit ({known})")
+            out[k] = r.convert(v.get("value"), v.get("unit"), lib, key)
+        elif isinstance(v, list):
+            out[k] = tuple(r.number(x, f"{key}[{i}]") for i, x in enumerate(v))
+        elif isinstance(v, (str, bool)):
+            out[k] = v
+        else:
+            out[k] = r.number(v, key)
+    return out
+
+
+def _objective(r, doc, phases):
+    """The ``[objective]`` table: ``maximize``/``minimize`` a final state or ``final_time``, or ``integral``."""
+    obj = doc.get("objective")
+    if obj is None:
+        r.fail("objective", "missing")
+    r.check_keys(obj, {"maximize", "minimize", "integral", "sense", "phase"}, "objective")
+    if "integral" in obj:
+        return r.build(lambda f: "objective", Objective, "integral", obj["integral"], obj.get("sense", "min"))
+    if ("maximize" in obj) == ("minimize" in obj):
+        r.fail("objective", "give exactly one of maximize, minimize or integral")
+    name = obj.get("maximize", obj.get("minimize"))
+    sense = "max" if "maximize" in obj else "min"
+    if name == "final_time":
+        return Objective("final_time", "", sense)
+    ph = obj.get("phase", -1)
+    if isinstance(ph, bool) or not isinstance(ph, int) or not -len(phases) <= ph < len(phases):
+        r.fail("objective.phase", f"expected a phase index from {-len(phases)} to {len(phases) - 1}, got {ph!r}")
+    if not isinstance(name, str) or name not in phases[ph].model.states:
+        r.fail("objective", f"unknown state {name!r}; valid: {', '.join(phases[ph].model.states.names)}, final_time")
+    return Objective("final", name, sense, ph)
+
+
+def _phase(r, pt, model, opts, pre, name, first=True):
+    """One phase: its options, time, boundary conditions, bounds, path constraints, guess, parameters."""
+    t0, tf, tf_guess = _time(r, pt.get("time", {}), pre, first)
+    initial, initial_y = _named(r, pt, "initial", model, pre, model.states, model.outputs)
+    final, final_y = _named(r, pt, "final", model, pre, model.states, model.outputs)
+    sb, cb = _named(r, pt, "bounds", model, pre, model.states, model.controls)
+    path_c, _ = _named(r, pt, "path", model, pre, model.outputs)
+    guess = _guess(r, pt.get("guess", {}), model, pre)
+    if tf_guess is not None:
+        guess["final_time_s"] = tf_guess
+    params = _parameters(r, pt.get("parameters", {}), model, pre)
+    for key in ("intervals", "degree"):
+        if key in opts and (isinstance(opts[key], bool) or not isinstance(opts[key], int)):
+            r.fail(pre + key, f"must be an integer, got {opts[key]!r}")
+    return r.build(lambda field: pre + field, Phase, model, name, opts.get("intervals", 50),
+                   opts.get("transcription", "hermite_simpson"), opts.get("degree", 3), t0, tf, initial, final, sb, cb,
+                   path_c, guess, params=params, initial_outputs=initial_y, final_outputs=final_y)
+
+
+def _time(r, time, pre, first):
+    """(initial time bounds, final time bounds, final-time guess) [s].  The first phase starts at t = 0
+    unless told; a later one at a free time (linked to the end of the one before)."""
+    r.check_keys(time, {"initial", "final"}, pre + "time")
+    t0 = r.bound(time.get("initial", {"value": 0.0, "unit": "s"} if first else {"lower": 0.0, "unit": "s"}), "s",
+                 pre + "time.initial")
+    if "final" not in time:
+        return t0, (1.0, 1e5), None
+    tf, guess = r.bound(time["final"], "s", pre + "time.final", allow_guess=True)
+    return t0, tf, guess
+
+
+def _named(r, pt, section, model, pre, first, second=None):
+    """``({name: bound} of the first table, {name: bound} of the second})`` of a section whose keys
+    name signals of ``first`` (e.g. states) or ``second`` (e.g. outputs, or controls)."""
+    out, out2 = {}, {}
+    sec = pt.get(section, {})
+    if not isinstance(sec, dict):
+        r.fail(pre + section, "expected a table")
+    for key, entry in sec.items():
+        full = f"{pre}{section}.{key}"
+        if key in first:
+            out[key] = r.bound(entry, first[key].unit, full)
+        elif second is not None and key in second:
+            out2[key] = r.bound(entry, second[key].unit, full)
+        else:
+            valid = first.names + (second.names if second is not None else [])
+            kinds = " or ".join(t.kind for t in (first, second) if t is not None)
+            r.fail(full, f"{model.name} has no {kinds} {key!r}; valid: {', '.join(valid)}")
+    return out, out2
+
+
+def _guess(r, guess_t, model, pre):
+    """The ``[guess]`` table: initial and final state values, control values or ``[start, end]``."""
+    r.check_keys(guess_t, {"initial", "final", "controls"}, pre + "guess")
+    guess = {"initial": {}, "final": {}, "controls": {}}
+    for where, table in (("initial", model.states), ("final", model.states), ("controls", model.controls)):
+        entries = guess_t.get(where, {})
+        r.check_keys(entries, set(table.names), f"{pre}guess.{where}")
+        for key, entry in entries.items():
+            full = f"{pre}guess.{where}.{key}"
+            r.check_keys(entry, {"value", "unit"}, full)
+            unit = table[key].unit
+            v = r.convert(entry.get("value"), entry.get("unit", "-" if unit == "-" else None), unit, full)
+            if isinstance(v, list) and (where != "controls" or len(v) != 2):
+                r.fail(full, "expected a number" + (" or [start, end]" if where == "controls" else ""))
+            guess[where][key] = tuple(v) if isinstance(v, list) else v
+    return guess
+
+
+def _parameters(r, ptab, model, pre):
+    """Model parameters (default: the model's), each within its signal's range."""
+    params = np.array(model.default_params, dtype=float)
+    r.check_keys(ptab, set(model.params.names), pre + "parameters")
+    for key, entry in ptab.items():
+        full = f"{pre}parameters.{key}"
+        r.check_keys(entry, {"value", "unit"}, full)
+        if "value" not in entry:
+            r.fail(full, "give value")
+        sig = model.params[key]
+        v = r.convert(entry["value"], entry.get("unit"), sig.unit, full)
+        if not sig.lower <= v <= sig.upper:
+            r.fail(full, f"{v:g} {sig.unit} is outside the valid range [{sig.lower:g}, {sig.upper:g}] {sig.unit}")
+        params[model.params.index(key)] = v
+    return params
+
+
+def resolve(path):
+    """``path`` as given, or, when no such file exists, the built-in problem of that name
+    (``ocp/`` of the package, e.g. ``'shuttle_reentry.toml'``)."""
+    from ..core.data import ocp_dir
+    path = Path(path)
+    if not path.exists() and (ocp_dir() / path).is_file():
+        return ocp_dir() / path
+    return path
+
+
+def load_problem(path, overrides=None):
+    """Read a problem file (a path, or the name of a built-in one, e.g. ``'ascent.toml'``); see :func:`load`."""
+    return load(resolve(path), overrides)

@@ -1,0 +1,100 @@
+"""Text reports for people: trims, linear models, modes, trajectory solutions and their failures.
+
+The results themselves are plain data (:class:`~ghv_casadi.analysis.trim.TrimResult`,
+:class:`~ghv_casadi.analysis.linearize.LinearModel`, :class:`~ghv_casadi.optimal_control.solution.Solution`);
+every function here only formats them, with units.
+"""
+import numpy as np
+
+from ..analysis.trim import control_key
+from ..units import RAD2DEG
+
+
+def trim_report(result):
+    """A text table of a trim (states, controls, forces with units, residual, active bounds, reasons)."""
+    d = result.to_dict()
+    m = result.model
+    lines = [f"{d['vehicle']} trim ({d['mode']}): {d['status'].upper()}  [{result.solver_status}, "
+             f"{result.iterations} iterations, {1e3 * result.solve_wall_s:.1f} ms]"]
+    rows = [("Mach", d["mach"], "-"), ("altitude", d["altitude_ft"], "ft"), ("velocity", d["velocity_ft_s"], "ft/s"),
+            ("dynamic pressure", d["dynamic_pressure_psf"], "lbf/ft^2"), ("alpha", d["alpha_deg"], "deg"),
+            ("beta", d["beta_deg"], "deg"), ("theta", d["theta_deg"], "deg"), ("phi", d["phi_deg"], "deg"),
+            ("gamma", d["gamma_deg"], "deg")]
+    rows += [(s.name.replace("_", " "), d[control_key(s)], "deg" if s.unit == "rad" else s.unit) for s in m.controls]
+    rows += [("lift", d["lift_lbf"], "lbf"), ("drag", d["drag_lbf"], "lbf"), ("thrust", d["thrust_lbf"], "lbf"),
+             ("weight", d["weight_lbf"], "lbf"), ("fuel flow", d["fuel_flow_lbf_s"], "lbf/s"),
+             ("load factor", d["load_factor"], "-"), ("max residual", d["max_residual"], "(scaled)")]
+    for label, v, unit in rows:
+        if v is not None:
+            lines.append(f"  {label:<18} {v:>14.6g}  {unit}")
+    corridor = d["corridor_psf"]
+    if d["in_corridor"] is False:
+        lines.append(f"  note: dynamic pressure outside the {corridor[0]:g}-{corridor[1]:g} psf corridor")
+    if result.active_bounds:
+        lines.append("  active bounds: " + ", ".join(result.active_bounds))
+    for r in result.reasons:
+        lines.append(f"  why: {r}")
+    if "control_residuals" in m.info:
+        lines.append(f"  aero: {m.info['aero_model']}, control_residuals={m.info['control_residuals']}")
+    return "\n".join(lines)
+
+
+def modes_table(ms):
+    """A text table of modes (:class:`~ghv_casadi.analysis.modes.Mode`)."""
+    rows = [f"{'mode':<22}{'eigenvalue':>26}{'wn [rad/s]':>12}{'zeta':>9}{'tau [s]':>10}  dominant states"]
+    for m in ms:
+        lam = m.eigenvalue
+        ev = f"{lam.real:.4g} {'+' if lam.imag >= 0 else '-'} {abs(lam.imag):.4g}j" if lam.imag else f"{lam.real:.4g}"
+        rows.append(f"{m.name:<22}{ev:>26}{m.natural_frequency_rad_s:>12.4g}{m.damping_ratio:>9.3f}"
+                    f"{m.time_constant_s:>10.3g}  {', '.join(m.dominant_states)}")
+    return "\n".join(rows)
+
+
+def linear_model_report(lin, ms=None):
+    """The names and units of x, u, y, the matrices A, B, C, D and (given) the modes."""
+    lines = [f"linear model: {len(lin.state_names)} states, {len(lin.input_names)} inputs, "
+             f"{len(lin.output_names)} outputs"]
+    for label, names, units in (("x", lin.state_names, lin.state_units), ("u", lin.input_names, lin.input_units),
+                                ("y", lin.output_names, lin.output_units)):
+        lines.append(f"  {label} = [" + ", ".join(f"{n} [{u}]" for n, u in zip(names, units)) + "]")
+    with np.printoptions(precision=4, suppress=False, linewidth=160):
+        for name in ("A", "B", "C", "D"):
+            matrix = np.asarray(getattr(lin, name))
+            text = str(matrix) if matrix.size else f"(empty, {matrix.shape[0]} x {matrix.shape[1]})"
+            lines.append(f"{name} =\n{text}")
+    if ms is not None:
+        lines.append("\nmodes:\n" + modes_table(ms))
+    return "\n".join(lines)
+
+
+def ocp_failure_report(report):
+    """The text of an :class:`~ghv_casadi.optimal_control.nlp.OCPError` report."""
+    lines = [f"optimisation failed: IPOPT {report['status']} after {report['iterations']} iterations, "
+             f"max violation {report['max_violation']:.3g}"]
+    lines += [f"  violated: {v}" for v in report["violations"]]
+    lines.append(f"  active bounds ({report['active_bound_count']}): " + "; ".join(report["active_bounds"][:8]))
+    return "\n".join(lines)
+
+
+def solution_report(sol, summary=None):
+    """The text summary of a trajectory solution (objective, final time and state, fuel, phases)."""
+    summary = summary or sol.summary()
+    value, unit = sol.objective, summary["objective_unit"]
+    if unit == "rad":
+        value, unit = value * RAD2DEG, "deg"
+    o = sol.problem.objective
+    lines = [f"{sol.problem.name}: {sol.status}, objective {value:.8g} {unit} ({o.sense} {o.name or o.kind})",
+             f"  final time {sol.final_time_s:.4f} s, {sol.iterations} IPOPT iterations, {sol.nodes} nodes, "
+             f"solve {sol.solve_wall_s:.3f} s (+ {sol.build_wall_s:.3f} s to build)"]
+    m = sol.phases[-1].model
+    for name, v in sol.final_state().items():
+        s_unit = m.states[name].unit
+        lines.append(f"  {name:<12} {v * RAD2DEG if s_unit == 'rad' else v:>14.6g} "
+                     f"{'deg' if s_unit == 'rad' else s_unit}")
+    if "fuel_used_lbf" in summary:
+        lines.append(f"  fuel used {summary['fuel_used_lbf']:.6g} lbf")
+    if len(sol.phases) > 1:                   # where the phases (e.g. engine modes) hand over
+        for ph in summary["phases"]:
+            mach = f", Mach {ph['mach_start']:.4g} -> {ph['mach_end']:.4g}" if "mach_start" in ph else ""
+            lines.append(f"  phase {ph['name']}: t {ph['t0_s']:.2f} -> {ph['tf_s']:.2f} s{mach}")
+    return "\n".join(lines)

@@ -1,0 +1,336 @@
+"""Transcribe a :class:`~.problem.Problem` into one sparse NLP and solve it with IPOPT.
+
+Variables are scaled by the signal table's nominal scales and laid out by :mod:`.layout`; state
+and control bounds, fixed and bounded boundary conditions are native variable bounds; defects, path
+constraints and phase links are constraints, built by :func:`assemble` from the point values.  The
+dynamics at all points of a phase are evaluated by one ``Function.map`` call, and by default IPOPT
+gets exact derivatives assembled from per-point blocks (:mod:`.derivatives`).
+"""
+import sys
+import time
+
+import casadi as ca
+import numpy as np
+
+from ..errors import GHVInputError
+from .layout import constraint_violation, layouts
+from .solution import Solution
+
+
+class OCPError(GHVInputError):
+    """The NLP did not converge; ``report`` names the violated constraints, the active bounds and the
+    IPOPT status; ``solution`` is the last iterate (marked as not converged)."""
+
+    def __init__(self, report, solution):
+        self.report, self.solution = report, solution
+        super().__init__(f"optimisation failed ({report['status']}): " + "; ".join(report["violations"][:3]))
+
+
+class _Progress(ca.Callback):
+    """IPOPT iteration callback: a progress line on stderr."""
+
+    def __init__(self, nx, ng, lbg, ubg, stream):
+        ca.Callback.__init__(self)
+        self.nx, self.ng, self.lbg, self.ubg, self.stream = nx, ng, lbg, ubg, stream
+        self.k, self.t0 = 0, time.perf_counter()
+        self.construct("progress", {})
+
+    def get_n_in(self):
+        return ca.nlpsol_n_out()
+
+    def get_n_out(self):
+        return 1
+
+    def get_name_in(self, i):
+        return ca.nlpsol_out(i)
+
+    def get_name_out(self, i):
+        return "ret"
+
+    def get_sparsity_in(self, i):
+        n = ca.nlpsol_out(i)
+        if n == "f":
+            return ca.Sparsity.scalar()
+        if n in ("x", "lam_x"):
+            return ca.Sparsity.dense(self.nx)
+        if n in ("g", "lam_g"):
+            return ca.Sparsity.dense(self.ng)
+        return ca.Sparsity(0, 0)
+
+    def eval(self, arg):
+        g = np.asarray(arg[ca.nlpsol_out().index("g")]).ravel()
+        viol = float(constraint_violation(g, self.lbg, self.ubg).max()) if g.size else 0.0
+        f = float(arg[ca.nlpsol_out().index("f")])
+        if self.k % 5 == 0:
+            tty = getattr(self.stream, "isatty", lambda: False)()
+            print(f"{chr(13) if tty else ''}  IPOPT iteration {self.k:4d}  objective {f: .6e}  max violation "
+                  f"{viol:.2e}  ({time.perf_counter() - self.t0:.1f} s)", end="" if tty else "\n",
+                  file=self.stream, flush=True)
+        self.k += 1
+        return [0]
+
+
+def assemble(layouts, problem, w, values):
+    """The constraints g, the objective f and the bounds and labels of g of the transcribed
+    ``problem``, for the variables ``w`` (scaled, laid out as ``layouts``).
+
+    ``values`` supplies the dynamics and outputs at the points (:class:`ModelValues`: the model
+    itself; or symbols standing for them, :mod:`.derivatives`).  Returns (g, f, lbg, ubg, labels),
+    a label ``((phase, kind, name), node)`` per constraint.
+    """
+    acc = ([], [], [], [])          # g, lbg, ubg and a (phase, kind, name) label per constraint
+    J = 0.0
+    obj = problem.objective
+    for pi, lay in enumerate(layouts):
+        ph, m, t = lay.phase, lay.phase.model, lay.tr
+        sx, su = m.states.scales, m.controls.scales
+        X = ca.reshape(w[lay.ix.T.ravel()], lay.nx, lay.npts) * ca.repmat(ca.DM(sx), 1, lay.npts)
+        U = ca.reshape(w[lay.iu.T.ravel()], lay.nu, lay.nupts) * ca.repmat(ca.DM(su), 1, lay.nupts)
+        t0 = w[lay.it0] * lay.t_scale
+        tf = w[lay.itf] * lay.t_scale
+        T = tf - t0
+        F, Y = values.points(pi, lay, X[:, t.with_u.tolist()], U)
+        D = t.defects(X, F, T)
+        D = D / ca.repmat(ca.DM(np.tile(sx, D.shape[0] // lay.nx)), 1, D.shape[1])
+        _add(acc, ca.vec(D), 0.0, 0.0, (pi, "defects", None))
+        for name, (lo, hi) in ph.path.items():
+            sc = m.outputs[name].scale
+            _add(acc, Y(name).T / sc, lo / sc, hi / sc, (pi, "path", name))
+        ends = (("initial", ph.initial_outputs, 0, 0), ("final", ph.final_outputs, lay.npts - 1, lay.nupts - 1))
+        for where, names, kx, ku in ends:
+            if not names:
+                continue
+            yb = values.boundary(pi, lay, where, X[:, kx], U[:, ku])
+            for name, (lo, hi) in names.items():
+                sc = m.outputs[name].scale
+                _add(acc, yb(name) / sc, lo / sc, hi / sc, (pi, f"{where} output", name))
+        _add(acc, T / lay.t_scale, 1e-6, np.inf, (pi, "duration", None))
+        if obj.kind == "integral":
+            J = J + ca.dot(ca.DM(t.quadrature()), Y(obj.name).T) * T
+        if pi == (obj.phase % len(layouts)) and obj.kind == "final":
+            i = m.states.index(obj.name)
+            J = J + X[i, -1] / sx[i]
+        if pi > 0:   # continuity with the previous phase
+            prev = layouts[pi - 1]
+            pm = prev.phase.model
+            for i, name in enumerate(m.states.names):
+                if name in pm.states:
+                    k = pm.states.index(name)
+                    _add(acc, (w[lay.ix[i, 0]] * sx[i] - w[prev.ix[k, -1]] * pm.states.scales[k]) / sx[i],
+                         0.0, 0.0, (pi, "link", name))
+            _add(acc, t0 / lay.t_scale - w[prev.itf] * prev.t_scale / lay.t_scale, 0.0, 0.0, (pi, "link", "time"))
+    if obj.kind == "final_time":
+        J = w[layouts[-1].itf]
+    J = J if obj.sense == "min" else -J
+    g, lbg, ubg, info = acc
+    return ca.vertcat(*g), J, np.concatenate(lbg), np.concatenate(ubg), info
+
+
+def _add(acc, expr, lo, hi, info):
+    g, lbg, ubg, labels = acc
+    n = expr.shape[0]
+    g.append(expr)
+    lbg.append(np.broadcast_to(np.asarray(lo, float), (n,)).copy())
+    ubg.append(np.broadcast_to(np.asarray(hi, float), (n,)).copy())
+    labels.extend([(info, k) for k in range(n)])
+
+
+class CollocationNLP:
+    """The NLP of a problem: build once, solve (with warm starts), and read solutions back.
+
+    ``symbolic='exact'`` (default) hands IPOPT the Jacobian and Lagrangian Hessian assembled from
+    per-point blocks (:mod:`.derivatives`); ``'MX'`` keeps the dynamics as one mapped SX Function in an
+    MX graph and lets CasADi differentiate it (fast to build, ~1.5x slower per iteration); ``'SX'``
+    expands everything and builds the exact Hessian symbolically (0.67 s for the shuttle at 100
+    Hermite-Simpson intervals).
+    """
+
+    def __init__(self, problem, symbolic="exact"):
+        if symbolic not in ("exact", "MX", "SX"):
+            raise GHVInputError(f"symbolic: {symbolic!r} is not 'exact', 'MX' or 'SX'")
+        self.problem = problem
+        self.symbolic = symbolic
+        self.layouts, self.nvar = layouts(problem)
+        self._build()
+
+    # ----------------------------------------------------------------------------- NLP
+    def _build(self):
+        self.derivative_options = {}
+        if self.symbolic == "exact":
+            from .derivatives import exact_derivative_functions
+            jac_g, hess, w, g, f, self.lbg, self.ubg, self.g_info = exact_derivative_functions(self)
+            self.g, self.f = g, f
+            self.derivative_options = {"jac_g": jac_g, "hess_lag": hess}
+        else:
+            sym = ca.MX if self.symbolic == "MX" else ca.SX
+            w = sym.sym("w", self.nvar)
+            self.g, self.f, self.lbg, self.ubg, self.g_info = assemble(self.layouts, self.problem, w, ModelValues())
+        self.w = w
+        self.nlp = {"x": w, "f": self.f, "g": self.g}
+
+    def bounds(self):
+        """(lbw, ubw): the native bounds of the scaled variables (signal bounds, phase bounds, boundary
+        conditions, phase times)."""
+        lbw = np.full(self.nvar, -np.inf)
+        ubw = np.full(self.nvar, np.inf)
+        for lay in self.layouts:
+            ph, m = lay.phase, lay.phase.model
+            slo, shi = ph.bounds("states")
+            clo, chi = ph.bounds("controls")
+            sx, su = m.states.scales, m.controls.scales
+            for i in range(lay.nx):
+                lbw[lay.ix[i]], ubw[lay.ix[i]] = slo[i] / sx[i], shi[i] / sx[i]
+            for i in range(lay.nu):
+                lbw[lay.iu[i]], ubw[lay.iu[i]] = clo[i] / su[i], chi[i] / su[i]
+            for where, col in (("initial", 0), ("final", -1)):
+                for name, (lo, hi) in getattr(ph, where).items():
+                    i = m.states.index(name)
+                    k = lay.ix[i, col]
+                    lbw[k], ubw[k] = max(lbw[k], lo / sx[i]), min(ubw[k], hi / sx[i])
+            lbw[lay.it0], ubw[lay.it0] = ph.initial_time_s[0] / lay.t_scale, ph.initial_time_s[1] / lay.t_scale
+            lbw[lay.itf], ubw[lay.itf] = ph.final_time_s[0] / lay.t_scale, ph.final_time_s[1] / lay.t_scale
+        bad = np.flatnonzero(lbw > ubw + 1e-12)
+        if bad.size:
+            raise GHVInputError(f"bounds: lower > upper for variable {self._name(bad[0])}")
+        return lbw, ubw
+
+    def _name(self, k):
+        for pi, lay in enumerate(self.layouts):
+            m = lay.phase.model
+            hit = np.argwhere(lay.ix == k)
+            if hit.size:
+                return f"phase {pi} ({lay.phase.name}) state {m.states.names[hit[0][0]]} at point {hit[0][1]}"
+            hit = np.argwhere(lay.iu == k)
+            if hit.size:
+                return f"phase {pi} ({lay.phase.name}) control {m.controls.names[hit[0][0]]} at point {hit[0][1]}"
+            if k == lay.it0:
+                return f"phase {pi} ({lay.phase.name}) initial time"
+            if k == lay.itf:
+                return f"phase {pi} ({lay.phase.name}) final time"
+        return f"variable {k}"
+
+    # ----------------------------------------------------------------------------- guesses
+    def default_guess(self):
+        """Linear state histories between the initial and final guesses (or bounds), constant controls."""
+        w0 = np.zeros(self.nvar)
+        for lay in self.layouts:
+            ph, m = lay.phase, lay.phase.model
+            g = ph.guess
+            slo, shi = ph.bounds("states")
+            t_f = g.get("final_time_s", _mid(*ph.final_time_s, 1000.0))
+            t_0 = g.get("initial_time_s", _mid(*ph.initial_time_s, 0.0))
+            tau = lay.tr.tau_x
+            for i, name in enumerate(m.states.names):
+                a = g.get("initial", {}).get(name, _mid(*ph.initial.get(name, (slo[i], shi[i])), m.states[name].scale))
+                b = g.get("final", {}).get(name, _mid(*ph.final.get(name, (a, a)), a))
+                w0[lay.ix[i]] = (a + (b - a) * tau) / m.states.scales[i]
+            tu = tau[lay.tr.with_u]
+            clo, chi = ph.bounds("controls")
+            for i, name in enumerate(m.controls.names):
+                v = g.get("controls", {}).get(name, _mid(clo[i], chi[i], 0.0))
+                a, b = (v, v) if np.isscalar(v) else v
+                w0[lay.iu[i]] = (a + (b - a) * tu) / m.controls.scales[i]
+            w0[lay.it0], w0[lay.itf] = t_0 / lay.t_scale, t_f / lay.t_scale
+        return w0
+
+    def guess_from(self, solution):
+        """Initial point interpolated from an earlier (e.g. coarser) solution of the same phases."""
+        w0 = np.zeros(self.nvar)
+        for lay, ps in zip(self.layouts, solution.phases):
+            m = lay.phase.model
+            t0, tf = ps.t[0], ps.t[-1]
+            tx = t0 + (tf - t0) * lay.tr.tau_x
+            xs, us = ps.sample(tx)
+            w0[lay.ix] = (xs / m.states.scales[:, None])
+            w0[lay.iu] = (us[:, lay.tr.with_u] / m.controls.scales[:, None])
+            w0[lay.it0], w0[lay.itf] = t0 / lay.t_scale, tf / lay.t_scale
+        return w0
+
+    # ----------------------------------------------------------------------------- solving
+    def solve(self, w0=None, progress=None, max_iter=3000, tol=1e-8, lam=None):
+        """Solve; returns :class:`~.solution.Solution` or raises :class:`OCPError`."""
+        lbw, ubw = self.bounds()
+        w0 = self.default_guess() if w0 is None else w0
+        w0 = np.clip(w0, lbw, ubw)
+        opts = {"ipopt.print_level": 0, "print_time": False, "ipopt.sb": "yes", "ipopt.max_iter": max_iter,
+                "ipopt.tol": tol, "ipopt.mu_strategy": "adaptive", "ipopt.nlp_scaling_method": "gradient-based",
+                **{f"ipopt.{k}": v for k, v in self.problem.ipopt_options.items()}}
+        cb = None
+        if progress:
+            cb = _Progress(self.nvar, self.g.shape[0], self.lbg, self.ubg, sys.stderr if progress is True else progress)
+            opts["iteration_callback"] = cb
+        t0 = time.perf_counter()
+        solver = ca.nlpsol("ocp", "ipopt", self.nlp, {**opts, **self.derivative_options})
+        build = time.perf_counter() - t0
+        args = {"x0": w0, "lbx": lbw, "ubx": ubw, "lbg": self.lbg, "ubg": self.ubg}
+        if lam is not None:
+            args.update(lam_x0=lam[0], lam_g0=lam[1])
+        t1 = time.perf_counter()
+        sol = solver(**args)
+        wall = time.perf_counter() - t1
+        if cb is not None and getattr(cb.stream, "isatty", lambda: False)():
+            print(file=cb.stream)
+        stats = solver.stats()
+        w = np.asarray(sol["x"]).ravel()
+        g = np.asarray(sol["g"]).ravel()
+        result = Solution.from_vector(self.problem, self.layouts, w, constraint_violation(g, self.lbg, self.ubg),
+                                      float(sol["f"]), stats, wall, build,
+                                      (np.asarray(sol["lam_x"]).ravel(), np.asarray(sol["lam_g"]).ravel()))
+        if not result.converged:
+            raise OCPError(self.report(w, g, stats, lbw, ubw), result)
+        return result
+
+    def report(self, w, g, stats, lbw, ubw):
+        """Violated constraints (by name and node), active bounds and the IPOPT status."""
+        viol = constraint_violation(g, self.lbg, self.ubg)
+        order = np.argsort(-viol)
+        out = []
+        for k in order[:10]:
+            if viol[k] <= 1e-6:
+                break
+            (pi, kind, name), node = self.g_info[k]
+            lay = self.layouts[pi]
+            what = {"defects": "dynamics defect", "path": f"path constraint {name}", "link": f"phase link {name}",
+                    "duration": "phase duration > 0", "initial output": f"initial {name}",
+                    "final output": f"final {name}"}[kind]
+            out.append(f"phase {pi} ({lay.phase.name}): {what} at node {node}: violated by {viol[k]:.3g} (scaled)")
+        active = []
+        for k in range(self.nvar):
+            if lbw[k] < ubw[k] and (abs(w[k] - lbw[k]) < 1e-7 or abs(w[k] - ubw[k]) < 1e-7):
+                active.append(self._name(k))
+        return {"status": stats["return_status"], "iterations": int(stats["iter_count"]),
+                "max_violation": float(viol.max()) if viol.size else 0.0, "violations": out or ["none above 1e-6"],
+                "active_bounds": active[:20], "active_bound_count": len(active)}
+
+
+class ModelValues:
+    """Dynamics and outputs at the points from the model (one ``Function.map`` per phase)."""
+
+    def points(self, pi, lay, Xu, U):
+        m = lay.phase.model
+        P = ca.repmat(ca.DM(lay.phase.params), 1, lay.nupts)
+        F, Y = m.f.map(lay.nupts)(Xu, U, P)
+        return F, lambda name: Y[m.outputs.index(name), :]
+
+    def boundary(self, pi, lay, where, x, u):
+        m = lay.phase.model
+        y = m.f(x, u, ca.DM(lay.phase.params))[1]
+        return lambda name: y[m.outputs.index(name)]
+
+
+def _mid(lo, hi, default):
+    lo, hi = float(lo), float(hi)
+    if np.isfinite(lo) and np.isfinite(hi):
+        return 0.5 * (lo + hi)
+    if np.isfinite(lo):
+        return lo if default < lo else default
+    if np.isfinite(hi):
+        return hi if default > hi else default
+    return default
+
+
+def solve(problem, guess=None, progress=None, **kw):
+    """Transcribe and solve ``problem``; ``guess`` may be an earlier :class:`~.solution.Solution`."""
+    t = CollocationNLP(problem)
+    w0 = t.guess_from(guess) if guess is not None else None
+    return t.solve(w0, progress=progress, **kw)

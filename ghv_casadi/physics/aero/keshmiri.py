@@ -1,0 +1,292 @@
+"""The three-regime polynomial aerodynamic database of the winged-cone GHV as CasADi expressions.
+
+Source: Keshmiri, Colgren & Mirmirani, AIAA 2005-6257 (the database of AIAA 2006-6694 and 2006-8087), stored
+in ``models/ghv/aero_keshmiri2005.json`` with its provenance.  Build-up (NASA TM-102610 pp. 8-10,
+K05 section IV), about the moment reference centre (MRC, 124.01 ft from the nose)::
+
+    CL = CL_a + CL_da + CL_de
+    CD = CD_a + CD_da + CD_de + CD_dr
+    CY = CY_b beta + CY_da + CY_de + CY_dr
+    Cl = Cl_b beta + Cl_da + Cl_de + Cl_dr + Cl_p pb/2V + Cl_r rb/2V
+    Cm = Cm_a + Cm_da + Cm_de + Cm_dr + Cm_q qc/2V
+    Cn = Cn_b beta + Cn_da + Cn_de + Cn_dr + Cn_p pb/2V + Cn_r rb/2V
+
+with alpha and the deflections in degrees inside the fits, beta in rad (K05), da = right elevon,
+de = left elevon, dr = rudder, elevons trailing edge up positive, rudder trailing edge left
+positive (TM p. 6).  The public interface takes radians.
+
+Modelling choices (each recorded in :meth:`AeroOptions.as_dict`, and so in every result):
+
+* **Regime blend.**  K05 does not print its Mach boundaries; implementations switch at 1.25 and
+  4.0.  A switch is discontinuous (CL doubles across M = 4), so the regimes are blended with the C2
+  quintic :func:`~ghv_casadi.core.smooth.smootherstep` over two Mach windows, default 0.90-1.10 and
+  3.60-4.00, chosen from the fits themselves: the subsonic set's CD at alpha = 12 deg falls from
+  0.094 at M 1.0 to -0.078 at M 1.1, so its weight must reach zero by M 1.10, while the supersonic
+  set extrapolated down to M 0.9 stays physical (CD 0.040-0.149, CL 0.25 at 6 deg); above M 4 the
+  supersonic set extrapolates badly (CL at 6 deg rises from 0.050 at M 4.0 to 0.130 at M 4.5)
+  while the hypersonic set extrapolated down to M 3.5 stays flat (CL 0.097-0.099), so the second
+  window lies below the M = 4.0 breakpoint, where the hypersonic data begin.
+* **Validity box.**  Mach 0.3-24.2 (the NASA breakpoints), alpha -1..12 deg, each deflection
+  +-20 deg.  Policy ``'clip'`` (default): the fit arguments are clipped to the box, so the
+  coefficients are held at the boundary values outside it (and their derivative with respect to the
+  clipped argument is zero there); ``'extrapolate'``: the polynomials are evaluated anywhere.
+  :meth:`AeroModel.check_validity` refuses out-of-box numeric input (the CLI uses it).
+* **Zero-deflection residuals.**  The control-increment fits do not vanish at zero deflection (fit
+  residuals; the rudder C_m fit has Mach-only terms reaching +0.05 at M 24).  ``'remove'``
+  (default) subtracts each increment's value at zero deflection; ``'keep'`` uses the fits as
+  printed.  Evidence for the default: the TM defines control increments as the change from the
+  undeflected vehicle (so they are zero at zero deflection by construction), and with the residuals
+  kept the vehicle cannot be trimmed within +-20 deg of elevon above Mach ~ 20 (a property of the fits, tested).
+"""
+from dataclasses import asdict, dataclass
+from typing import Literal
+
+import casadi as ca
+
+from ...core.data import load_json, models_dir, require
+from ...core.smooth import smootherstep
+from ...errors import DataFileError, GHVInputError
+from ...units import RAD2DEG
+from .polynomial import Polynomial, Powers
+
+COEFFICIENTS = ("CL", "CD", "CY", "Cl", "Cm", "Cn")
+REGIMES = ("subsonic", "supersonic", "hypersonic")
+CONTROL_PARTS = ("right_elevon", "left_elevon", "rudder")
+PARTS = ("basic", "beta") + CONTROL_PARTS + ("p", "q", "r")
+#: The validity box of the fits: Mach, alpha [deg], each deflection [deg].
+MACH_RANGE = (0.3, 24.2)
+ALPHA_RANGE_DEG = (-1.0, 12.0)
+DEFLECTION_RANGE_DEG = (-20.0, 20.0)
+DEFAULT_FILE = "ghv/aero_keshmiri2005.json"
+
+
+@dataclass(frozen=True)
+class AeroOptions:
+    """Options of the polynomial aerodynamic model (see the module docstring).
+
+    Attributes
+    ----------
+    control_residuals : 'remove' or 'keep'
+        Subtract each control increment's zero-deflection value (default) or keep the fits as printed.
+    blend_sub_super : (float, float)
+        Mach window of the subsonic -> supersonic blend.
+    blend_super_hyper : (float, float)
+        Mach window of the supersonic -> hypersonic blend.
+    out_of_range : 'clip' or 'extrapolate'
+        Policy for fit arguments outside the validity box.
+    """
+
+    control_residuals: Literal["remove", "keep"] = "remove"
+    blend_sub_super: tuple = (0.90, 1.10)
+    blend_super_hyper: tuple = (3.60, 4.00)
+    out_of_range: Literal["clip", "extrapolate"] = "clip"
+
+    def __post_init__(self):
+        if self.control_residuals not in ("remove", "keep"):
+            raise GHVInputError(f"control_residuals: {self.control_residuals!r} is not 'remove' or 'keep'")
+        if self.out_of_range not in ("clip", "extrapolate"):
+            raise GHVInputError(f"out_of_range: {self.out_of_range!r} is not 'clip' or 'extrapolate'")
+        (a, b), (c, d) = self.blend_sub_super, self.blend_super_hyper
+        if not (MACH_RANGE[0] <= a < b <= c < d <= MACH_RANGE[1]):
+            raise GHVInputError(f"blend windows: need {MACH_RANGE[0]} <= {a} < {b} <= {c} < {d} <= "
+                                f"{MACH_RANGE[1]} (Mach)")
+
+    def as_dict(self):
+        d = asdict(self)
+        d["blend_sub_super"] = list(self.blend_sub_super)
+        d["blend_super_hyper"] = list(self.blend_super_hyper)
+        return d
+
+
+def _clip(x, lo, hi):
+    return ca.fmin(ca.fmax(x, lo), hi)
+
+
+class AeroModel:
+    """What every aerodynamic database of the GHV shares: options, the data file, the CasADi Function
+    of the six coefficients, the fit arguments clipped to the validity box, numeric calls, the
+    validity check and the options record.  Subclasses set ``DEFAULT_FILE``, ``FUNCTION_NAME`` and
+    ``box`` and implement :meth:`symbolic`.
+
+    Attributes
+    ----------
+    function : casadi.Function
+        ``(mach, alpha_rad, beta_rad, right_elevon_rad, left_elevon_rad, rudder_rad, p_hat, q_hat,
+        r_hat) -> (CL, CD, CY, Cl, Cm, Cn)`` with p_hat = pb/2V, q_hat = qc/2V, r_hat = rb/2V.
+    box : ((float, float), (float, float), (float, float))
+        The validity box of the data: Mach, alpha [deg], each deflection [deg].
+    """
+
+    INPUTS = ("mach", "alpha_rad", "beta_rad", "right_elevon_rad", "left_elevon_rad", "rudder_rad",
+              "p_hat", "q_hat", "r_hat")
+    DEFAULT_FILE = ""
+    FUNCTION_NAME = "ghv_aero"
+    box = (MACH_RANGE, ALPHA_RANGE_DEG, DEFLECTION_RANGE_DEG)
+
+    def _load(self, options, path):
+        """Options, path, source and name; returns the data file's document."""
+        self.options = options or AeroOptions()
+        self.path = path or (models_dir() / self.DEFAULT_FILE)
+        doc = load_json(self.path)
+        self.source = require(doc, "source", self.path, str)
+        self.name = require(doc, "name", self.path, str)
+        self._function = None
+        return doc
+
+    @property
+    def function(self):
+        """The ``casadi.Function`` of the six coefficients (built on first use)."""
+        if self._function is None:
+            sym = [ca.SX.sym(n) for n in self.INPUTS]
+            out = self.symbolic(*sym)
+            self._function = ca.Function(self.FUNCTION_NAME, sym, [out[c] for c in COEFFICIENTS], list(self.INPUTS),
+                                         list(COEFFICIENTS))
+        return self._function
+
+    def symbolic(self, mach, alpha_rad, beta_rad, right_elevon_rad, left_elevon_rad, rudder_rad,
+                 p_hat=0.0, q_hat=0.0, r_hat=0.0, breakdown=False):
+        """Coefficients as expressions ``{name: expr}``; with ``breakdown`` also ``{name: {part: expr}}``."""
+        raise NotImplementedError
+
+    def _fit_arguments(self, mach, alpha_rad, right_elevon_rad, left_elevon_rad, rudder_rad):
+        """(Mach, alpha [deg], {surface: deflection [deg]}) as the data take them, clipped to
+        :attr:`box` under the 'clip' policy."""
+        alpha = alpha_rad * RAD2DEG
+        deltas = {"right_elevon": right_elevon_rad * RAD2DEG, "left_elevon": left_elevon_rad * RAD2DEG,
+                  "rudder": rudder_rad * RAD2DEG}
+        if self.options.out_of_range == "clip":
+            (m0, m1), (a0, a1), (d0, d1) = self.box
+            mach, alpha = _clip(mach, m0, m1), _clip(alpha, a0, a1)
+            deltas = {k: _clip(v, d0, d1) for k, v in deltas.items()}
+        return mach, alpha, deltas
+
+    def __call__(self, mach, alpha_rad, beta_rad=0.0, right_elevon_rad=0.0, left_elevon_rad=0.0,
+                 rudder_rad=0.0, p_hat=0.0, q_hat=0.0, r_hat=0.0):
+        """Numeric coefficients ``{name: float}`` (no validity check; see :meth:`check_validity`)."""
+        res = self.function(mach, alpha_rad, beta_rad, right_elevon_rad, left_elevon_rad, rudder_rad,
+                            p_hat, q_hat, r_hat)
+        return {c: float(v) for c, v in zip(COEFFICIENTS, res)}
+
+    def check_validity(self, mach, alpha_deg, right_elevon_deg=0.0, left_elevon_deg=0.0, rudder_deg=0.0):
+        """Raise :class:`GHVInputError` naming the first argument outside this database's :attr:`box`."""
+        (m0, m1), (a0, a1), (d0, d1) = self.box
+        checks = [("mach", mach, (m0, m1), ""), ("alpha", alpha_deg, (a0, a1), " deg"),
+                  ("right-elevon", right_elevon_deg, (d0, d1), " deg"),
+                  ("left-elevon", left_elevon_deg, (d0, d1), " deg"),
+                  ("rudder", rudder_deg, (d0, d1), " deg")]
+        for name, value, (lo, hi), unit in checks:
+            if not (lo <= value <= hi):
+                raise GHVInputError(f"{name} = {value:g}{unit} is outside the aerodynamic data's valid "
+                                    f"range [{lo:g}, {hi:g}]{unit}")
+
+    def describe(self):
+        """The options record (name, source and every option), kept in every result."""
+        return {"aero_model": self.name, "aero_source": self.source, **self.options.as_dict()}
+
+
+class KeshmiriAero(AeroModel):
+    """Six aerodynamic coefficients of the GHV about the moment reference centre, from the three-regime
+    polynomial database of Keshmiri et al. (AIAA 2005-6257), blended in Mach.
+
+    Parameters
+    ----------
+    options : AeroOptions, optional
+    path : str or Path, optional
+        Data file (default ``models/ghv/aero_keshmiri2005.json``).
+    """
+
+    DEFAULT_FILE = DEFAULT_FILE
+    FUNCTION_NAME = "ghv_aero"
+
+    def __init__(self, options=None, path=None):
+        doc = self._load(options, path)
+        self.fits = self._parse(require(doc, "regimes", self.path, dict))
+        self._parts_fn = None
+
+    # ------------------------------------------------------------------ data
+    def _parse(self, regimes):
+        fits = {}
+        for regime in REGIMES:
+            reg = require(regimes, regime, self.path, dict)
+            fits[regime] = {}
+            for coeff in COEFFICIENTS:
+                parts = require(reg, coeff, self.path, dict)
+                fits[regime][coeff] = {}
+                for part, entry in parts.items():
+                    key = f"regimes.{regime}.{coeff}.{part}"
+                    if part not in PARTS:
+                        raise DataFileError(self.path, key, f"unknown part; valid: {', '.join(PARTS)}")
+                    if "mirror_of" in entry:
+                        src = entry["mirror_of"]
+                        if src not in parts or "terms" not in parts[src]:
+                            raise DataFileError(self.path, key + ".mirror_of", f"no polynomial {src!r} to mirror")
+                        sign = entry.get("sign")
+                        if sign not in (1, -1):
+                            raise DataFileError(self.path, key + ".sign", "must be 1 or -1")
+                        poly = Polynomial.from_data(parts[src]["terms"], self.path,
+                                                    f"regimes.{regime}.{coeff}.{src}.terms")
+                    else:
+                        terms = require(entry, "terms", self.path)
+                        sign, poly = 1, Polynomial.from_data(terms, self.path, key + ".terms")
+                    if part in CONTROL_PARTS and self.options.control_residuals == "remove":
+                        # removing the zero-deflection residual = dropping the terms free of the deflection
+                        poly = poly.without_constant_in("delta")
+                    fits[regime][coeff][part] = (sign, poly)
+                if coeff in ("CL", "CD", "Cm") and "basic" not in fits[regime][coeff]:
+                    raise DataFileError(self.path, f"regimes.{regime}.{coeff}.basic", "missing")
+        return fits
+
+    # ------------------------------------------------------------ evaluation
+    def regime_weights(self, mach):
+        """Blend weights (subsonic, supersonic, hypersonic); they sum to one."""
+        s1 = smootherstep(mach, *self.options.blend_sub_super)
+        s2 = smootherstep(mach, *self.options.blend_super_hyper)
+        return (1.0 - s1, s1 * (1.0 - s2), s2)
+
+    def regime_parts(self, regime, mach, alpha_deg, deltas_deg):
+        """Each part of each coefficient of one regime (fit arguments as given, deg)."""
+        fit = self.fits[regime]
+        base = Powers({"alpha": alpha_deg, "mach": mach})
+        cla = fit["CL"]["basic"][1](base)
+        base = base.bind(CLa=cla)
+        surface = {part: base.bind(delta=deltas_deg[part]) for part in CONTROL_PARTS}
+        out = {}
+        for coeff in COEFFICIENTS:
+            parts = {}
+            for part, (sign, poly) in fit[coeff].items():
+                if part in CONTROL_PARTS:
+                    parts[part] = sign * poly(surface[part])
+                else:
+                    parts[part] = cla if (coeff, part) == ("CL", "basic") else sign * poly(base)
+            out[coeff] = parts
+        return out
+
+    def symbolic(self, mach, alpha_rad, beta_rad, right_elevon_rad, left_elevon_rad, rudder_rad,
+                 p_hat=0.0, q_hat=0.0, r_hat=0.0, breakdown=False):
+        """Coefficients as expressions ``{name: expr}``; with ``breakdown`` also ``{name: {part: expr}}``."""
+        m, alpha_deg, deltas = self._fit_arguments(mach, alpha_rad, right_elevon_rad, left_elevon_rad, rudder_rad)
+        multipliers = {"beta": beta_rad, "p": p_hat, "q": q_hat, "r": r_hat}
+        weights = self.regime_weights(m)
+        total = dict.fromkeys(COEFFICIENTS, 0.0)
+        parts_total = {c: {} for c in COEFFICIENTS}
+        for w, regime in zip(weights, REGIMES):
+            parts = self.regime_parts(regime, m, alpha_deg, deltas)
+            for coeff, pdict in parts.items():
+                for part, value in pdict.items():
+                    contrib = w * value * multipliers.get(part, 1.0)
+                    total[coeff] = total[coeff] + contrib
+                    parts_total[coeff][part] = parts_total[coeff].get(part, 0.0) + w * value
+        return (total, parts_total) if breakdown else total
+
+    def parts_function(self):
+        """A cached ``casadi.Function`` (mach, alpha_rad, right_elevon_rad, left_elevon_rad,
+        rudder_rad) -> one output per part, named ``'<coeff>.<part>'`` (beta and rate parts are
+        the derivatives that multiply beta and the non-dimensional rates)."""
+        if self._parts_fn is None:
+            names = ("mach", "alpha_rad", "right_elevon_rad", "left_elevon_rad", "rudder_rad")
+            sym = [ca.SX.sym(n) for n in names]
+            _, parts = self.symbolic(sym[0], sym[1], 0.0, sym[2], sym[3], sym[4], breakdown=True)
+            keys = [f"{c}.{p}" for c in COEFFICIENTS for p in parts[c]]
+            outs = [ca.SX(parts[c][p]) for c in COEFFICIENTS for p in parts[c]]
+            self._parts_fn = ca.Function(self.name + "_parts", sym, outs, list(names), keys)
+        return self._parts_fn
