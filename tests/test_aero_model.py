@@ -124,6 +124,7 @@ def tables():
     return TabulatedAero(AeroOptions(control_residuals="keep"))
 
 
+@pytest.mark.slow
 def test_tables_reproduce_polynomials_at_breakpoints(tables, aero_keep):
     parts = aero_keep.parts_function()
     for (coeff, part), f in tables.interp.items():
@@ -141,6 +142,7 @@ def test_tables_reproduce_polynomials_at_breakpoints(tables, aero_keep):
                     assert got == pytest.approx(want, abs=1e-10), (coeff, part, m, a, d)
 
 
+@pytest.mark.slow
 def test_tables_file_matches_generator():
     sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tools"))
     try:
@@ -156,6 +158,7 @@ def test_tables_file_matches_generator():
             np.testing.assert_allclose(stored["tables"][coeff][part], fresh["tables"][coeff][part], atol=1e-14)
 
 
+@pytest.mark.slow
 def test_tables_close_to_polynomials_between_breakpoints(aero):
     t = TabulatedAero()
     for mach, alpha in [(6.0, 3.0), (12.0, 5.0), (18.0, 7.0)]:
@@ -164,12 +167,14 @@ def test_tables_close_to_polynomials_between_breakpoints(aero):
         assert a["Cm"] == pytest.approx(b["Cm"], abs=5e-4)
 
 
+@pytest.mark.slow
 def test_tables_are_differentiable(tables):
     f = _sym_fn(tables)
     out = f(7.0, 3 * D, 0.0, -4 * D, -4 * D, 0.0)
     assert np.all(np.isfinite(np.array(out[1])))
 
 
+@pytest.mark.slow
 def test_both_databases_share_one_interface(tables, aero):
     """The tables check validity against their own breakpoint range and break down into parts, as the
     polynomials do; the parts add up to the coefficients at zero sideslip and rates."""

@@ -17,6 +17,13 @@ def run(*args):
     return subprocess.run(cmd + list(args), capture_output=True, text=True, timeout=120)
 
 
+def run_here(capsys, *args):
+    """Run the CLI's ``main`` in this process (fast): (exit code, stdout, stderr)."""
+    code = main(list(args))
+    out = capsys.readouterr()
+    return code, out.out, out.err
+
+
 def test_aero_json_keys_and_values(aero):
     r = run("aero", "--mach", "15", "--alpha", "2", "--right-elevon", "-5", "--left-elevon", "-5", "--json")
     assert r.returncode == 0, r.stderr
@@ -30,6 +37,7 @@ def test_aero_json_keys_and_values(aero):
     assert out["inputs"]["alpha_deg"] == 2.0
 
 
+@pytest.mark.slow
 def test_aero_human_output_and_options():
     r = run("aero", "--mach", "6", "--alpha", "4", "--residuals", "keep", "--tables")
     assert r.returncode == 0, r.stderr
@@ -63,14 +71,19 @@ def test_model_command_reports_forces_and_mass_properties():
     (["model", "--mach", "5", "--alt", "65000", "--throttle", "2"], "--throttle = 2 is outside"),
     (["frobnicate"], "invalid choice"),
 ])
-def test_bad_input_exits_2_with_one_line(args, needle):
-    r = run(*args)
-    assert r.returncode == 2
-    assert r.stdout == ""
-    lines = r.stderr.strip().splitlines()
-    assert len(lines) == 1 and lines[0].startswith("ghv: error:"), r.stderr
+def test_bad_input_exits_2_with_one_line(capsys, args, needle):
+    code, out, err = run_here(capsys, *args)
+    assert code == 2
+    assert out == ""
+    lines = err.strip().splitlines()
+    assert len(lines) == 1 and lines[0].startswith("ghv: error:"), err
     assert needle in lines[0]
-    assert "Traceback" not in r.stderr
+
+
+def test_bad_input_in_a_real_process_has_no_traceback():
+    r = run("aero", "--mach", "15", "--alpha", "15")
+    assert r.returncode == 2 and r.stdout == "" and "Traceback" not in r.stderr
+    assert r.stderr.strip().splitlines() == ["ghv: error: --alpha = 15 deg is outside the valid range [-1, 12] deg"]
 
 
 def test_signals_lists_units():
@@ -129,6 +142,7 @@ def test_trim_units_on_altitude():
     assert a["alpha_deg"] == pytest.approx(b["alpha_deg"], rel=1e-6)
 
 
+@pytest.mark.slow
 def test_trim_human_table_and_modes():
     r = run("trim", "--mach", "5", "--alt", "65000", "--mode", "turn", "--bank", "30")
     assert r.returncode == 0 and "TRIMMED" in r.stdout and "deg" in r.stdout and "lbf/ft^2" in r.stdout
@@ -157,13 +171,14 @@ def test_no_trim_exits_3_and_writes_nothing(tmp_path):
     (["sweep", "--mach", "4:12:2"], "give --alt"),
     (["sweep", "--mach", "4:x", "--qbar", "1500"], "--mach: '4:x' is not a list"),
 ])
-def test_trim_bad_input(args, needle):
-    r = run(*args)
-    assert r.returncode == 2, r.stdout + r.stderr
-    lines = r.stderr.strip().splitlines()
-    assert len(lines) == 1 and needle in lines[0] and "Traceback" not in r.stderr
+def test_trim_bad_input(capsys, args, needle):
+    code, out, err = run_here(capsys, *args)
+    assert code == 2, out + err
+    lines = err.strip().splitlines()
+    assert len(lines) == 1 and needle in lines[0]
 
 
+@pytest.mark.slow
 def test_linearize_writes_mat(tmp_path):
     import scipy.io as sio
     out = tmp_path / "ghv_m5.mat"
@@ -176,6 +191,7 @@ def test_linearize_writes_mat(tmp_path):
     assert json.loads(r.stdout)["linear_model"]["state_names"][0] == "airspeed"
 
 
+@pytest.mark.slow
 def test_sweep_csv_and_plot(tmp_path):
     r = run("sweep", "--mach", "4:10:2", "--qbar", "1500,2260", "-o", str(tmp_path / "s.csv"),
             "--plot", str(tmp_path / "s.png"))
@@ -186,6 +202,7 @@ def test_sweep_csv_and_plot(tmp_path):
     assert "trim 8/8" in r.stderr
 
 
+@pytest.mark.slow
 def test_trim_on_the_spherical_earth():
     a = json.loads(run("trim", "--mach", "15", "--alt", "110000", "--json").stdout)
     b = json.loads(run("trim", "--mach", "15", "--alt", "110000", "--earth", "spherical", "--json").stdout)

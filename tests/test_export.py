@@ -52,6 +52,7 @@ def test_atomic_write_leaves_no_partial_file(lin, tmp_path):
     assert not list(tmp_path.iterdir())
 
 
+@pytest.mark.slow
 def test_python_control_loads_with_names(lin, tmp_path):
     control = pytest.importorskip("control")
     d = sio.loadmat(save_mat(lin, tmp_path / "m.mat"), simplify_cells=True)
@@ -61,6 +62,7 @@ def test_python_control_loads_with_names(lin, tmp_path):
     np.testing.assert_allclose(np.sort_complex(control.poles(sys)), np.sort_complex(lin.eigenvalues()), rtol=1e-9)
 
 
+@pytest.mark.slow
 def test_octave_loads_and_builds_ss(lin, tmp_path):
     if OCTAVE is None:
         if os.environ.get("CI"):

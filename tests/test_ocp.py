@@ -81,6 +81,7 @@ def test_heating_limit_in_the_same_format(hermite_simpson):
     assert s.final_time_s == pytest.approx(2198.67, abs=0.5)
 
 
+@pytest.mark.slow
 def test_two_linked_phases_reproduce_the_single_phase(hermite_simpson):
     p = _load(intervals=50)
     ph = p.phases[0]
@@ -94,6 +95,7 @@ def test_two_linked_phases_reproduce_the_single_phase(hermite_simpson):
     np.testing.assert_allclose(s.phases[0].x[:, -1], s.phases[1].x[:, 0], rtol=1e-8, atol=1e-8)
 
 
+@pytest.mark.slow
 def test_lagrange_objective_is_the_integral():
     """Minimum heat load (integral of the heating rate) to the same end conditions."""
     p = _load(intervals=60)
@@ -218,6 +220,7 @@ def test_mesh_tolerance_and_corridor_keys(tmp_path):
     assert rounds[-1].max_error <= 1e-3 and s.problem.corridor_psf == [500, 2260]   # survives refinement
 
 
+@pytest.mark.slow
 def test_boundary_conditions_on_outputs(hermite_simpson):
     """A final dynamic pressure instead of a final altitude: the solution meets it exactly."""
     p = _load(intervals=60)

@@ -21,7 +21,6 @@ def _blocks(lang, path):
 CONSOLE = [(p.relative_to(ROOT).as_posix(), line[2:]) for p in DOCS for b in _blocks("console", p)
            for line in b.splitlines() if line.startswith("$ ")]
 PYTHON = [(p.relative_to(ROOT).as_posix(), code) for p in DOCS for code in _blocks("python", p)]
-SLOW = ("optimize",)       # commands that solve a trajectory take seconds
 
 
 def _ghv():
@@ -50,11 +49,8 @@ def test_the_docs_link_to_files_that_exist():
             assert (page.parent / link).exists(), f"{page.name}: {link}"
 
 
-def _marks(cmd):
-    return [pytest.mark.slow] if cmd.split()[1] in SLOW else []
-
-
-@pytest.mark.parametrize("where,command", [pytest.param(w, c, marks=_marks(c), id=f"{w}: {c}") for w, c in CONSOLE])
+@pytest.mark.slow        # a process a command: about a minute for all of them
+@pytest.mark.parametrize("where,command", [pytest.param(w, c, id=f"{w}: {c}") for w, c in CONSOLE])
 def test_console_command_runs(where, command, tmp_path):
     args = shlex.split(command)
     assert args[0] == "ghv"

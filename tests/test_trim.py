@@ -166,6 +166,7 @@ def test_sweep_along_the_corridor(flat):
     assert text.splitlines()[0].startswith("mach,altitude_ft,dynamic_pressure_psf,status")
 
 
+@pytest.mark.slow
 def test_sweep_grid_reports_why(flat, tmp_path):
     res = sweep(flat, [2.0, 6.0, 10.0], altitudes_ft=[40000.0, 90000.0])
     bad = [r for r in res.rows if r["status"] != "trimmed"]

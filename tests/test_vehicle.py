@@ -142,6 +142,7 @@ def test_compiled_model_equals_vm(flat):
     np.testing.assert_allclose(fast(x, u)[1], flat(x, u)[1], rtol=1e-12, atol=1e-12)
 
 
+@pytest.mark.slow
 def test_tables_vehicle(flat):
     tab = ghv_model("flat", aero="tables")
     x, u = level_state(flat, mach=6.0), flat.control(U0)
