@@ -41,11 +41,7 @@ class GliderVehicle(ghv.Vehicle):
     ranges = {"mach": (0.05, 0.8), "altitude_ft": (0.0, 60000.0)}
 
     def __init__(self, atmosphere):
-        self.atmosphere = atmosphere
-
-    def air_data(self, altitude_ft):
-        out = self.atmosphere(altitude_ft)
-        return float(out["density"]), float(out["speed_of_sound"])
+        self.atmosphere = atmosphere          # the default air_data evaluates it
 
     def state_at(self, model, mach, altitude_ft, alpha_rad=0.0, beta_rad=0.0, weight_lbf=None):
         return model.state({"altitude": altitude_ft, "velocity": mach * self.speed_of_sound(altitude_ft),
@@ -111,11 +107,7 @@ class PlaneVehicle(ghv.Vehicle):
                      "inputs": None, "outputs": ["alpha", "load_factor"]}
 
     def __init__(self, atmosphere):
-        self.atmosphere = atmosphere
-
-    def air_data(self, altitude_ft):
-        out = self.atmosphere(altitude_ft)
-        return float(out["density"]), float(out["speed_of_sound"])
+        self.atmosphere = atmosphere          # the default air_data evaluates it
 
     def state_at(self, model, mach, altitude_ft, alpha_rad=0.0, beta_rad=0.0, weight_lbf=None):
         return SIXDOF_TEMPLATES.state_at(model, mach * self.speed_of_sound(altitude_ft), altitude_ft, alpha_rad,

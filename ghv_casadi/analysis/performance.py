@@ -19,16 +19,16 @@ import numpy as np
 from scipy.optimize import brentq
 
 from ..errors import GHVInputError
-from ..units import DEG, G0_FT_S2
+from ..units import DEG, G0_FT_S2, RAD2DEG
 
 
-def excess_thrust(model, mach, altitude_ft, weight_lbf, throttle=1.0, alpha_range_deg=(-1.0, 12.0), params=None,
+def excess_thrust(model, mach, altitude_ft, weight_lbf, throttle=1.0, alpha_range_deg=None, params=None,
                   heading_deg=90.0):
     """Net along-path force m dV/dt [lbf] in level flight (module docstring) and the alpha [deg] used.
 
     ``model``: a point-mass model (e.g. the GHV's, ``vehicles.build('ghv_point_mass')``); ``throttle``
     sets every control whose role is ``'throttle'``.  Returns ``(nan, nan)`` where no alpha in
-    ``alpha_range_deg`` keeps the path level.
+    ``alpha_range_deg`` (default: the bounds of the model's ``alpha`` control) keeps the path level.
     """
     for name in ("altitude", "velocity", "weight", "gamma", "heading"):
         model.states.index(name)
@@ -42,7 +42,7 @@ def excess_thrust(model, mach, altitude_ft, weight_lbf, throttle=1.0, alpha_rang
     def xdot(alpha_deg):
         return model.evaluate(x, model.control({"alpha": alpha_deg * DEG, **throttles}), params)["xdot"]
 
-    lo, hi = alpha_range_deg
+    lo, hi = alpha_range_deg or (model.controls["alpha"].lower * RAD2DEG, model.controls["alpha"].upper * RAD2DEG)
 
     def f(al):
         return xdot(al)["gamma"]

@@ -9,6 +9,7 @@ from dataclasses import dataclass
 import casadi as ca
 import numpy as np
 
+from ..core.model import Model
 from ..errors import GHVInputError
 
 
@@ -16,7 +17,7 @@ from ..errors import GHVInputError
 class Simulation:
     """A simulated trajectory: ``t`` [s] (N+1), ``x`` (N+1, nx), ``u`` (N, nu), ``y`` (N+1, ny)."""
 
-    model: object
+    model: Model
     t: np.ndarray
     x: np.ndarray
     u: np.ndarray

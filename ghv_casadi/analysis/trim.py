@@ -24,6 +24,7 @@ from dataclasses import dataclass, field, replace
 import casadi as ca
 import numpy as np
 
+from ..core.model import Model
 from ..errors import GHVInputError
 from ..units import DEG, RAD2DEG
 
@@ -87,7 +88,7 @@ class TrimSpec:
 class TrimResult:
     """A solved (or failed) trim.  Values in library units; ``to_dict`` gives the CLI's JSON."""
 
-    model: object
+    model: Model
     spec: TrimSpec
     success: bool
     solver_status: str

@@ -18,9 +18,11 @@ The signal tables carry the rest (a signal's ``group`` and ``role``, see
 ``Vehicle`` subclass; nothing in the generic modules changes (``ghv trim --vehicle
 my_vehicle.py:build`` loads it).
 """
+import casadi as ca
 import numpy as np
 
 from ..errors import GHVInputError
+from .cache import cached_function
 
 #: Validity ranges of the trim-mode inputs that are not the vehicle's own data (CLI units).
 DEFAULT_RANGES = {
@@ -50,6 +52,10 @@ class Vehicle:
         A dynamic-pressure corridor [lbf/ft^2] (reported by trims, drawn on plots), or None.
     default_weight_lbf : float or None
         The weight trims use unless told (None: the model has a fixed mass).
+    atmosphere : object or None
+        The atmosphere the model was built with (anything with ``symbolic(altitude_ft)`` returning
+        ``density`` and ``speed_of_sound``, as :mod:`ghv_casadi.physics.atmosphere`'s models do): the
+        default :meth:`air_data` evaluates it.
     """
 
     name = "vehicle"
@@ -58,10 +64,26 @@ class Vehicle:
     ranges = DEFAULT_RANGES
     corridor_psf = None
     default_weight_lbf = None
+    atmosphere = None
+    _air_function = None
 
     def air_data(self, altitude_ft):
-        """``(density [slug/ft^3], speed of sound [ft/s])`` at ``altitude_ft`` (numeric)."""
-        raise GHVInputError(f"vehicle {self.name!r} does not say its air data (Vehicle.air_data)")
+        """``(density [slug/ft^3], speed of sound [ft/s])`` at ``altitude_ft`` (numeric): the
+        vehicle's :attr:`atmosphere`, as one CasADi Function built on first use."""
+        if self.atmosphere is None:
+            raise GHVInputError(f"vehicle {self.name!r} does not say its air data (Vehicle.atmosphere or air_data)")
+        if self._air_function is None:
+            def make():
+                h = ca.SX.sym("altitude_ft")
+                atm = self.atmosphere.symbolic(h)
+                return ca.Function("air_data", [h], [atm["density"], atm["speed_of_sound"]])
+
+            options = getattr(self.atmosphere, "options", None)
+            # the Function is cached on disk by the atmosphere's options (building it takes ~10 ms, which
+            # the CLI's start-up would feel; loading it ~1 ms)
+            self._air_function = cached_function("air_data", options(), make) if options else make()
+        rho, a = self._air_function(altitude_ft)
+        return float(rho), float(a)
 
     def speed_of_sound(self, altitude_ft):
         """Speed of sound [ft/s] at ``altitude_ft``."""

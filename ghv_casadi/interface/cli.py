@@ -91,29 +91,33 @@ def _flag(signal):
     return "--" + signal.name.replace("_", "-")
 
 
+def _edge_units(signal):
+    """(unit at the command line, factor from the library unit, lower, upper): deg for an angle."""
+    f = RAD2DEG if signal.unit == "rad" else 1.0
+    return ("deg" if signal.unit == "rad" else signal.unit), f, signal.lower * f, signal.upper * f
+
+
 def _control_args(p, controls):
     """One flag a control (deg for an angle); not given: surfaces at 0, throttles at mid-range."""
     g = p.add_argument_group("controls of the vehicle (not given: surfaces 0, throttles at mid-range)")
     for s in controls:
-        unit = "deg" if s.unit == "rad" else s.unit
-        lo, hi = (s.lower * RAD2DEG, s.upper * RAD2DEG) if s.unit == "rad" else (s.lower, s.upper)
+        unit, _, lo, hi = _edge_units(s)
         g.add_argument(_flag(s), dest=f"control_{s.name}", type=_finite(s.name.replace("_", "-")), default=None,
                        metavar=unit.upper() if unit != "-" else "VALUE",
                        help=f"{s.description} [{unit}] ({lo:g} to {hi:g})")
 
 
-def _controls_from_args(args, model, signals):
+def _controls_from_args(args, signals):
+    """``{control: value in library units}`` from the control flags, each checked against its bounds."""
     values = {}
     for s in signals:
         v = getattr(args, f"control_{s.name}")
         if v is None:
-            v = 0.5 * (s.lower + s.upper) if s.role == "throttle" else 0.0
-            values[s.name] = v
+            values[s.name] = 0.5 * (s.lower + s.upper) if s.role == "throttle" else 0.0
             continue
-        rad = s.unit == "rad"
-        lo, hi = (s.lower * RAD2DEG, s.upper * RAD2DEG) if rad else (s.lower, s.upper)
-        _in_range(s.name.replace("_", "-"), v, lo, hi, " deg" if rad else "")
-        values[s.name] = v * DEG if rad else v
+        unit, f, lo, hi = _edge_units(s)
+        _in_range(s.name.replace("_", "-"), v, lo, hi, " deg" if unit == "deg" else "")
+        values[s.name] = v / f
     return values
 
 
@@ -124,7 +128,7 @@ def cmd_aero(args, model):
     _check(v, "mach", "mach", args.mach)
     _check(v, "alpha_deg", "alpha", args.alpha, " deg")
     _check(v, "beta_deg", "beta", args.beta, " deg")
-    surfaces = _controls_from_args(args, model, model.controls.with_role("surface"))
+    surfaces = _controls_from_args(args, model.controls.with_role("surface"))
     coef = v.aero_coefficients(args.mach, args.alpha * DEG, args.beta * DEG, surfaces)
     title, options = v.aero_description()
     inputs = {"mach": args.mach, "alpha_deg": args.alpha, "beta_deg": args.beta,
@@ -150,13 +154,12 @@ def cmd_model(args, model):
     if args.weight is not None:
         _check(v, "weight_lbf", "weight", args.weight, " lbf")
     x = model.state_at(args.mach, alt, args.alpha * DEG, args.beta * DEG, args.weight)
-    controls = _controls_from_args(args, model, model.controls)
+    from ..analysis.trim import control_key
+    controls = _controls_from_args(args, model.controls)
     y = model.evaluate(x, model.control(controls))["y"]
     weight = y.get("weight", model.states.as_dict(x).get("weight"))
     inputs = {"mach": args.mach, "altitude_ft": alt, "alpha_deg": args.alpha, "beta_deg": args.beta,
-              "weight_lbf": weight, **{(f"{k}_deg" if model.controls[k].unit == "rad" else k):
-                                       (val * RAD2DEG if model.controls[k].unit == "rad" else val)
-                                       for k, val in controls.items()}}
+              "weight_lbf": weight, **{control_key(s): controls[s.name] * _edge_units(s)[1] for s in model.controls}}
     if args.json:
         units = {s.name: s.unit for s in model.outputs}
         print(json.dumps({"inputs": inputs, "outputs": y, "units": units, "options": model.info}, indent=2))

@@ -11,13 +11,14 @@ from dataclasses import dataclass
 import numpy as np
 
 from . import transcription as tr
+from .problem import Phase
 
 
 @dataclass
 class PhaseLayout:
     """The variable indices of one phase (see the module docstring)."""
 
-    phase: object
+    phase: Phase
     tr: tr.Transcription
     nx: int
     nu: int

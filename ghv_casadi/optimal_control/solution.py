@@ -7,6 +7,7 @@ import numpy as np
 
 from ..analysis.simulate import rk4_chain
 from .layout import decode
+from .problem import Phase, Problem
 
 
 @dataclass
@@ -14,7 +15,7 @@ class PhaseSolution:
     """One phase: ``t`` [s] at the state points, ``x`` (nx x points), ``t_u`` and ``u`` at the control
     points, in library units."""
 
-    phase: object
+    phase: Phase
     transcription: object
     t: np.ndarray
     x: np.ndarray
@@ -68,7 +69,7 @@ class Solution:
     objective : float  in the objective's own units (sign as stated: a maximised value is positive)
     """
 
-    problem: object
+    problem: Problem
     phases: list
     converged: bool
     status: str

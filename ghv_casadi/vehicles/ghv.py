@@ -272,7 +272,7 @@ class GHVVehicle(Vehicle):
         self.ranges = {**DEFAULT_RANGES, "mach": MACH_RANGE, "altitude_ft": (0.0, ALT_MAX_FT),
                        "weight_lbf": WEIGHT_RANGE_LBF, "alpha_deg": ALPHA_RANGE_DEG, "beta_deg": (-10.0, 10.0),
                        "deflection_deg": DEFLECTION_RANGE_DEG}
-        self._air = None
+        self.atmosphere = comp.atmosphere
 
     @property
     def aero(self):
@@ -288,14 +288,6 @@ class GHVVehicle(Vehicle):
     def mass(self):
         """The mass properties vs weight (:class:`~ghv_casadi.physics.mass.MassModel`)."""
         return self.comp.mass
-
-    def air_data(self, altitude_ft):
-        if self._air is None:
-            h = ca.SX.sym("h")
-            atm = self.comp.atmosphere.symbolic(h)
-            self._air = ca.Function("air_data", [h], [atm["density"], atm["speed_of_sound"]])
-        rho, a = self._air(altitude_ft)
-        return float(rho), float(a)
 
     def state_at(self, model, mach, altitude_ft, alpha_rad=0.0, beta_rad=0.0, weight_lbf=None):
         weight = self.default_weight_lbf if weight_lbf is None else weight_lbf
