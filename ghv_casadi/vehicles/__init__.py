@@ -28,7 +28,8 @@ def _ghv(eom="flat", aero="polynomial", residuals="remove", propulsion=None):
     from .ghv import build
     try:
         engine = PropulsionOptions(**(propulsion or {}))
-        CombinedCycleEngine(engine)          # the engine checks its options against its data here
+        if propulsion:
+            CombinedCycleEngine(engine)      # the engine checks its options against its data here
     except (TypeError, GHVInputError) as exc:
         raise VehicleOptionError("propulsion", str(exc)) from None
     try:
