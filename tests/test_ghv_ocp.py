@@ -258,7 +258,7 @@ def test_cli_reports_fuel_and_the_mode_change_mach(tmp_path):
                        capture_output=True, text=True, timeout=600)
     assert r.returncode == 0, r.stderr
     out = json.loads(r.stdout)
-    assert out["fuel_used_lbf"] == pytest.approx(290000 - out["final_state"]["weight"])
+    assert out["fuel_used_lbf"] == pytest.approx(290000 - out["final_state"]["weight_lbf"])
     assert [p["name"] for p in out["phases"]] == ["ramjet", "rocket"]
     assert out["phases"][0]["mach_end"] == pytest.approx(4.0, abs=1e-6) == out["phases"][1]["mach_start"]
     assert out["phases"][0]["tf_s"] == pytest.approx(out["phases"][1]["t0_s"])

@@ -13,6 +13,7 @@ from dataclasses import dataclass
 import numpy as np
 import scipy.optimize as so
 
+from ..core.interrupt import check, watch
 from ..errors import GHVInputError
 from .trim import TrimProblem, control_key, make_spec
 
@@ -92,23 +93,33 @@ def sweep(model, machs, altitudes_ft=None, qbars_psf=None, mode="level", progres
         order = machs if j % 2 == 0 else machs[::-1]   # serpentine: each point next to the last one
         for m in order:
             points.append((m, line))
-    problem, rows, results = None, [], []
+    holder, rows, results = [], [], []
     last_ok = None
     t0 = time.perf_counter()
-    for k, (m, line) in enumerate(points):
-        alt = line if kind == "grid" else corridor_altitude_ft(model, m, line)
-        spec = make_spec(model, mode, m, alt, **spec_options)
-        if problem is None:
-            problem = TrimProblem(model, spec, ipopt_options={"max_iter": max_iter})
-        res = problem.solve(spec, warm=last_ok, raise_on_failure=False)
-        if not res.success and last_ok is not None:   # continuation failed: try the cold guess
-            cold = problem.solve(spec, raise_on_failure=False)
-            res = cold if cold.success else res
-        if res.success:
-            last_ok = res
-        rows.append(_row(res, m, alt, line if kind == "corridor" else dynamic_pressure_psf(model, m, alt)))
-        results.append(res)
-        if progress is not None:
-            progress(k + 1, len(points))
+    with watch():
+        for k, (m, line) in enumerate(points):
+            alt, res = _point(model, holder, m, line, kind, mode, max_iter, last_ok, spec_options)
+            if res.success:
+                last_ok = res
+            rows.append(_row(res, m, alt, line if kind == "corridor" else dynamic_pressure_psf(model, m, alt)))
+            results.append(res)
+            check(f"after {k + 1} of {len(points)} points")
+            if progress is not None:
+                progress(k + 1, len(points))
     columns = COLUMNS + [control_key(s) for s in model.controls]
     return SweepResult(rows, results, kind, time.perf_counter() - t0, columns)
+
+
+def _point(model, holder, m, line, kind, mode, max_iter, last_ok, spec_options):
+    """(altitude [ft], trim) of one point of a sweep, warm-started from ``last_ok`` (and cold if that
+    fails); ``holder`` keeps the one TrimProblem of the sweep."""
+    alt = line if kind == "grid" else corridor_altitude_ft(model, m, line)
+    spec = make_spec(model, mode, m, alt, **spec_options)
+    if not holder:
+        holder.append(TrimProblem(model, spec, ipopt_options={"max_iter": max_iter}))
+    problem = holder[0]
+    res = problem.solve(spec, warm=last_ok, raise_on_failure=False)
+    if not res.success and last_ok is not None:   # continuation failed: try the cold guess
+        cold = problem.solve(spec, raise_on_failure=False)
+        res = cold if cold.success else res
+    return alt, res

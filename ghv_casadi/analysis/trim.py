@@ -24,6 +24,7 @@ from dataclasses import dataclass, field, replace
 import casadi as ca
 import numpy as np
 
+from ..core.interrupt import check, watch
 from ..core.model import Model
 from ..errors import GHVInputError
 from ..units import DEG, RAD2DEG
@@ -210,6 +211,10 @@ def make_spec(model, mode="level", mach=None, altitude_ft=None, weight_lbf=None,
         raise GHVInputError("pullup: give the load factor")
     if mode != "climb" and gamma_rad != 0.0:
         raise GHVInputError(f"gamma: only the 'climb' mode takes a flight-path angle (mode is {mode!r})")
+    if mode != "turn" and (bank_rad is not None or turn_rate_rad_s is not None):
+        raise GHVInputError(f"bank / turn rate: only the 'turn' mode takes them (mode is {mode!r})")
+    if mode != "pullup" and load_factor is not None:
+        raise GHVInputError(f"load factor: only the 'pullup' mode takes one (mode is {mode!r})")
     speed = mach * vehicle.speed_of_sound(altitude_ft)
     fields = vehicle.trim_template(model, mode, speed, mach, altitude_ft, weight_lbf=weight_lbf, gamma_rad=gamma_rad,
                                    bank_rad=bank_rad, turn_rate_rad_s=turn_rate_rad_s, load_factor=load_factor,
@@ -376,7 +381,9 @@ class TrimProblem:
         if warm is not None and warm.lam_x is not None:
             args.update(lam_x0=warm.lam_x, lam_g0=warm.lam_g)
         t0 = time.perf_counter()
-        sol = self.solver(**args)
+        with watch():
+            sol = self.solver(**args)
+        check("during a trim")
         wall = time.perf_counter() - t0
         stats = self.solver.stats()
         z = np.asarray(sol["x"]).ravel()

@@ -11,6 +11,7 @@ written).
 import argparse
 import json
 import math
+import os
 import sys
 from pathlib import Path
 
@@ -250,8 +251,16 @@ def _output_path(value, suffixes, flag="-o/--output"):
         raise GHVInputError(f"{flag}: {value!r} must end in {' or '.join(suffixes)}")
     if path.is_dir():
         raise GHVInputError(f"{flag}: {value!r} is a folder")
-    if not path.parent.is_dir():
-        raise GHVInputError(f"{flag}: folder {str(path.parent)!r} does not exist")
+    parent = path.parent
+    for above in [parent, *parent.parents]:
+        if above.exists() and not above.is_dir():
+            raise GHVInputError(f"{flag}: {str(above)!r} is a file, not a folder")
+    if not parent.is_dir():
+        raise GHVInputError(f"{flag}: folder {str(parent)!r} does not exist")
+    if not os.access(parent, os.W_OK | os.X_OK):
+        raise GHVInputError(f"{flag}: folder {str(parent)!r} is not writable")
+    if path.exists() and not path.is_file():
+        raise GHVInputError(f"{flag}: {value!r} exists and is not a regular file")
     return path
 
 
@@ -265,7 +274,7 @@ def cmd_trim(args):
     except TrimError as exc:
         return _no_trim(args, exc)
     if out is not None:
-        write_trim(res, out)
+        _written(write_trim(res, out))
     print(json.dumps(res.to_dict(), indent=2, default=str) if args.json else trim_report(res))
     return 0
 
@@ -287,7 +296,7 @@ def cmd_linearize(args):
         return _no_trim(args, exc)
     lin = linearize(res, _names(args.states), _names(args.inputs), _names(args.outputs))
     if out is not None:
-        write_linear_model(lin, out)
+        _written(write_linear_model(lin, out))
     if args.json:
         print(json.dumps({"trim": res.to_dict(), "linear_model": linear_model_dict(lin)}, indent=2, default=str))
         return 0
@@ -299,17 +308,36 @@ def cmd_linearize(args):
     return 0
 
 
-def _range(text, name):
+#: the largest interval error (scaled) of a solution not reported as coarse, without a mesh tolerance
+COARSE_MESH_ERROR = 1e-3
+#: the largest sweep run unless told otherwise (--allow-large): points of the grid
+MAX_SWEEP_POINTS = 100_000
+
+
+def _range(text, name, limit=MAX_SWEEP_POINTS):
+    """``a,b,c`` or ``start:stop:step`` (the end point exact: the last point is ``stop`` when the steps
+    reach it within rounding), at most ``limit`` values."""
+    bad = GHVInputError(f"--{name}: {text!r} is not a list a,b,c or a range start:stop:step of finite numbers")
     try:
-        if ":" in text:
-            parts = [float(v) for v in text.split(":")]
-            if len(parts) != 3 or parts[2] <= 0 or parts[1] < parts[0]:
-                raise ValueError
-            n = int(round((parts[1] - parts[0]) / parts[2])) + 1
-            return [parts[0] + i * parts[2] for i in range(n)]
-        return [float(v) for v in text.split(",") if v.strip()]
+        parts = [float(v) for v in text.split(":" if ":" in text else ",") if v.strip() or ":" in text]
     except ValueError:
-        raise GHVInputError(f"--{name}: {text!r} is not a list a,b,c or a range start:stop:step") from None
+        raise bad from None
+    if not parts or not all(math.isfinite(v) for v in parts):
+        raise bad
+    if ":" not in text:
+        return parts
+    if len(parts) != 3 or parts[2] <= 0 or parts[1] < parts[0]:
+        raise bad
+    a, b, step = parts
+    span = (b - a) / step
+    if span + 1 > limit:
+        raise GHVInputError(f"--{name}: {text!r} has {span + 1:,.0f} values, more than the limit of {limit:,} "
+                            "(a coarser step, or --allow-large)")
+    n = int(math.floor(span + 1e-9)) + 1
+    values = [a + i * step for i in range(n)]
+    if abs(values[-1] - b) <= 1e-9 * max(1.0, abs(b)):
+        values[-1] = b
+    return values
 
 
 def cmd_sweep(args):
@@ -318,12 +346,17 @@ def cmd_sweep(args):
     from .export import sweep_csv, sweep_dict, write_sweep
     out = _output_path(args.output, (".csv", ".json"))
     plot = _output_path(args.plot, plots.FIGURE_SUFFIXES, "--plot")
-    machs = _range(args.mach, "mach")
+    limit = math.inf if args.allow_large else MAX_SWEEP_POINTS
+    machs = _range(args.mach, "mach", limit)
     if (args.alt is None) == (args.qbar is None):
         raise GHVInputError("sweep: give --alt (a Mach x altitude grid) or --qbar (constant dynamic-pressure lines)")
     alts = None if args.alt is None else [parse_length_ft(a, "--alt") for a in args.alt.split(",")] \
-        if ":" not in args.alt else _range(args.alt, "alt")
-    qbars = None if args.qbar is None else _range(args.qbar, "qbar")
+        if ":" not in args.alt else _range(args.alt, "alt", limit)
+    qbars = None if args.qbar is None else _range(args.qbar, "qbar", limit)
+    points = len(machs) * len(alts or qbars)
+    if points > limit:
+        raise GHVInputError(f"sweep: {points:,} points, more than the limit of {MAX_SWEEP_POINTS:,} "
+                            "(coarser steps, or --allow-large)")
     model = _model(args)
     for m in machs:
         _check_condition(model.vehicle, args, m, alts[0] if alts else 0.0)
@@ -344,9 +377,9 @@ def cmd_sweep(args):
     res = sweep(model, machs, altitudes_ft=alts, qbars_psf=qbars, mode=args.mode, progress=progress,
                 **_spec_options(args))
     if out is not None:
-        write_sweep(res, out)
+        _written(write_sweep(res, out))
     if plot is not None:
-        plots.save(plots.sweep_feasibility(res) if alts else plots.sweep_trim_lines(res), plot)
+        _written(plots.save(plots.sweep_feasibility(res) if alts else plots.sweep_trim_lines(res), plot))
     if args.json:
         print(json.dumps(sweep_dict(res), indent=2, default=str))
     else:
@@ -358,8 +391,9 @@ def cmd_sweep(args):
 # ----------------------------------------------------------------------------- optimize
 
 def cmd_optimize(args):
+    from ..core.interrupt import Interrupted
     from ..optimal_control.driver import run
-    from ..optimal_control.nlp import OCPError
+    from ..optimal_control.nlp import MAX_VARIABLES, OCPError, variable_count
     from . import plots, problem_file
     from .report import ocp_failure_report, solution_report
     path = problem_file.resolve(args.file)      # a built-in problem by name also works
@@ -367,29 +401,53 @@ def cmd_optimize(args):
     plot = _output_path(args.plot, plots.FIGURE_SUFFIXES, "--plot")
     if args.intervals is not None and args.intervals < 1:
         raise GHVInputError(f"--intervals: must be >= 1, got {args.intervals}")
+    if args.mesh_tolerance is not None and not (math.isfinite(args.mesh_tolerance) and args.mesh_tolerance > 0):
+        raise GHVInputError(f"--mesh-tolerance: must be a positive number, got {args.mesh_tolerance}")
     problem = problem_file.load(path, {"transcription": args.transcription, "intervals": args.intervals})
+    n = variable_count(problem)
+    if n > MAX_VARIABLES and not args.allow_large:     # before any work and any output
+        raise GHVInputError(f"--intervals: the NLP would have {n:,} variables, more than the limit of "
+                            f"{MAX_VARIABLES:,} (fewer intervals, or --allow-large)")
     progress = not args.quiet
     if progress:
         print(f"optimizing {problem.name} ({path})", file=sys.stderr)
     try:
-        result = run(problem, mesh_tolerance=args.mesh_tolerance, progress=progress)
+        result = run(problem, mesh_tolerance=args.mesh_tolerance, progress=progress, allow_large=args.allow_large)
         sol = result.solution
         if progress:
             for k, rd in enumerate(result.rounds):
                 print(f"  mesh round {k}: intervals {rd.intervals}, max error {rd.max_error:.2e}", file=sys.stderr)
     except OCPError as exc:
-        print(ocp_failure_report(exc.report))
+        if args.json:
+            print(json.dumps({**exc.report, "solver_status": exc.report["status"], "status": "not converged",
+                              "reason": f"IPOPT {exc.report['status']}"}, indent=2, default=str))
+        else:
+            print(ocp_failure_report(exc.report))
         if args.keep_last_iterate:
             _write_solution(exc.solution, out, plot)
             print("ghv: kept the last iterate, marked as not converged", file=sys.stderr)
         print(f"ghv: no solution: IPOPT {exc.report['status']}", file=sys.stderr)
         return 3
+    except Interrupted as exc:
+        if args.keep_last_iterate and exc.partial is not None:
+            _write_solution(exc.partial, out, plot)
+            _WRITTEN.clear()          # kept on purpose
+            print("ghv: kept the last iterate, marked as not converged", file=sys.stderr)
+        raise
     _write_solution(sol, out, plot)
-    summary = sol.summary()
+    summary = {**sol.summary(), "run": {"solves": result.solves, "total_iterations": result.total_iterations,
+                                        "total_solve_s": result.total_solve_s, "wall_s": result.wall_s,
+                                        "max_interval_error": result.max_error}}
+    limit = args.mesh_tolerance or problem.mesh_tolerance or COARSE_MESH_ERROR
+    if result.max_error > limit:
+        print(f"ghv: warning: the mesh is coarse: the largest interval error is {result.max_error:.2g} (scaled), above "
+              f"{limit:g}; refine it with --mesh-tolerance or more --intervals", file=sys.stderr)
     if args.json:
         print(json.dumps(summary, indent=2, default=str))
         return 0
     print(solution_report(sol, summary))
+    print(f"  in all: {result.total_iterations} IPOPT iterations in {len(result.solves)} solve(s), "
+          f"{result.total_solve_s:.3f} s solving and building, {result.wall_s:.2f} s for the run")
     for label, f in (("written", out), ("plot", plot)):
         if f:
             print(f"  {label}: {f}")
@@ -400,9 +458,9 @@ def _write_solution(sol, out, plot):
     from . import plots
     from .export import write_solution
     if out is not None:
-        write_solution(sol, out)
+        _written(write_solution(sol, out))
     if plot is not None:
-        plots.save(plots.solution(sol), plot)
+        _written(plots.save(plots.solution(sol), plot))
 
 
 # ----------------------------------------------------------------------------- the parser
@@ -459,6 +517,7 @@ def make_parser(model=None):
     _condition_args(sw, sweep=True)
     sw.add_argument("-o", "--output", help="write the table: .csv or .json")
     sw.add_argument("--plot", help="write a figure (.png): feasibility map (grid) or trim vs Mach (corridor)")
+    sw.add_argument("--allow-large", action="store_true", help="sweep more than 100,000 points")
     sw.set_defaults(func=cmd_sweep)
 
     o = sub.add_parser("optimize", help="solve a trajectory optimisation problem file (ocp/*.toml)")
@@ -468,7 +527,10 @@ def make_parser(model=None):
     o.add_argument("--transcription", choices=("trapezoidal", "hermite_simpson", "radau"), help="override the file's")
     o.add_argument("--intervals", type=int, help="override the file's number of intervals")
     o.add_argument("--mesh-tolerance", type=float, help="refine the mesh to this scaled error")
-    o.add_argument("--keep-last-iterate", action="store_true", help="on failure, still write the last iterate")
+    o.add_argument("--keep-last-iterate", action="store_true",
+                   help="on failure or Ctrl-C, still write the last iterate (marked as not converged)")
+    o.add_argument("--allow-large", action="store_true",
+                   help="build NLPs above the limit of 200,000 variables (memory and time grow with them)")
     o.add_argument("--quiet", action="store_true", help="no progress on stderr")
     o.add_argument("--json", action="store_true", help="machine-readable summary on stdout")
     o.set_defaults(func=cmd_optimize)
@@ -498,19 +560,64 @@ def _parse(argv):
     return make_parser().parse_args(argv), ()
 
 
+#: the files this run wrote (removed again when a later step fails: no partial output)
+_WRITTEN = []
+
+
+def _written(path):
+    _WRITTEN.append(Path(path))
+    return path
+
+
+def _undo_writes():
+    for path in _WRITTEN:
+        try:
+            path.unlink()
+        except OSError:
+            pass
+    _WRITTEN.clear()
+
+
+def _fail(json_mode, code, status, message, prefix="error: "):
+    """The one-line error on stderr (and, with --json, one JSON object on stdout); the exit code."""
+    _undo_writes()
+    if json_mode:
+        print(json.dumps({"status": status, "reason": message}, indent=2, default=str))
+    print(f"ghv: {prefix}{message}", file=sys.stderr)
+    return code
+
+
 def main(argv=None):
-    from ..analysis.trim import TrimError
+    """Run the command line; returns the exit code (0, 2 bad input, 3 no solution, 130 interrupted).
+
+    SIGTERM exits with 143; neither signal leaves a file behind."""
+    from ..core.interrupt import Interrupted, watch
+    argv = list(sys.argv[1:] if argv is None else argv)
+    json_mode = "--json" in argv
+    _WRITTEN.clear()
     try:
-        args, extra = _parse(argv)
-        return args.func(args, *extra) or 0
-    except TrimError as exc:   # a trim failing where a command did not expect it
-        print(f"ghv: no trim: {'; '.join(exc.result.reasons)}", file=sys.stderr)
-        return 3
+        with watch():
+            args, extra = _parse(argv)
+            code = args.func(args, *extra) or 0
+        _WRITTEN.clear()
+        return code
+    except Interrupted as exc:
+        return _fail(json_mode, 130, "interrupted", "interrupted" + (f" {exc.detail}" if exc.detail else ""), "")
+    except KeyboardInterrupt:
+        return _fail(json_mode, 130, "interrupted", "interrupted", "")
+    except SystemExit as exc:
+        _undo_writes()
+        raise exc
     except GHVInputError as exc:
-        print(f"ghv: error: {exc}", file=sys.stderr)
-        return 2
+        from ..analysis.trim import TrimError
+        if isinstance(exc, TrimError):     # a trim failing where a command did not expect it
+            return _fail(json_mode, 3, "failed", "; ".join(exc.result.reasons), "no trim: ")
+        return _fail(json_mode, 2, "error", str(exc))
     except BrokenPipeError:
         return 0
+    except OSError as exc:                 # a file that could not be written after all
+        where = f" {exc.filename}" if getattr(exc, "filename", None) else ""
+        return _fail(json_mode, 2, "error", f"cannot write{where}: {exc.strerror or exc}")
 
 
 if __name__ == "__main__":

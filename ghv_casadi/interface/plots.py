@@ -153,15 +153,17 @@ def envelope_lines(ax, corridor_psf=(), mass_flux_lbm_ft2_s=(1.0, 10.0, 100.0), 
         ax.plot(m[keep], h[keep] / 1e3, "r--", lw=0.9)
         if keep.any():
             k = np.flatnonzero(keep)[-1]
-            ax.annotate(f"q = {q:g} psf", (m[k], h[k] / 1e3), fontsize=7, color="r", ha="right", va="bottom")
+            ax.annotate(f"q = {q:g} psf", (m[k], h[k] / 1e3), fontsize=7, color="r", ha="left", va="top",
+                        xytext=(3, -2), textcoords="offset points")
     for f in mass_flux_lbm_ft2_s or ():
         m = f / G0_FT_S2 / rho / a          # rho V = f [lbm/(ft^2 s)] / g0 [slug/(ft^2 s)]
         keep = m <= mach_max
         ax.plot(m[keep], h[keep] / 1e3, ":", color="0.45", lw=0.9)
         if keep.any():
-            k = np.flatnonzero(keep)[-1]
-            ax.annotate(f"ρV = {f:g} lbm/(ft² s)", (m[k], h[k] / 1e3), fontsize=7, color="0.35", ha="right",
-                        va="bottom")
+            idx = np.flatnonzero(keep)
+            k = idx[int(0.45 * (len(idx) - 1))]        # mid-line: clear of the corridor labels at the ends
+            ax.annotate(f"ρV = {f:g} lbm/(ft² s)", (m[k], h[k] / 1e3), fontsize=7, color="0.35", ha="left",
+                        va="top", xytext=(3, -2), textcoords="offset points")
     ax.set_xlim(0, mach_max)
     ax.set_ylim(0, altitude_max_ft / 1e3)
     ax.set_xlabel("Mach")
@@ -183,7 +185,7 @@ def ascent_envelope(solutions, labels=None, corridor_psf=None, mass_flux_lbm_ft2
         recorded = first.info.get("mode_windows_mach") if first is not None else None
         windows = [tuple(v) for v in recorded.values()] if recorded else []
     plt = _plt()
-    fig, ax = plt.subplots(figsize=(7, 4.6))
+    fig, ax = plt.subplots(figsize=(8, 5.2))
     top = 0.0
     mmax = 0.0
     for j, sol in enumerate(solutions):
@@ -199,7 +201,7 @@ def ascent_envelope(solutions, labels=None, corridor_psf=None, mass_flux_lbm_ft2
     envelope_lines(ax, corridor_psf, mass_flux_lbm_ft2_s, mach_max=max(4.0, np.ceil(mmax + 1)),
                    altitude_max_ft=max(60000.0, 1.25 * top))
     ax.grid(alpha=0.3)
-    ax.legend(fontsize=7, loc="upper left")
+    ax.legend(fontsize=7, loc="upper center", bbox_to_anchor=(0.5, -0.13), ncol=2)   # below the axes: over no data
     ax.set_title("altitude vs Mach: corridor (red), constant rho V (grey), engine mode windows (shaded)", fontsize=9)
     fig.tight_layout()
     return fig
@@ -278,54 +280,87 @@ def sweep_trim_lines(result):
 
 # ----------------------------------------------------------------------------- trajectory solutions
 
+def _flat(values):
+    """Values whose spread is rounding noise (a throttle at 1 - 1e-9, a latitude of 1e-16) as the
+    constant they are, so that the axis shows that constant and no offset."""
+    v = np.asarray(values, dtype=float)
+    scale = max(1.0, float(np.nanmax(np.abs(v)))) if v.size else 1.0
+    if v.size and float(np.nanmax(v) - np.nanmin(v)) < 1e-7 * scale:
+        return np.full_like(v, round(float(np.nanmean(v)), 6) + 0.0)
+    return v
+
+
+def _plain(ax):
+    """No offset or scientific-notation multiplier on the axis' ticks."""
+    ax.ticklabel_format(axis="y", useOffset=False)
+
+
 def solution(sol, corridor_psf=None):
-    """States, controls, dynamic pressure (with the corridor) and altitude vs Mach of a trajectory
-    solution; ``corridor_psf`` defaults to the problem's."""
+    """States, controls, every path-constrained output with its limits (red dashed), dynamic pressure
+    with the corridor, and altitude vs Mach of a trajectory solution; one colour a phase, named in the
+    legend.  ``corridor_psf`` defaults to the problem's."""
     plt = _plt()
     corridor_psf = sol.problem.corridor_psf if corridor_psf is None else corridor_psf
     m = sol.phases[0].model
+    constrained = []                       # every output with a path constraint in any phase
+    for ph in sol.problem.phases:
+        constrained += [n for n in ph.path if n not in constrained]
+    outputs = constrained + (["dynamic_pressure"] if "dynamic_pressure" in m.outputs and
+                             "dynamic_pressure" not in constrained else [])
+    has_mach = "mach" in m.outputs and "altitude" in m.states
     n_s, n_c = len(m.states), len(m.controls)
-    has_q = "dynamic_pressure" in m.outputs
-    has_mach = "mach" in m.outputs
-    panels = n_s + n_c + has_q + has_mach
+    panels = n_s + n_c + len(outputs) + has_mach
     cols = 4
     rows = int(np.ceil(panels / cols))
     fig, axes = plt.subplots(rows, cols, figsize=(14, 2.8 * rows))
     axes = np.atleast_1d(axes).ravel()
     env = (0.0, 0.0)
-    for ps in sol.phases:
+    colours = plt.rcParams["axes.prop_cycle"].by_key()["color"]
+    for j, ps in enumerate(sol.phases):
+        c = colours[j % len(colours)]
         t, x, u, y = ps.dense()
         k = 0
         for table, data in ((ps.model.states, x), (ps.model.controls, u)):
-            for i, s in enumerate(table):
-                f = RAD2DEG if s.unit == "rad" else 1.0
-                axes[k].plot(t, data[i] * f, label=ps.phase.name)
-                axes[k].set_title(f"{s.name} [{'deg' if s.unit == 'rad' else s.unit}]", fontsize=9)
+            for i, sg in enumerate(table):
+                f = RAD2DEG if sg.unit == "rad" else 1.0
+                axes[k].plot(t, _flat(data[i] * f), color=c, label=ps.phase.name)
+                axes[k].set_title(f"{sg.name} [{'deg' if sg.unit == 'rad' else sg.unit}]", fontsize=9)
                 k += 1
-        if has_q:
-            axes[k].plot(t, y[ps.model.outputs.index("dynamic_pressure")])
-            axes[k].set_title("dynamic pressure [lbf/ft^2]", fontsize=9)
-            for q in corridor_psf or ():
-                axes[k].axhline(q, color="r", ls="--", lw=0.8)
+        for name in outputs:
+            sg = ps.model.outputs[name]
+            f = RAD2DEG if sg.unit == "rad" else 1.0
+            axes[k].plot(t, _flat(y[ps.model.outputs.index(name)] * f), color=c, label=ps.phase.name)
+            axes[k].set_title(f"{name} [{'deg' if sg.unit == 'rad' else sg.unit}]", fontsize=9)
+            lo, hi = ps.phase.path.get(name, (-np.inf, np.inf))
+            t_span = [t[0], t[-1]]
+            for bound in (lo, hi):
+                if np.isfinite(bound):          # this phase's limit, over this phase
+                    axes[k].plot(t_span, [bound * f] * 2, "r--", lw=0.9)
+            if name == "dynamic_pressure":
+                for q in corridor_psf or ():
+                    axes[k].axhline(q, color="r", ls=":", lw=0.8)
             k += 1
         if has_mach:
             mach, alt = y[ps.model.outputs.index("mach")], x[ps.model.states.index("altitude")]
-            axes[k].plot(mach, alt / 1e3)
+            axes[k].plot(mach, alt / 1e3, color=c, label=ps.phase.name)
             axes[k].set_title("altitude [1000 ft] vs Mach", fontsize=9)
             env = (max(env[0], mach.max()), max(env[1], alt.max()))
     if has_mach and corridor_psf:          # the corridor and the constant mass-flow lines behind the path
         envelope_lines(axes[panels - 1], corridor_psf, mach_max=np.ceil(env[0] + 0.5),
                        altitude_max_ft=min(1.2 * env[1], 280000.0))
-    for ax in axes:
+    for ax in axes[:panels]:
         ax.grid(alpha=0.3)
+        _plain(ax)
     for ax in axes[panels:]:
         ax.set_visible(False)
+    if len(sol.phases) > 1:
+        axes[0].legend(fontsize=7, title="phase", title_fontsize=7)
     value, unit = sol.objective, sol.summary()["objective_unit"]
     if unit == "rad":
         value, unit = value * RAD2DEG, "deg"
-    for ax in axes[:n_s + n_c + has_q]:
+    for ax in axes[:panels - has_mach]:
         ax.set_xlabel("t [s]", fontsize=8)
     fig.suptitle(f"{sol.problem.name}: objective {value:.6g} {unit}, t_f = {sol.final_time_s:.2f} s"
-                 f"{'' if sol.converged else ' (NOT CONVERGED)'}", fontsize=10)
+                 f"{'' if sol.converged else ' (NOT CONVERGED)'}; red dashed: path limits", fontsize=10)
     fig.tight_layout()
     return fig

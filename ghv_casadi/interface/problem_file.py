@@ -55,12 +55,17 @@ from pathlib import Path
 import numpy as np
 
 from ..errors import DataFileError, GHVInputError, VehicleOptionError
+from ..optimal_control.nlp import check_ipopt_options
 from ..optimal_control.problem import Objective, Phase, Problem
 from ..units import UNITS
 
 
 class ProblemFileError(DataFileError):
     """A malformed problem file; the message names the file, the key and the reason."""
+
+
+#: the largest problem file read (the shipped ones are under 5 kB)
+MAX_FILE_BYTES = 1_000_000
 
 
 SECTION_KEYS = {"problem", "objective", "time", "initial", "final", "bounds", "path", "guess", "parameters", "phase",
@@ -93,11 +98,23 @@ class _Reader:
         self.path = Path(path)
 
     def read(self):
-        try:
-            with open(self.path, "rb") as fh:
-                return tomllib.load(fh)
-        except FileNotFoundError:
+        """The TOML document: a regular UTF-8 text file of at most :data:`MAX_FILE_BYTES`."""
+        if not self.path.exists():
             self.fail("<file>", "file not found")
+        if not self.path.is_file():
+            self.fail("<file>", "not a regular file (a problem file is a TOML text file)")
+        size = self.path.stat().st_size
+        if size > MAX_FILE_BYTES:
+            self.fail("<file>", f"{size:,} bytes: larger than a problem file can be ({MAX_FILE_BYTES:,} bytes)")
+        raw = self.path.read_bytes()
+        try:
+            text = raw.decode("utf-8")
+        except UnicodeDecodeError as exc:
+            self.fail("<file>", f"not UTF-8 text (byte {exc.start}); TOML files are UTF-8")
+        if "\x00" in text:
+            self.fail("<file>", "binary data (a NUL byte); TOML files are text")
+        try:
+            return tomllib.loads(text)
         except tomllib.TOMLDecodeError as exc:
             self.fail("<syntax>", str(exc))
 
@@ -124,7 +141,9 @@ class _Reader:
             if k not in allowed:
                 self.fail(f"{where}.{k}" if where else k, f"unknown key; valid: {', '.join(sorted(allowed))}")
 
-    def convert(self, value, unit, lib_unit, key):
+    def convert(self, value, unit, lib_unit, key, allow_list=False):
+        if unit is not None and not isinstance(unit, str):
+            self.fail(key, f"unit: expected a string, got {unit!r}")
         if unit is None:
             self.fail(key, f"missing unit (the value is in {lib_unit!r}; give unit = ...)")
         table = UNITS.get(lib_unit, {lib_unit: 1.0})
@@ -132,6 +151,8 @@ class _Reader:
             self.fail(key, f"unit {unit!r} does not fit {lib_unit!r}; use one of {', '.join(u for u in table if u)}")
         f = table[unit]
         if isinstance(value, list):
+            if not allow_list:
+                self.fail(key, f"expected a number, got a list {value!r}")
             return [self.number(v, key) * f for v in value]
         return self.number(value, key) * f
 
@@ -210,6 +231,7 @@ def load(path, overrides=None):
     objective = _objective(r, doc, phases)
     ipopt = doc.get("ipopt", {})
     r.check_keys(ipopt, set(ipopt), "ipopt")
+    r.build(lambda f: f"ipopt.{f}", check_ipopt_options, ipopt)
     keys = {"relax_first": "problem.relax_first", "objective": "objective", "phases": "phase"}
     return r.build(lambda f: keys.get(f, "problem"), Problem, prob["name"], phases, objective,
                    prob.get("description", ""), ipopt,
@@ -255,7 +277,7 @@ def _options_table(r, table, where):
             if lib is None:
                 known = ", ".join(u for t in UNITS.values() for u in t if u)
                 r.fail(key, f"unit {v.get('unit')!r} is not known; give value and a unit ({known})")
-            out[k] = r.convert(v.get("value"), v.get("unit"), lib, key)
+            out[k] = r.convert(v.get("value"), v.get("unit"), lib, key, allow_list=True)
         elif isinstance(v, list):
             out[k] = tuple(r.number(x, f"{key}[{i}]") for i, x in enumerate(v))
         elif isinstance(v, (str, bool)):
@@ -301,9 +323,15 @@ def _phase(r, pt, model, opts, pre, name, first=True):
     for key in ("intervals", "degree"):
         if key in opts and (isinstance(opts[key], bool) or not isinstance(opts[key], int)):
             r.fail(pre + key, f"must be an integer, got {opts[key]!r}")
-    return r.build(lambda field: pre + field, Phase, model, name, opts.get("intervals", 50),
-                   opts.get("transcription", "hermite_simpson"), opts.get("degree", 3), t0, tf, initial, final, sb, cb,
-                   path_c, guess, params=params, initial_outputs=initial_y, final_outputs=final_y)
+    file_keys = {"final_time_s": "time.final", "initial_time_s": "time.initial", "state_bounds": "bounds",
+                 "control_bounds": "bounds", "initial_outputs": "initial", "final_outputs": "final"}
+
+    def key(field):
+        return pre + file_keys.get(field.split(".")[0], field)
+
+    return r.build(key, Phase, model, name, opts.get("intervals", 50), opts.get("transcription", "hermite_simpson"),
+                   opts.get("degree", 3), t0, tf, initial, final, sb, cb, path_c, guess, params=params,
+                   initial_outputs=initial_y, final_outputs=final_y)
 
 
 def _time(r, time, pre, first):
@@ -349,9 +377,10 @@ def _guess(r, guess_t, model, pre):
             full = f"{pre}guess.{where}.{key}"
             r.check_keys(entry, {"value", "unit"}, full)
             unit = table[key].unit
-            v = r.convert(entry.get("value"), entry.get("unit", "-" if unit == "-" else None), unit, full)
-            if isinstance(v, list) and (where != "controls" or len(v) != 2):
-                r.fail(full, "expected a number" + (" or [start, end]" if where == "controls" else ""))
+            v = r.convert(entry.get("value"), entry.get("unit", "-" if unit == "-" else None), unit, full,
+                          allow_list=where == "controls")
+            if isinstance(v, list) and len(v) != 2:
+                r.fail(full, "expected a number or [start, end]")
             guess[where][key] = tuple(v) if isinstance(v, list) else v
     return guess
 

@@ -84,8 +84,8 @@ def solution_report(sol, summary=None):
         value, unit = value * RAD2DEG, "deg"
     o = sol.problem.objective
     lines = [f"{sol.problem.name}: {sol.status}, objective {value:.8g} {unit} ({o.sense} {o.name or o.kind})",
-             f"  final time {sol.final_time_s:.4f} s, {sol.iterations} IPOPT iterations, {sol.nodes} nodes, "
-             f"solve {sol.solve_wall_s:.3f} s (+ {sol.build_wall_s:.3f} s to build)"]
+             f"  final time {sol.final_time_s:.4f} s, {sol.nodes} nodes; the last solve: {sol.iterations} IPOPT "
+             f"iterations, {sol.solve_wall_s:.3f} s (+ {sol.build_wall_s:.3f} s to build)"]
     m = sol.phases[-1].model
     for name, v in sol.final_state().items():
         s_unit = m.states[name].unit

@@ -36,24 +36,31 @@ def interval_errors(phase_solution, substeps=8):
 
 @dataclass
 class RefinementRound:
+    """One round: the intervals of each phase, the largest interval error, the objective reached and
+    the solve that reached it (``{'stage', 'intervals', 'iterations', 'solve_wall_s', 'build_wall_s'}``)."""
+
     intervals: list
     max_error: float
     objective: float
     iterations: int
+    solve: dict = None
 
 
-def refine(problem, solution=None, tol=1e-6, max_rounds=6, max_intervals=2000, progress=None, **solve_kw):
+def refine(problem, solution=None, tol=1e-6, max_rounds=6, max_intervals=2000, progress=None, allow_large=False,
+           **solve_kw):
     """Solve ``problem`` and refine its mesh until every interval's error is below ``tol``.
 
     Returns (solution, rounds); the solution's problem carries the refined meshes.
     """
     rounds = []
     if solution is None:
-        solution = CollocationNLP(problem).solve(progress=progress, **solve_kw)
-    for _ in range(max_rounds):
+        solution = CollocationNLP(problem, allow_large=allow_large).solve(progress=progress, **solve_kw)
+    for k in range(max_rounds):
         errs = [interval_errors(ps) for ps in solution.phases]
         worst = max(float(e.max()) for e in errs)
-        rounds.append(RefinementRound([len(e) for e in errs], worst, solution.objective, solution.iterations))
+        record = {"stage": f"mesh round {k}", "intervals": [len(e) for e in errs], "iterations": solution.iterations,
+                  "solve_wall_s": solution.solve_wall_s, "build_wall_s": solution.build_wall_s}
+        rounds.append(RefinementRound([len(e) for e in errs], worst, solution.objective, solution.iterations, record))
         if worst <= tol:
             break
         phases = []
@@ -70,6 +77,6 @@ def refine(problem, solution=None, tol=1e-6, max_rounds=6, max_intervals=2000, p
         if all(len(p.mesh) == len(q.mesh) for p, q in zip(phases, problem.phases)):
             break
         problem = replace(problem, phases=phases)
-        tx = CollocationNLP(problem)
+        tx = CollocationNLP(problem, allow_large=allow_large)
         solution = tx.solve(tx.guess_from(solution), progress=progress, **solve_kw)
     return solution, rounds

@@ -12,6 +12,7 @@ import time
 import casadi as ca
 import numpy as np
 
+from ..core.interrupt import check, watch
 from ..errors import GHVInputError
 from .layout import constraint_violation, layouts
 from .solution import Solution
@@ -135,19 +136,57 @@ def _add(acc, expr, lo, hi, info):
     labels.extend([(info, k) for k in range(n)])
 
 
+#: the largest NLP built unless told otherwise (``allow_large``): variables (states and controls at
+#: every point); the GHV ascent on 400 nodes has 4,400 and solves in seconds
+MAX_VARIABLES = 200_000
+
+
+def variable_count(problem):
+    """The number of NLP variables ``problem`` will have, computed without building anything."""
+    n = 0
+    for ph in problem.phases:
+        k = int(ph.intervals)
+        points = {"trapezoidal": k + 1, "hermite_simpson": 2 * k + 1}.get(ph.transcription, k * int(ph.degree) + 1)
+        n += (len(ph.model.states) + len(ph.model.controls)) * points + 2
+    return n
+
+
+def check_ipopt_options(options):
+    """Refuse unknown IPOPT options and values of the wrong type, by name: ``GHVInputError("name: reason")``."""
+    x = ca.SX.sym("x")
+    for name, value in options.items():
+        if isinstance(value, bool) or not isinstance(value, (int, float, str)):
+            raise GHVInputError(f"{name}: expected a number or a string, got {value!r}")
+        try:
+            ca.nlpsol("check", "ipopt", {"x": x, "f": x * x}, {"ipopt.print_level": 0, "print_time": False,
+                                                                "ipopt.sb": "yes", f"ipopt.{name}": value})
+        except RuntimeError as exc:
+            text = str(exc)
+            if "No such IPOPT option" in text:
+                raise GHVInputError(f"{name}: no such IPOPT option") from None
+            if "type mismatch" in text:
+                want = "an integer" if "is_int" in text else "a number" if "is_double" in text else "a string"
+                raise GHVInputError(f"{name}: IPOPT wants {want}, got {value!r}") from None
+            raise GHVInputError(f"{name}: refused by IPOPT ({text.splitlines()[-1][:120]})") from None
+
+
 class CollocationNLP:
     """The NLP of a problem: build once, solve (with warm starts), and read solutions back.
 
-    ``symbolic='exact'`` (default) hands IPOPT the Jacobian and Lagrangian Hessian assembled from
-    per-point blocks (:mod:`.derivatives`); ``'MX'`` keeps the dynamics as one mapped SX Function in an
-    MX graph and lets CasADi differentiate it (fast to build, ~1.5x slower per iteration); ``'SX'``
-    expands everything and builds the exact Hessian symbolically (0.67 s for the shuttle at 100
-    Hermite-Simpson intervals).
+    ``allow_large`` lifts the :data:`MAX_VARIABLES` limit. ``symbolic='exact'`` (default) hands
+    IPOPT the Jacobian and Lagrangian Hessian assembled from per-point blocks (:mod:`.derivatives`);
+    ``'MX'`` keeps the dynamics as one mapped SX Function in an MX graph and lets CasADi
+    differentiate it (fast to build, ~1.5x slower per iteration); ``'SX'`` expands everything and
+    builds the exact Hessian symbolically (0.67 s for the shuttle at 100 Hermite-Simpson intervals).
     """
 
-    def __init__(self, problem, symbolic="exact"):
+    def __init__(self, problem, symbolic="exact", allow_large=False):
         if symbolic not in ("exact", "MX", "SX"):
             raise GHVInputError(f"symbolic: {symbolic!r} is not 'exact', 'MX' or 'SX'")
+        n = variable_count(problem)
+        if n > MAX_VARIABLES and not allow_large:
+            raise GHVInputError(f"intervals: the NLP would have {n:,} variables, more than the limit of "
+                                f"{MAX_VARIABLES:,} (fewer intervals, or allow_large / --allow-large)")
         self.problem = problem
         self.symbolic = symbolic
         self.layouts, self.nvar = layouts(problem)
@@ -266,7 +305,8 @@ class CollocationNLP:
         if lam is not None:
             args.update(lam_x0=lam[0], lam_g0=lam[1])
         t1 = time.perf_counter()
-        sol = solver(**args)
+        with watch():
+            sol = solver(**args)
         wall = time.perf_counter() - t1
         if cb is not None and getattr(cb.stream, "isatty", lambda: False)():
             print(file=cb.stream)
@@ -276,6 +316,7 @@ class CollocationNLP:
         result = Solution.from_vector(self.problem, self.layouts, w, constraint_violation(g, self.lbg, self.ubg),
                                       float(sol["f"]), stats, wall, build,
                                       (np.asarray(sol["lam_x"]).ravel(), np.asarray(sol["lam_g"]).ravel()))
+        check(f"at IPOPT iteration {result.iterations}", partial=result)     # Ctrl-C is not "infeasible"
         if not result.converged:
             raise OCPError(self.report(w, g, stats, lbw, ubw), result)
         return result

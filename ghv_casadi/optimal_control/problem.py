@@ -84,6 +84,11 @@ class Phase:
         for name, (lo, hi) in (("initial_time_s", self.initial_time_s), ("final_time_s", self.final_time_s)):
             if lo > hi:
                 raise GHVInputError(f"{name}: lower bound {lo:g} > upper bound {hi:g} (phase {self.name})")
+        if self.final_time_s[1] <= 0 or self.final_time_s[1] <= self.initial_time_s[0]:
+            raise GHVInputError(f"final_time_s: the phase would end (at most {self.final_time_s[1]:g} s) before it "
+                                f"starts (at least {self.initial_time_s[0]:g} s) (phase {self.name})")
+        if self.initial_time_s[1] < 0:
+            raise GHVInputError(f"initial_time_s: a phase cannot start before t = 0 (phase {self.name})")
         if self.mesh is None:
             self.mesh = np.linspace(0.0, 1.0, int(self.intervals) + 1)
         self.mesh = np.asarray(self.mesh, dtype=float)

@@ -10,6 +10,19 @@ from .layout import decode
 from .problem import Phase, Problem
 
 
+def with_units(table, values):
+    """``{name_unit: value}`` with angles in deg (``latitude_deg``, ``altitude_ft``, ``weight_lbf``)."""
+    out = {}
+    for name, v in values.items():
+        unit = table[name].unit
+        if unit == "rad":
+            out[f"{name}_deg"] = float(np.degrees(v))
+        else:
+            suffix = unit.replace("/", "_").replace("^", "").replace(" ", "_").replace("(", "").replace(")", "")
+            out[f"{name}_{suffix}" if unit != "-" else name] = float(v)
+    return out
+
+
 @dataclass
 class PhaseSolution:
     """One phase: ``t`` [s] at the state points, ``x`` (nx x points), ``t_u`` and ``u`` at the control
@@ -114,7 +127,8 @@ class Solution:
         return {"problem": self.problem.name, "status": "converged" if self.converged else "not converged",
                 "solver_status": self.status, "objective": self.objective, "objective_unit": unit,
                 "objective_spec": vars(self.problem.objective), "final_time_s": self.final_time_s,
-                "final_state": self.final_state(), "iterations": self.iterations, "nodes": self.nodes,
+                "final_state": with_units(self.phases[-1].model.states, self.final_state()),
+                "iterations": self.iterations, "nodes": self.nodes,
                 "solve_wall_s": self.solve_wall_s, "build_wall_s": self.build_wall_s,
                 "max_violation": self.max_violation, **self._fuel(),
                 "phases": [self._phase_summary(ps) for ps in self.phases]}
@@ -124,7 +138,8 @@ class Solution:
         ends = ps.end_outputs()
         return {"name": ps.phase.name, "transcription": ps.phase.transcription, "intervals": ps.phase.intervals,
                 "t0_s": float(ps.t[0]), "tf_s": float(ps.t[-1]), **{f"{k}_start": v[0] for k, v in ends.items()},
-                **{f"{k}_end": v[1] for k, v in ends.items()}, "final_state": ps.final_state()}
+                **{f"{k}_end": v[1] for k, v in ends.items()},
+                "final_state": with_units(ps.model.states, ps.final_state())}
 
     def _fuel(self):
         """``{'fuel_used_lbf': ...}`` where the model carries weight as a state (else empty)."""

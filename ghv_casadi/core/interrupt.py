@@ -1,0 +1,58 @@
+"""Ctrl-C (SIGINT) and SIGTERM during long work: stop promptly, say so, never report "infeasible".
+
+IPOPT runs inside CasADi: a ``KeyboardInterrupt`` raised there is caught by CasADi and turned into
+the solver status ``NonIpopt_Exception_Thrown``, and a sweep's next point would then run on.
+:func:`watch` records the signal in a flag (and still raises in Python code), so that after a
+solver returns, :func:`check` re-raises it as :class:`Interrupted` (SIGINT) or ``SystemExit(143)``
+(SIGTERM).  It only installs handlers in the main thread and restores the previous ones.
+"""
+import signal
+import threading
+from contextlib import contextmanager
+
+_state = {"signal": None, "depth": 0}
+
+
+class Interrupted(KeyboardInterrupt):
+    """The user interrupted the work (Ctrl-C); ``detail`` says where (e.g. the IPOPT iteration
+    reached), ``partial`` holds what was reached (e.g. the last iterate), if anything."""
+
+    def __init__(self, detail="", partial=None):
+        self.detail, self.partial = detail, partial
+        super().__init__(detail)
+
+
+def _handler(signum, frame):
+    _state["signal"] = signum
+    if signum == signal.SIGTERM:
+        raise SystemExit(143)
+    raise Interrupted()
+
+
+@contextmanager
+def watch():
+    """Record SIGINT and SIGTERM while the block runs (nested uses share one handler)."""
+    main = threading.current_thread() is threading.main_thread()
+    previous = {}
+    if main and _state["depth"] == 0:
+        _state["signal"] = None
+        for sig in (signal.SIGINT, signal.SIGTERM):
+            previous[sig] = signal.signal(sig, _handler)
+    _state["depth"] += 1
+    try:
+        yield
+    finally:
+        _state["depth"] -= 1
+        for sig, h in previous.items():
+            signal.signal(sig, h)
+
+
+def check(detail="", partial=None):
+    """Re-raise a signal that arrived while a solver ran (and was swallowed by it)."""
+    sig = _state["signal"]
+    if sig is None:
+        return
+    _state["signal"] = None
+    if sig == signal.SIGTERM:
+        raise SystemExit(143)
+    raise Interrupted(detail, partial)
