@@ -10,6 +10,8 @@ import sys
 import time
 from pathlib import Path
 
+import hypothesis
+import hypothesis.strategies
 import numpy as np
 import pytest
 
@@ -252,7 +254,6 @@ def test_the_library_refuses_nan_with_its_own_error():
 
 # ------------------------------------------------------------------------------------ property tests
 
-hypothesis = pytest.importorskip("hypothesis")
 st = hypothesis.strategies
 
 
