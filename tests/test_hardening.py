@@ -112,7 +112,8 @@ CLI_CASES = [
     (["optimize", "utf16.toml"], "not UTF-8 text"),
     (["optimize", "latin1.toml"], "not UTF-8 text"),
     (["optimize", "ok.toml", "--intervals", "0"], "--intervals: must be >= 1"),
-    (["optimize", "ok.toml", "--intervals", "10000000"],
+    (["optimize", "ok.toml", "--intervals", "10000000"], "more than the limit of 1,000,000 a phase"),
+    (["optimize", "ok.toml", "--intervals", "100000"],
      "more than the limit of 200,000 (fewer intervals, or --allow-large)"),
     (["optimize", "ok.toml", "--intervals", "many"], "invalid int value"),
     (["optimize", "ok.toml", "--mesh-tolerance", "-1"], "--mesh-tolerance: must be a positive number"),
@@ -389,3 +390,11 @@ def test_multi_phase_figure_has_a_phase_legend_and_no_offset_noise():
     ax = env.axes[0]
     box = ax.get_legend().get_window_extent()
     assert box.y1 <= ax.get_window_extent().y0            # the legend hides no data: it is below the axes
+    panel = _axes(fig, "altitude [1000 ft] vs Mach")
+    labels = [t.get_window_extent() for t in ax.texts] + [t.get_window_extent() for t in panel.texts]
+    assert len(labels) >= 8
+    for group in (ax.texts, panel.texts):                 # the line labels do not overlap each other
+        boxes = [t.get_window_extent() for t in group]
+        for i, a in enumerate(boxes):
+            for b in boxes[i + 1:]:
+                assert not a.overlaps(b), (a, b)

@@ -13,7 +13,7 @@ from dataclasses import dataclass
 import numpy as np
 import scipy.optimize as so
 
-from ..core.interrupt import check, watch
+from ..core.interrupt import Interrupted, check, watch
 from ..errors import GHVInputError
 from .trim import TrimProblem, control_key, make_spec
 
@@ -98,7 +98,10 @@ def sweep(model, machs, altitudes_ft=None, qbars_psf=None, mode="level", progres
     t0 = time.perf_counter()
     with watch():
         for k, (m, line) in enumerate(points):
-            alt, res = _point(model, holder, m, line, kind, mode, max_iter, last_ok, spec_options)
+            try:
+                alt, res = _point(model, holder, m, line, kind, mode, max_iter, last_ok, spec_options)
+            except Interrupted:
+                raise Interrupted(f"after {k} of {len(points)} points") from None
             if res.success:
                 last_ok = res
             rows.append(_row(res, m, alt, line if kind == "corridor" else dynamic_pressure_psf(model, m, alt)))

@@ -12,6 +12,9 @@ from ..core.model import Model
 from ..errors import GHVInputError
 from .transcription import TRANSCRIPTIONS
 
+#: the most mesh intervals a phase may have (the NLP's own size limit usually binds first)
+MAX_INTERVALS = 1_000_000
+
 
 @dataclass
 class Phase:
@@ -68,6 +71,8 @@ class Phase:
             raise GHVInputError(f"transcription: {self.transcription!r} is not one of {', '.join(TRANSCRIPTIONS)}")
         if int(self.intervals) < 1:
             raise GHVInputError(f"intervals: must be >= 1, got {self.intervals}")
+        if int(self.intervals) > MAX_INTERVALS:
+            raise GHVInputError(f"intervals: {self.intervals:,} is more than the limit of {MAX_INTERVALS:,} a phase")
         if not 1 <= int(self.degree) <= 9:
             raise GHVInputError(f"degree: must be 1..9, got {self.degree}")
         m = self.model
