@@ -177,6 +177,7 @@ def _check_exit_2(capsys, tmp_path, argv, needle):
     assert wall < 10.0
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("argv,needle", CLI_CASES, ids=[" ".join(a) or "(none)" for a, _ in CLI_CASES])
 def test_bad_command_line_exits_2_naming_the_parameter(capsys, tmp_path, monkeypatch, argv, needle):
     monkeypatch.chdir(tmp_path)
@@ -184,6 +185,7 @@ def test_bad_command_line_exits_2_naming_the_parameter(capsys, tmp_path, monkeyp
     _check_exit_2(capsys, tmp_path, argv, needle)
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("text,key,needle", FILE_CASES, ids=[f"{k}: {n}" for _, k, n in FILE_CASES])
 def test_bad_problem_file_exits_2_naming_file_and_key(capsys, tmp_path, monkeypatch, text, key, needle):
     monkeypatch.chdir(tmp_path)
@@ -200,6 +202,7 @@ def test_the_fuzz_table_is_large():
     assert len(CLI_CASES) + len(FILE_CASES) >= 60
 
 
+@pytest.mark.slow
 def test_json_mode_prints_one_object_for_every_outcome(capsys, tmp_path, monkeypatch):
     monkeypatch.chdir(tmp_path)
     assert main(["trim", "--mach", "50", "--alt", "65000", "--json"]) == 2
@@ -216,6 +219,7 @@ def test_json_mode_prints_one_object_for_every_outcome(capsys, tmp_path, monkeyp
     assert doc["status"] == "not converged" and doc["reason"].startswith("IPOPT") and doc["violations"]
 
 
+@pytest.mark.slow
 def test_outputs_honour_the_umask(tmp_path):
     old = os.umask(0o022)
     try:
@@ -225,6 +229,7 @@ def test_outputs_honour_the_umask(tmp_path):
     assert (tmp_path / "t.json").stat().st_mode & 0o777 == 0o644
 
 
+@pytest.mark.slow
 def test_a_write_that_fails_late_leaves_nothing(tmp_path, monkeypatch, capsys):
     """The CSV is written, then the figure fails: both are gone and the exit names the path."""
     from ghv_casadi.interface import plots
@@ -258,6 +263,7 @@ def test_the_library_refuses_nan_with_its_own_error():
 st = hypothesis.strategies
 
 
+@pytest.mark.slow
 @hypothesis.settings(max_examples=300, deadline=None)
 @hypothesis.given(st.text(max_size=20))
 def test_length_parser_returns_feet_or_says_why(text):
@@ -272,6 +278,7 @@ def test_length_parser_returns_feet_or_says_why(text):
 @hypothesis.settings(max_examples=300, deadline=None)
 @hypothesis.given(st.one_of(st.text(max_size=20), st.lists(st.floats(allow_nan=True), max_size=4).map(
     lambda v: ":".join(map(str, v))), st.lists(st.floats(), max_size=4).map(lambda v: ",".join(map(str, v)))))
+@pytest.mark.slow
 def test_range_parser_returns_finite_values_or_says_why(text):
     try:
         values = _range(text, "mach")
@@ -291,6 +298,7 @@ def _toml(v):
     return json.dumps(v) if not isinstance(v, bool) else ("true" if v else "false")
 
 
+@pytest.mark.slow
 @hypothesis.settings(max_examples=150, deadline=None, suppress_health_check=list(hypothesis.HealthCheck))
 @hypothesis.given(place=st.sampled_from(_PLACES), value=_VALUES)
 def test_problem_file_reader_refuses_wrong_types_with_its_own_error(tmp_path_factory, place, value):
@@ -361,6 +369,7 @@ def _axes(fig, title):
     return found[0]
 
 
+@pytest.mark.slow
 def test_solution_figure_draws_every_path_constraint_and_its_limit(heating_solution):
     import matplotlib
     matplotlib.use("Agg")
@@ -398,3 +407,11 @@ def test_multi_phase_figure_has_a_phase_legend_and_no_offset_noise():
         for i, a in enumerate(boxes):
             for b in boxes[i + 1:]:
                 assert not a.overlaps(b), (a, b)
+
+
+@pytest.mark.slow
+def test_linearize_prints_all_four_matrices(capsys):
+    assert main(["linearize", "--mach", "5", "--alt", "65000", "--outputs", "alpha,q"]) == 0
+    out = capsys.readouterr().out
+    for name in ("A =", "B =", "C =", "D ="):
+        assert f"\n{name}\n" in out, name
