@@ -146,6 +146,7 @@ def cmd_aero(args, model):
 
 
 def cmd_model(args, model):
+    from ..analysis.trim import control_key
     v = model.vehicle
     alt = parse_length_ft(args.alt, "--alt")
     _check(v, "mach", "mach", args.mach)
@@ -155,7 +156,6 @@ def cmd_model(args, model):
     if args.weight is not None:
         _check(v, "weight_lbf", "weight", args.weight, " lbf")
     x = model.state_at(args.mach, alt, args.alpha * DEG, args.beta * DEG, args.weight)
-    from ..analysis.trim import control_key
     controls = _controls_from_args(args, model.controls)
     y = model.evaluate(x, model.control(controls))["y"]
     weight = y.get("weight", model.states.as_dict(x).get("weight"))
