@@ -1,4 +1,4 @@
-"""Benchmark of the vehicle model against the targets of issue 2.
+"""Benchmark of the vehicle model against its targets.
 
 Usage: ``python bench/bench_model.py [--out bench/results]``.  Writes ``model.json`` (the figures)
 and ``model.png`` (each figure against its target).  Timings are medians over repeated runs on
@@ -16,7 +16,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))
 import numpy as np
 from _common import write_results  # noqa: E402
 
-TARGETS = {  # issue 2
+TARGETS = {  # the speed targets of the model
     "flat_f_call_us": 50.0,
     "flat_jacobian_call_us": 200.0,
     "flat_map_10000_ms": 50.0,

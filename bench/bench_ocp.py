@@ -1,4 +1,4 @@
-"""Benchmark of the trajectory optimiser (issue 4): the shuttle reentry against a plain Opti script.
+"""Benchmark of the trajectory optimiser: the shuttle reentry against a plain Opti script.
 
 Usage: ``python bench/bench_ocp.py [--out bench/results] [--repeat 5]``.  Writes ``ocp.json`` and
 ``ocp.png``.  The Opti baseline (bench/opti_shuttle_baseline.py) and ghv_casadi's Hermite-Simpson

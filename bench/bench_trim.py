@@ -1,4 +1,4 @@
-"""Benchmark of trim, linearization and sweeps against the targets of issue 3.
+"""Benchmark of trim, linearization and sweeps against their targets.
 
 Usage: ``python bench/bench_trim.py [--out bench/results]``.  Writes ``trim.json`` and ``trim.png``.
 Process timings run the installed ``ghv`` command and a bare ``python -c "import casadi, numpy,
