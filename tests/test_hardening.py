@@ -133,6 +133,8 @@ FILE_CASES = [
     (BASE + '\n[ipopt]\nmax_iter = "many"\n', "ipopt.max_iter", "IPOPT wants an integer"),
     (BASE + '\n[ipopt]\ntol = "tight"\n', "ipopt.tol", "IPOPT wants a number"),
     (BASE + "\n[ipopt]\nmax_iter = [1, 2]\n", "ipopt.max_iter", "expected a number or a string"),
+    ('ipopt = 5\n' + BASE, "ipopt", "expected a table, got int"),
+    (_edit("[problem]", "[problem]\npropulsion = 5"), "problem.propulsion", "expected a table, got int"),
     (_edit("[guess]", "[guess]\ninitial = 5"), "guess.initial", "expected a table"),
     (_edit('altitude = { value = 260000, unit = "ft" }', 'altitude = { value = [1, 2], unit = "ft" }'),
      "initial.altitude.value", "expected a number, got a list"),

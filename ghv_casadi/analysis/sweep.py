@@ -15,7 +15,7 @@ import scipy.optimize as so
 
 from ..core.interrupt import Interrupted, check, watch
 from ..errors import GHVInputError
-from .trim import TrimProblem, control_key, make_spec
+from .trim import control_key, make_spec, solve_trim
 
 COLUMNS = ["mach", "altitude_ft", "dynamic_pressure_psf", "status", "reason", "alpha_deg", "theta_deg",
            "thrust_lbf", "drag_lbf", "CD", "fuel_flow_lbf_s", "iterations", "solve_wall_s"]
@@ -93,13 +93,13 @@ def sweep(model, machs, altitudes_ft=None, qbars_psf=None, mode="level", progres
         order = machs if j % 2 == 0 else machs[::-1]   # serpentine: each point next to the last one
         for m in order:
             points.append((m, line))
-    holder, rows, results = [], [], []
+    rows, results = [], []
     last_ok = None
     t0 = time.perf_counter()
     with watch():
         for k, (m, line) in enumerate(points):
             try:
-                alt, res = _point(model, holder, m, line, kind, mode, max_iter, last_ok, spec_options)
+                alt, res = _point(model, m, line, kind, mode, max_iter, last_ok, spec_options)
             except Interrupted:
                 raise Interrupted(f"after {k} of {len(points)} points") from None
             if res.success:
@@ -113,16 +113,14 @@ def sweep(model, machs, altitudes_ft=None, qbars_psf=None, mode="level", progres
     return SweepResult(rows, results, kind, time.perf_counter() - t0, columns)
 
 
-def _point(model, holder, m, line, kind, mode, max_iter, last_ok, spec_options):
+def _point(model, m, line, kind, mode, max_iter, last_ok, spec_options):
     """(altitude [ft], trim) of one point of a sweep, warm-started from ``last_ok`` (and cold if that
-    fails); ``holder`` keeps the one TrimProblem of the sweep."""
+    fails); the trim NLP is built once and kept on the model (:func:`~.trim.solve_trim`)."""
     alt = line if kind == "grid" else corridor_altitude_ft(model, m, line)
     spec = make_spec(model, mode, m, alt, **spec_options)
-    if not holder:
-        holder.append(TrimProblem(model, spec, ipopt_options={"max_iter": max_iter}))
-    problem = holder[0]
-    res = problem.solve(spec, warm=last_ok, raise_on_failure=False)
+    opts = {"ipopt_options": {"max_iter": max_iter}}
+    res = solve_trim(model, spec, warm=last_ok, raise_on_failure=False, **opts)
     if not res.success and last_ok is not None:   # continuation failed: try the cold guess
-        cold = problem.solve(spec, raise_on_failure=False)
+        cold = solve_trim(model, spec, raise_on_failure=False, **opts)
         res = cold if cold.success else res
     return alt, res

@@ -159,8 +159,9 @@ def cmd_model(args, model):
     controls = _controls_from_args(args, model.controls)
     y = model.evaluate(x, model.control(controls))["y"]
     weight = y.get("weight", model.states.as_dict(x).get("weight"))
+    shown = {control_key(s): controls[s.name] * _edge_units(s)[1] for s in model.controls}
     inputs = {"mach": args.mach, "altitude_ft": alt, "alpha_deg": args.alpha, "beta_deg": args.beta,
-              "weight_lbf": weight, **{control_key(s): controls[s.name] * _edge_units(s)[1] for s in model.controls}}
+              "weight_lbf": weight, **shown}
     if args.json:
         units = {s.name: s.unit for s in model.outputs}
         print(json.dumps({"inputs": inputs, "outputs": y, "units": units, "options": model.info}, indent=2))
@@ -168,8 +169,7 @@ def cmd_model(args, model):
     w = f", weight {weight:,.0f} lbf" if weight is not None else ""
     print(f"{v.name} ({model.name}) at Mach {args.mach:g}, {alt:,.0f} ft, alpha {args.alpha:g} deg, "
           f"beta {args.beta:g} deg{w} (wings level, gamma = 0)")
-    print("  controls: " + ", ".join(f"{k} = {val:g}" for k, val in inputs.items() if k not in
-                                     ("mach", "altitude_ft", "alpha_deg", "beta_deg", "weight_lbf")))
+    print("  controls: " + ", ".join(f"{k} = {val:g}" for k, val in shown.items()))
     for s in model.outputs:
         print(f"  {s.name:<18} {y[s.name]:>16.6g}  {s.unit:<14} {s.description}")
 
@@ -393,7 +393,7 @@ def cmd_sweep(args):
 def cmd_optimize(args):
     from ..core.interrupt import Interrupted
     from ..optimal_control.driver import run
-    from ..optimal_control.nlp import MAX_VARIABLES, OCPError, variable_count
+    from ..optimal_control.nlp import OCPError, check_size
     from . import plots, problem_file
     from .report import ocp_failure_report, solution_report
     path = problem_file.resolve(args.file)      # a built-in problem by name also works
@@ -404,10 +404,7 @@ def cmd_optimize(args):
     if args.mesh_tolerance is not None and not (math.isfinite(args.mesh_tolerance) and args.mesh_tolerance > 0):
         raise GHVInputError(f"--mesh-tolerance: must be a positive number, got {args.mesh_tolerance}")
     problem = problem_file.load(path, {"transcription": args.transcription, "intervals": args.intervals})
-    n = variable_count(problem)
-    if n > MAX_VARIABLES and not args.allow_large:     # before any work and any output
-        raise GHVInputError(f"--intervals: the NLP would have {n:,} variables, more than the limit of "
-                            f"{MAX_VARIABLES:,} (fewer intervals, or --allow-large)")
+    check_size(problem, args.allow_large, "--allow-large")     # before any work and any output
     progress = not args.quiet
     if progress:
         print(f"optimizing {problem.name} ({path})", file=sys.stderr)

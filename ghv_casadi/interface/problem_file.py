@@ -134,6 +134,12 @@ class _Reader:
     def fail(self, key, reason):
         raise ProblemFileError(self.path, key, reason)
 
+    def table(self, value, where):
+        """``value`` if it is a TOML table, else the error naming ``where``."""
+        if not isinstance(value, dict):
+            self.fail(where, f"expected a table, got {type(value).__name__}")
+        return value
+
     def check_keys(self, table, allowed, where):
         if not isinstance(table, dict):
             self.fail(where, f"expected a table, got {type(table).__name__}")
@@ -229,8 +235,7 @@ def load(path, overrides=None):
             models[mname] = build_model(mname, r.path, prob.get("propulsion"), key)
         phases.append(_phase(r, pt, models[mname], opts, pre, pt.get("name", f"phase{i}"), first=i == 0))
     objective = _objective(r, doc, phases)
-    ipopt = doc.get("ipopt", {})
-    r.check_keys(ipopt, set(ipopt), "ipopt")
+    ipopt = r.table(doc.get("ipopt", {}), "ipopt")
     r.build(lambda f: f"ipopt.{f}", check_ipopt_options, ipopt)
     keys = {"relax_first": "problem.relax_first", "objective": "objective", "phases": "phase"}
     return r.build(lambda f: keys.get(f, "problem"), Problem, prob["name"], phases, objective,
@@ -267,7 +272,7 @@ def _problem_section(r, doc):
 def _options_table(r, table, where):
     """A table of builder options: numbers, lists of numbers (as tuples), strings, and ``{value,
     unit}`` tables converted to the library unit of their unit (e.g. ``{ value = 450, unit = "s" }``)."""
-    r.check_keys(table, set(table), where)
+    r.table(table, where)
     out = {}
     for k, v in table.items():
         key = f"{where}.{k}"

@@ -17,7 +17,7 @@ import sys
 import time
 from dataclasses import dataclass, field, replace
 
-from .mesh import interval_errors, refine
+from .mesh import interval_errors, refine, solve_record
 from .nlp import CollocationNLP
 
 
@@ -63,8 +63,7 @@ def relaxed_problem(problem, names):
 
 
 def _record(solves, stage, sol):
-    solves.append({"stage": stage, "intervals": [len(ps.transcription.mesh) - 1 for ps in sol.phases],
-                   "iterations": sol.iterations, "solve_wall_s": sol.solve_wall_s, "build_wall_s": sol.build_wall_s})
+    solves.append(solve_record(stage, sol))
     return sol
 
 

@@ -34,6 +34,12 @@ def interval_errors(phase_solution, substeps=8):
     return np.max(np.abs(ends - xs[:, :, -1]) / m.states.scales[:, None], axis=0)
 
 
+def solve_record(stage, sol):
+    """What one NLP solve cost: ``{'stage', 'intervals', 'iterations', 'solve_wall_s', 'build_wall_s'}``."""
+    return {"stage": stage, "intervals": [len(ps.transcription.mesh) - 1 for ps in sol.phases],
+            "iterations": sol.iterations, "solve_wall_s": sol.solve_wall_s, "build_wall_s": sol.build_wall_s}
+
+
 @dataclass
 class RefinementRound:
     """One round: the intervals of each phase, the largest interval error, the objective reached and
@@ -58,9 +64,8 @@ def refine(problem, solution=None, tol=1e-6, max_rounds=6, max_intervals=2000, p
     for k in range(max_rounds):
         errs = [interval_errors(ps) for ps in solution.phases]
         worst = max(float(e.max()) for e in errs)
-        record = {"stage": f"mesh round {k}", "intervals": [len(e) for e in errs], "iterations": solution.iterations,
-                  "solve_wall_s": solution.solve_wall_s, "build_wall_s": solution.build_wall_s}
-        rounds.append(RefinementRound([len(e) for e in errs], worst, solution.objective, solution.iterations, record))
+        rounds.append(RefinementRound([len(e) for e in errs], worst, solution.objective, solution.iterations,
+                                      solve_record(f"mesh round {k}", solution)))
         if worst <= tol:
             break
         phases = []

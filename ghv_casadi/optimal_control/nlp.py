@@ -151,6 +151,15 @@ def variable_count(problem):
     return n
 
 
+def check_size(problem, allow_large=False, override="allow_large"):
+    """Refuse a problem whose NLP would have more than :data:`MAX_VARIABLES` variables, before anything
+    is built (``override`` names the way to lift the limit in the message)."""
+    n = variable_count(problem)
+    if n > MAX_VARIABLES and not allow_large:
+        raise GHVInputError(f"intervals: the NLP would have {n:,} variables, more than the limit of "
+                            f"{MAX_VARIABLES:,} (fewer intervals, or {override})")
+
+
 def check_ipopt_options(options):
     """Refuse unknown IPOPT options and values of the wrong type, by name: ``GHVInputError("name: reason")``."""
     x = ca.SX.sym("x")
@@ -183,10 +192,7 @@ class CollocationNLP:
     def __init__(self, problem, symbolic="exact", allow_large=False):
         if symbolic not in ("exact", "MX", "SX"):
             raise GHVInputError(f"symbolic: {symbolic!r} is not 'exact', 'MX' or 'SX'")
-        n = variable_count(problem)
-        if n > MAX_VARIABLES and not allow_large:
-            raise GHVInputError(f"intervals: the NLP would have {n:,} variables, more than the limit of "
-                                f"{MAX_VARIABLES:,} (fewer intervals, or allow_large / --allow-large)")
+        check_size(problem, allow_large)
         self.problem = problem
         self.symbolic = symbolic
         self.layouts, self.nvar = layouts(problem)

@@ -35,7 +35,6 @@ from ..core.vehicle import DEFAULT_RANGES, Vehicle
 from ..errors import GHVInputError
 from ..physics.aero.keshmiri import (
     ALPHA_RANGE_DEG,
-    DEFLECTION_RANGE_DEG,
     MACH_RANGE,
     AeroOptions,
     KeshmiriAero,
@@ -270,8 +269,7 @@ class GHVVehicle(Vehicle):
         self.trim_modes = {"flat": ("level", "climb", "turn", "pullup"), "spherical": ("level", "climb")}.get(eom, ())
         self.linearization = LINEARIZATION_6DOF if eom != "point_mass" else Vehicle.linearization
         self.ranges = {**DEFAULT_RANGES, "mach": MACH_RANGE, "altitude_ft": (0.0, ALT_MAX_FT),
-                       "weight_lbf": WEIGHT_RANGE_LBF, "alpha_deg": ALPHA_RANGE_DEG, "beta_deg": (-10.0, 10.0),
-                       "deflection_deg": DEFLECTION_RANGE_DEG}
+                       "weight_lbf": WEIGHT_RANGE_LBF, "alpha_deg": ALPHA_RANGE_DEG, "beta_deg": (-10.0, 10.0)}
         self.atmosphere = comp.atmosphere
 
     @property
