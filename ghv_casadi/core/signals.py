@@ -61,6 +61,14 @@ class Signal:
             raise ValueError(f"signal {self.name}: role {self.role!r} is not one of {ROLES}")
 
 
+def edge_name(signal):
+    """The signal's name with its unit, as files and JSON keys carry it: angles in deg
+    (``gamma_deg``), ``altitude_ft``, ``fuel_flow_lbf_s``; a dimensionless signal bare (``mach``)."""
+    unit = {"rad": "deg", "-": ""}.get(signal.unit, signal.unit)
+    unit = unit.replace("/", "_").replace("^", "").replace(" ", "_").replace("(", "").replace(")", "")
+    return signal.name + (f"_{unit}" if unit else "")
+
+
 class SignalTable:
     """An ordered table of :class:`Signal` s of one kind (``'state'``, ``'control'``, ...)."""
 

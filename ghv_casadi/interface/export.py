@@ -28,6 +28,7 @@ from pathlib import Path
 import numpy as np
 
 from .._version import __version__
+from ..core.signals import edge_name
 from ..errors import GHVInputError
 from ..units import RAD2DEG
 
@@ -227,12 +228,7 @@ COLUMN_NAMES = {"altitude": "altitude_ft", "velocity": "velocity_ft_s", "mach": 
 
 def column_name(signal):
     """A table column for a signal: its name with the unit (angles in deg), e.g. ``gamma_deg``."""
-    col = COLUMN_NAMES.get(signal.name)
-    if col is None:
-        unit = {"rad": "deg", "-": ""}.get(signal.unit, signal.unit)
-        unit = unit.replace("/", "_").replace("^", "").replace(" ", "_").replace("(", "").replace(")", "")
-        col = signal.name + ("_" + unit if unit else "")
-    return col
+    return COLUMN_NAMES.get(signal.name) or edge_name(signal)
 
 
 def solution_table(sol, per_interval=10):

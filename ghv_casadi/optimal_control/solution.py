@@ -6,21 +6,15 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..analysis.simulate import rk4_chain
+from ..core.signals import edge_name
 from .layout import decode
 from .problem import Phase, Problem
 
 
 def with_units(table, values):
     """``{name_unit: value}`` with angles in deg (``latitude_deg``, ``altitude_ft``, ``weight_lbf``)."""
-    out = {}
-    for name, v in values.items():
-        unit = table[name].unit
-        if unit == "rad":
-            out[f"{name}_deg"] = float(np.degrees(v))
-        else:
-            suffix = unit.replace("/", "_").replace("^", "").replace(" ", "_").replace("(", "").replace(")", "")
-            out[f"{name}_{suffix}" if unit != "-" else name] = float(v)
-    return out
+    return {edge_name(table[name]): float(np.degrees(v) if table[name].unit == "rad" else v)
+            for name, v in values.items()}
 
 
 @dataclass
