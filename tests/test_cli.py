@@ -89,7 +89,7 @@ def test_bad_input_in_a_real_process_has_no_traceback():
 def test_signals_lists_units():
     r = run("signals", "--eom", "point_mass")
     assert r.returncode == 0
-    assert "velocity" in r.stdout and "ft/s" in r.stdout and "controls (4)" in r.stdout
+    assert "velocity" in r.stdout and "ft/s" in r.stdout and "controls (5)" in r.stdout and "canard" in r.stdout
     r = run("signals", "--vehicle", "wang-stengel")
     assert r.returncode == 0 and "engine_setting" in r.stdout
 

@@ -89,7 +89,7 @@ def test_grid_export(flat, tmp_path):
         lins.append(linearize(trim.solve_trim(flat, trim.level(flat, m, 75000.0))))
     path = save_grid_mat(lins, {"mach": machs, "altitude_ft": [75000.0] * 3}, tmp_path / "grid.mat")
     d = sio.loadmat(path, simplify_cells=True)
-    assert d["A"].shape == (9, 9, 3) and d["B"].shape == (9, 4, 3)
+    assert d["A"].shape == (9, 9, 3) and d["B"].shape == (9, 5, 3)
     np.testing.assert_array_equal(d["A"][:, :, 2], lins[2].A)
     np.testing.assert_allclose(d["Grid"]["mach"], machs)
 

@@ -21,7 +21,8 @@ def m5(flat):
 def test_default_sets_are_keshmiri_2006s(m5):
     _, lin = m5
     assert lin.state_names == ["airspeed", "altitude", "alpha", "theta", "q", "beta", "phi", "p", "r"]
-    assert lin.input_names == ["throttle", "right_elevon", "left_elevon", "rudder"]
+    assert lin.input_names == ["throttle", "right_elevon", "left_elevon", "rudder", "canard"]
+    assert np.all(np.asarray(lin.B)[:, 4] == 0.0)          # the canard is retracted at Mach 5
     assert lin.output_names == ["alpha", "q", "normal_accel"]
     assert lin.state_units[0] == "ft/s" and lin.output_units[2] == "ft/s^2"
     assert np.max(np.abs(lin.dx0)) < 1e-9

@@ -130,7 +130,7 @@ def test_engine_lag_state():
     np.testing.assert_allclose(cmd, T)
     # first-order response: 63 % of the (slowly varying) command after one time constant
     from ghv_casadi.physics.propulsion import CombinedCycleEngine
-    target = float(CombinedCycleEngine().symbolic(0.8, 5.0, 65000.0)["thrust_lbf"])
+    target = CombinedCycleEngine().evaluate({"throttle": 0.8}, 5.0, 65000.0, 0.0, 0.0)["thrust_lbf"]
     i = int(0.5 / 0.005)
     assert T[i] / target == pytest.approx(1 - np.exp(-1), rel=0.02)
 

@@ -27,3 +27,16 @@ def smooth_ramp(x, half_width):
     """max(x, 0) with the corner replaced by a parabola on [-w, w]; exact outside; C1."""
     w = half_width
     return ca.if_else(x <= -w, 0.0, ca.if_else(x >= w, x, (x + w) ** 2 / (4.0 * w)))
+
+
+#: the value of :func:`rounded_ramp` at its corner, in units of the zone half-width
+ROUNDED_RAMP_CORNER = 0.15625
+
+
+def rounded_ramp(x, half_width):
+    """max(x, 0) with the corner rounded on [-w, w] by the integral of :func:`smootherstep`; exact
+    outside, C3, and ``ROUNDED_RAMP_CORNER * w`` above the corner at x = 0."""
+    w = half_width
+    u = ca.fmin(ca.fmax((x + w) / (2.0 * w), 0.0), 1.0)
+    # 2w times the integral of 6u^5 - 15u^4 + 10u^3 from 0 to u, plus the linear part beyond the zone
+    return 2.0 * w * u ** 4 * (u * (u - 3.0) + 2.5) + ca.fmax(x - w, 0.0)

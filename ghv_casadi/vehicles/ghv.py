@@ -33,6 +33,8 @@ from ..core.model import Model
 from ..core.signals import Signal
 from ..core.vehicle import DEFAULT_RANGES, Vehicle
 from ..errors import GHVInputError
+from ..physics.aero.canard import DEFLECTION_RANGE_DEG as CANARD_RANGE_DEG
+from ..physics.aero.canard import Canard
 from ..physics.aero.keshmiri import (
     ALPHA_RANGE_DEG,
     MACH_RANGE,
@@ -47,7 +49,7 @@ from ..physics.eom import rigid_body as rb
 from ..physics.frames import euler_from_quaternion, euler_rates, wind_angles
 from ..physics.heating import stagnation_heating_rate
 from ..physics.mass import MassModel
-from ..physics.propulsion import CombinedCycleEngine, PropulsionOptions
+from ..physics.propulsion import PropulsionOptions, build_engine
 from ..units import DEG
 from .templates import RigidBodyTemplates
 
@@ -58,13 +60,16 @@ MAX_DEFL = 20 * DEG
 
 _S = Signal
 _LON, _LAT = "longitudinal", "lateral"
-_CONTROLS_6DOF = [
-    _S("throttle", "-", 1.0, 0.0, 1.0, "engine throttle (PLA) command, 0..1", _LON, "throttle"),
+_CANARD = _S("canard", "rad", 0.1, CANARD_RANGE_DEG[0] * DEG, CANARD_RANGE_DEG[1] * DEG,
+             "canard deflection, trailing edge down positive (deployed below Mach 0.9, retracted above 1.1)", _LON,
+             "surface")
+_SURFACES_6DOF = [
     _S("right_elevon", "rad", 0.1, -MAX_DEFL, MAX_DEFL, "right elevon deflection, trailing edge up positive",
        role="surface"),
     _S("left_elevon", "rad", 0.1, -MAX_DEFL, MAX_DEFL, "left elevon deflection, trailing edge up positive",
        role="surface"),
     _S("rudder", "rad", 0.1, -MAX_DEFL, MAX_DEFL, "rudder deflection, trailing edge left positive", _LAT, "surface"),
+    _CANARD,
 ]
 _RB_COMMON = [
     _S("u", "ft/s", 1e4, -INF, INF, "body-x velocity relative to the Earth", _LON, typical=100.0),
@@ -96,8 +101,9 @@ _OUT_FORCES = [
     _S("lift", "lbf", 1e5, -INF, INF, "lift, normal to the velocity in the plane of symmetry"),
     _S("drag", "lbf", 1e5, -INF, INF, "drag"),
     _S("thrust", "lbf", 1e5, 0, INF, "thrust acting now"),
-    _S("fuel_flow", "lbf/s", 1e2, 0, INF, "fuel weight flow T / Isp"),
-    _S("isp", "s", 1e3, 0, INF, "effective specific impulse"),
+    _S("fuel_flow", "lbf/s", 1e2, 0, INF, "propellant weight flow (fuel and any rocket oxidiser), T / Isp"),
+    _S("oxidiser_flow", "lbf/s", 1e2, 0, INF, "the rocket's liquid-oxygen share of the propellant flow"),
+    _S("isp", "s", 1e3, 0, INF, "effective specific impulse, thrust / propellant weight flow"),
     _S("load_factor", "-", 1.0, -INF, INF, "normal load factor: -Z_body / weight (1 in level flight)"),
     _S("lift_over_drag", "-", 1.0, -INF, INF, "L/D"),
     _S("heating_rate", "BTU/(ft^2 s)", 1e2, 0, INF, "stagnation heating rate (Chapman, R_n = nose radius)"),
@@ -139,19 +145,27 @@ class GHVComponents:
             raise GHVInputError(f"aero: {aero!r} is not one of {', '.join(AEROS)}")
         aero_options = aero_options or AeroOptions()
         self.aero = KeshmiriAero(aero_options) if aero == "polynomial" else TabulatedAero(aero_options)
-        self.engine = CombinedCycleEngine(propulsion_options or PropulsionOptions())
+        self.engine = build_engine(propulsion_options or PropulsionOptions())
+        self.canard = Canard()
         self.mass = MassModel()
         self.atmosphere = atmosphere or US76(smooth=True)
         self.geometry = _geometry()
 
     def info(self):
         return {"vehicle": "ghv", "aero_kind": "tables" if isinstance(self.aero, TabulatedAero) else "polynomial",
-                **self.aero.describe(), **self.engine.describe(), "atmosphere": self.atmosphere.options(),
+                **self.aero.describe(), **self.canard.describe(), **self.engine.describe(),
+                "atmosphere": self.atmosphere.options(),
                 "mass_source": self.mass.source, "geometry_source": self.geometry["source"],
                 "nose_radius_ft": self.geometry["nose_radius_ft"]}
 
+    def controls_6dof(self):
+        """The 6-DOF controls: the engine's throttle, the surfaces, then any further engine control."""
+        eng = list(self.engine.controls)
+        return eng[:1] + _SURFACES_6DOF + eng[1:]
+
     def loads(self, altitude, speed, alpha, beta, weight, thrust_state, controls, rates, xcg_offset):
-        """Air data, aerodynamic and propulsive forces and moments (body axes, about the c.g.)."""
+        """Air data, aerodynamic and propulsive forces and moments (body axes, about the c.g.);
+        ``controls``: ``{name: expression}`` of the surfaces and the engine's controls."""
         g = self.geometry
         S, cbar, b = g["reference_area_ft2"], g["mean_aerodynamic_chord_ft"], g["span_ft"]
         atm = self.atmosphere.symbolic(altitude)
@@ -160,9 +174,12 @@ class GHVComponents:
         qbar = 0.5 * rho * speed * speed
         v_safe = ca.fmax(speed, 1.0)
         p, q, r = rates
-        throttle, d_right, d_left, d_rud = controls
-        coef = self.aero.symbolic(mach, alpha, beta, d_right, d_left, d_rud,
-                                  p * b / (2 * v_safe), q * cbar / (2 * v_safe), r * b / (2 * v_safe))
+        coef = dict(self.aero.symbolic(mach, alpha, beta, controls["right_elevon"], controls["left_elevon"],
+                                       controls["rudder"], p * b / (2 * v_safe), q * cbar / (2 * v_safe),
+                                       r * b / (2 * v_safe)))
+        canard = self.canard.symbolic(mach, alpha, controls["canard"])
+        for c, inc in canard.items():
+            coef[c] = coef[c] + inc
         lift, drag, side = qbar * S * coef["CL"], qbar * S * coef["CD"], qbar * S * coef["CY"]
         X = -drag * ca.cos(alpha) + lift * ca.sin(alpha)
         Z = -drag * ca.sin(alpha) - lift * ca.cos(alpha)
@@ -170,14 +187,19 @@ class GHVComponents:
         xcg = mp["xcg_aft_of_mrc_ft"] + xcg_offset
         moments = ca.vertcat(qbar * S * b * coef["Cl"], qbar * S * cbar * coef["Cm"] - xcg * Z,
                              qbar * S * b * coef["Cn"] + xcg * side)
-        prop = self.engine.symbolic(throttle, mach, altitude)
+        prop = self.engine.symbolic({c.name: controls[c.name] for c in self.engine.controls}, mach, altitude, qbar,
+                                    atm["pressure"])
         thrust = prop["thrust_lbf"] if thrust_state is None else thrust_state
-        flow = thrust / prop["isp_s"]
+        flow = prop["fuel_flow_lbf_s"] if thrust_state is None else thrust / prop["isp_s"]
+        oxidiser = prop["oxidiser_flow_lbf_s"]
+        if thrust_state is not None:         # the lagged flow, split as the commanded one
+            oxidiser = oxidiser * flow / (prop["fuel_flow_lbf_s"] + 1e-9)
         heating = stagnation_heating_rate(rho, speed, g["nose_radius_ft"])
         return {
             "force_b": ca.vertcat(X + thrust, side, Z), "moment_b": moments, "coef": coef,
             "mass": mp, "xcg": xcg, "thrust_cmd": prop["thrust_lbf"], "thrust": thrust, "fuel_flow": flow,
-            "isp": prop["isp_s"], "mach": mach, "qbar": qbar, "rho": rho, "a": a, "lift": lift, "drag": drag,
+            "oxidiser_flow": oxidiser, "isp": prop["isp_s"], "mach": mach, "qbar": qbar, "rho": rho, "a": a,
+            "lift": lift, "drag": drag,
             "side": side, "Z": Z, "heating": heating,
         }
 
@@ -239,10 +261,11 @@ _OUTPUTS_6DOF = _OUT_AIR + [_S("alpha", "rad", 0.1, -INF, INF, "angle of attack"
 
 #: The dynamic-pressure corridor of the air-breathing ascent (Keshmiri et al., AIAA 2006-8087), lbf/ft^2.
 CORRIDOR_PSF = (500.0, 2260.0)
-#: The linearization sets of Keshmiri et al. (AIAA 2006-6694): 'thrust_state' joins with the engine lag.
+#: The linearization sets of Keshmiri et al. (AIAA 2006-6694), with the TM's canard as an input (its
+#: column is zero above Mach 1.1, where it is retracted); 'thrust_state' joins with the engine lag.
 LINEARIZATION_6DOF = {
     "states": ["airspeed", "altitude", "alpha", "theta", "q", "thrust_state", "beta", "phi", "p", "r"],
-    "inputs": ["throttle", "right_elevon", "left_elevon", "rudder"],
+    "inputs": ["throttle", "right_elevon", "left_elevon", "rudder", "canard"],
     "outputs": ["alpha", "q", "normal_accel"],
 }
 ALPHA_BOUNDS_RAD = (ALPHA_RANGE_DEG[0] * DEG, ALPHA_RANGE_DEG[1] * DEG)
@@ -299,10 +322,13 @@ class GHVVehicle(Vehicle):
         return self.TEMPLATES.template(model, mode, speed_ft_s, mach, altitude_ft, weight, **kw)
 
     def aero_coefficients(self, mach, alpha_rad, beta_rad, surfaces):
-        s = {"right_elevon": 0.0, "left_elevon": 0.0, "rudder": 0.0, **surfaces}
+        s = {"right_elevon": 0.0, "left_elevon": 0.0, "rudder": 0.0, "canard": 0.0, **surfaces}
         self.comp.aero.check_validity(mach, alpha_rad / DEG, s["right_elevon"] / DEG, s["left_elevon"] / DEG,
                                       s["rudder"] / DEG)
-        return self.comp.aero(mach, alpha_rad, beta_rad, s["right_elevon"], s["left_elevon"], s["rudder"])
+        out = self.comp.aero(mach, alpha_rad, beta_rad, s["right_elevon"], s["left_elevon"], s["rudder"])
+        for c, inc in self.comp.canard.symbolic(mach, alpha_rad, s["canard"]).items():
+            out[c] += float(ca.evalf(inc))
+        return out
 
     def aero_description(self):
         return (f"GHV aerodynamic coefficients about the moment reference centre ({self.comp.aero.name})",
@@ -322,18 +348,19 @@ def _build_6dof(comp, eom, earth, lag, quaternion_gain):
     info = {**comp.info(), "eom": f"{eom}_6dof", **earth.as_dict(), "quaternion_gain": quaternion_gain}
     f = cached_function(f"ghv_{eom}6dof", (info, _data_files()),
                          lambda: _graph_6dof(comp, eom, earth, lag, quaternion_gain, states, outputs))
-    return Model(f.name(), f, states, _CONTROLS_6DOF, _PARAMS, outputs, [0.0], info, GHVVehicle(comp, eom))
+    return Model(f.name(), f, states, comp.controls_6dof(), _PARAMS, outputs, [0.0], info, GHVVehicle(comp, eom))
 
 
 def _graph_6dof(comp, eom, earth, lag, quaternion_gain, states, outputs):
     x = ca.SX.sym("x", len(states))
-    u = ca.SX.sym("u", len(_CONTROLS_6DOF))
+    controls = comp.controls_6dof()
+    u = ca.SX.sym("u", len(controls))
     p = ca.SX.sym("p", len(_PARAMS))
     v_b, quat, omega = x[0:3], x[3:7], x[7:10]
     alt, weight = x[12], x[13]
     thrust_state = x[14] if lag else None
     speed, alpha, beta = wind_angles(v_b)
-    ld = comp.loads(alt, speed, alpha, beta, weight, thrust_state, [u[0], u[1], u[2], u[3]],
+    ld = comp.loads(alt, speed, alpha, beta, weight, thrust_state, {c.name: u[i] for i, c in enumerate(controls)},
                     [omega[0], omega[1], omega[2]], p[0])
     mp = ld["mass"]
     J = ca.diag(ca.vertcat(mp["ixx_slug_ft2"], mp["iyy_slug_ft2"], mp["izz_slug_ft2"]))
@@ -371,7 +398,7 @@ def _function(name, x, u, p, xdot, y):
 
 def _force_outputs(ld, weight):
     return {"lift": ld["lift"], "drag": ld["drag"], "thrust": ld["thrust"], "fuel_flow": ld["fuel_flow"],
-            "isp": ld["isp"], "load_factor": -ld["Z"] / weight,
+            "oxidiser_flow": ld["oxidiser_flow"], "isp": ld["isp"], "load_factor": -ld["Z"] / weight,
             "lift_over_drag": ld["lift"] / ld["drag"], "heating_rate": ld["heating"]}
 
 
@@ -390,13 +417,15 @@ def _build_point_mass(comp, earth, lag):
         _S("gamma", "rad", 0.1, -np.pi / 2, np.pi / 2, "flight-path angle"),
         _S("heading", "rad", 1.0, -INF, INF, "heading, from north towards east"),
         _WEIGHT] + ([_THRUST] if lag else [])
+    engine = list(comp.engine.controls)
     controls = [
         _S("alpha", "rad", 0.1, *ALPHA_BOUNDS_RAD, "angle of attack (within the aero data)"),
         _S("bank", "rad", 1.0, -np.pi / 2, np.pi / 2, "bank angle about the velocity, right positive"),
-        _S("throttle", "-", 1.0, 0.0, 1.0, "engine throttle (PLA) command", role="throttle"),
+        engine[0],
         _S("elevon", "rad", 0.1, -MAX_DEFL, MAX_DEFL, "symmetric elevon deflection (both surfaces), TE up positive",
            role="surface"),
-    ]
+        _CANARD,
+    ] + engine[1:]
     outputs = _OUT_AIR + _OUT_FORCES + _OUT_COEFF + [
         _S("Cm_cg", "-", 0.01, -INF, INF, "pitching-moment coefficient about the c.g. (0 when trimmed in pitch)", _LON)
     ] + _OUT_MASS
@@ -410,9 +439,11 @@ def _graph_point_mass(comp, earth, lag, states, controls, outputs):
     x = ca.SX.sym("x", len(states))
     u = ca.SX.sym("u", len(controls))
     p = ca.SX.sym("p", len(_PARAMS))
-    alpha, bank, throttle, elevon = u[0], u[1], u[2], u[3]
+    named = {c.name: u[i] for i, c in enumerate(controls)}
+    alpha, bank, elevon = named["alpha"], named["bank"], named["elevon"]
     thrust_state = x[7] if lag else None
-    ld = comp.loads(x[0], x[3], alpha, 0.0, x[6], thrust_state, [throttle, elevon, elevon, 0.0], [0.0, 0.0, 0.0], p[0])
+    surfaces = {"right_elevon": elevon, "left_elevon": elevon, "rudder": 0.0}
+    ld = comp.loads(x[0], x[3], alpha, 0.0, x[6], thrust_state, {**named, **surfaces}, [0.0, 0.0, 0.0], p[0])
     T = ld["thrust"]
     f_along = T * ca.cos(alpha) - ld["drag"]
     f_normal = ld["lift"] + T * ca.sin(alpha)

@@ -37,6 +37,18 @@ Modelling choices (each recorded in :meth:`AeroOptions.as_dict`, and so in every
   printed.  Evidence for the default: the TM defines control increments as the change from the
   undeflected vehicle (so they are zero at zero deflection by construction), and with the residuals
   kept the vehicle cannot be trimmed within +-20 deg of elevon above Mach ~ 20 (a property of the fits, tested).
+* **Transonic drag** (``transonic_drag``).  The subsonic set runs away above Mach 0.9 (its C_D at
+  alpha = 0 has a +0.0549 M^5 term: 0.044 at M 0.9, 0.094 at 1.085, 0.18 at 1.25) while the
+  supersonic set gives ~0.041 near M 1.1, so any blend of the two between Mach 0.9 and 1.1 has a
+  drag peak near M 0.98 and a trough near 1.085 below the Mach 0.9 value (unphysical and
+  optimistic).  ``'rise'`` (default): C_D is the subsonic set held at its Mach 0.88 value (valid to
+  ~0.9) and the supersonic set held at its Mach 1.27 value (valid from ~1.25), joined by the C2
+  quintic over Mach 0.9-1.25: a drag rise with no local minimum, between the two sets' values
+  (the holds are reached smoothly over +-0.02 Mach).  C_L and C_m keep the regime blend.
+  ``'blend'``: the regime blend for C_D too (as before).
+* **Supersonic elevons** (``supersonic_elevons``).  ``'tm102610'`` (default): the supersonic set's
+  elevon C_L, C_D and C_m increments are the TM-102610 data (:mod:`.elevons`: the K05 supersonic
+  C_L,delta adds lift for trailing edge up, contradicting the TM); ``'k05'``: the fits as published.
 """
 from dataclasses import asdict, dataclass
 from typing import Literal
@@ -44,7 +56,7 @@ from typing import Literal
 import casadi as ca
 
 from ...core.data import load_json, models_dir, require
-from ...core.smooth import smootherstep
+from ...core.smooth import rounded_ramp, smootherstep
 from ...errors import DataFileError, GHVInputError
 from ...units import RAD2DEG
 from .polynomial import Polynomial, Powers
@@ -58,6 +70,9 @@ MACH_RANGE = (0.3, 24.2)
 ALPHA_RANGE_DEG = (-1.0, 12.0)
 DEFLECTION_RANGE_DEG = (-20.0, 20.0)
 DEFAULT_FILE = "ghv/aero_keshmiri2005.json"
+#: the transonic drag rise: the Mach window of the join, and the Mach values each set is held at
+TRANSONIC_DRAG_MACH = (0.90, 1.25)
+_HOLD_SUB, _HOLD_SUPER, _HOLD_ZONE = 0.88, 1.27, 0.02
 
 
 @dataclass(frozen=True)
@@ -74,18 +89,28 @@ class AeroOptions:
         Mach window of the supersonic -> hypersonic blend.
     out_of_range : 'clip' or 'extrapolate'
         Policy for fit arguments outside the validity box.
+    transonic_drag : 'rise' or 'blend'
+        The transonic drag rise over Mach 0.9-1.25 (default) or the regime blend for C_D too.
+    supersonic_elevons : 'tm102610' or 'k05'
+        The supersonic set's elevon C_L, C_D, C_m: from the TM data (default) or the K05 fits.
     """
 
     control_residuals: Literal["remove", "keep"] = "remove"
     blend_sub_super: tuple = (0.90, 1.10)
     blend_super_hyper: tuple = (3.60, 4.00)
     out_of_range: Literal["clip", "extrapolate"] = "clip"
+    transonic_drag: Literal["rise", "blend"] = "rise"
+    supersonic_elevons: Literal["tm102610", "k05"] = "tm102610"
 
     def __post_init__(self):
         if self.control_residuals not in ("remove", "keep"):
             raise GHVInputError(f"control_residuals: {self.control_residuals!r} is not 'remove' or 'keep'")
         if self.out_of_range not in ("clip", "extrapolate"):
             raise GHVInputError(f"out_of_range: {self.out_of_range!r} is not 'clip' or 'extrapolate'")
+        if self.transonic_drag not in ("rise", "blend"):
+            raise GHVInputError(f"transonic_drag: {self.transonic_drag!r} is not 'rise' or 'blend'")
+        if self.supersonic_elevons not in ("tm102610", "k05"):
+            raise GHVInputError(f"supersonic_elevons: {self.supersonic_elevons!r} is not 'tm102610' or 'k05'")
         (a, b), (c, d) = self.blend_sub_super, self.blend_super_hyper
         if not (MACH_RANGE[0] <= a < b <= c < d <= MACH_RANGE[1]):
             raise GHVInputError(f"blend windows: need {MACH_RANGE[0]} <= {a} < {b} <= {c} < {d} <= "
@@ -202,6 +227,10 @@ class KeshmiriAero(AeroModel):
         doc = self._load(options, path)
         self.fits = self._parse(require(doc, "regimes", self.path, dict))
         self._parts_fn = None
+        self.tm_elevons = None
+        if self.options.supersonic_elevons == "tm102610":
+            from .elevons import TMSupersonicElevons
+            self.tm_elevons = TMSupersonicElevons(remove_residuals=self.options.control_residuals == "remove")
 
     # ------------------------------------------------------------------ data
     def _parse(self, regimes):
@@ -259,6 +288,10 @@ class KeshmiriAero(AeroModel):
                 else:
                     parts[part] = cla if (coeff, part) == ("CL", "basic") else sign * poly(base)
             out[coeff] = parts
+        if regime == "supersonic" and self.tm_elevons is not None:
+            for coeff in ("CL", "CD", "Cm"):
+                for part in ("right_elevon", "left_elevon"):
+                    out[coeff][part] = self.tm_elevons.increment(coeff, mach, alpha_deg, deltas_deg[part])
         return out
 
     def symbolic(self, mach, alpha_rad, beta_rad, right_elevon_rad, left_elevon_rad, rudder_rad,
@@ -269,13 +302,26 @@ class KeshmiriAero(AeroModel):
         weights = self.regime_weights(m)
         total = dict.fromkeys(COEFFICIENTS, 0.0)
         parts_total = {c: {} for c in COEFFICIENTS}
+        rise = self.options.transonic_drag == "rise"
+        if rise:
+            # C_D: each set held at the end of its validity, joined over the transonic window
+            m_sub = m - rounded_ramp(m - _HOLD_SUB, _HOLD_ZONE)
+            m_sup = _HOLD_SUPER + rounded_ramp(m - _HOLD_SUPER, _HOLD_ZONE)
+            s1 = smootherstep(m, *TRANSONIC_DRAG_MACH)
+            s2 = smootherstep(m, *self.options.blend_super_hyper)
+            drag = {"subsonic": (1.0 - s1, m_sub), "supersonic": (s1 * (1.0 - s2), m_sup), "hypersonic": (s2, m)}
         for w, regime in zip(weights, REGIMES):
             parts = self.regime_parts(regime, m, alpha_deg, deltas)
+            if rise:
+                wd, md = drag[regime]
+                parts["CD"] = parts["CD"] if regime == "hypersonic" else \
+                    self.regime_parts(regime, md, alpha_deg, deltas)["CD"]
             for coeff, pdict in parts.items():
+                wc = drag[regime][0] if rise and coeff == "CD" else w
                 for part, value in pdict.items():
-                    contrib = w * value * multipliers.get(part, 1.0)
+                    contrib = wc * value * multipliers.get(part, 1.0)
                     total[coeff] = total[coeff] + contrib
-                    parts_total[coeff][part] = parts_total[coeff].get(part, 0.0) + w * value
+                    parts_total[coeff][part] = parts_total[coeff].get(part, 0.0) + wc * value
         return (total, parts_total) if breakdown else total
 
     def parts_function(self):

@@ -1,0 +1,138 @@
+"""The NASA TM-102610 hydrogen engine deck of the winged cone: thrust coefficient and Isp vs Mach,
+dynamic pressure and fuel equivalence ratio.
+
+Source: Shaughnessy et al., NASA TM-102610 (1990), Fig. 34 (C_T = thrust / q, ft^2) and Fig. 35
+(Isp, s), digitised with their uncertainty into ``models/ghv/engine_tm102610.json`` (how each value
+was read is in the file).  The engine is one hydrogen-fuelled air-breathing propulsion system over
+Mach 0-25 (the TM models no separate cycles and no rocket); its throttle is the fuel equivalence
+ratio phi (1: stoichiometric, the best economy; the TM's data run to phi = 10, fuel-rich, where the
+thrust is large and the Isp small).
+
+    thrust = q C_T(M, q, phi),   propellant (hydrogen) weight flow = thrust / Isp(M, q, phi)
+
+so thrust vanishes at q = 0 (no air, no thrust) and at phi = 0 (no fuel).  Thrust acts along body x
+through the c.g. (TM p. 11).
+
+**Interpolation.**  The TM prescribes linear interpolation between its breakpoints.  The deck uses
+:class:`~ghv_casadi.core.interpolation.SmoothTable`: linear interpolation with each corner rounded
+over 15 % of the shorter neighbouring spacing (10 % in Mach, with the values corrected so the deck
+passes through the breakpoints exactly; C2, exact derivatives in the CasADi graph), in phi
+on each panel's own breakpoints, then in q over each panel's legend values, then in Mach over the
+panels.  Why not a cubic B-spline (``casadi.interpolant``): the data have sharp changes (C_T halves
+from Mach 0.3 to 0.5; Isp falls from 3,725 s to 42 s between phi 0.7 and 3 at Mach 2), where a
+spline rings: it overshoots the data, goes non-monotone in phi and can go negative.  The rounded
+linear interpolant is (nearly) a convex combination of the data, so it stays within their range
+(Isp never above the TM's largest), is monotone in phi wherever the data are (thrust rises with
+fuel), and passes through every breakpoint read (each axis's values are corrected for the corner
+rounding); all three are tested, against the stated reading uncertainty.
+Outside the data (Mach > 25, q > 5,000 psf, phi > 10 or 100) the tables are held flat.
+"""
+import casadi as ca
+import numpy as np
+
+from ...core.data import load_json, models_dir, require
+from ...core.interpolation import SmoothLinear
+from ...core.signals import Signal
+from ...errors import DataFileError, GHVInputError
+from . import Engine, PropulsionOptions
+
+DEFAULT_FILE = "ghv/engine_tm102610.json"
+#: the corner half-width of the interpolation, as a fraction of the shorter neighbouring spacing
+#: (narrower in Mach, where the data change fastest: C_T falls by half from Mach 0.3 to 0.5)
+CORNER, CORNER_MACH = 0.15, 0.1
+#: the TM's range of the equivalence ratio (Figs. 34-35)
+PHI_RANGE = (0.0, 10.0)
+
+
+class _Panel:
+    """One quantity on one Mach panel: a phi interpolant per q curve, and the q interpolation."""
+
+    def __init__(self, entry, qbar, key, path, zero_at_phi0):
+        phi = np.asarray(require(entry, "phi_read", path, list), dtype=float)
+        rows = np.asarray(require(entry, "values_read_per_q", path, list), dtype=float)
+        if rows.shape != (len(qbar), len(phi)) or not np.all(np.isfinite(rows)):
+            raise DataFileError(path, key, f"expected {len(qbar)} curves of {len(phi)} finite values")
+        if zero_at_phi0:
+            phi = phi.copy()
+            phi[0], rows = 0.0, rows.copy()
+            rows[:, 0] = 0.0
+        self.phi = SmoothLinear(phi, CORNER, f"{key}.phi_read")
+        # the distinct curves only: where all curves coincide, q drops out
+        self.rows = rows
+        self.same = bool(np.all(rows == rows[0]))
+        self.qbar = None if self.same else SmoothLinear(qbar, CORNER, f"{key}.qbar")
+
+    def __call__(self, qbar, phi):
+        curves = [self.phi(phi, r, exact=True) for r in (self.rows[:1] if self.same else self.rows)]
+        if self.same:
+            return curves[0]
+        return sum(w * c for w, c in zip(self.qbar.exact_weights(qbar), curves))
+
+
+class EngineDeck(Engine):
+    """The TM-102610 engine deck as CasADi expressions (see the module docstring).
+
+    Parameters
+    ----------
+    options : PropulsionOptions, optional
+        ``model='tm102610'``; ``max_equivalence_ratio`` bounds the throttle (default 10).
+    path : str or Path, optional
+        Data file (default ``models/ghv/engine_tm102610.json``).
+    """
+
+    name = "tm102610"
+
+    def __init__(self, options=None, path=None):
+        self.options = options or PropulsionOptions(model="tm102610")
+        if self.options.model != "tm102610":
+            raise GHVInputError(f"model: EngineDeck is the 'tm102610' engine, not {self.options.model!r}")
+        self.path = path or (models_dir() / DEFAULT_FILE)
+        doc = load_json(self.path)
+        p = self.path
+        self.source = require(doc, "source", p, str)
+        qbar = require(doc, "qbar_psf", p, list)
+        mach_ct = [float(b["mach"]) for b in require(doc, "breakpoints_read_CT", p, list)]
+        mach_all = [float(m) for m in require(doc, "mach", p, list)]
+        if mach_ct != mach_all or len(qbar) != len(mach_all):
+            raise DataFileError(p, "breakpoints_read_CT", "one entry per Mach panel of 'mach', with 'qbar_psf'")
+        q_of = dict(zip(mach_all, qbar))
+        self.ct_panels = [_Panel(b, q_of[b["mach"]], f"breakpoints_read_CT[{i}]", p, True)
+                          for i, b in enumerate(doc["breakpoints_read_CT"])]
+        isp_entries = require(doc, "breakpoints_read_isp", p, list)
+        self.isp_panels = [_Panel(b, q_of[float(b["mach"])], f"breakpoints_read_isp[{i}]", p, False)
+                           for i, b in enumerate(isp_entries)]
+        self.mach_ct = SmoothLinear(mach_ct, CORNER_MACH, "mach (C_T)")
+        self.mach_isp = SmoothLinear([float(b["mach"]) for b in isp_entries], CORNER_MACH, "mach (Isp)")
+        self.uncertainty = require(doc, "uncertainty", p, dict)
+        self.data = doc
+        phi_max = self.options.max_equivalence_ratio or PHI_RANGE[1]
+        if phi_max > PHI_RANGE[1]:
+            raise GHVInputError(f"max_equivalence_ratio: {phi_max:g} is beyond the TM data (phi <= {PHI_RANGE[1]:g})")
+        self.controls = [Signal("throttle", "-", 1.0, 0.0, phi_max,
+                                f"fuel equivalence ratio phi of the TM-102610 engine, 0..{phi_max:g} "
+                                "(1: stoichiometric)", "longitudinal", "throttle")]
+        isp_max = max(float(np.max(pn.rows)) for pn in self.isp_panels)
+        self.cycles = {"air-breathing": {"kind": "air-breathing", "isp_max_s": isp_max}}
+        self.windows = {}
+
+    def thrust_coefficient(self, mach, qbar_psf, phi):
+        """C_T = thrust / q [ft^2], zero at phi = 0 exactly (the rounded corner there is subtracted)."""
+        w = self.mach_ct.exact_weights(mach)
+        return sum(wi * (pn(qbar_psf, phi) - pn(qbar_psf, 0.0)) for wi, pn in zip(w, self.ct_panels))
+
+    def isp(self, mach, qbar_psf, phi):
+        """Specific impulse [s]."""
+        return sum(w * pn(qbar_psf, phi) for w, pn in zip(self.mach_isp.exact_weights(mach), self.isp_panels))
+
+    def symbolic(self, u, mach, altitude_ft=None, qbar_psf=None, pressure_psf=None):
+        """``{thrust_lbf, fuel_flow_lbf_s, oxidiser_flow_lbf_s, isp_s}``; ``u``: ``{'throttle': phi}``."""
+        phi = u["throttle"]
+        q = ca.fmax(qbar_psf, 0.0)
+        thrust = q * self.thrust_coefficient(mach, q, phi)
+        isp = self.isp(mach, q, phi)
+        return {"thrust_lbf": thrust, "fuel_flow_lbf_s": thrust / isp, "oxidiser_flow_lbf_s": 0.0 * thrust,
+                "isp_s": isp}
+
+    def describe(self):
+        return {**self.options.as_dict(), "propulsion_source": self.source,
+                "throttle": f"equivalence ratio 0..{self.controls[0].upper:g}", "interpolation_corner": CORNER}
