@@ -31,13 +31,29 @@ def cache_dir():
     return Path(os.environ.get("GHV_CASADI_CACHE", Path.home() / ".cache" / "ghv_casadi"))
 
 
+_SOURCE_HASH = []
+
+
+def source_hash():
+    """A hash of the library's own source files: a cached model is rebuilt when the code that builds
+    it changes, not only when the version number does."""
+    if not _SOURCE_HASH:
+        h = hashlib.sha256()
+        root = Path(__file__).resolve().parent.parent
+        for path in sorted(root.rglob("*.py")):
+            h.update(path.read_bytes())
+        _SOURCE_HASH.append(h.hexdigest())
+    return _SOURCE_HASH[0]
+
+
 def cached_function(name, key_parts, make):
     """``make()`` -> casadi.Function, cached on disk under a hash of ``key_parts`` (with the package
-    and CasADi versions).  A damaged cache file is rebuilt; an unwritable cache folder only costs speed."""
+    and CasADi versions and :func:`source_hash`).  A damaged cache file is rebuilt; an unwritable
+    cache folder only costs speed."""
     from .._version import __version__
     if os.environ.get("GHV_CASADI_NO_CACHE"):
         return make()
-    h = hashlib.sha256(repr((__version__, ca.__version__, key_parts)).encode())
+    h = hashlib.sha256(repr((__version__, ca.__version__, source_hash(), key_parts)).encode())
     path = cache_dir() / f"{name}_{h.hexdigest()[:20]}.casadi"
     if path.exists():
         try:

@@ -89,7 +89,11 @@ class SmoothLinear:
         if not hasattr(self, "_correction"):
             import casadi as ca
             at = np.array([[float(ca.evalf(w)) for w in self.weights(ca.DM(g))] for g in self.grid])
-            self._correction = np.linalg.inv(at)
+            c = np.linalg.inv(at)
+            # the inverse of this near-identity band matrix decays geometrically off the diagonal;
+            # entries below 1e-7 change no value by more than 1e-7 of the data's range: dropped
+            c[np.abs(c) < 1e-7] = 0.0
+            self._correction = c
         return self._correction
 
     def __call__(self, x, values, exact=False):

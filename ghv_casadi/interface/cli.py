@@ -67,6 +67,18 @@ def _vehicle_args(p, earth=True):
     p.add_argument("--residuals", choices=("remove", "keep"), default=None,
                    help="zero-deflection residuals of the control fits (the vehicle's 'residuals' option, where it "
                         "has one; default remove)")
+    _propulsion_arg(p)
+    p.add_argument("--elevons", choices=("tm102610", "k05"), default=None,
+                   help="the supersonic elevon set (the vehicle's 'elevons' option, where it has one): the NASA "
+                        "TM-102610 data (default) or the K05 fits as published")
+
+
+def _propulsion_arg(p):
+    from ..physics.propulsion import MODELS
+    p.add_argument("--propulsion", choices=MODELS, default=None,
+                   help="engine model (the vehicle's 'propulsion' option, where it has one): keshmiri (turbojet, "
+                        "ramjet, LOX/LH2 rocket; the default) or tm102610 (the NASA hydrogen engine deck, "
+                        "throttle = equivalence ratio)")
 
 
 def _vehicle_options(args):
@@ -80,6 +92,10 @@ def _vehicle_options(args):
         opts["residuals"] = args.residuals
     if getattr(args, "tables", False):
         opts["aero"] = "tables"
+    if getattr(args, "propulsion", None):
+        opts["propulsion"] = {"model": args.propulsion}
+    if getattr(args, "elevons", None):
+        opts["elevons"] = args.elevons
     return opts
 
 
@@ -403,7 +419,8 @@ def cmd_optimize(args):
         raise GHVInputError(f"--intervals: must be >= 1, got {args.intervals}")
     if args.mesh_tolerance is not None and not (math.isfinite(args.mesh_tolerance) and args.mesh_tolerance > 0):
         raise GHVInputError(f"--mesh-tolerance: must be a positive number, got {args.mesh_tolerance}")
-    problem = problem_file.load(path, {"transcription": args.transcription, "intervals": args.intervals})
+    problem = problem_file.load(path, {"transcription": args.transcription, "intervals": args.intervals},
+                                propulsion_model=args.propulsion)
     check_size(problem, args.allow_large, "--allow-large")     # before any work and any output
     progress = not args.quiet
     if progress:
@@ -528,6 +545,7 @@ def make_parser(model=None):
                    help="on failure or Ctrl-C, still write the last iterate (marked as not converged)")
     o.add_argument("--allow-large", action="store_true",
                    help="build NLPs above the limit of 200,000 variables (memory and time grow with them)")
+    _propulsion_arg(o)
     o.add_argument("--quiet", action="store_true", help="no progress on stderr")
     o.add_argument("--json", action="store_true", help="machine-readable summary on stdout")
     o.set_defaults(func=cmd_optimize)

@@ -14,9 +14,11 @@ Schema (every dimensioned value carries its unit; angles may be given in ``deg``
     relax_first = ["Cm_cg"]              # optional: solve first without these path constraints, then
                                          # the full problem from that solution (ghv_casadi.optimal_control.driver)
     corridor_psf = [500, 2260]           # optional: dynamic-pressure lines drawn on the plots
-    propulsion = { turbojet_to_ramjet_mach = [1.1, 1.5] }   # optional: PropulsionOptions of the GHV
-                                         # engine (mode windows [start, end]; rocket_isp_s = {value, unit}),
-                                         # passed to the vehicle's builder as its ``propulsion`` option
+    propulsion = { model = "tm102610" }  # optional: PropulsionOptions of the GHV engine (model: keshmiri or
+                                         # tm102610; keshmiri also: rocket_augmentation = true, mode windows
+                                         # [start, end], rocket_isp_vacuum_s = {value, unit}), passed to the
+                                         # vehicle's builder as its ``propulsion`` option; ``ghv optimize
+                                         # --propulsion NAME`` replaces the model
 
     [objective]
     maximize = "latitude"                # a state at the final time; or minimize = "...",
@@ -199,8 +201,9 @@ class _Reader:
 PHASE_OPTIONS = ("model", "transcription", "intervals", "degree")
 
 
-def load(path, overrides=None):
-    """Read a problem file.  ``overrides``: ``{'transcription': ..., 'intervals': ...}`` (CLI options).
+def load(path, overrides=None, propulsion_model=None):
+    """Read a problem file.  ``overrides``: ``{'transcription': ..., 'intervals': ...}`` (CLI options);
+    ``propulsion_model``: an engine model name replacing the file's ``[problem] propulsion.model``.
 
     The file is read section by section (:func:`_problem_section`, :func:`_phase`, :func:`_objective`);
     what the problem classes validate themselves (a transcription's name, interval counts, a bound's
@@ -210,6 +213,8 @@ def load(path, overrides=None):
     doc = r.read()
     r.check_keys(doc, SECTION_KEYS, "")
     prob = _problem_section(r, doc)
+    if propulsion_model is not None:
+        prob = {**prob, "propulsion": {**prob.get("propulsion", {}), "model": propulsion_model}}
     base = {k: prob[k] for k in PHASE_OPTIONS if k in prob}
     cli = {k: v for k, v in (overrides or {}).items() if v is not None}
     many = "phase" in doc

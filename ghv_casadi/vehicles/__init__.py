@@ -2,7 +2,9 @@
 
 * ``ghv``: the winged-cone Generic Hypersonic Vehicle (:mod:`.ghv`), options ``eom`` ('flat',
   'spherical' or 'point_mass'), ``aero`` ('polynomial' or 'tables'), ``residuals`` ('remove' or
-  'keep'), ``propulsion`` (a dict of :class:`~ghv_casadi.physics.propulsion.PropulsionOptions` fields);
+  'keep'), ``propulsion`` (a dict of :class:`~ghv_casadi.physics.propulsion.PropulsionOptions` fields,
+  ``model`` naming the engine: 'keshmiri' or 'tm102610'), ``elevons`` (the supersonic elevon set:
+  'tm102610', the default, or 'k05' as published);
 * ``ghv_point_mass``: the same with ``eom='point_mass'`` (the trajectory problems' model);
 * ``wang-stengel``: the Wang-Stengel longitudinal winged-cone model (:mod:`.wang_stengel`);
 * ``shuttle``: Betts' shuttle reentry benchmark (:mod:`.shuttle`).
@@ -22,25 +24,26 @@ from ..errors import GHVInputError, VehicleOptionError
 DEFAULT_VEHICLE = "ghv"
 
 
-def _ghv(eom="flat", aero="polynomial", residuals="remove", propulsion=None):
+def _ghv(eom="flat", aero="polynomial", residuals="remove", propulsion=None, elevons="tm102610"):
     from ..physics.aero.keshmiri import AeroOptions
-    from ..physics.propulsion import CombinedCycleEngine, PropulsionOptions
+    from ..physics.propulsion import PropulsionOptions, build_engine
     from .ghv import build
     try:
         engine = PropulsionOptions(**(propulsion or {}))
         if propulsion:
-            CombinedCycleEngine(engine)      # the engine checks its options against its data here
+            build_engine(engine)      # the engine checks its options against its data here
     except (TypeError, GHVInputError) as exc:
-        raise VehicleOptionError("propulsion", str(exc)) from None
+        raise VehicleOptionError("propulsion", str(exc).replace("__init__() got an unexpected keyword argument",
+                                                                "takes no such option:")) from None
     try:
-        aero_options = AeroOptions(control_residuals=residuals)
+        aero_options = AeroOptions(control_residuals=residuals, supersonic_elevons=elevons)
     except GHVInputError as exc:
-        raise VehicleOptionError("residuals", str(exc)) from None
+        raise VehicleOptionError("elevons" if str(exc).startswith("supersonic") else "residuals", str(exc)) from None
     return build(eom, aero=aero, aero_options=aero_options, propulsion_options=engine)
 
 
-def _ghv_point_mass(aero="polynomial", residuals="remove", propulsion=None):
-    return _ghv("point_mass", aero, residuals, propulsion)
+def _ghv_point_mass(aero="polynomial", residuals="remove", propulsion=None, elevons="tm102610"):
+    return _ghv("point_mass", aero, residuals, propulsion, elevons)
 
 
 def _wang_stengel():

@@ -61,12 +61,24 @@ class _Panel:
         self.rows = rows
         self.same = bool(np.all(rows == rows[0]))
         self.qbar = None if self.same else SmoothLinear(qbar, CORNER, f"{key}.qbar")
+        # the curves' values corrected for the corner rounding (exact at the breakpoints), and as
+        # increments along phi: a curve is v0 + sum_i dv_i step_i(phi), the steps shared by all curves
+        corrected = (self.rows[:1] if self.same else self.rows) @ self.phi.correction().T
+        self.v0, self.dv = corrected[:, 0], np.diff(corrected, axis=1)
 
     def __call__(self, qbar, phi):
-        curves = [self.phi(phi, r, exact=True) for r in (self.rows[:1] if self.same else self.rows)]
+        steps = self.phi.steps(phi)
         if self.same:
-            return curves[0]
-        return sum(w * c for w, c in zip(self.qbar.exact_weights(qbar), curves))
+            w = [1.0]
+        else:
+            w = self.qbar.exact_weights(qbar)
+        # combine the curves' increments in q first (numbers times weights), then along phi
+        v0 = sum(wk * float(self.v0[k]) for k, wk in enumerate(w))
+        out = v0
+        for i, s in enumerate(steps):
+            coeff = sum(wk * float(self.dv[k, i]) for k, wk in enumerate(w))
+            out = out + coeff * s
+        return out
 
 
 class EngineDeck(Engine):
