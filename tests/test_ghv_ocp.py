@@ -19,7 +19,8 @@ pytestmark = pytest.mark.slow          # each problem solves in seconds; the mod
 
 #: Regression values: this project's own results, pinned so that a change is seen (not literature
 #: values: no published optimum exists for these problems).  docs/trajectories.md reports them.
-REGRESSION = {"ascent_fuel_lbf": 44838.0, "ascent_time_s": 375.8, "reentry_longitude_deg": 22.25,
+REGRESSION = {"ascent_fuel_lbf": 144729.0, "ascent_time_s": 352.7, "ascent_tm_fuel_lbf": 47287.0,
+              "ascent_tm_time_s": 288.8, "ascent_full_fuel_lbf": 57358.0, "reentry_longitude_deg": 22.25,
               "reentry_time_s": 1148.6, "crossrange_latitude_deg": 12.26}
 
 
@@ -52,6 +53,41 @@ def ascent():
 
 
 @pytest.fixture(scope="module")
+def ascent_tm():
+    return run(problem_file.load(ocp_dir() / "ascent.toml", propulsion_model="tm102610"))
+
+
+@pytest.fixture(scope="module")
+def ascent_full():
+    return run(problem_file.load(ocp_dir() / "ascent_full.toml"))
+
+
+def _check_budget(solution, rocket_phases=()):
+    """The independent checks of a fuel figure (ghv_casadi.analysis.budget): per phase, the effective
+    Isp (impulse / propellant) is no higher than the highest the engine shows on the path, that Isp is
+    within the engine's physical class (a rocket phase <= 480 s, an air-breathing one <= the TM data's
+    3,725 s), the ideal velocity gain obeys the rocket equation for that Isp, and the vehicle's energy
+    gain is below the heat of the hydrogen burned (first law: efficiency < 1)."""
+    from ghv_casadi.analysis.budget import trajectory_budget
+    from ghv_casadi.physics.propulsion import HYDROGEN_LHV_BTU_PER_LBM, ROCKET_ISP_LIMIT_S
+    engine = solution.phases[0].model.vehicle.engine
+    limit = max(c["isp_max_s"] for c in engine.cycles.values())
+    budget = trajectory_budget(solution, HYDROGEN_LHV_BTU_PER_LBM)
+    for b in budget[:-1]:
+        assert b.propellant_lbf > 0 and b.fuel_lbf > 0
+        assert b.effective_isp_s <= b.max_isp_s * (1 + 1e-3), b
+        assert b.max_isp_s <= limit * (1 + 1e-6), b
+        if b.phase in rocket_phases:
+            assert b.max_isp_s <= ROCKET_ISP_LIMIT_S and b.oxidiser_lbf > 0.8 * b.propellant_lbf, b
+        assert b.ideal_delta_v_ft_s <= b.rocket_equation_delta_v_ft_s * (1 + 1e-3), b
+        assert 0 < b.efficiency < 1.0, b
+    total = budget[-1]
+    assert total.propellant_lbf == pytest.approx(sum(b.propellant_lbf for b in budget[:-1]))
+    assert 0 < total.efficiency < 1.0
+    return budget
+
+
+@pytest.fixture(scope="module")
 def reentry():
     return run(problem_file.load(ocp_dir() / "reentry.toml"))
 
@@ -73,6 +109,38 @@ def test_ascent_meets_every_constraint(ascent):
     assert first["mach"][-1] == pytest.approx(4.0, abs=1e-6)
     assert fuel == pytest.approx(REGRESSION["ascent_fuel_lbf"], rel=2e-3)              # regression
     assert s.final_time_s == pytest.approx(REGRESSION["ascent_time_s"], abs=1.0)       # regression
+
+
+def test_ascent_budget_on_both_engines(ascent, ascent_tm):
+    """The corridor ascent's fuel on the Keshmiri engine (its rocket on LOX/LH2 above Mach 4) and on the
+    TM deck, each through the budget checks; the rocket phase burns at 366-452 s."""
+    kb = _check_budget(ascent.solution, rocket_phases=("rocket",))
+    rocket = next(b for b in kb if b.phase == "rocket")
+    assert 366.0 <= rocket.effective_isp_s <= 452.3
+    tb = _check_budget(ascent_tm.solution)
+    assert ascent_tm.solution.converged and ascent_tm.rounds[-1].max_error <= 1e-3
+    assert tb[-1].propellant_lbf == pytest.approx(REGRESSION["ascent_tm_fuel_lbf"], rel=3e-3)      # regression
+    assert ascent_tm.solution.final_time_s == pytest.approx(REGRESSION["ascent_tm_time_s"], abs=1.5)
+    for ps in ascent_tm.solution.phases:
+        _check_trimmed_path(ps, lower={"dynamic_pressure": 500}, upper={"dynamic_pressure": 2260})
+    # the rocket needs three times the TM air-breather's propellant for the same climb
+    assert kb[-1].propellant_lbf > 2.5 * tb[-1].propellant_lbf
+
+
+def test_ascent_full_from_lift_off_on_the_tm_deck(ascent_full):
+    """The whole ascent: lift-off at Mach 0.45 at sea level, 300,000 lb, through the transonic pass to
+    Mach 12 above 100,000 ft, trimmed at every node (the canard below Mach 0.9), inside the budget."""
+    s = ascent_full.solution
+    assert s.converged
+    for ps in s.phases:
+        lower = {"dynamic_pressure": 500} if ps.phase.name == "corridor" else {}
+        _check_trimmed_path(ps, lower=lower, upper={"dynamic_pressure": 2260})
+    fs = s.final_state()
+    assert fs["altitude"] >= 100000 - 1e-3 and abs(fs["gamma"]) < 1e-9
+    b = _check_budget(s)
+    assert b[-1].propellant_lbf == pytest.approx(REGRESSION["ascent_full_fuel_lbf"], rel=5e-3)    # regression
+    y, _, u = _outputs(s.phases[0])
+    assert np.max(u[s.phases[0].model.controls.index("canard")]) > 1 * DEG        # the canard trims subsonic
 
 
 def test_ascent_obeys_the_rocket_equation_bound(ascent):
@@ -121,8 +189,11 @@ def test_reentry_trimmed_meets_every_constraint(reentry):
 def test_no_pitch_trim_exists_at_mach_1_05_to_1_1():
     """The finding that keeps the transonic leg out of ocp/ascent.toml: at Mach 1.05-1.1 the pitching
     moment about the c.g. has the same sign at -20 and +20 deg of elevon for every alpha of the fits'
-    box and every weight, with the TM Fig. 33 c.g. and with it 4 ft forward (the K05 fits have no canard)."""
-    m = ghv.build("point_mass")
+    box and every weight, with the TM Fig. 33 c.g. and with it 4 ft forward: the K05 fits alone (as published:
+    their supersonic elevons and the regime blend of the drag; no canard, the canard control at 0).
+    The default model trims there (tests/test_canard_and_transonic.py)."""
+    from ghv_casadi.physics.aero.keshmiri import AeroOptions
+    m = ghv.build("point_mass", aero_options=AeroOptions(supersonic_elevons="k05", transonic_drag="blend"))
     iy = m.outputs.index("Cm_cg")
     for mach in (1.05, 1.08, 1.1):
         for w in (150000, 225000, 300000):

@@ -195,8 +195,8 @@ def test_spherical_earth_trim_includes_centrifugal_relief(spherical, flat):
     # (eastward at the equator the Coriolis 2 Omega V / g and Omega^2 r / g relieve ~0.7 % of the lift, and
     # gravity is 0.3 % weaker at 30,000 ft: the spherical trim needs slightly less alpha)
     assert 0.0 < f2.output("alpha") - s2.output("alpha") < 0.1 * D
-    # at Mach 0.5, 20,000 ft lift runs out at the 12 deg limit of the data: the diagnosis says so
-    low = trim.solve_trim(flat, trim.level(flat, 0.5, 20000.0), raise_on_failure=False)
+    # at Mach 0.45, 20,000 ft lift runs out at the 12 deg limit of the data: the diagnosis says so
+    low = trim.solve_trim(flat, trim.level(flat, 0.45, 20000.0), raise_on_failure=False)
     assert not low.success and any(r.startswith("alpha:") for r in low.reasons)
     with pytest.raises(GHVInputError, match="is not one of level, climb"):
         trim.make_spec(spherical, "pullup", 5.0, 65000.0, load_factor=2.0)

@@ -124,9 +124,12 @@ class SmoothTable:
         As for :class:`SmoothLinear`.
     names : sequence of str, optional
         Axis names, for error messages.
+    exact : bool
+        Pass through the table values at the breakpoints exactly (each axis's corner correction,
+        :meth:`SmoothLinear.exact_weights`, applied to the values).
     """
 
-    def __init__(self, grids, values, corner=0.2, names=None):
+    def __init__(self, grids, values, corner=0.2, names=None, exact=False):
         names = names or [f"axis {i}" for i in range(len(grids))]
         self.axes = [SmoothLinear(g, corner, n) for g, n in zip(grids, names)]
         self.values = np.asarray(values, dtype=float)
@@ -135,6 +138,9 @@ class SmoothTable:
             raise GHVInputError(f"table: shape {self.values.shape} does not match the breakpoints {shape}")
         if not np.all(np.isfinite(self.values)):
             raise GHVInputError("table: values must be finite (no missing entries)")
+        if exact:
+            for i, axis in enumerate(self.axes):
+                self.values = np.moveaxis(np.tensordot(axis.correction(), np.moveaxis(self.values, i, 0), axes=1), 0, i)
 
     def __call__(self, *x):
         """The interpolated value at the point ``x`` (one coordinate per axis; symbolic or numeric)."""

@@ -68,17 +68,12 @@ def _vehicle_args(p, earth=True):
                    help="zero-deflection residuals of the control fits (the vehicle's 'residuals' option, where it "
                         "has one; default remove)")
     _propulsion_arg(p)
-    p.add_argument("--elevons", choices=("tm102610", "k05"), default=None,
-                   help="the supersonic elevon set (the vehicle's 'elevons' option, where it has one): the NASA "
-                        "TM-102610 data (default) or the K05 fits as published")
 
 
 def _propulsion_arg(p):
-    from ..physics.propulsion import MODELS
-    p.add_argument("--propulsion", choices=MODELS, default=None,
-                   help="engine model (the vehicle's 'propulsion' option, where it has one): keshmiri (turbojet, "
-                        "ramjet, LOX/LH2 rocket; the default) or tm102610 (the NASA hydrogen engine deck, "
-                        "throttle = equivalence ratio)")
+    p.add_argument("--propulsion", metavar="NAME", default=None,
+                   help="engine model by name (the vehicle's 'propulsion' option, where it has one; the vehicle "
+                        "lists its models when the name is not one of them)")
 
 
 def _vehicle_options(args):
@@ -94,8 +89,6 @@ def _vehicle_options(args):
         opts["aero"] = "tables"
     if getattr(args, "propulsion", None):
         opts["propulsion"] = {"model": args.propulsion}
-    if getattr(args, "elevons", None):
-        opts["elevons"] = args.elevons
     return opts
 
 

@@ -35,8 +35,7 @@ def trim_report(result):
     for r in result.reasons:
         lines.append(f"  why: {r}")
     if "control_residuals" in m.info:
-        extra = "".join(f", {k}={m.info[k]}" for k in ("supersonic_elevons", "transonic_drag") if k in m.info)
-        lines.append(f"  aero: {m.info['aero_model']}, control_residuals={m.info['control_residuals']}{extra}")
+        lines.append(f"  aero: {m.info['aero_model']}, control_residuals={m.info['control_residuals']}")
     if "propulsion_model" in m.info:
         lines.append(f"  engine: {m.info['propulsion_model']}")
     return "\n".join(lines)

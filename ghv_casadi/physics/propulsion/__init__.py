@@ -20,6 +20,9 @@ from dataclasses import dataclass
 from ...errors import GHVInputError
 
 MODELS = ("keshmiri", "tm102610")
+#: lower heating value of hydrogen, the fuel of every engine here [BTU/lbm]: 119.96 MJ/kg (US DOE
+#: Hydrogen Program, Hydrogen Data Book); the energy checks of the trajectories bound by it
+HYDROGEN_LHV_BTU_PER_LBM = 51574.0
 #: the upper bound on a chemical rocket's specific impulse [s] that this library accepts: LOX/LH2,
 #: the best flown propellant pair, reaches ~465 s in vacuum with a large nozzle (RL10B-2)
 ROCKET_ISP_LIMIT_S = 480.0
@@ -117,6 +120,7 @@ class Engine:
     """
 
     name = ""
+    fuel_heating_value_btu_per_lbm = HYDROGEN_LHV_BTU_PER_LBM
     controls = ()
     cycles = {}
     windows = {}
