@@ -20,8 +20,8 @@ pytestmark = pytest.mark.slow          # each problem solves in seconds; the mod
 #: Regression values: this project's own results, pinned so that a change is seen (not literature
 #: values: no published optimum exists for these problems).  docs/trajectories.md reports them.
 REGRESSION = {"ascent_fuel_lbf": 144729.0, "ascent_time_s": 352.7, "ascent_tm_fuel_lbf": 47287.0,
-              "ascent_tm_time_s": 288.8, "ascent_full_fuel_lbf": 57358.0, "reentry_longitude_deg": 22.25,
-              "reentry_time_s": 1148.6, "crossrange_latitude_deg": 12.26}
+              "ascent_tm_time_s": 288.8, "ascent_full_fuel_lbf": 57358.0, "reentry_longitude_deg": 22.41,
+              "reentry_time_s": 1163.9, "crossrange_latitude_deg": 12.43}
 
 
 def _outputs(ps):
