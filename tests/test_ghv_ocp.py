@@ -19,9 +19,9 @@ pytestmark = pytest.mark.slow          # each problem solves in seconds; the mod
 
 #: Regression values: this project's own results, pinned so that a change is seen (not literature
 #: values: no published optimum exists for these problems).  docs/trajectories.md reports them.
-REGRESSION = {"ascent_fuel_lbf": 144729.0, "ascent_time_s": 352.7, "ascent_tm_fuel_lbf": 47287.0,
-              "ascent_tm_time_s": 288.8, "ascent_full_fuel_lbf": 57358.0, "reentry_longitude_deg": 22.41,
-              "reentry_time_s": 1163.9, "crossrange_latitude_deg": 12.43}
+REGRESSION = {"ascent_fuel_lbf": 144729.0, "ascent_time_s": 352.7, "ascent_tm_fuel_lbf": 47252.0,
+              "ascent_tm_time_s": 286.6, "ascent_full_fuel_lbf": 57358.0, "reentry_longitude_deg": 22.41,
+              "reentry_time_s": 1164.4, "crossrange_latitude_deg": 12.44}
 
 
 def _outputs(ps):
@@ -376,3 +376,14 @@ def test_envelope_plot_lines_are_constant_q_and_constant_mass_flux(ascent):
         a = atm(h)
         assert a["density"] * m * a["speed_of_sound"] * G0_FT_S2 == pytest.approx(f, rel=1e-9)
     plt.close(fig)
+
+
+def test_mission_plot_marks_the_canard_below_mach_1_1(ascent_full):
+    import matplotlib
+    matplotlib.use("Agg")
+    from ghv_casadi.interface import plots
+    fig = plots.ascent_envelope([ascent_full.solution], highlight_controls=("canard",))
+    ax = fig.axes[0]
+    marks = [line for line in ax.get_lines() if line.get_label() == "canard in use"]
+    assert len(marks) == 1 and np.all(marks[0].get_xdata() <= 1.1)     # deployed only where it acts
+    assert [t.get_text() for t in ax.get_legend().get_texts()].count("canard in use") == 1

@@ -255,7 +255,8 @@ def test_ghv_glide_converges_and_survives_forward_simulation():
 
 @pytest.mark.parametrize("variant", ["hermite_simpson", "trapezoidal", "radau", "two_phases_path_integral"])
 def test_exact_derivatives_equal_automatic_differentiation(variant):
-    """The assembled Jacobian and Lagrangian Hessian (derivatives.py) equal CasADi's AD of g and f."""
+    """The assembled Jacobian, objective gradient and Lagrangian Hessian (derivatives.py) equal CasADi's
+    AD of g and f (the gradient dense: IPOPT reads every entry)."""
     import casadi as ca
     if variant == "two_phases_path_integral":
         p = _load(intervals=6)
@@ -273,14 +274,41 @@ def test_exact_derivatives_equal_automatic_differentiation(variant):
     ref = CollocationNLP(p, "MX")
     lam_f, lam_g = ca.MX.sym("lf"), ca.MX.sym("lg", ref.g.shape[0])
     L = lam_f * ref.f + ca.dot(lam_g, ref.g)
-    ad = ca.Function("ad", [ref.w, lam_f, lam_g], [ref.g, ca.jacobian(ref.g, ref.w), ca.triu(ca.hessian(L, ref.w)[0])])
+    ad = ca.Function("ad", [ref.w, lam_f, lam_g], [ref.g, ca.jacobian(ref.g, ref.w), ca.triu(ca.hessian(L, ref.w)[0]),
+                                                    ca.gradient(ref.f, ref.w)])
+    grad_f = tx.derivative_options["grad_f"]
+    assert grad_f.sparsity_out(1).is_dense()
     rng = np.random.default_rng(11)
     for _ in range(3):
         w = tx.default_guess() * (1 + 0.05 * rng.standard_normal(tx.nvar)) + 0.01 * rng.standard_normal(tx.nvar)
         lf, lg = rng.standard_normal(), rng.standard_normal(ref.g.shape[0])
-        g_ad, J_ad, H_ad = (np.array(v) for v in ad(w, lf, lg))
+        g_ad, J_ad, H_ad, G_ad = (np.array(v) for v in ad(w, lf, lg))
+        G_ex = np.array(grad_f(w, [])[1])
+        np.testing.assert_allclose(G_ex, G_ad, rtol=1e-12, atol=1e-12 * max(1.0, np.abs(G_ad).max()))
         g_ex, J_ex = (np.array(v) for v in jac_g(w, []))
         H_ex = np.array(hess(w, [], lf, lg))
         np.testing.assert_allclose(g_ex, g_ad, rtol=1e-12, atol=1e-12)
         np.testing.assert_allclose(J_ex, J_ad, rtol=1e-10, atol=1e-10 * np.abs(J_ad).max())
         np.testing.assert_allclose(H_ex, H_ad, rtol=1e-9, atol=1e-9 * np.abs(H_ad).max())
+
+
+@pytest.mark.slow
+def test_natively_compiled_point_functions_equal_the_vm(monkeypatch):
+    """Large models get their per-point functions compiled (derivatives.COMPILE_ABOVE_INSTRUCTIONS):
+    the Jacobian, objective gradient and Hessian of the NLP are the same as with CasADi's VM."""
+    from ghv_casadi.core.cache import find_compiler
+    from ghv_casadi.optimal_control import derivatives
+    p = problem_file.load(ocp_dir() / "ascent.toml", {"intervals": 2})
+    fast = CollocationNLP(p)
+    hphi = derivatives._atom_functions(fast.layouts[0], ["Cm_cg", "dynamic_pressure"])[2]
+    assert hphi.class_name() == ("External" if find_compiler() else "SXFunction")
+    monkeypatch.setenv("GHV_CASADI_NO_COMPILE", "1")
+    vm = CollocationNLP(p)
+    rng = np.random.default_rng(5)
+    w = fast.default_guess() * (1 + 0.01 * rng.standard_normal(fast.nvar))
+    lf, lg = 0.7, rng.standard_normal(fast.lbg.shape[0])
+    for name, args in (("jac_g", (w, [])), ("grad_f", (w, [])), ("hess_lag", (w, [], lf, lg))):
+        a, b = fast.derivative_options[name](*args), vm.derivative_options[name](*args)
+        for x, y in zip(a if isinstance(a, tuple) else [a], b if isinstance(b, tuple) else [b]):
+            scale = max(1.0, np.abs(np.array(y)).max())
+            np.testing.assert_allclose(np.array(x), np.array(y), rtol=1e-12, atol=1e-12 * scale)

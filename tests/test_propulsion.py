@@ -243,3 +243,20 @@ def test_build_engine_by_name():
     assert deck.controls[0].upper == 2.0
     with pytest.raises(GHVInputError, match="max_equivalence_ratio: applies to the 'tm102610' engine only"):
         PropulsionOptions(max_equivalence_ratio=2.0)
+
+
+def test_engine_curves_along_the_corridor(deck, engine):
+    """The figure of both engines at constant dynamic pressure: the TM Isp stays within its data and
+    the Keshmiri Isp drops to a rocket's above Mach 4.25 (the pressure where q = 0.7 p M^2)."""
+    import matplotlib
+    matplotlib.use("Agg")
+    from ghv_casadi.interface import plots
+    for eng, top in ((deck, 3725.0), (engine, 3600.0)):
+        fig = plots.propulsion_curves(eng, qbar_psf=(500, 2260), mach_max=20.0)
+        isp_ax = fig.axes[1]
+        assert eng.name in isp_ax.get_title()
+        for line in isp_ax.get_lines():
+            m, isp = line.get_xdata(), line.get_ydata()
+            assert np.all(isp <= top * (1 + 1e-6)) and np.all(isp > 0)
+            if eng is engine:
+                assert np.all(isp[m > 4.3] <= 452.3 + 1e-6)

@@ -13,6 +13,9 @@ docs.mkdir(exist_ok=True)
 model = ghv.ghv_model("flat")
 plots.save(plots.aero_maps(model.vehicle.aero), docs / "aero_maps.png")
 plots.save(plots.propulsion_curves(model.vehicle.engine), docs / "propulsion.png")
+tm = ghv.vehicle("ghv", propulsion={"model": "tm102610"}).vehicle.engine
+for eng in (model.vehicle.engine, tm):
+    plots.save(plots.propulsion_curves(eng, qbar_psf=(500, 1000, 2260)), docs / f"propulsion_{eng.name}_corridor.png")
 plots.save(plots.mass_properties(model.vehicle.mass), docs / "mass_properties.png")
 
 lines = ghv.sweep(model, np.arange(2.0, 24.01, 0.5), qbars_psf=[500.0, 1000.0, 1500.0, 2000.0, 2260.0])
@@ -25,7 +28,11 @@ plots.save(plots.eigenvalues_vs_mach(ok), docs / "eigenvalues_vs_mach.png")
 # trajectory optimisation: the ascent over the corridor / mass-flow lines, the trimmed reentry, and the
 # specific-excess-power map that keeps the subsonic start out of the ascent
 asc = ghv.run(ghv.load_problem("ascent.toml")).solution
-plots.save(plots.ascent_envelope([asc]), docs / "ascent_envelope.png")
+asc_tm = ghv.run(ghv.load_problem("ascent.toml", propulsion_model="tm102610")).solution
+plots.save(plots.ascent_envelope([asc, asc_tm], labels=["keshmiri", "tm102610"]), docs / "ascent_envelope.png")
+full = ghv.run(ghv.load_problem("ascent_full.toml")).solution
+plots.save(plots.ascent_envelope([full], highlight_controls=("canard",)), docs / "mission_envelope.png")
+plots.save(plots.solution(full), docs / "ascent_full.png")
 plots.save(plots.solution(asc), docs / "ascent.png")
 ree = ghv.run(ghv.load_problem("reentry.toml")).solution
 plots.save(plots.solution(ree), docs / "reentry.png")

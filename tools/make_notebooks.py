@@ -151,8 +151,9 @@ NOTEBOOKS = {
         ("markdown", "# GHV ascent through the dynamic-pressure corridor, minimum fuel\n\n`ocp/ascent.toml`: from the "
                      "corridor entry (Mach 2 at 45,000 ft, 290,000 lb) to level flight at Mach >= 12 above 100,000 ft, "
                      "500 <= q-bar <= 2260 psf and pitch trim at every node, one phase per engine cycle (ramjet, "
-                     "rocket) with a free switching time. A whole ascent would start subsonic on the turbojet; the "
-                     "last section shows why that leg cannot be flown with the published engine and aero fits."),
+                     "rocket) with a free switching time, on the default Keshmiri engine (its rocket on LOX/LH2 "
+                     "above Mach 4). The whole ascent from the runway, on the NASA TM-102610 engine deck, is in "
+                     "`ghv_mission.ipynb`; the last section here shows why the Keshmiri turbojet cannot fly it."),
         ("code", "import numpy as np\nimport matplotlib.pyplot as plt\nimport ghv_casadi as ghv\n"
                  "r = ghv.run(ghv.load_problem('ascent.toml'))\ns = r.solution\nfs = s.final_state()\n"
                  "print(s.status, f'fuel used {290000 - fs[\"weight\"]:.0f} lb in {s.final_time_s:.1f} s')\n"
@@ -170,18 +171,60 @@ NOTEBOOKS = {
                  "    a2.plot(mach, y[m.outputs.index('fuel_flow')], label=ps.phase.name)\n"
                  "a1.axhline(-20, color='r', ls='--'); a1.set_title('trim elevon [deg]', fontsize=9)\n"
                  "a2.set_title('fuel flow [lb/s]', fontsize=9)\nfor ax in (a1, a2):\n    ax.set_xlabel('Mach'); ax.legend(fontsize=8)"),
-        ("markdown", "## Why the ascent does not start subsonic\n\nThe specific excess power P_s = (m dV/dt) V / W "
+        ("markdown", "## Why the Keshmiri turbojet cannot start the ascent\n\nThe specific excess power P_s = (m dV/dt) V / W "
                      "in level flight at full throttle (`ghv.excess_power_map`), at 290,000 lb: between Mach 1.2 and "
                      "1.75 it is negative at every altitude (and from Mach 1.5 even the best angle of attack leaves T cos(alpha) "
                      "- D < 0 up to 50,000 ft): the energy height can only fall there (the turbojet polynomial loses "
-                     "thrust with altitude faster than the drag falls). And no elevon "
-                     "setting trims the vehicle at Mach 1.05-1.1 (the K05 fits omit the canard)."),
+                     "thrust with altitude faster than the drag falls). (With the K05 fits alone no elevon setting "
+                     "trimmed the vehicle at Mach 1.05-1.1 either; the TM canard, elevons and drag rise now do.)"),
         ("code", "m = ghv.vehicle('ghv_point_mass')\nmachs = np.linspace(0.7, 3.0, 24); alts = np.arange(0, 70001, 5000.0)\n"
                  "ps = ghv.excess_power_map(m, machs, alts, 290000)\nfig, ax = plt.subplots(figsize=(7, 4))\n"
                  "c = ax.contourf(machs, alts / 1e3, ps, levels=np.arange(-1000, 501, 100), cmap='RdBu', extend='both')\n"
                  "ax.contour(machs, alts / 1e3, ps, levels=[0], colors='k')\nfig.colorbar(c, label='P_s [ft/s]')\n"
                  "ax.set_xlabel('Mach'); ax.set_ylabel('altitude [1000 ft]'); ax.set_title('specific excess power, 290,000 lb (black: 0)', fontsize=9)\n"
                  "print('best P_s over altitude, Mach 1.2-1.75:', np.nanmax(ps[:, (machs >= 1.2) & (machs <= 1.75)], axis=0).round(0))"),
+    ],
+    "ghv_mission.ipynb": [
+        ("markdown", "# The GHV mission: two engines, the canard, the ascent from the runway\n\n"
+                     "The engine models (`keshmiri`: turbojet, ramjet, LOX/LH2 rocket; `tm102610`: the NASA "
+                     "hydrogen engine deck), the whole ascent from lift-off on the TM deck (`ocp/ascent_full.toml`), "
+                     "and the energy and rocket-equation checks of every fuel figure (`ghv_casadi.analysis.budget`). "
+                     "See `docs/mission.md`."),
+        ("code", "import numpy as np\nimport matplotlib.pyplot as plt\nimport ghv_casadi as ghv\n"
+                 "from ghv_casadi.analysis.budget import trajectory_budget\n"
+                 "from ghv_casadi.physics.propulsion import HYDROGEN_LHV_BTU_PER_LBM\n"
+                 "kesh = ghv.vehicle('ghv_point_mass').vehicle.engine\n"
+                 "tm = ghv.vehicle('ghv_point_mass', propulsion={'model': 'tm102610'}).vehicle.engine\n"
+                 "for eng in (kesh, tm):\n"
+                 "    fig = ghv.plots.propulsion_curves(eng, qbar_psf=(500, 1000, 2260), mach_max=24)"),
+        ("markdown", "Thrust and Isp along the corridor's lines. From Mach 4 the Keshmiri rocket burns at "
+                     "366-452 s, the TM air-breather at 1,200-3,600 s: a threefold difference in propellant."),
+        ("code", "def budget(sol):\n"
+                 "    for b in trajectory_budget(sol, HYDROGEN_LHV_BTU_PER_LBM):\n"
+                 "        print(f'  {b.phase:10s} {b.propellant_lbf:9.0f} lb (LOX {b.oxidiser_lbf:7.0f})  '\n"
+                 "              f'Isp_eff {b.effective_isp_s:7.1f} s (max {b.max_isp_s:7.1f})  '\n"
+                 "              f'dv {b.ideal_delta_v_ft_s:6.0f} <= {b.rocket_equation_delta_v_ft_s:6.0f} ft/s  '\n"
+                 "              f'efficiency {b.efficiency:.3f}')\n"
+                 "corridor = {}\n"
+                 "for name in ('keshmiri', 'tm102610'):\n"
+                 "    s = ghv.run(ghv.load_problem('ascent.toml', propulsion_model=name)).solution\n"
+                 "    corridor[name] = s\n"
+                 "    print(name, s.status, f'{s.summary()[\"fuel_used_lbf\"]:.0f} lb in {s.final_time_s:.1f} s')\n"
+                 "    budget(s)"),
+        ("markdown", "## The whole ascent from lift-off (TM-102610 engine)\n\nLift-off at Mach 0.45 at sea level "
+                     "and 300,000 lb (the lowest speed that trims there), subsonic with the canard, through the "
+                     "transonic pass, then the corridor to Mach 12 above 100,000 ft; pitch trim at every node."),
+        ("code", "full = ghv.run(ghv.load_problem('ascent_full.toml')).solution\n"
+                 "print(full.status, f'{full.summary()[\"fuel_used_lbf\"]:.0f} lb in {full.final_time_s:.1f} s')\n"
+                 "budget(full)\n"
+                 "fig = ghv.plots.ascent_envelope([full], highlight_controls=('canard',))"),
+        ("code", "fig, (a1, a2, a3) = plt.subplots(1, 3, figsize=(14, 3.2))\nfor ps in full.phases:\n"
+                 "    t, x, u, y = ps.dense(); m = ps.model; mach = y[m.outputs.index('mach')]\n"
+                 "    a1.plot(mach, np.degrees(u[m.controls.index('canard')]), label=ps.phase.name)\n"
+                 "    a2.plot(mach, np.degrees(u[m.controls.index('elevon')]), label=ps.phase.name)\n"
+                 "    a3.plot(mach, u[m.controls.index('throttle')], label=ps.phase.name)\n"
+                 "for ax, title in ((a1, 'canard [deg]'), (a2, 'elevon [deg]'), (a3, 'equivalence ratio')):\n"
+                 "    ax.set_xscale('log'); ax.set_xlabel('Mach'); ax.set_title(title, fontsize=9); ax.legend(fontsize=7)"),
     ],
 }
 

@@ -82,7 +82,7 @@ def find_compiler():
     return None
 
 
-def compile_function(f, flags=("-O2",)):
+def compile_function(f, flags=("-O2",), with_jacobian=False):
     """A natively compiled equivalent of ``f`` (same name, inputs and outputs), or ``f`` itself.
 
     Parameters
@@ -90,6 +90,8 @@ def compile_function(f, flags=("-O2",)):
     f : casadi.Function
     flags : sequence of str
         Compiler optimisation flags (default ``-O2``).
+    with_jacobian : bool
+        Compile its Jacobian too (``jac_<name>``), so CasADi can differentiate the compiled function.
     """
     global _WARNED
     cc = find_compiler()
@@ -102,6 +104,8 @@ def compile_function(f, flags=("-O2",)):
         cname = f"{f.name()}.c"
         gen = ca.CodeGenerator(cname, {"with_header": False})
         gen.add(f)
+        if with_jacobian:
+            gen.add(f.jacobian())
         gen.generate(tmp + os.sep)
         code = Path(tmp, cname).read_bytes()
         digest = hashlib.sha256(code + " ".join(flags).encode() + ca.__version__.encode()).hexdigest()[:16]

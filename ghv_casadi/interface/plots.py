@@ -58,31 +58,53 @@ def aero_maps(aero, mach=None, alphas_deg=(0, 2, 4, 6, 8, 10, 12)):
     return fig
 
 
-def propulsion_curves(engine, altitudes_ft=(0, 30000, 60000, 90000, 120000), throttle=1.0):
-    """Thrust vs Mach at several altitudes, and Isp vs Mach, with the mode-change windows, of a
-    combined-cycle engine (e.g. ``model.vehicle.comp.engine`` of the GHV)."""
+def propulsion_curves(engine, atmosphere=None, altitudes_ft=(0, 30000, 60000, 90000, 120000), throttle=1.0,
+                      mach_max=24.0, qbar_psf=None):
+    """Thrust and Isp vs Mach at several altitudes of an engine model (e.g. ``model.vehicle.engine``),
+    at one throttle (its other controls, if any, at zero), with its mode-change windows shaded;
+    dynamic and ambient pressure from ``atmosphere`` (default US76).  ``qbar_psf``: curves at these
+    constant dynamic pressures instead (the corridor's lines), the altitude where q = 0.7 p M^2."""
     import casadi as ca
 
-    mach = np.linspace(0.0, 24.0, 600)
-    s = [ca.SX.sym(n) for n in "tmh"]
-    out = engine.symbolic(*s)
-    F = ca.Function("e", s, [out["thrust_lbf"], out["isp_s"], out["fuel_flow_lbf_s"]]).map(len(mach))
+    from ..physics.atmosphere import US76
+    atmosphere = atmosphere or US76()
+    mach = np.linspace(0.0, mach_max, 600)
+    s = [ca.SX.sym(n) for n in ("throttle", "mach", "h", "q", "p")]
+    u = {c.name: (s[0] if i == 0 else 0.0) for i, c in enumerate(engine.controls)}
+    out = engine.symbolic(u, *s[1:])
+    F = ca.Function("e", s, [out["thrust_lbf"], out["isp_s"]]).map(len(mach))
     plt = _plt()
     fig, (a1, a2) = plt.subplots(1, 2, figsize=(11, 4))
-    for h in altitudes_ft:
-        T, isp, _ = (np.asarray(v).ravel() for v in F(throttle, mach[None, :], h))
-        a1.plot(mach, T / 1e3, label=f"{h / 1000:.0f} kft")
-    a2.plot(mach, np.asarray(F(throttle, mach[None, :], 60000)[1]).ravel())
+    if qbar_psf is not None:
+        hs = np.linspace(0.0, 250000.0, 2501)
+        ps = np.array([atmosphere(float(h))["pressure"] for h in hs])
+        curves = []
+        for qv in qbar_psf:
+            p = qv / (0.7 * np.maximum(mach, 0.05) ** 2)
+            h = np.interp(-np.log(p), -np.log(ps), hs)
+            curves.append((f"{qv:g} psf", h, np.full_like(mach, qv), p))
+    else:
+        curves = []
+        for h in altitudes_ft:
+            air = atmosphere(float(h))
+            q = 0.5 * air["density"] * (mach * air["speed_of_sound"]) ** 2
+            curves.append((f"{h / 1000:.0f} kft", np.full_like(mach, h), q, np.full_like(mach, air["pressure"])))
+    for label, h, q, p in curves:
+        T, isp = (np.asarray(v).ravel() for v in F(throttle, mach[None, :], h[None, :], q[None, :], p[None, :]))
+        a1.plot(mach, T / 1e3, label=label)
+        a2.plot(mach, isp, label=label)
     for ax in (a1, a2):
         for lo, hi in engine.windows.values():
             ax.axvspan(lo, hi, color="0.85", zorder=0)
         ax.grid(alpha=0.3)
         ax.set_xlabel("Mach")
-    a1.set_ylabel(f"thrust at throttle {throttle:g} [1000 lbf]")
+    unit = engine.controls[0].unit
+    a1.set_ylabel(f"thrust at {engine.controls[0].name} {throttle:g} {'' if unit == '-' else unit} [1000 lbf]")
     a1.legend(fontsize=8)
-    a1.set_title("thrust: turbojet | ramjet | rocket (grey: mode windows)")
+    a1.set_title(f"{engine.name}: thrust (grey: mode windows)")
     a2.set_ylabel("Isp [s]")
-    a2.set_title("specific impulse (NASA TM-102610 Fig. 35 fit)")
+    a2.set_yscale("log")
+    a2.set_title(f"{engine.name}: specific impulse")
     fig.tight_layout()
     return fig
 
@@ -171,11 +193,12 @@ def envelope_lines(ax, corridor_psf=(), mass_flux_lbm_ft2_s=(1.0, 10.0, 100.0), 
 
 
 def ascent_envelope(solutions, labels=None, corridor_psf=None, mass_flux_lbm_ft2_s=(1.0, 10.0, 100.0),
-                    engine=None):
+                    engine=None, highlight_controls=(), threshold=1e-3):
     """Altitude vs Mach of trajectory solutions over the corridor (default: the vehicle's) and the
     constant mass-flow lines, the engine mode windows shaded (as Keshmiri et al., AIAA 2006-8087
     Fig. 3): those of ``engine``, else those recorded in the first solution's model (none if it
-    records none)."""
+    records none).  ``highlight_controls``: control names whose use (|value| > ``threshold``, in
+    library units) is marked along the paths (e.g. a canard, or a second throttle)."""
     first = solutions[0].phases[0].model if solutions else None
     if corridor_psf is None and first is not None:
         corridor_psf = first.vehicle.corridor_psf
@@ -188,6 +211,7 @@ def ascent_envelope(solutions, labels=None, corridor_psf=None, mass_flux_lbm_ft2
     fig, ax = plt.subplots(figsize=(8, 5.2))
     top = 0.0
     mmax = 0.0
+    marked = set()
     for j, sol in enumerate(solutions):
         for ps in sol.phases:
             t, x, u, y = ps.dense()
@@ -196,6 +220,13 @@ def ascent_envelope(solutions, labels=None, corridor_psf=None, mass_flux_lbm_ft2
             lab = f"{labels[j] if labels else sol.problem.name}: {ps.phase.name}"
             ax.plot(mach, alt / 1e3, lw=2, label=lab)
             top, mmax = max(top, alt.max()), max(mmax, mach.max())
+            for k, name in enumerate(highlight_controls):
+                if name in ps.model.controls.names:
+                    used = np.abs(u[ps.model.controls.index(name)]) > threshold
+                    if used.any():
+                        ax.plot(mach[used], alt[used] / 1e3, ls="none", marker="os^v"[k % 4], ms=5, mfc="none",
+                                color=f"C{(k + 5) % 10}", label=None if name in marked else f"{name} in use")
+                        marked.add(name)
     for lo, hi in windows:
         ax.axvspan(lo, hi, color="0.9", zorder=0)
     envelope_lines(ax, corridor_psf, mass_flux_lbm_ft2_s, mach_max=max(4.0, np.ceil(mmax + 1)),

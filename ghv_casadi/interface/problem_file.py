@@ -422,6 +422,6 @@ def resolve(path):
     return path
 
 
-def load_problem(path, overrides=None):
+def load_problem(path, overrides=None, propulsion_model=None):
     """Read a problem file (a path, or the name of a built-in one, e.g. ``'ascent.toml'``); see :func:`load`."""
-    return load(resolve(path), overrides)
+    return load(resolve(path), overrides, propulsion_model)

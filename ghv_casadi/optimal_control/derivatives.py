@@ -13,10 +13,25 @@ mapped over the points; the cheap parts are one SX function of (w, Phi); everyth
 with sparse products in an MX graph.  Evaluation then runs at SX speed while the NLP builds in
 tens of milliseconds, instead of a symbolic Hessian of the whole expanded graph.
 """
+import os
+
 import casadi as ca
 import numpy as np
 
+from ..core.cache import compile_function
 from .nlp import assemble
+
+#: per-point functions at least this large (SX instructions) are compiled natively (C compiler,
+#: -O1, cached on disk by their code): ~9x faster than CasADi's virtual machine for the GHV with
+#: the TM engine deck (a 79,000-instruction Hessian: 22 ms against 200 ms for 500 points), at a
+#: one-time cost of ~15 s; smaller ones (the shuttle, toy vehicles) stay in the VM.  The
+#: environment variable GHV_CASADI_NO_COMPILE=1 turns compilation off.
+COMPILE_ABOVE_INSTRUCTIONS = 20000
+
+
+def _large(f):
+    """Whether ``f`` is large enough to gain from native compilation (see :data:`COMPILE_ABOVE_INSTRUCTIONS`)."""
+    return not os.environ.get("GHV_CASADI_NO_COMPILE") and f.n_instructions() >= COMPILE_ABOVE_INSTRUCTIONS
 
 
 class _AtomValues:
@@ -66,8 +81,13 @@ def _atom_functions(lay, needed):
     phi = ca.vertcat(xdot, *[y[m.outputs.index(n)] for n in needed])
     jac = ca.jacobian(phi, z)
     hess = ca.hessian(ca.dot(mu, phi), z)[0]
-    return (ca.Function("phi", [z], [phi]), ca.Function("jphi", [z], [ca.densify(jac)]),
-            ca.Function("hphi", [z, mu], [ca.densify(hess)]))
+    fphi, fjac, fhess = (ca.Function("phi", [z], [phi]), ca.Function("jphi", [z], [ca.densify(jac)]),
+                         ca.Function("hphi", [z, mu], [ca.densify(hess)]))
+    if _large(fhess):             # one decision for the three: compile all or none
+        # phi with its Jacobian: IPOPT's interface differentiates the NLP graph once at set-up
+        fphi = compile_function(fphi, ("-O1",), with_jacobian=True)
+        fjac, fhess = (compile_function(f, ("-O1",)) for f in (fjac, fhess))
+    return fphi, fjac, fhess
 
 
 def _scatter(values, rows, cols, shape):
@@ -89,7 +109,8 @@ def _cheap_functions(tx, av):
     lam_g = ca.MX.sym("lam_g", g_t.shape[0])
     lam_f = ca.MX.sym("lam_f")
     # separate Jacobians over w and Phi (one call over both is ~30x slower here)
-    cheap = ca.Function("cheap", [ws, phis], [g_t, f_t, ca.jacobian(g_t, ws), ca.jacobian(g_t, phis)])
+    cheap = ca.Function("cheap", [ws, phis], [g_t, f_t, ca.jacobian(g_t, ws), ca.jacobian(g_t, phis),
+                                              ca.jacobian(f_t, ws), ca.jacobian(f_t, phis)])
     Lt = lam_f * f_t + ca.dot(lam_g, g_t)
     Lw, Lphi = ca.gradient(Lt, ws), ca.gradient(Lt, phis)
     cheap2 = ca.Function("cheap2", [ws, phis, lam_f, lam_g],
@@ -142,7 +163,7 @@ def _hessian_blocks(tx, av, mu):
 
 
 def exact_derivative_functions(tx):
-    """(jac_g, hess_lag) Functions for ``nlpsol`` (signatures nlp_jac_g and nlp_hess_l), the MX
+    """(jac_g, hess_lag, grad_f) Functions for ``nlpsol`` (signatures nlp_jac_g, nlp_hess_l, nlp_grad_f), the MX
     variables and expressions of g and f, and the bounds and labels of g, for a
     :class:`~.nlp.CollocationNLP`."""
     av = _AtomValues(tx)
@@ -152,11 +173,15 @@ def exact_derivative_functions(tx):
     lf = ca.MX.sym("lam_f")
     lg = ca.MX.sym("lam_g", ng)
     Phi, Phi_w = _jacobian_blocks(tx, av, w)
-    g, f, gw, gphi = cheap(w, Phi)
+    g, f, gw, gphi, fw, fphi = cheap(w, Phi)
     jac_g = ca.Function("nlp_jac_g", [w, p], [g, gw + ca.mtimes(gphi, Phi_w)], ["x", "p"], ["g", "jac_g_x"])
+    # the objective's gradient the same way (left to CasADi, it is a reverse sweep through the whole
+    # NLP graph: the largest cost of an iteration with a large model)
+    grad_f = ca.Function("nlp_grad_f", [w, p], [f, ca.densify((fw + ca.mtimes(fphi, Phi_w)).T)], ["x", "p"],
+                         ["f", "grad_f_x"])            # dense: IPOPT reads every entry
     Lww, LwPhi, LPhiPhi, mu = cheap2(w, Phi, lf, lg)
     cross = ca.mtimes(LwPhi, Phi_w)
     H = Lww + cross + cross.T + ca.mtimes(ca.mtimes(Phi_w.T, LPhiPhi), Phi_w) + _hessian_blocks(tx, av, mu)
     hess = ca.Function("nlp_hess_l", [w, p, lf, lg], [ca.triu(H)], ["x", "p", "lam_f", "lam_g"],
                        ["triu_hess_gamma_x_x"])
-    return jac_g, hess, w, g, f, lbg, ubg, g_info
+    return jac_g, hess, grad_f, w, g, f, lbg, ubg, g_info

@@ -203,9 +203,9 @@ class CollocationNLP:
         self.derivative_options = {}
         if self.symbolic == "exact":
             from .derivatives import exact_derivative_functions
-            jac_g, hess, w, g, f, self.lbg, self.ubg, self.g_info = exact_derivative_functions(self)
+            jac_g, hess, grad_f, w, g, f, self.lbg, self.ubg, self.g_info = exact_derivative_functions(self)
             self.g, self.f = g, f
-            self.derivative_options = {"jac_g": jac_g, "hess_lag": hess}
+            self.derivative_options = {"jac_g": jac_g, "hess_lag": hess, "grad_f": grad_f}
         else:
             sym = ca.MX if self.symbolic == "MX" else ca.SX
             w = sym.sym("w", self.nvar)

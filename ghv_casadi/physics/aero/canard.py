@@ -62,7 +62,7 @@ class Canard:
             # zero deflection is zero increment by definition; the readings there are 0 within 1-2 px
             raw = raw - raw[:, [self.deflection_deg.index(0.0)], :]
             self.tables[coeff] = SmoothTable([self.mach, self.deflection_deg, self.alpha_deg], raw, CORNER,
-                                             ["mach", "canard deflection", "alpha"], exact=True)
+                                             ["mach", "canard deflection", "alpha"])
         self.uncertainty = require(doc, "uncertainty", p, dict)
 
     @staticmethod

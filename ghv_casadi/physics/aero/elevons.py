@@ -90,7 +90,7 @@ class TMSupersonicElevons:
                 both = both - both[:, [delta.index(0)], :]
             self.data[coeff] = both
             self.tables[coeff] = SmoothTable([list(MACH_PANELS), delta, alpha], both, CORNER,
-                                             ["mach", "elevon deflection", "alpha"], exact=True)
+                                             ["mach", "elevon deflection", "alpha"])
 
     def increment(self, coeff, mach, alpha_deg, delta_deg):
         """One elevon's increment of ``coeff`` ('CL', 'CD' or 'Cm'); angles in degrees (zero at zero

@@ -1,0 +1,78 @@
+"""The mission problems on both engines: wall time, solves, IPOPT iterations, time per iteration, nodes,
+and the figure each reports, with the per-point derivative functions compiled natively (the default,
+cold: each run starts with an empty cache, so the compile time is in the figure) and in CasADi's VM.
+
+Usage: ``python bench/bench_mission.py [--out bench/results] [--quick]``; writes ``mission.json``.
+``--quick`` leaves out the slow VM runs of the TM deck.
+"""
+import argparse
+import json
+import os
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+from _common import write_results  # noqa: E402
+
+CASES = [("ascent.toml", "keshmiri"), ("ascent.toml", "tm102610"), ("ascent_full.toml", None),
+         ("ascent_max_mach.toml", "keshmiri")]
+
+
+def _one(name, engine, compiled):
+    """Run one problem in a fresh process (fresh caches): its summary and the wall time."""
+    env = {**os.environ, "GHV_CASADI_CACHE": tempfile.mkdtemp(prefix="ghv_bench_")}
+    if not compiled:
+        env["GHV_CASADI_NO_COMPILE"] = "1"
+    exe = Path(sys.executable).with_name("ghv")
+    cmd = [str(exe)] if exe.exists() else [sys.executable, "-m", "ghv_casadi"]
+    cmd += ["optimize", name, "--json", "--quiet"] + (["--propulsion", engine] if engine else [])
+    t0 = time.perf_counter()
+    r = subprocess.run(cmd, capture_output=True, text=True, env=env)
+    wall = time.perf_counter() - t0
+    out = json.loads(r.stdout)
+    run = out.get("run", {})
+    iters = run.get("total_iterations", out.get("iterations"))
+    solve_s = run.get("total_solve_s", float("nan"))
+    return {"status": out["status"], "wall_s": wall, "solves": len(run.get("solves", [])), "iterations": iters,
+            "solve_s": solve_s, "s_per_iteration": solve_s / iters if iters else float("nan"),
+            "nodes": out.get("nodes"), "fuel_used_lbf": out.get("fuel_used_lbf"),
+            "final_time_s": out.get("final_time_s"), "final_mach": (out.get("phases") or [{}])[-1].get("mach_end")}
+
+
+def main():
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--out", default=str(Path(__file__).resolve().parent / "results"))
+    ap.add_argument("--quick", action="store_true")
+    args = ap.parse_args()
+    res = {}
+    for name, engine in CASES:
+        for compiled in (True, False):
+            if not compiled and args.quick and engine != "keshmiri":
+                continue
+            key = f"{name.removesuffix('.toml')}_{engine or 'file'}_{'native' if compiled else 'vm'}"
+            res[key] = _one(name, engine, compiled)
+            print(key, res[key], flush=True)
+    write_results(res, args.out, "mission", _plot)
+
+
+def _plot(res, path):
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    keys = list(res)
+    fig, ax = plt.subplots(figsize=(9, 3.6))
+    ax.barh(range(len(keys)), [res[k]["wall_s"] for k in keys],
+            color=["tab:blue" if k.endswith("native") else "tab:gray" for k in keys])
+    ax.set_yticks(range(len(keys)), keys, fontsize=7)
+    ax.axvline(60.0, color="r", ls="--", lw=1)
+    ax.set_xlabel("wall time from the CLI, cold caches [s] (red: the 60-s target)")
+    ax.set_title("mission problems: native (blue) vs VM (grey) derivative functions", fontsize=9)
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+
+
+if __name__ == "__main__":
+    main()
