@@ -323,7 +323,7 @@ def _flat(values):
 
 def _plain(ax):
     """No offset or scientific-notation multiplier on the axis' ticks."""
-    ax.ticklabel_format(axis="y", useOffset=False)
+    ax.ticklabel_format(axis="y", useOffset=False, style="plain")
 
 
 def solution(sol, corridor_psf=None):

@@ -92,3 +92,10 @@ class TabulatedAero(AeroModel):
         keys = [f"{c}.{p}" for c in COEFFICIENTS for p in parts[c]]
         return ca.Function(self.name + "_parts", sym, [ca.SX(parts[c][p]) for c in COEFFICIENTS for p in parts[c]],
                            list(names), keys)
+
+    def describe(self):
+        """The options record: only the options the tables apply (they hold the K05 fits as published:
+        the regime blend for the drag, the K05 supersonic elevons)."""
+        return {"aero_model": self.name, "aero_source": self.source,
+                "control_residuals": self.options.control_residuals, "out_of_range": self.options.out_of_range,
+                "transonic_drag": "blend", "supersonic_elevons": "k05"}
