@@ -1,7 +1,9 @@
 """The winged-cone Generic Hypersonic Vehicle as a :class:`~ghv_casadi.core.model.Model`.
 
 Composition (all CasADi SX graphs): US76 atmosphere (smooth form), the Keshmiri polynomial
-aerodynamics (or their NASA-breakpoint tables), the combined-cycle engine, the TM Fig. 33 mass
+aerodynamics (or their NASA-breakpoint tables) with the NASA TM-102610 canard (a control, deployed
+below Mach 0.9), one of the engine models of :mod:`ghv_casadi.physics.propulsion` (``keshmiri``, the
+default, or the ``tm102610`` deck; the engine's controls join the model's), the TM Fig. 33 mass
 properties, and one of three equation sets:
 
 * ``'flat'``: flat-Earth 6-DOF (Keshmiri et al., AIAA 2006-6694 and 2006-8087): body velocity,
@@ -15,7 +17,8 @@ Forces (NASA TM-102610 pp. 9-10): lift and drag act in the stability axes,
 X = -D cos(alpha) + L sin(alpha), Z = -D sin(alpha) - L cos(alpha), Y = q S CY; the coefficients
 are about the moment reference centre (MRC) and transferred to the c.g., which lies x_cg aft of
 it on the body x-axis: M_cg = M_mrc - x_cg Z, N_cg = N_mrc + x_cg Y (no rolling-moment transfer).
-Thrust acts along body x through the c.g.  Weight falls by the fuel flow.
+Thrust acts along body x through the c.g.  Weight falls by the propellant flow (fuel and, for a
+rocket, its oxidiser).
 
 Heating rate: :func:`~ghv_casadi.physics.heating.stagnation_heating_rate` with R_n = 1 ft (an
 assumption: the sources give no nose radius).
