@@ -21,10 +21,10 @@ import numpy as np
 from ..core.cache import compile_function
 from .nlp import assemble
 
-#: per-point Hessians at least this large (SX instructions) get their Jacobian and Hessian functions
-#: compiled natively (C compiler, -O1, cached on disk by their code): ~9x faster than CasADi's
-#: virtual machine for the GHV with the TM engine deck (a 76,000-instruction Hessian: 21 ms against
-#: 180 ms for 500 points), at a one-time cost of ~20 s.  Smaller models (the GHV with the Keshmiri
+#: per-point Hessians at least this large (SX instructions) get their point functions (the atoms, with
+#: their Jacobian, and the Hessian) compiled natively (C compiler, -O1, cached on disk by their
+#: code): ~9x faster than CasADi's virtual machine for the GHV with the TM engine deck (a
+#: 76,000-instruction Hessian: 21 ms against 180 ms for 500 points), at a one-time cost of ~25 s.  Smaller models (the GHV with the Keshmiri
 #: engine, 23,000; the shuttle; toy vehicles) stay in the VM, where a whole solve takes less than the
 #: compile would.  The environment variable GHV_CASADI_NO_COMPILE=1 turns compilation off.
 COMPILE_ABOVE_INSTRUCTIONS = 40000
@@ -84,8 +84,10 @@ def _atom_functions(lay, needed):
     hess = ca.hessian(ca.dot(mu, phi), z)[0]
     fphi, fjac, fhess = (ca.Function("phi", [z], [phi]), ca.Function("jphi", [z], [ca.densify(jac)]),
                          ca.Function("hphi", [z, mu], [ca.densify(hess)]))
-    if _large(fhess):             # the derivatives; phi itself stays in the VM (it is cheap, and IPOPT's
-        fjac, fhess = (compile_function(f, ("-O1",)) for f in (fjac, fhess))   # set-up differentiates it)
+    if _large(fhess):             # one decision for the three: compile all or none
+        # phi with its Jacobian: IPOPT's interface differentiates the NLP graph once at set-up
+        fphi = compile_function(fphi, ("-O1",), with_jacobian=True)
+        fjac, fhess = (compile_function(f, ("-O1",)) for f in (fjac, fhess))
     return fphi, fjac, fhess
 
 
