@@ -21,12 +21,13 @@ import numpy as np
 from ..core.cache import compile_function
 from .nlp import assemble
 
-#: per-point Hessians at least this large (SX instructions) get their point functions (the atoms, with
-#: their Jacobian, and the Hessian) compiled natively (C compiler, -O1, cached on disk by their
+#: per-point Hessians at least this large (SX instructions) get their point functions (the atoms
+#: with their Jacobian, and the Hessian) compiled natively (C compiler, -O1, cached on disk by their
 #: code): ~9x faster than CasADi's virtual machine for the GHV with the TM engine deck (a
-#: 76,000-instruction Hessian: 21 ms against 180 ms for 500 points), at a one-time cost of ~25 s.  Smaller models (the GHV with the Keshmiri
-#: engine, 23,000; the shuttle; toy vehicles) stay in the VM, where a whole solve takes less than the
-#: compile would.  The environment variable GHV_CASADI_NO_COMPILE=1 turns compilation off.
+#: 76,000-instruction Hessian: 21 ms against 180 ms for 500 points), at a one-time cost of ~25 s.
+#: Smaller models (the GHV with the Keshmiri engine, 23,000; the shuttle; toy vehicles) stay in the
+#: VM, where a whole solve takes less than the compile would.  GHV_CASADI_NO_COMPILE=1 turns
+#: compilation off.
 COMPILE_ABOVE_INSTRUCTIONS = 40000
 
 
