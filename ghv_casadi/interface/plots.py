@@ -77,7 +77,7 @@ def propulsion_curves(engine, atmosphere=None, altitudes_ft=(0, 30000, 60000, 90
     fig, (a1, a2) = plt.subplots(1, 2, figsize=(11, 4))
     if qbar_psf is not None:
         hs = np.linspace(0.0, 250000.0, 2501)
-        ps = np.array([atmosphere(float(h))["pressure"] for h in hs])
+        ps = np.asarray(atmosphere(hs)["pressure"])
         curves = []
         for qv in qbar_psf:
             p = qv / (0.7 * np.maximum(mach, 0.05) ** 2)

@@ -25,16 +25,21 @@ DEFAULT_VEHICLE = "ghv"
 
 
 def _ghv(eom="flat", aero="polynomial", residuals="remove", propulsion=None, elevons="tm102610"):
+    from dataclasses import fields
+
     from ..physics.aero.keshmiri import AeroOptions
     from ..physics.propulsion import PropulsionOptions, build_engine
     from .ghv import build
+    known = [f.name for f in fields(PropulsionOptions)]
+    for key in propulsion or {}:
+        if key not in known:
+            raise VehicleOptionError("propulsion", f"takes no such option: {key!r} (its options: {', '.join(known)})")
     try:
         engine = PropulsionOptions(**(propulsion or {}))
         if propulsion:
             build_engine(engine)      # the engine checks its options against its data here
-    except (TypeError, GHVInputError) as exc:
-        raise VehicleOptionError("propulsion", str(exc).replace("__init__() got an unexpected keyword argument",
-                                                                "takes no such option:")) from None
+    except GHVInputError as exc:
+        raise VehicleOptionError("propulsion", str(exc)) from None
     try:
         aero_options = AeroOptions(control_residuals=residuals, supersonic_elevons=elevons)
     except GHVInputError as exc:

@@ -17,6 +17,7 @@ Isp checks) and ``describe()``, the options record kept in every result.
 """
 from dataclasses import dataclass
 
+from ...core.data import load_json, models_dir, require
 from ...errors import GHVInputError
 
 MODELS = ("keshmiri", "tm102610")
@@ -124,6 +125,17 @@ class Engine:
     controls = ()
     cycles = {}
     windows = {}
+
+    def _load(self, options, path, default_file):
+        """Options (checked to name this engine), path and source; returns the data file's document."""
+        self.options = options or PropulsionOptions(model=self.name)
+        if self.options.model != self.name:
+            raise GHVInputError(f"model: {type(self).__name__} is the {self.name!r} engine, not "
+                                f"{self.options.model!r}")
+        self.path = path or (models_dir() / default_file)
+        doc = load_json(self.path)
+        self.source = require(doc, "source", self.path, str)
+        return doc
 
     def symbolic(self, u, mach, altitude_ft, qbar_psf, pressure_psf):
         """``{thrust_lbf, fuel_flow_lbf_s, oxidiser_flow_lbf_s, isp_s}`` (and model-specific parts)

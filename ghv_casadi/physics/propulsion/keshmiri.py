@@ -26,11 +26,11 @@ PLA (throttle) in [0, 1], thrust in lbf.
 """
 import casadi as ca
 
-from ...core.data import load_json, models_dir, number, numbers, require
+from ...core.data import number, numbers, require
 from ...core.signals import Signal
 from ...core.smooth import smooth_max0, smootherstep
 from ...errors import DataFileError, GHVInputError
-from . import Engine, PropulsionOptions
+from . import Engine
 from .rocket import Rocket
 
 DEFAULT_FILE = "ghv/propulsion.json"
@@ -55,13 +55,8 @@ class CombinedCycleEngine(Engine):
     name = "keshmiri"
 
     def __init__(self, options=None, path=None):
-        self.options = options or PropulsionOptions()
-        if self.options.model != "keshmiri":
-            raise GHVInputError(f"model: CombinedCycleEngine is the 'keshmiri' engine, not {self.options.model!r}")
-        self.path = path or (models_dir() / DEFAULT_FILE)
-        doc = load_json(self.path)
+        doc = self._load(options, path, DEFAULT_FILE)
         p = self.path
-        self.source = require(doc, "source", p, str)
         tj = require(require(doc, "turbojet", p, dict), "thrust_lbf_per_pla", p, dict)
         self._tj = {k: number(tj, k, p) for k in ("constant", "h", "h^2", "h^3", "mach")}
         self._ram = numbers(require(doc, "ramjet", p, dict), "thrust_lbf_per_pla_mach_powers", p)

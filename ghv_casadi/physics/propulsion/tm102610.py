@@ -30,11 +30,11 @@ Outside the data (Mach > 25, q > 5,000 psf, phi > 10 or 100) the tables are held
 import casadi as ca
 import numpy as np
 
-from ...core.data import load_json, models_dir, require
+from ...core.data import require
 from ...core.interpolation import SmoothLinear
 from ...core.signals import Signal
 from ...errors import DataFileError, GHVInputError
-from . import Engine, PropulsionOptions
+from . import Engine
 
 DEFAULT_FILE = "ghv/engine_tm102610.json"
 #: the corner half-width of the interpolation, as a fraction of the shorter neighbouring spacing
@@ -95,13 +95,8 @@ class EngineDeck(Engine):
     name = "tm102610"
 
     def __init__(self, options=None, path=None):
-        self.options = options or PropulsionOptions(model="tm102610")
-        if self.options.model != "tm102610":
-            raise GHVInputError(f"model: EngineDeck is the 'tm102610' engine, not {self.options.model!r}")
-        self.path = path or (models_dir() / DEFAULT_FILE)
-        doc = load_json(self.path)
+        doc = self._load(options, path, DEFAULT_FILE)
         p = self.path
-        self.source = require(doc, "source", p, str)
         qbar = require(doc, "qbar_psf", p, list)
         mach_ct = [float(b["mach"]) for b in require(doc, "breakpoints_read_CT", p, list)]
         mach_all = [float(m) for m in require(doc, "mach", p, list)]
