@@ -465,11 +465,12 @@ def diagnose(result):
     return reasons
 
 
-def solve_trim(model, spec, warm=None, raise_on_failure=True, **kw):
-    """Solve ``spec`` on ``model``, reusing the NLP of an earlier call with the same structure (kept on
-    the model, so it lives exactly as long as the model)."""
+def solve_trim(model, spec, warm=None, raise_on_failure=True, params=None, **kw):
+    """Solve ``spec`` on ``model`` (``params``: the model parameters, default the model's), reusing the
+    NLP of an earlier call with the same structure (kept on the model, so it lives exactly as long as
+    the model)."""
     cache = model._cache.setdefault("trim_problems", {})
     key = (spec.structure(), tuple(sorted(kw.get("ipopt_options", {}).items())))
     if key not in cache:
         cache[key] = TrimProblem(model, spec, **kw)
-    return cache[key].solve(spec, warm=warm, raise_on_failure=raise_on_failure)
+    return cache[key].solve(spec, warm=warm, params=params, raise_on_failure=raise_on_failure)

@@ -33,6 +33,11 @@ def ocp_dir() -> Path:
     return _root("ocp")
 
 
+def scenarios_dir() -> Path:
+    """The folder holding the simulation scenario files (``scenarios/`` of the checkout)."""
+    return _root("scenarios")
+
+
 def load_json(path):
     """Read a data file; a syntax error becomes a :class:`DataFileError` naming the file."""
     path = Path(path)

@@ -56,6 +56,15 @@ class Vehicle:
         The atmosphere the model was built with (anything with ``symbolic(altitude_ft)`` returning
         ``density`` and ``speed_of_sound``, as :mod:`ghv_casadi.physics.atmosphere`'s models do): the
         default :meth:`air_data` evaluates it.
+    actuators : tuple of Actuator
+        The control-surface actuators a simulation puts in the loop
+        (:class:`~ghv_casadi.physics.actuators.Actuator`; empty: the controls act directly).
+    control_axes : dict
+        ``{'pitch': {control: weight}, 'roll': {...}, 'yaw': {...}}``: how a flight controller's pitch,
+        roll and yaw commands [rad] map onto the controls (e.g. symmetric and differential elevons).
+    validity : dict
+        ``{output name: (lower, upper)}``: the box a simulation stops on leaving (the aero data's
+        alpha and Mach range, in the outputs' units).
     """
 
     name = "vehicle"
@@ -65,6 +74,9 @@ class Vehicle:
     corridor_psf = None
     default_weight_lbf = None
     atmosphere = None
+    actuators = ()
+    control_axes = {}
+    validity = {}
     _air_function = None
 
     def air_data(self, altitude_ft):

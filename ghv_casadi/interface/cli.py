@@ -470,6 +470,88 @@ def _write_solution(sol, out, plot):
         _written(plots.save(plots.solution(sol), plot))
 
 
+def cmd_simulate(args):
+    from . import plots, scenario_file
+    from .export import simulation_summary, write_simulation
+    out = _output_path(args.output, (".csv", ".json", ".mat"))
+    plot = _output_path(args.plot, plots.FIGURE_SUFFIXES, "--plot")
+    scenario = scenario_file.load(args.file)
+    progress = None
+    if not args.quiet:
+        print(f"simulating {scenario.name} ({scenario.path}): {scenario.duration_s:g} s, {scenario.method}",
+              file=sys.stderr)
+
+        def progress(t, tf):
+            print(f"  t = {t:8.2f} / {tf:g} s", file=sys.stderr)
+    sim = scenario.run(progress=progress)
+    if out is not None:
+        _written(write_simulation(sim, out, scenario))
+    if plot is not None:
+        _written(plots.save(plots.simulation(sim, scenario.name), plot))
+    summary = simulation_summary(sim, scenario)
+    if args.json:
+        print(json.dumps(summary, indent=2, default=str))
+        return 0
+    print(f"{scenario.name}: {sim.status} at t = {sim.final_time_s:.2f} s"
+          + (f" ({sim.stop_reason})" if sim.stop_reason else ""))
+    for k, v in summary["final_state"].items():
+        print(f"  {k:24s} {v:14.6g}")
+    run = summary["run"]
+    print(f"  {run['method']}: {run['steps']} steps in {run['wall_s']:.3f} s "
+          f"(+ {run['build_s']:.2f} s building, {run['compile_s']:.2f} s compiling)")
+    for label, f in (("written", out), ("plot", plot)):
+        if f:
+            print(f"  {label}: {f}")
+    return 0
+
+
+def _altitudes(text):
+    vals = [parse_length_ft(v.strip(), "--alt") for v in text.split(",") if v.strip()]
+    if not vals:
+        raise GHVInputError(f"--alt: {text!r} names no altitude")
+    return vals
+
+
+def cmd_earth_effects(args):
+    from ..analysis.earth_effects import COLUMNS, earth_effects
+    from . import plots
+    out = _output_path(args.output, (".csv", ".json"))
+    plot = _output_path(args.plot, plots.FIGURE_SUFFIXES, "--plot")
+    machs = _range(args.mach, "mach")
+    if any(m < 0 or m > 40 for m in machs):
+        raise GHVInputError(f"--mach: {args.mach!r}: Mach numbers must lie in 0..40")
+    alts = _altitudes(args.alt)
+    from ..physics.atmosphere import ALT_MAX_FT
+    for h in alts:
+        _in_range("alt", h, 0.0, ALT_MAX_FT, " ft")
+    lat, hdg = args.latitude * DEG, args.heading * DEG
+    _in_range("latitude", args.latitude, -90.0, 90.0, " deg")
+    rows = earth_effects(machs, alts, lat, hdg)
+    doc = {"latitude_deg": args.latitude, "heading_deg": args.heading, "rows": rows}
+    if out is not None:
+        if out.suffix.lower() == ".json":
+            from .export import write_json
+            _written(write_json(doc, out))
+        else:
+            from .export import write_text
+            lines = [",".join(COLUMNS)] + [",".join(repr(r[c]) for c in COLUMNS) for r in rows]
+            _written(write_text("\n".join(lines) + "\n", out))
+    if plot is not None:
+        _written(plots.save(plots.earth_effects(rows), plot))
+    if args.json:
+        print(json.dumps(doc, indent=2))
+        return 0
+    print(f"Earth effects as % of gravity (latitude {args.latitude:g} deg, heading {args.heading:g} deg)")
+    print(f"  {'Mach':>6s} {'altitude_ft':>12s} {'V^2/r':>10s} {'Coriolis':>10s} {'rotation':>10s}")
+    for r in rows:
+        print(f"  {r['mach']:6.2f} {r['altitude_ft']:12,.0f} {r['centrifugal_radius_pct']:10.4f} "
+              f"{r['coriolis_pct']:10.4f} {r['centrifugal_rotation_pct']:10.4f}")
+    for label, f in (("written", out), ("plot", plot)):
+        if f:
+            print(f"  {label}: {f}")
+    return 0
+
+
 # ----------------------------------------------------------------------------- the parser
 
 def make_parser(model=None):
@@ -542,6 +624,27 @@ def make_parser(model=None):
     o.add_argument("--quiet", action="store_true", help="no progress on stderr")
     o.add_argument("--json", action="store_true", help="machine-readable summary on stdout")
     o.set_defaults(func=cmd_optimize)
+
+    si = sub.add_parser("simulate", help="fly a simulation scenario file (scenarios/*.toml): 6-DOF, open or "
+                                         "closed loop")
+    si.add_argument("file", help="scenario file (TOML); a name in the installed scenarios/ folder also works")
+    si.add_argument("-o", "--output", help="write the time histories: .csv, .json or .mat")
+    si.add_argument("--plot", help="write a figure of the time histories (.png, .pdf, .svg)")
+    si.add_argument("--quiet", action="store_true", help="no progress on stderr")
+    si.add_argument("--json", action="store_true", help="machine-readable summary on stdout")
+    si.set_defaults(func=cmd_simulate)
+
+    ee = sub.add_parser("earth-effects", help="centrifugal, Coriolis and rotation accelerations as %% of gravity "
+                                              "vs Mach (after Fig. 2 of the APISAT 2014 paper)")
+    ee.add_argument("--mach", default="0:25:1", help="Mach numbers: a,b,c or start:stop:step (default 0:25:1)")
+    ee.add_argument("--alt", default="30km,40km,50km,60km", help="altitudes, e.g. 30km,40km or 100000 (ft)")
+    ee.add_argument("--latitude", type=_finite("latitude"), default=0.0, help="latitude [deg] (default 0)")
+    ee.add_argument("--heading", type=_finite("heading"), default=90.0,
+                    help="heading [deg from north] (default 90, east)")
+    ee.add_argument("-o", "--output", help="write the table: .csv or .json")
+    ee.add_argument("--plot", help="write the figure (.png, .pdf, .svg)")
+    ee.add_argument("--json", action="store_true", help="machine-readable output")
+    ee.set_defaults(func=cmd_earth_effects)
 
     from ..vehicles import BUILTIN
     s = sub.add_parser("signals", help="list a model's states, controls, parameters and outputs with units",

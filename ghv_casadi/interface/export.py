@@ -292,3 +292,78 @@ def write_solution(sol, path, per_interval=10):
     from scipy.io import savemat
     data = solution_mat(sol, per_interval)
     return atomic_write(path, lambda fh: savemat(fh, data, do_compression=True))
+
+
+#: the columns of a simulation file first (then the other controls and the commands)
+SIMULATION_COLUMNS = ("mach", "altitude", "airspeed", "dynamic_pressure", "alpha", "beta", "theta", "phi", "psi",
+                      "gamma", "p", "q", "r", "load_factor", "weight", "latitude", "longitude")
+
+
+def _edge(signal):
+    """(column name, factor) of a signal at the edge: rad -> deg, rad/s -> deg/s, the unit in the name."""
+    if signal.unit == "rad/s":
+        return f"{signal.name}_deg_s", RAD2DEG
+    return column_name(signal), RAD2DEG if signal.unit == "rad" else 1.0
+
+
+def simulation_table(sim):
+    """Column names (with units) and the sample matrix (n x columns) of a :class:`Simulation`."""
+    m = sim.model
+    names, cols = ["time_s"], [sim.t]
+    for name in SIMULATION_COLUMNS:
+        s = m.outputs[name] if name in m.outputs else m.states[name] if name in m.states else None
+        if s is None:
+            continue
+        col, f = _edge(s)
+        names.append(col)
+        cols.append(sim.signal(name) * f)
+    for s in m.controls:
+        col, f = _edge(s)
+        names.append(col)
+        cols.append(sim.control(s.name) * f)
+    for k, name in enumerate(sim.reported_names):
+        unit = "rad" if name.endswith("_command") or name.endswith("_increment") else ""
+        col, f = (f"{name}_deg", RAD2DEG) if unit == "rad" else (name, 1.0)
+        names.append(col)
+        cols.append(sim.reported[:, k] * f)
+    return names, np.column_stack(cols)
+
+
+def simulation_summary(sim, scenario=None):
+    """``{status, stop_reason, final_time_s, final_state, ...}`` of a simulation (JSON-able)."""
+    m = sim.model
+    final = {}
+    for name in SIMULATION_COLUMNS:
+        s = m.outputs[name] if name in m.outputs else m.states[name] if name in m.states else None
+        if s is not None:
+            col, f = _edge(s)
+            final[col] = float(sim.signal(name)[-1] * f)
+    out = {"status": sim.status, "stop_reason": sim.stop_reason, "final_time_s": sim.final_time_s,
+           "final_state": final, "samples": len(sim.t),
+           "run": {k: sim.info[k] for k in ("method", "dt_s", "output_dt_s", "rtol", "atol", "steps", "wall_s",
+                                            "build_s", "compile_s", "compiled")},
+           "controllers": sim.info["controllers"], "actuators": sim.info["actuators"],
+           "model": {"name": m.name, **m.info}}
+    if scenario is not None:
+        out = {"scenario": scenario.name, "file": scenario.path, "initial": scenario.initial, **out}
+    return out
+
+
+def write_simulation(sim, path, scenario=None):
+    """A simulation as ``.csv`` (samples), ``.json`` (summary and samples) or ``.mat`` (by the suffix)."""
+    names, data = simulation_table(sim)
+    suffix = Path(path).suffix.lower()
+    if suffix == ".csv":
+        buf = io.StringIO()
+        wr = csv.writer(buf)
+        wr.writerow(names)
+        wr.writerows([[repr(float(v)) for v in row] for row in data])
+        return write_text(buf.getvalue(), path)
+    summary = simulation_summary(sim, scenario)
+    if suffix == ".json":
+        return write_json({**summary, "columns": names, "rows": data.tolist()}, path)
+    from scipy.io import savemat
+    mat = {"columns": np.array(names, dtype=object).reshape(-1, 1), "data": data, "status": sim.status,
+           "stop_reason": sim.stop_reason or "", "final_time_s": sim.final_time_s,
+           "Metadata": _matlab_struct(summary["model"])}
+    return atomic_write(path, lambda fh: savemat(fh, mat, do_compression=True))

@@ -395,3 +395,72 @@ def solution(sol, corridor_psf=None):
                  f"{'' if sol.converged else ' (NOT CONVERGED)'}; red dashed: path limits", fontsize=10)
     fig.tight_layout()
     return fig
+
+
+def simulation(sim, title=None):
+    """Time histories of a simulation: Mach, altitude, alpha, theta, q, beta, phi, p, r (deg and
+    deg/s), the surfaces (deg) and the throttle; a hold's command dashed; the stop reason in the title."""
+    plt = _plt()
+    m = sim.model
+    panels = [("mach", "Mach", 1.0), ("altitude", "altitude [ft]", 1.0), ("alpha", "alpha [deg]", RAD2DEG),
+              ("theta", "theta [deg]", RAD2DEG), ("q", "q [deg/s]", RAD2DEG), ("beta", "beta [deg]", RAD2DEG),
+              ("phi", "phi [deg]", RAD2DEG), ("p", "p [deg/s]", RAD2DEG), ("r", "r [deg/s]", RAD2DEG)]
+    panels = [pn for pn in panels if pn[0] in m.outputs or pn[0] in m.states]
+    surfaces = [s.name for s in m.controls if s.role == "surface"]
+    throttles = [s.name for s in m.controls if s.role == "throttle"]
+    n = len(panels) + 2
+    cols = 3
+    rows = -(-n // cols)
+    fig, axes = plt.subplots(rows, cols, figsize=(13, 2.6 * rows), sharex=True, squeeze=False)
+    axes = axes.ravel()
+    for ax, (name, label, f) in zip(axes, panels):
+        ax.plot(sim.t, _flat(sim.signal(name) * f), lw=1.2)
+        cmd = f"{name}_command"
+        if cmd in sim.reported_names:
+            ax.plot(sim.t, sim.signal(cmd) * RAD2DEG, "k--", lw=1, label="command")
+            ax.legend(fontsize=7)
+        ax.set_ylabel(label)
+        _plain(ax)
+    ax = axes[len(panels)]
+    for s in surfaces:
+        ax.plot(sim.t, sim.control(s) * RAD2DEG, lw=1.1, label=s)
+    ax.set_ylabel("surfaces [deg]")
+    ax.legend(fontsize=7)
+    ax = axes[len(panels) + 1]
+    for s in throttles:
+        ax.plot(sim.t, _flat(sim.control(s)), lw=1.1, label=s)
+    ax.set_ylabel("throttle [-]")
+    if throttles:
+        ax.legend(fontsize=7)
+    for ax in axes[n:]:
+        ax.set_visible(False)
+    for ax in axes[max(0, n - cols):n]:
+        ax.set_xlabel("time [s]")
+    head = title or m.name
+    why = "completed" if sim.stop_reason is None else f"stopped: {sim.stop_reason}"
+    fig.suptitle(f"{head}\n{why}", fontsize=10)
+    fig.tight_layout()
+    return fig
+
+
+def earth_effects(rows):
+    """Wang et al.'s Fig. 2 from :func:`~ghv_casadi.analysis.earth_effects.earth_effects` rows: the three
+    accelerations as % of gravity vs Mach, one line per altitude."""
+    plt = _plt()
+    fig, axes = plt.subplots(1, 3, figsize=(13, 3.8))
+    alts = sorted({r["altitude_ft"] for r in rows})
+    keys = (("centrifugal_radius_pct", "(a) centrifugal, Earth radius: V^2/r"),
+            ("coriolis_pct", "(b) Coriolis: 2 Omega V cos(lat) sin(heading)"),
+            ("centrifugal_rotation_pct", "(c) centrifugal, rotation: Omega^2 r cos^2(lat)"))
+    for ax, (k, title) in zip(axes, keys):
+        for h in alts:
+            sel = [r for r in rows if r["altitude_ft"] == h]
+            ax.plot([r["mach"] for r in sel], [r[k] for r in sel], lw=1.3, label=f"{h * 0.3048 / 1000:.0f} km")
+        ax.set_title(title, fontsize=9)
+        ax.set_xlabel("Mach")
+        ax.set_ylabel("% of gravity")
+        ax.grid(alpha=0.3)
+        _plain(ax)
+    axes[0].legend(fontsize=8)
+    fig.tight_layout()
+    return fig

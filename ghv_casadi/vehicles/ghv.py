@@ -36,6 +36,7 @@ from ..core.model import Model
 from ..core.signals import Signal
 from ..core.vehicle import DEFAULT_RANGES, Vehicle
 from ..errors import GHVInputError
+from ..physics.actuators import Actuator
 from ..physics.aero.canard import DEFLECTION_RANGE_DEG as CANARD_RANGE_DEG
 from ..physics.aero.canard import Canard
 from ..physics.aero.keshmiri import (
@@ -272,6 +273,18 @@ LINEARIZATION_6DOF = {
     "outputs": ["alpha", "q", "normal_accel"],
 }
 ALPHA_BOUNDS_RAD = (ALPHA_RANGE_DEG[0] * DEG, ALPHA_RANGE_DEG[1] * DEG)
+#: Surface actuators.  No GHV actuator data are published; the values are those of the F-16's
+#: elevator, aileron and rudder actuators (first-order lag 20.2/(s + 20.2), i.e. 0.0495 s, rate limit
+#: 60 deg/s; Stevens, Lewis and Johnson, Aircraft Control and Simulation, 3rd ed., 2016), with the
+#: GHV's +-20 deg deflection limits of the aerodynamic data.
+ACTUATOR_SOURCE = "F-16 actuators (Stevens, Lewis & Johnson 2016), GHV deflection limits"
+ACTUATORS = tuple(Actuator(c, -MAX_DEFL, MAX_DEFL, 60 * DEG, 1 / 20.2, ACTUATOR_SOURCE)
+                  for c in ("right_elevon", "left_elevon", "rudder"))
+#: How a flight controller's pitch, roll and yaw commands drive the surfaces: symmetric elevons in
+#: pitch, differential elevons in roll, the rudder in yaw.
+CONTROL_AXES = {"pitch": {"right_elevon": 1.0, "left_elevon": 1.0},
+                "roll": {"right_elevon": 1.0, "left_elevon": -1.0},
+                "yaw": {"rudder": 1.0}}
 
 
 class GHVVehicle(Vehicle):
@@ -297,6 +310,9 @@ class GHVVehicle(Vehicle):
         self.ranges = {**DEFAULT_RANGES, "mach": MACH_RANGE, "altitude_ft": (0.0, ALT_MAX_FT),
                        "weight_lbf": WEIGHT_RANGE_LBF, "alpha_deg": ALPHA_RANGE_DEG, "beta_deg": (-10.0, 10.0)}
         self.atmosphere = comp.atmosphere
+        if eom != "point_mass":
+            self.actuators, self.control_axes = ACTUATORS, CONTROL_AXES
+            self.validity = {"alpha": ALPHA_BOUNDS_RAD, "mach": MACH_RANGE}
 
     @property
     def aero(self):

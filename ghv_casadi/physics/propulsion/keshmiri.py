@@ -21,7 +21,9 @@ Summary:
 
 "max(0, .)" is the smooth, strictly positive 0.5 (x + sqrt(x^2 + eps^2)) with eps = 2,000 lbf
 (error below 7 lbf where the thrust exceeds 150,000 lbf; 1,000 lbf at the zero crossing), so
-thrust is non-negative, continuous and C-infinity apart from the C2 blends.  Altitude h in ft,
+thrust is non-negative, continuous and C-infinity apart from the C2 blends.  The rocket's smooth
+max leaves ~61 lbf at PLA = 0; (1 - PLA) times that residual is subtracted, so every cycle gives
+exactly zero thrust and propellant flow at zero throttle (a glider burns nothing).  Altitude h in ft,
 PLA (throttle) in [0, 1], thrust in lbf.
 """
 import casadi as ca
@@ -127,7 +129,11 @@ class CombinedCycleEngine(Engine):
         rk_lo = lo["constant"] + lo["h"] * h + (lo["pla"] + lo["h_pla"] * h) * throttle
         rk_hi = hi["constant"] + hi["pla"] * throttle
         s = smootherstep(h, self._rk_h - 1000.0, self._rk_h + 1000.0)
-        return smooth_max0((1.0 - s) * rk_lo + s * rk_hi, self._eps)
+        rk_off = (1.0 - s) * lo["constant"] + lo["h"] * h * (1.0 - s) + s * hi["constant"]
+        # minus the smooth max's residual at PLA = 0 (<= 61 lbf), scaled by (1 - PLA): an engine at
+        # zero throttle gives exactly zero thrust and flow; still >= PLA * that residual >= 0
+        return (smooth_max0((1.0 - s) * rk_lo + s * rk_hi, self._eps)
+                - (1.0 - throttle) * smooth_max0(rk_off, self._eps))
 
     def symbolic(self, u, mach, altitude_ft, qbar_psf=None, pressure_psf=None):
         """``{thrust_lbf, fuel_flow_lbf_s, oxidiser_flow_lbf_s, isp_s, rocket_thrust_lbf, w_turbojet,

@@ -1,0 +1,21 @@
+"""Flight controllers, each a symbolic law ``u = k(t, x, y, c, u_ff)`` integrated with the vehicle.
+
+* :class:`~.pid.PitchPID`: pitch-attitude (theta) or angle-of-attack hold, PID with back-calculation
+  anti-windup and the surfaces' limits;
+* :class:`~.ndi.PitchNDI`: the pitch axis by feedback linearization (dynamic inversion) through the
+  model's own graph, the control effectiveness dq_dot/d(delta) by AD (as Wang, Liu & Li, APISAT 2014);
+* :class:`~.lqr.LQR` and :func:`~.lqr.design_lqr`: full-state feedback on the exact linear model at
+  a trim; :class:`~.schedule.GainSchedule`: LQR gains over a Mach grid, interpolated in the graph;
+* :class:`~.lateral.LateralSAS`: yaw damper and roll-attitude hold.
+
+The controllers are generic: they read the vehicle's ``control_axes`` (how pitch, roll and yaw
+commands map onto its surfaces) and find the sign of each axis' effectiveness from the model at the
+initial condition.  See :mod:`ghv_casadi.analysis.closed_loop` for how they enter the simulation.
+"""
+from .lateral import LateralSAS
+from .lqr import LQR, design_lqr
+from .ndi import PitchNDI
+from .pid import PitchPID
+from .schedule import GainSchedule, lqr_schedule
+
+__all__ = ["PitchPID", "PitchNDI", "LQR", "design_lqr", "GainSchedule", "lqr_schedule", "LateralSAS"]

@@ -1,0 +1,42 @@
+"""Control axes: a pitch, roll or yaw command [rad] spread over the surfaces (``Vehicle.control_axes``)."""
+__all__ = ["axis_map", "axis_command", "axis_limits", "effectiveness", "RATE_STATE"]
+import casadi as ca
+import numpy as np
+
+from ..analysis.closed_loop import axis_map
+from ..errors import GHVInputError
+
+RATE_STATE = {"pitch": "q", "roll": "p", "yaw": "r"}
+
+
+def axis_command(model, axis, u_ff, delta):
+    """``{control: u_ff[control] + weight * delta}`` for the axis' surfaces."""
+    return {c: u_ff[model.controls.index(c)] + w * delta for c, w in axis_map(model, axis).items()}
+
+
+def axis_limits(model, axis, u_ff):
+    """The (lower, upper) range of the axis increment allowed by the surfaces' bounds (symbolic)."""
+    lo, hi = [], []
+    for c, w in axis_map(model, axis).items():
+        s = model.controls[c]
+        a, b = (s.lower - u_ff[model.controls.index(c)]) / w, (s.upper - u_ff[model.controls.index(c)]) / w
+        lo.append(ca.fmin(a, b))
+        hi.append(ca.fmax(a, b))
+    low, high = lo[0], hi[0]
+    for a, b in zip(lo[1:], hi[1:]):
+        low, high = ca.fmax(low, a), ca.fmin(high, b)
+    return low, high
+
+
+def effectiveness(model, axis, x, u, p):
+    """d(rate_dot)/d(axis command) [1/s^2] at a point (numeric), by AD through the model."""
+    d = ca.SX.sym("d")
+    uu = ca.SX(ca.DM(np.asarray(u, float)))
+    for c, w in axis_map(model, axis).items():
+        uu[model.controls.index(c)] = uu[model.controls.index(c)] + w * d
+    xdot = model.f(ca.DM(np.asarray(x, float)), uu, ca.DM(np.asarray(p, float)))[0]
+    rate = xdot[model.states.index(RATE_STATE[axis])]
+    val = float(ca.evalf(ca.substitute(ca.jacobian(rate, d), d, 0)))
+    if not np.isfinite(val) or val == 0.0:
+        raise GHVInputError(f"{model.name}: the {axis} axis has no control effectiveness at the initial condition")
+    return val

@@ -1,0 +1,65 @@
+"""Lateral stability augmentation: yaw damper and roll-attitude hold, designed by LQR at the start.
+
+At the initial condition the lateral-directional model (beta, phi, p, r; inputs: the roll and yaw
+axes of ``Vehicle.control_axes``) is linearized exactly by AD -- no trim is needed, the state may
+be descending -- and an LQR gives the feedback::
+
+    [roll, yaw] increments = -(qbar_0 / qbar) K [beta, phi - phi_cmd, p, r]
+
+The rudder row is the yaw damper (its r gain) with sideslip feedback; the roll row the roll hold.
+Scaling by qbar_0 / qbar (the initial over the present dynamic pressure, clipped to [0.02, 1]) keeps
+the loop gain roughly constant while the surfaces' effectiveness grows with qbar during a descent.
+The commands are increments on top of the other controllers' (the roll axis shares the elevons
+with the pitch axis).
+"""
+import casadi as ca
+import numpy as np
+
+from ..analysis.closed_loop import Controller, reported_signal
+from ..analysis.inputs import Constant, InputSignal
+from .axes import axis_command
+from .lqr import coordinates_expr, local_design
+
+LATERAL_STATES = ("beta", "phi", "p", "r")
+
+
+class LateralSAS(Controller):
+    """LQR yaw damper and roll hold at ``roll_command`` [rad]; ``Q`` weights on (beta, phi, p, r)
+    [1/rad^2, 1/(rad/s)^2], ``R`` on (roll, yaw) [1/rad^2]."""
+
+    name = "lateral_sas"
+    additive = True
+
+    def __init__(self, Q=(100.0, 10.0, 1.0, 10.0), R=(1.0, 1.0), roll_command=0.0, qbar_scaling=False):
+        self.Q, self.R = np.asarray(Q, float), np.asarray(R, float)
+        self.roll_command = roll_command if isinstance(roll_command, InputSignal) else Constant(float(roll_command))
+        self.qbar_scaling = bool(qbar_scaling)
+        self.outputs = (reported_signal("roll_command", "rad", "commanded roll angle"),
+                        reported_signal("roll_increment", "rad", "roll-axis increment (the roll control axis)"),
+                        reported_signal("yaw_increment", "rad", "yaw-axis (rudder) increment"))
+        self.design = None
+        self.qbar0 = None
+
+    def prepare(self, model, x0, u0, p):
+        self.design = local_design(model, x0, u0, p, LATERAL_STATES, ("roll", "yaw"), self.Q, self.R)
+        self.qbar0 = float(model(x0, u0, p)[1][model.outputs.index("dynamic_pressure")])
+
+    def build(self, model, t, x, y, c, u_ff, p, u_now):
+        cmd = self.roll_command.expr(t)
+        z = coordinates_expr(model, x, LATERAL_STATES) - ca.vertcat(0, cmd, 0, 0)
+        scale = 1.0
+        if self.qbar_scaling:
+            scale = ca.fmin(ca.fmax(self.qbar0 / ca.fmax(y[model.outputs.index("dynamic_pressure")], 1e-6), 0.02), 1.0)
+        du = -scale * ca.mtimes(ca.DM(self.design.K), z)
+        zero = [0.0] * len(model.controls)
+        cmds = axis_command(model, "yaw", zero, du[1])
+        for name, v in axis_command(model, "roll", zero, du[0]).items():
+            cmds[name] = cmds.get(name, 0.0) + v
+        return cmds, [], {"roll_command": cmd, "roll_increment": du[0], "yaw_increment": du[1]}
+
+    def describe(self):
+        d = {"controller": self.name, "Q": self.Q.tolist(), "R": self.R.tolist(), "qbar_scaling": self.qbar_scaling}
+        if self.design is not None:
+            d.update({"K": self.design.K.tolist(), "qbar0_psf": self.qbar0,
+                      "eigenvalues": [[float(e.real), float(e.imag)] for e in self.design.eigenvalues]})
+        return d

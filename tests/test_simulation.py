@@ -1,0 +1,378 @@
+"""Simulation and flight control (issue 11): invariants, stop events, linear vs nonlinear, the holds,
+the LQR's eigenvalues, the Earth-effect ratios, CVODES vs RK4, the scenario files and the CLI."""
+import json
+
+import casadi as ca
+import numpy as np
+import pytest
+
+import ghv_casadi as ghv
+from ghv_casadi.analysis.closed_loop import ClosedLoop, Limit
+from ghv_casadi.analysis.earth_effects import earth_effects
+from ghv_casadi.analysis.inputs import Doublet, Multistep3211, Step, Table
+from ghv_casadi.analysis.simulate import Simulator, simulate
+from ghv_casadi.control import LQR, PitchNDI
+from ghv_casadi.control.lqr import design_lqr
+from ghv_casadi.core.model import Model
+from ghv_casadi.core.signals import Signal
+from ghv_casadi.interface import scenario_file
+from ghv_casadi.interface.cli import main
+from ghv_casadi.physics.earth import SphericalEarth
+from ghv_casadi.physics.eom import point_mass as pm
+from ghv_casadi.physics.eom import rigid_body as rb
+from ghv_casadi.physics.frames import quaternion_from_euler
+from ghv_casadi.units import DEG, G0_FT_S2
+
+J = np.array([[8.0e5, 0.0, -2.0e4], [0.0, 8.0e6, 0.0], [-2.0e4, 0.0, 8.2e6]])
+
+
+def _spherical_body(earth):
+    """A drag-free, unpowered rigid body over a spherical Earth; outputs: specific energy (Earth-relative
+    speed = inertial on a non-rotating Earth), |J w| and the rotational kinetic energy."""
+    x = ca.SX.sym("x", 13)
+    xdot, _, _ = rb.spherical_earth(x, ca.DM.zeros(3), ca.DM.zeros(3), 1e4, ca.DM(J), earth, 0.0)
+    r = earth.radius_ft + x[12]
+    w = x[7:10]
+    y = ca.vertcat(0.5 * ca.sumsqr(x[0:3]) - earth.mu_ft3_s2 / r, ca.norm_2(ca.mtimes(ca.DM(J), w)),
+                   0.5 * ca.dot(w, ca.mtimes(ca.DM(J), w)), x[12])
+    f = ca.Function("body", [x, ca.SX.sym("u", 0), ca.SX.sym("p", 0)], [xdot, y], ["x", "u", "p"], ["xdot", "y"])
+    states = [Signal(n, "-", 1, -np.inf, np.inf, n) for n in rb.SPHERICAL_STATES]
+    states[12] = Signal("altitude", "ft", 1e5, -np.inf, np.inf, "altitude")
+    outs = [Signal(n, "-", 1, -np.inf, np.inf, n) for n in ("energy", "H", "rot_energy", "alt")]
+    return Model("body", f, states, [], [], outs, [], {})
+
+
+def test_unpowered_flight_conserves_energy_and_angular_momentum():
+    model = _spherical_body(SphericalEarth(rotation_rad_s=0.0))
+    q = np.asarray(quaternion_from_euler(0.1, 0.05, 1.2)).ravel()
+    x0 = np.concatenate([[15000.0, 300.0, -800.0], q, [0.2, -0.05, 0.1], [0.1, 0.3, 200000.0]])
+    sim = simulate(model, x0, [], 100.0, 0.01, compile=False)
+    E, H, K = sim.output("energy"), sim.output("H"), sim.output("rot_energy")
+    assert np.ptp(sim.output("alt")) > 1e4                   # the motion is not trivial
+    assert np.max(np.abs(E / E[0] - 1)) < 1e-8
+    assert np.max(np.abs(H / H[0] - 1)) < 1e-8
+    assert np.max(np.abs(K / K[0] - 1)) < 1e-8
+
+
+def _fall_model():
+    """Vertical free fall: x = [h, v], h_dot = v, v_dot = -g; outputs h and a NaN past h < -100."""
+    x = ca.SX.sym("x", 2)
+    f = ca.Function("fall", [x, ca.SX.sym("u", 0), ca.SX.sym("p", 0)],
+                    [ca.vertcat(x[1], -G0_FT_S2), ca.vertcat(x[0], ca.sqrt(x[0] + 100.0))], ["x", "u", "p"],
+                    ["xdot", "y"])
+    return Model("fall", f, [Signal("altitude", "ft", 1e3, -np.inf, np.inf, "h"),
+                             Signal("vz", "ft/s", 1e2, -np.inf, np.inf, "v")], [],
+                 [], [Signal("h", "ft", 1e3, -np.inf, np.inf, "h"), Signal("root", "-", 1, -np.inf, np.inf, "r")],
+                 [], {})
+
+
+def test_stop_events_fire_within_one_step():
+    m = _fall_model()
+    h0 = 1000.0
+    impact = np.sqrt(2 * h0 / G0_FT_S2)
+    for method, dt in (("rk4", 0.01), ("cvodes", 0.01)):
+        sim = simulate(m, [h0, 0.0], [], 20.0, dt, method=method)
+        assert sim.status == "stopped" and "altitude reached 0 ft" in sim.stop_reason
+        assert impact <= sim.final_time_s <= impact + dt + 1e-9
+        assert sim.state("altitude")[-1] <= 0 < sim.state("altitude")[-2]
+    # an output limit, with its value and bound in the reason
+    sim = simulate(m, [h0, 0.0], [], 20.0, 0.01, limits=[Limit("vz", -100.0, np.inf)])
+    t_lim = 100.0 / G0_FT_S2
+    assert t_lim <= sim.final_time_s <= t_lim + 0.01 + 1e-9 and "vz" in sim.stop_reason
+    # the run returns the trajectory up to the event, not an exception; a NaN ends it too
+    m2 = _fall_model()
+    sim = Simulator(m2, [h0, 0.0], [], validity=False).run(20.0)
+    assert sim.t[-1] < 20.0
+
+
+def test_non_finite_state_stops_the_run():
+    x = ca.SX.sym("x")
+    f = ca.Function("blow", [x, ca.SX.sym("u", 0), ca.SX.sym("p", 0)], [ca.sqrt(1.0 - x) + 0.5, x],
+                    ["x", "u", "p"], ["xdot", "y"])        # crosses x = 1, where sqrt(1 - x) is NaN
+    sig = [Signal("s", "-", 1, -np.inf, np.inf, "s")]
+    m = Model("blow", f, sig, [], [], [Signal("y", "-", 1, -np.inf, np.inf, "y")], [], {})
+    sim = simulate(m, [0.0], [], 10.0, 0.01)
+    assert sim.status == "stopped" and "non-finite" in sim.stop_reason
+    assert np.all(np.isfinite(sim.x))
+
+
+def test_input_signals():
+    t = np.array([0.0, 0.5, 1.0, 1.5, 2.0, 2.5, 3.2, 4.5, 5.5, 6.5, 7.5, 8.0])
+    d = Doublet(2.0, 1.0, 1.0)(t)
+    np.testing.assert_allclose(d, [0, 0, 2, 2, -2, -2, 0, 0, 0, 0, 0, 0])
+    s3211 = Multistep3211(1.0, 1.0, 0.0)(np.arange(8) + 0.5)
+    np.testing.assert_allclose(s3211, [1, 1, 1, -1, -1, 1, -1, 0])
+    tab = Table((0.0, 1.0, 3.0), (0.0, 2.0, -2.0))
+    np.testing.assert_allclose(tab([-1.0, 0.5, 2.0, 5.0]), [0.0, 1.0, 0.0, -2.0])
+    np.testing.assert_allclose((Step(1.5, 2.0) + 0.5)([1.0, 2.0]), [0.5, 2.0])
+    with pytest.raises(ghv.GHVInputError, match="pulse_s"):
+        Doublet(1.0, 0.0)
+
+
+@pytest.fixture(scope="module")
+def m5():
+    """The GHV (flat Earth) trimmed level at Mach 5, 65,000 ft (Keshmiri et al., AIAA 2006-6694), and its
+    exact linear model with the weight as a state (the throttle also drives the fuel flow)."""
+    m = ghv.ghv_model("flat")
+    r = ghv.solve_trim(m, ghv.trim(m, "level", mach=5.0, altitude_ft=65000.0))
+    states = ["airspeed", "altitude", "alpha", "theta", "q", "beta", "phi", "p", "r", "weight"]
+    return m, r, ghv.linearize(r, states=states)
+
+
+def _linear_response(lin, inputs, t_final, dt=0.01):
+    """RK4 of the linear model with the same input signals (perturbations on the named inputs)."""
+    A, B = lin.A, lin.B
+    idx = {n: lin.input_names.index(n) for n in inputs}
+
+    def du(t):
+        d = np.zeros(B.shape[1])
+        for n, s in inputs.items():
+            d[idx[n]] = float(s(t)[0])
+        return d
+
+    def f(t, x):
+        return A @ x + B @ du(t)
+
+    x, out = np.zeros(A.shape[0]), []
+    for k in range(int(round(t_final / dt))):
+        out.append(x.copy())
+        tk = k * dt
+        k1 = f(tk, x)
+        k2 = f(tk + dt / 2, x + dt / 2 * k1)
+        k3 = f(tk + dt / 2, x + dt / 2 * k2)
+        k4 = f(tk + dt, x + dt * k3)
+        x = x + dt / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
+    out.append(x)
+    return np.array(out)
+
+
+@pytest.mark.parametrize("kind", ["doublet", "throttle"])
+def test_linear_and_nonlinear_agree_for_small_inputs_and_part_for_large(m5, kind):
+    """Open loop at Mach 5, 65,000 ft.  The airframe is unstable (a real pole near +1.9 1/s), so 3 s.
+    Responses are taken against the unforced nonlinear run (the trim burns fuel).  Bounds: a 0.01 deg
+    elevon doublet, or a 0.001 throttle step, within 1 % of the linear response (alpha, airspeed);
+    a 1 deg doublet more than 10 % off in alpha; a 0.5 throttle step (thrust is linear in the
+    throttle, so the channel stays nearly linear) at least twice as far off in altitude as the small one."""
+    m, r, lin = m5
+    T = 3.0
+    base = simulate(m, r.x, r.u, T, 0.01)
+    errs = {}
+    for amp in ((0.01 * DEG, 1.0 * DEG) if kind == "doublet" else (0.001, 0.5)):
+        if kind == "doublet":
+            inp = {"right_elevon": Doublet(amp, 0.5, 0.5), "left_elevon": Doublet(amp, 0.5, 0.5)}
+        else:
+            inp = {"throttle": Step(amp, 0.5)}
+        sim = simulate(m, r.x, r.u, T, 0.01, inputs=inp)
+        lr = _linear_response(lin, inp, T)
+        for name in ("alpha", "airspeed", "altitude"):
+            nl = sim.signal(name) - base.signal(name)
+            li = lr[:, lin.state_names.index(name)]
+            errs[amp, name] = np.max(np.abs(nl - li)) / np.max(np.abs(li))
+    small, large = sorted({a for a, _ in errs})
+    assert errs[small, "alpha"] < 0.01 and (kind == "doublet" or errs[small, "airspeed"] < 0.01)
+    if kind == "doublet":
+        assert errs[large, "alpha"] > 0.1
+    else:
+        assert errs[large, "altitude"] > 2 * errs[small, "altitude"]
+
+
+def test_lqr_closed_loop_has_the_designed_eigenvalues(m5):
+    """Designed on the whole longitudinal set (with the weight: the throttle drives the fuel flow, which
+    changes the mass the dynamics see), the closed loop's Jacobian, by AD through the closed-loop graph
+    in the model's own (quaternion) states, has every designed eigenvalue."""
+    m, r, lin = m5
+    states = ["airspeed", "alpha", "theta", "q", "altitude", "weight"]
+    design = design_lqr(lin, states, ["pitch", "throttle"], [1e-4, 100.0, 100.0, 10.0, 1e-6, 1e-8], [10.0, 1.0], m)
+    assert np.all(design.eigenvalues.real < 0)
+    loop = ClosedLoop(m, r.u, controllers=[LQR(design)], actuators=(), validity=False)
+    z0 = loop.initial(r.x, r.p)
+    loop.build()
+    z, t = ca.SX.sym("z", len(z0)), ca.SX.sym("t")
+    A_cl = np.asarray(ca.Function("j", [z], [ca.jacobian(loop.F(t, z, r.p), z)])(z0))
+    eig = np.linalg.eigvals(A_cl)
+    for lam in design.eigenvalues:
+        assert np.min(np.abs(eig - lam)) < 1e-6 * max(1.0, abs(lam))
+
+
+def test_lqr_rejects_a_doublet_that_diverges_open_loop(m5):
+    """The LQR on the exact linear model stabilises the unstable airframe: a 1 deg doublet dies out (the
+    run with it ends within 0.001 deg of alpha of the run without, which drifts slowly with the fuel burn),
+    while open loop the same doublet drives alpha out of the data within 20 s."""
+    m, r, lin = m5
+    design = design_lqr(lin, ["airspeed", "alpha", "theta", "q", "altitude"], ["pitch", "throttle"],
+                        [1e-4, 100.0, 100.0, 10.0, 1e-6], [10.0, 1.0], m)
+    inp = {"right_elevon": Doublet(1 * DEG, 0.5, 0.5), "left_elevon": Doublet(1 * DEG, 0.5, 0.5)}
+    kw = {"controllers": [LQR(design)], "actuators": None}
+    hit = simulate(m, r.x, r.u, 20.0, 0.01, inputs=inp, **kw)
+    calm = simulate(m, r.x, r.u, 20.0, 0.01, **kw)
+    assert hit.status == calm.status == "completed"
+    assert np.max(np.abs(hit.output("alpha") - calm.output("alpha"))) > 0.1 * DEG
+    assert abs(hit.output("alpha")[-1] - calm.output("alpha")[-1]) < 1e-3 * DEG
+    free = simulate(m, r.x, r.u, 20.0, 0.01, inputs=inp, validity=True)
+    assert free.status == "stopped" and "alpha" in free.stop_reason
+
+
+def _scenario_alpha_error(name, window):
+    sc = scenario_file.load(name)
+    sim = sc.run()
+    assert sim.status == "completed"
+    sel = (sim.t >= window[0]) & (sim.t <= window[1])
+    err = np.max(np.abs(sim.output("alpha")[sel] - sim.signal("alpha_command")[sel])) / DEG
+    surf = np.max(np.abs(np.c_[sim.control("right_elevon"), sim.control("left_elevon")])) / DEG
+    return sim, err, surf
+
+
+@pytest.mark.slow
+def test_ndi_alpha_hold_holds_its_command_at_60_km():
+    """reentry_pitch_hold_ndi.toml: alpha held within 0.1 deg after the first 10 s, for 100 s, from
+    32 psf to ~2,500 psf, the elevons inside +-20 deg (Wang, Liu & Li's reentry case on the GHV)."""
+    sim, err, surf = _scenario_alpha_error("reentry_pitch_hold_ndi.toml", (10.0, 100.0))
+    assert err < 0.1 and surf <= 20.0 + 1e-9
+    assert sim.output("dynamic_pressure")[-1] > 30 * sim.output("dynamic_pressure")[0]
+    assert np.max(np.abs(sim.output("beta"))) < 0.01 * DEG           # the lateral SAS keeps it symmetric
+
+
+@pytest.mark.slow
+def test_pid_alpha_hold_and_the_open_loop_divergence():
+    sim, err, surf = _scenario_alpha_error("reentry_pitch_hold_pid.toml", (30.0, 80.0))
+    assert err < 0.1 and surf <= 20.0 + 1e-9
+    open_loop = scenario_file.load("reentry_open_loop.toml").run()
+    assert open_loop.status == "stopped" and "alpha" in open_loop.stop_reason
+    assert 5.0 < open_loop.final_time_s < 30.0
+    assert open_loop.output("alpha")[-1] > 12 * DEG > open_loop.output("alpha")[-2]
+
+
+def test_cvodes_agrees_with_rk4_in_closed_loop():
+    sc = scenario_file.load("reentry_pitch_hold_ndi.toml")
+    kw = {"inputs": sc.inputs, "controllers": sc.controllers, "actuators": None, "validity": True,
+          "output_dt_s": 0.1}
+    a = Simulator(sc.model, sc.x0, sc.u0, sc.params, method="rk4", dt_s=0.005, compile=False, **kw).run(5.0)
+    b = Simulator(sc.model, sc.x0, sc.u0, sc.params, method="cvodes", rtol=1e-9, atol=1e-9, **kw).run(5.0)
+    assert a.t.shape == b.t.shape
+    for name in ("altitude", "alpha", "q", "airspeed"):
+        va, vb = a.signal(name), b.signal(name)
+        assert np.max(np.abs(va - vb)) <= 1e-6 * max(1.0, np.max(np.abs(va))) + 1e-9
+
+
+def test_earth_effects_closed_forms_match_the_equations_of_motion():
+    """Each ratio equals the corresponding term of the rotating-Earth point-mass equations (V gamma_dot
+    with no applied force at gamma = 0): (a) with rotation off, (b) + (c) heading east, (c) heading north."""
+    earth, still = SphericalEarth(), SphericalEarth(rotation_rad_s=0.0)
+    x = ca.SX.sym("x", 6)
+
+    def v_gdot(e, xv):
+        return float(ca.evalf(ca.substitute(xv[3] * pm.point_mass(x, 0, 0, 0, 1.0, e)[4], x, ca.DM(xv))))
+
+    for mach, alt in ((10.0, 196850.0), (25.0, 98425.0)):
+        row = earth_effects([mach], [alt])[0]
+        g = row["gravity_ft_s2"]
+        east = [alt, 0, 0, row["speed_ft_s"], 0, np.pi / 2]
+        north = [alt, 0, 0, row["speed_ft_s"], 0, 0.0]
+        assert (v_gdot(still, east) + g) / g * 100 == pytest.approx(row["centrifugal_radius_pct"], rel=1e-9)
+        assert (v_gdot(earth, east) - v_gdot(still, east)) / g * 100 == pytest.approx(
+            row["coriolis_pct"] + row["centrifugal_rotation_pct"], rel=1e-9)
+        assert (v_gdot(earth, north) - v_gdot(still, north)) / g * 100 == pytest.approx(
+            row["centrifugal_rotation_pct"], rel=1e-9)
+
+
+def test_earth_effects_against_wang_et_al_fig_2():
+    """Wang, Liu & Li (APISAT 2014) Fig. 2 at 60 km: (a) reaches ~100 % near Mach 25, (c) is 3.47e-3 to
+    3.55e-3 of gravity over 30-60 km.  (b): the closed form gives 11.9 % at Mach 25, 60 km; the
+    figure's axis tops at ~1.2, a factor of 10 (see docs/simulation.md)."""
+    rows = earth_effects(np.arange(0, 26), [30000 / 0.3048, 60000 / 0.3048])
+    top = [r for r in rows if r["mach"] == 25 and r["altitude_ft"] > 150000][0]
+    assert top["centrifugal_radius_pct"] == pytest.approx(100.0, abs=5.0)
+    assert all(0.345 < r["centrifugal_rotation_pct"] < 0.356 for r in rows)
+    assert top["coriolis_pct"] == pytest.approx(11.9, abs=0.1)
+    north = earth_effects([10.0], [1e5], latitude_rad=0.0, heading_rad=0.0)[0]
+    assert north["coriolis_pct"] == pytest.approx(0.0, abs=1e-12)
+
+
+def test_earth_effects_cli(tmp_path, capsys):
+    assert main(["earth-effects", "--mach", "0:25:5", "--alt", "30km,60km", "--json"]) == 0
+    doc = json.loads(capsys.readouterr().out)
+    assert len(doc["rows"]) == 12
+    assert set(doc["rows"][0]) >= {"mach", "altitude_ft", "centrifugal_radius_pct", "coriolis_pct",
+                                   "centrifugal_rotation_pct"}
+    png = tmp_path / "ee.png"
+    assert main(["earth-effects", "--plot", str(png)]) == 0 and png.stat().st_size > 1000
+    assert main(["earth-effects", "--alt", "100km"]) == 2
+    assert "--alt" in capsys.readouterr().err
+
+
+def test_simulate_cli_open_loop_is_a_result(tmp_path, capsys):
+    out = tmp_path / "ol.csv"
+    assert main(["simulate", "reentry_open_loop.toml", "--json", "--quiet", "-o", str(out)]) == 0
+    doc = json.loads(capsys.readouterr().out)
+    assert doc["status"] == "stopped" and "alpha" in doc["stop_reason"]
+    assert doc["final_time_s"] < 100 and "altitude_ft" in doc["final_state"]
+    header = out.read_text().splitlines()[0].split(",")
+    for col in ("time_s", "mach", "altitude_ft", "alpha_deg", "theta_deg", "q_deg_s", "right_elevon_deg",
+                "left_elevon_deg", "rudder_deg", "throttle"):
+        assert col in header
+
+
+def test_simulate_cli_hold_writes_its_command(tmp_path, capsys):
+    text = (scenario_file.resolve("reentry_pitch_hold_ndi.toml").read_text()
+            .replace('value = 100, unit = "s"', 'value = 2, unit = "s"'))
+    path = tmp_path / "short.toml"
+    path.write_text(text)
+    out, mat = tmp_path / "h.csv", tmp_path / "h.mat"
+    assert main(["simulate", str(path), "--json", "--quiet", "-o", str(out)]) == 0
+    doc = json.loads(capsys.readouterr().out)
+    assert doc["status"] == "completed" and doc["stop_reason"] is None and doc["final_time_s"] == pytest.approx(2.0)
+    assert "alpha_command_deg" in out.read_text().splitlines()[0].split(",")
+    assert main(["simulate", str(path), "--quiet", "-o", str(mat)]) == 0
+    from scipy.io import loadmat
+    d = loadmat(mat)
+    assert d["data"].shape[0] == 201
+
+
+@pytest.mark.parametrize("edit, key", [
+    (('kp = { value = 17, unit = "-" }', 'kp = nan'), "controller[0].kp"),
+    (('kp = { value = 17, unit = "-" }', 'kp = { value = 17, unit = "deg" }'), "controller[0].kp"),
+    (('type = "pitch_pid"', 'type = "fuzzy"'), "controller[0].type"),
+    (('mach = 10', 'mach = 40'), "initial.mach"),
+    (('mach = 10', 'mach = 10\nsped = 3'), "initial.sped"),
+    (('duration = { value = 100, unit = "s" }', 'duration = { value = 100 }'), "scenario.duration"),
+    (('duration = { value = 100, unit = "s" }', 'duration = { value = 100.005, unit = "s" }'), "scenario.duration"),
+    (('variable = "alpha"', 'variable = "gamma"'), "controller[0].variable"),
+])
+def test_bad_scenario_files_exit_2_naming_file_and_key(tmp_path, capsys, edit, key):
+    text = scenario_file.resolve("reentry_pitch_hold_pid.toml").read_text()
+    assert edit[0] in text
+    path = tmp_path / "bad.toml"
+    path.write_text(text.replace(edit[0], edit[1], 1))
+    out = tmp_path / "never.csv"
+    assert main(["simulate", str(path), "--quiet", "-o", str(out)]) == 2
+    err = capsys.readouterr().err
+    assert "bad.toml" in err and key in err and "Traceback" not in err
+    assert not out.exists()
+
+
+def test_pitch_trim_that_cannot_balance_says_so(tmp_path, capsys):
+    text = scenario_file.resolve("reentry_open_loop.toml").read_text().replace(
+        'alpha = { value = 3, unit = "deg" }', 'alpha = { value = 9, unit = "deg" }')
+    path = tmp_path / "nine.toml"
+    path.write_text(text)
+    assert main(["simulate", str(path), "--quiet"]) == 2
+    err = capsys.readouterr().err
+    assert "initial.pitch_trim" in err and "cannot balance" in err
+
+
+def test_ndi_inverts_through_the_model():
+    """The NDI's effectiveness is the model's own dq_dot/d(delta) (by AD), equal to a central difference."""
+    sc = scenario_file.load("reentry_pitch_hold_ndi.toml")
+    ndi = [c for c in sc.controllers if isinstance(c, PitchNDI)][0]
+    sim = Simulator(sc.model, sc.x0, sc.u0, sc.params, controllers=[ndi], actuators=None, compile=False).run(0.02)
+    B = sim.signal("pitch_effectiveness")[0]
+    m, iq = sc.model, sc.model.states.index("q")
+    h = 1e-4
+
+    def qdot(d):
+        u = sc.u0.copy()
+        u[m.controls.index("right_elevon")] += d
+        u[m.controls.index("left_elevon")] += d
+        return m(sc.x0, u, sc.params)[0][iq]
+
+    assert B == pytest.approx((qdot(h) - qdot(-h)) / (2 * h), rel=1e-6)
