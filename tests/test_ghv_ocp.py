@@ -20,8 +20,8 @@ pytestmark = pytest.mark.slow          # each problem solves in seconds; the mod
 #: Regression values: this project's own results, pinned so that a change is seen (not literature
 #: values: no published optimum exists for these problems).  docs/trajectories.md reports them.
 REGRESSION = {"ascent_fuel_lbf": 144729.0, "ascent_time_s": 352.7, "ascent_tm_fuel_lbf": 47252.0,
-              "ascent_tm_time_s": 286.6, "ascent_full_fuel_lbf": 57358.0, "reentry_longitude_deg": 22.41,
-              "reentry_time_s": 1164.4, "crossrange_latitude_deg": 12.44}
+              "ascent_tm_time_s": 286.6, "ascent_full_fuel_lbf": 57358.0, "reentry_longitude_deg": 22.37,
+              "reentry_time_s": 1162.3, "crossrange_latitude_deg": 12.41}
 
 
 def _outputs(ps):

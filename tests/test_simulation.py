@@ -13,6 +13,7 @@ from ghv_casadi.analysis.inputs import Doublet, Multistep3211, Step, Table
 from ghv_casadi.analysis.simulate import Simulator, simulate
 from ghv_casadi.control import LQR, PitchNDI
 from ghv_casadi.control.lqr import design_lqr
+from ghv_casadi.core.data import scenarios_dir
 from ghv_casadi.core.model import Model
 from ghv_casadi.core.signals import Signal
 from ghv_casadi.interface import scenario_file
@@ -376,3 +377,74 @@ def test_ndi_inverts_through_the_model():
         return m(sc.x0, u, sc.params)[0][iq]
 
     assert B == pytest.approx((qdot(h) - qdot(-h)) / (2 * h), rel=1e-6)
+
+
+def test_gain_schedule_interpolates_the_designs_and_flies():
+    """LQR designs at Mach 4.5, 5, 5.5 (level trims at 65,000 ft): the schedule's gains at each grid
+    Mach are that design's (exact: linear interpolation through the breakpoints) and halfway between
+    they are the mean; flown, the schedule stabilises the unstable airframe against a doublet."""
+    from ghv_casadi.control import GainSchedule, lqr_schedule
+    from ghv_casadi.control.schedule import _interp
+    m = ghv.ghv_model("flat")
+    machs = [4.5, 5.0, 5.5]
+    states = ["airspeed", "alpha", "theta", "q", "altitude"]
+    designs, trims = lqr_schedule(m, machs, states, ["pitch", "throttle"], [1e-4, 100.0, 100.0, 10.0, 1e-6],
+                                  [10.0, 1.0], altitude_ft=65000.0)
+    Ks = np.stack([d.K.ravel() for d in designs])
+    s = ca.SX.sym("s")
+    f = ca.Function("k", [s], [_interp(np.array(machs), Ks, s)])
+    for mach, d in zip(machs, designs):
+        np.testing.assert_allclose(np.asarray(f(mach)).ravel(), d.K.ravel(), rtol=1e-12, atol=1e-12)
+    np.testing.assert_allclose(np.asarray(f(4.75)).ravel(), 0.5 * (Ks[0] + Ks[1]), rtol=1e-12)
+    np.testing.assert_allclose(np.asarray(f(9.0)).ravel(), Ks[-1], rtol=1e-12)      # held beyond the grid
+    sched = GainSchedule(machs, designs, [r.u for r in trims])
+    r = trims[1]
+    inp = {"right_elevon": Doublet(1 * DEG, 0.5, 0.5), "left_elevon": Doublet(1 * DEG, 0.5, 0.5)}
+    sim = simulate(m, r.x, r.u, 20.0, 0.01, inputs=inp, controllers=[sched], actuators=None, validity=True)
+    assert sim.status == "completed"
+    assert np.max(np.abs(sim.output("alpha")[-200:] - r.output("alpha"))) < 0.05 * DEG
+
+
+@pytest.mark.parametrize("path", sorted(scenarios_dir().glob("*.toml")), ids=lambda p: p.name)
+def test_every_shipped_scenario_file_loads(path):
+    sc = scenario_file.load(path)
+    assert sc.duration_s > 0 and np.all(np.isfinite(sc.x0)) and sc.name == path.stem
+
+
+def _fly(name):
+    from ghv_casadi.optimal_control.flight import fly_solution
+    sol = ghv.run(ghv.load_problem(name)).solution
+    assert sol.converged
+    m6 = ghv.vehicle("ghv", eom="spherical",
+                     propulsion={"model": sol.phases[0].model.info.get("propulsion_model", "keshmiri")})
+    return sol, fly_solution(sol, m6)
+
+
+@pytest.mark.slow
+def test_the_corridor_ascent_is_flyable_only_with_an_elevon_margin():
+    """ascent.toml's plan trims on the -20 deg elevon limit at its end: flown in 6-DOF (rotating Earth,
+    alpha by dynamic inversion, lateral SAS) the elevons saturate and the unstable airframe departs
+    before the end.  ascent_flyable.toml (the plan's elevons within +-14 deg) flies to the end with the
+    surfaces inside 20 deg, for at most 1 % more fuel; the path drifts (only alpha is tracked: no guidance
+    loop), bounded here by the numbers measured (docs/simulation.md)."""
+    sol, chk = _fly("ascent.toml")
+    assert chk.simulation.status == "stopped" and "alpha" in chk.simulation.stop_reason
+    assert chk.saturation_s is not None and chk.simulation.final_time_s < sol.final_time_s
+    assert chk.deviations_before_saturation["alpha"] < 1.0 * DEG
+    sol2, chk2 = _fly("ascent_flyable.toml")
+    assert chk2.simulation.status == "completed" and chk2.saturation_s is None
+    assert chk2.peak_surface_rad < 19 * DEG
+    fuel = [290000.0 - s.final_state()["weight"] for s in (sol, sol2)]
+    assert fuel[0] < fuel[1] < 1.01 * fuel[0]
+    assert chk2.deviations["alpha"] < 1.5 * DEG and chk2.deviations["altitude"] < 15000.0
+    assert chk2.deviations["mach"] < 1.0
+
+
+@pytest.mark.slow
+def test_the_trimmed_reentry_plan_starts_on_the_elevon_limit():
+    """reentry.toml's plan starts at Mach 10 and 180,000 ft with alpha ~4.3 deg, which the elevons balance
+    only at their -20 deg limit (the trim constraint is active): flown in 6-DOF the surfaces are saturated
+    from the start and the airframe departs in pitch within the first minute."""
+    sol, chk = _fly("reentry.toml")
+    assert chk.simulation.status == "stopped" and "alpha" in chk.simulation.stop_reason
+    assert chk.simulation.final_time_s < 60.0 and chk.saturation_s < 1.0

@@ -7,8 +7,11 @@ be descending -- and an LQR gives the feedback::
     [roll, yaw] increments = -(qbar_0 / qbar) K [beta, phi - phi_cmd, p, r]
 
 The rudder row is the yaw damper (its r gain) with sideslip feedback; the roll row the roll hold.
-Scaling by qbar_0 / qbar (the initial over the present dynamic pressure, clipped to [0.02, 1]) keeps
-the loop gain roughly constant while the surfaces' effectiveness grows with qbar during a descent.
+With ``design_points`` (states along a planned path, e.g. an optimal trajectory's) the LQR is designed
+at each and K is scheduled on the measured Mach number (linear between the points' Machs, held
+beyond): a long flight over a wide Mach range keeps a design near where it flies (one design made at
+Mach 2 drives the roll loop into an actuator limit cycle by Mach 5).  ``qbar_scaling`` multiplies
+the gains by qbar_0 / qbar (clipped to [0.02, 1]) instead.
 The commands are increments on top of the other controllers' (the roll axis shares the elevons
 with the pitch axis).
 """
@@ -30,7 +33,8 @@ class LateralSAS(Controller):
     name = "lateral_sas"
     additive = True
 
-    def __init__(self, Q=(100.0, 10.0, 1.0, 10.0), R=(1.0, 1.0), roll_command=0.0, qbar_scaling=False):
+    def __init__(self, Q=(100.0, 10.0, 1.0, 10.0), R=(1.0, 1.0), roll_command=0.0, qbar_scaling=False,
+                 design_points=None):
         self.Q, self.R = np.asarray(Q, float), np.asarray(R, float)
         self.roll_command = roll_command if isinstance(roll_command, InputSignal) else Constant(float(roll_command))
         self.qbar_scaling = bool(qbar_scaling)
@@ -39,10 +43,21 @@ class LateralSAS(Controller):
                         reported_signal("yaw_increment", "rad", "yaw-axis (rudder) increment"))
         self.design = None
         self.qbar0 = None
+        self.design_points = list(design_points or [])
+        self.schedule = None
 
     def prepare(self, model, x0, u0, p):
         self.design = local_design(model, x0, u0, p, LATERAL_STATES, ("roll", "yaw"), self.Q, self.R)
         self.qbar0 = float(model(x0, u0, p)[1][model.outputs.index("dynamic_pressure")])
+        if self.design_points:
+            pts = []
+            for x, u in self.design_points:
+                mach = float(model(x, u, p)[1][model.outputs.index("mach")])
+                pts.append((mach, local_design(model, x, u, p, LATERAL_STATES, ("roll", "yaw"), self.Q, self.R).K))
+            pts.sort(key=lambda mk: mk[0])
+            machs = np.array([mk[0] for mk in pts])
+            keep = np.concatenate([[True], np.diff(machs) > 1e-6])
+            self.schedule = (machs[keep], np.stack([mk[1].ravel() for mk in pts])[keep])
 
     def build(self, model, t, x, y, c, u_ff, p, u_now):
         cmd = self.roll_command.expr(t)
@@ -50,7 +65,12 @@ class LateralSAS(Controller):
         scale = 1.0
         if self.qbar_scaling:
             scale = ca.fmin(ca.fmax(self.qbar0 / ca.fmax(y[model.outputs.index("dynamic_pressure")], 1e-6), 0.02), 1.0)
-        du = -scale * ca.mtimes(ca.DM(self.design.K), z)
+        if self.schedule is not None and len(self.schedule[0]) > 1:
+            from .schedule import _interp
+            K = ca.reshape(_interp(self.schedule[0], self.schedule[1], y[model.outputs.index("mach")]), 4, 2).T
+        else:
+            K = ca.DM(self.design.K)
+        du = -scale * ca.mtimes(K, z)
         zero = [0.0] * len(model.controls)
         cmds = axis_command(model, "yaw", zero, du[1])
         for name, v in axis_command(model, "roll", zero, du[0]).items():
@@ -59,6 +79,8 @@ class LateralSAS(Controller):
 
     def describe(self):
         d = {"controller": self.name, "Q": self.Q.tolist(), "R": self.R.tolist(), "qbar_scaling": self.qbar_scaling}
+        if self.schedule is not None:
+            d["scheduled_on_mach"] = self.schedule[0].tolist()
         if self.design is not None:
             d.update({"K": self.design.K.tolist(), "qbar0_psf": self.qbar0,
                       "eigenvalues": [[float(e.real), float(e.imag)] for e in self.design.eigenvalues]})

@@ -12,9 +12,11 @@ alpha it is the flight path's turn rate, the pitch rate an alpha hold must fly t
 the path curves (``feedforward=False`` drops it).
 
 ``u_now`` holds the surfaces where the actuators have them, so the inversion is an exact Newton step
-on the model's pitch acceleration (incremental form: the increment is added to the current surface
-position).  ``|B|`` is kept above ``min_effectiveness`` so a vanishing dynamic pressure
-saturates the surfaces instead of dividing by zero.
+on the model's pitch acceleration (incremental form: the increment is added to the pitch component
+of the surfaces' present positions; their other components come from the feed-forward, so a roll
+increment another controller adds to the same elevons is not integrated by the actuators).
+``|B|`` is kept above ``min_effectiveness`` so a vanishing dynamic pressure saturates the surfaces
+instead of dividing by zero.
 """
 import casadi as ca
 import numpy as np
@@ -78,7 +80,13 @@ class PitchNDI(Controller):
         qdot_des = self.k_q * (q_cmd - q)
         Bs = ca.if_else(B0 >= 0, ca.fmax(B0, self.min_effectiveness), ca.fmin(B0, -self.min_effectiveness))
         delta = (qdot_des - qdot0) / Bs
-        cmds = {name: u_now[model.controls.index(name)] + w * delta for name, w in axis.items()}
+        # the pitch component of the surfaces' positions plus the step; their other components (e.g. a
+        # differential, the roll axis's) from the feed-forward, so that another controller's increment
+        # on the same surfaces is not integrated through the actuators
+        norm = sum(w * w for w in axis.values())
+        pitch_now = sum(w * u_now[model.controls.index(name)] for name, w in axis.items()) / norm
+        pitch_ff = sum(w * u_ff[model.controls.index(name)] for name, w in axis.items()) / norm
+        cmds = {name: u_ff[model.controls.index(name)] + w * (pitch_now + delta - pitch_ff) for name, w in axis.items()}
         return cmds, [e], {f"{self.variable}_command": cmd, "pitch_rate_command": q_cmd, "pitch_effectiveness": B0}
 
     def describe(self):

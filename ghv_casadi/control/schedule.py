@@ -64,7 +64,7 @@ class GainSchedule(Controller):
 
     def build(self, model, t, x, y, c, u_ff, p, u_now):
         d0 = self.designs[0]
-        mach = ca.fmin(ca.fmax(y[model.outputs.index("mach")], self.machs[0]), self.machs[-1])
+        mach = y[model.outputs.index("mach")]
         K = ca.reshape(_interp(self.machs, np.stack([d.K.ravel() for d in self.designs]), mach), d0.K.shape[1],
                        d0.K.shape[0]).T
         z0 = _interp(self.machs, np.stack([d.z_trim for d in self.designs]), mach)
@@ -84,7 +84,9 @@ class GainSchedule(Controller):
 
 
 def _interp(grid, values, s):
-    """Piecewise-linear interpolation of the rows of ``values`` (n_grid x m) at symbolic ``s`` (SX)."""
+    """Piecewise-linear interpolation of the rows of ``values`` (n_grid x m) at symbolic ``s`` (SX),
+    held constant beyond the grid's ends."""
+    s = ca.fmin(ca.fmax(s, grid[0]), grid[-1])
     out = ca.SX(values[0])
     for k in range(len(grid) - 1):   # hinge sum: exact, SX-friendly, constant outside the grid
         slope = (values[k + 1] - values[k]) / (grid[k + 1] - grid[k])

@@ -464,3 +464,49 @@ def earth_effects(rows):
     axes[0].legend(fontsize=8)
     fig.tight_layout()
     return fig
+
+
+def flight_check(check, title=None):
+    """A trajectory plan flown in 6-DOF (:func:`~ghv_casadi.optimal_control.flight.fly_solution`): plan
+    (dashed) and flight of altitude, Mach, dynamic pressure (with the corridor) and alpha; the surfaces."""
+    plt = _plt()
+    sim = check.simulation
+    fig, axes = plt.subplots(1, 5, figsize=(16, 3.3))
+    for ax, (k, label, f) in zip(axes, (("altitude", "altitude [ft]", 1.0), ("mach", "Mach", 1.0),
+                                        ("dynamic_pressure", "dynamic pressure [psf]", 1.0),
+                                        ("alpha", "alpha [deg]", RAD2DEG))):
+        ax.plot(sim.t + check.t_s[0], sim.signal(k) * f, lw=1.3, label="6-DOF")
+        ax.plot(check.t_s, check.plan[k] * f, "k--", lw=1, label="plan")
+        ax.set_ylabel(label)
+        ax.set_xlabel("time [s]")
+        _plain(ax)
+    if check.corridor:
+        for v in (check.corridor["lower_psf"], check.corridor["upper_psf"]):
+            axes[2].axhline(v, color="r", ls=":", lw=0.8)
+    axes[0].legend(fontsize=8)
+    for s in sim.model.controls:
+        if s.role == "surface":
+            axes[4].plot(sim.t + check.t_s[0], sim.control(s.name) * RAD2DEG, lw=1, label=s.name)
+    axes[4].set_ylabel("surfaces [deg]")
+    axes[4].set_xlabel("time [s]")
+    axes[4].legend(fontsize=7)
+    why = "flown to the end" if sim.stop_reason is None else f"stopped: {sim.stop_reason}"
+    fig.suptitle(f"{title or 'plan flown in 6-DOF'}: {why}", fontsize=10)
+    fig.tight_layout()
+    return fig
+
+
+def linear_vs_nonlinear(cases):
+    """``cases``: ``[(label, t, nonlinear, linear, unit), ...]``: the responses overlaid, one panel each."""
+    plt = _plt()
+    fig, axes = plt.subplots(1, len(cases), figsize=(4.2 * len(cases), 3.3), squeeze=False)
+    for ax, (label, t, nl, li, unit) in zip(axes[0], cases):
+        ax.plot(t, nl, lw=1.4, label="nonlinear 6-DOF")
+        ax.plot(t, li, "k--", lw=1, label="exact linear model")
+        ax.set_title(label, fontsize=9)
+        ax.set_xlabel("time [s]")
+        ax.set_ylabel(unit)
+        ax.grid(alpha=0.3)
+    axes[0][0].legend(fontsize=8)
+    fig.tight_layout()
+    return fig
