@@ -2,11 +2,12 @@
 
 Usage: ``python bench/bench_simulation.py [--out bench/results]``.  Writes ``simulation.json`` and
 ``simulation.png``.  The case: ``scenarios/reentry_pitch_hold_ndi.toml`` (GHV at 60 km and Mach 10,
-alpha hold by dynamic inversion, lateral SAS, the F-16-class actuators: 23 states), and the PID
-variant.  Targets: 100 s at 100 Hz output with RK4 at 10 ms <= 0.3 s; with CVODES at rtol 1e-8 <= 2 s.
+alpha hold by dynamic inversion, lateral SAS, the F-16-class actuators: 18 simulation states), and
+the PID variant.  Targets: 100 s at 100 Hz output with RK4 at 10 ms <= 0.3 s; with CVODES at rtol 1e-8 <= 2 s.
 
 For each run: the construction (closed-loop graph, controller design at the start, the RK4 step's
-native compilation: cold = the first time on this machine, warm = loaded from the cache) and the run
+native compilation into a fresh cache folder: cold = compiled, warm = the same again, loaded from that
+cache) and the run
 itself (integration and the outputs at every sample), medians of 3 runs of one Simulator.
 """
 import argparse
@@ -43,19 +44,18 @@ def main():
     for label, name in (("ndi", "reentry_pitch_hold_ndi.toml"), ("pid", "reentry_pitch_hold_pid.toml")):
         sc = scenario_file.load(name)
         base = {"inputs": sc.inputs, "controllers": sc.controllers, "actuators": None, "validity": True}
+        old = os.environ.get("GHV_CASADI_CACHE")
+        os.environ["GHV_CASADI_CACHE"] = os.path.join(cold_cache, label)
         for cache in ("cold", "warm"):
-            old = os.environ.get("GHV_CASADI_CACHE")
-            if cache == "cold":
-                os.environ["GHV_CASADI_CACHE"] = os.path.join(cold_cache, label)
             t0 = time.perf_counter()
             sim = Simulator(sc.model, sc.x0, sc.u0, sc.params, method="rk4", dt_s=0.01, compile=True, **base)
             sim._maybe_compile(10000)
             res[f"{label}_rk4_construct_{cache}_s"] = time.perf_counter() - t0
             res[f"{label}_rk4_compile_{cache}_s"] = sim.compile_s
-            if old is None:
-                os.environ.pop("GHV_CASADI_CACHE", None)
-            else:
-                os.environ["GHV_CASADI_CACHE"] = old
+        if old is None:
+            os.environ.pop("GHV_CASADI_CACHE", None)
+        else:
+            os.environ["GHV_CASADI_CACHE"] = old
         for duration in (10.0, 30.0, 100.0):
             wall, r = _runs(sim, duration)
             res[f"{label}_rk4_{duration:.0f}s_run_s"] = wall

@@ -15,7 +15,7 @@ NEEDS = {"trim_and_linear_models.ipynb": "control"}
 def test_the_documented_notebooks_are_there():
     names = {p.name for p in NOTEBOOKS}
     assert {"model_overview.ipynb", "trim_and_linear_models.ipynb", "shuttle_reentry.ipynb",
-            "ghv_reentry.ipynb", "ghv_ascent.ipynb", "ghv_mission.ipynb"} <= names
+            "ghv_reentry.ipynb", "ghv_ascent.ipynb", "ghv_mission.ipynb", "simulation_and_control.ipynb"} <= names
 
 
 @pytest.mark.parametrize("path", NOTEBOOKS, ids=lambda p: p.name)

@@ -226,6 +226,58 @@ NOTEBOOKS = {
                  "for ax, title in ((a1, 'canard [deg]'), (a2, 'elevon [deg]'), (a3, 'equivalence ratio')):\n"
                  "    ax.set_xscale('log'); ax.set_xlabel('Mach'); ax.set_title(title, fontsize=9); ax.legend(fontsize=7)"),
     ],
+    "simulation_and_control.ipynb": [
+        ("markdown", "# Simulation and flight control\n\n"
+                     "The 6-DOF GHV flown open and closed loop (`ghv_casadi.analysis.simulate`, `ghv_casadi.control`): "
+                     "the 60-km reentry cases of Wang, Liu & Li (APISAT 2014), the exact linear model against the "
+                     "nonlinear vehicle at Mach 5, 65,000 ft (Keshmiri et al., AIAA 2006-6694), the Earth-effect "
+                     "ratios, and an optimal ascent flown in 6-DOF. See `docs/simulation.md`."),
+        ("code", "import numpy as np\nimport matplotlib.pyplot as plt\nimport ghv_casadi as ghv\n"
+                 "from ghv_casadi.interface import scenario_file\n"
+                 "from ghv_casadi.analysis.inputs import Doublet\n"
+                 "from ghv_casadi.analysis.earth_effects import earth_effects\n"
+                 "from ghv_casadi.control import LQR, design_lqr\n"
+                 "from ghv_casadi.units import DEG\n"
+                 "runs = {n: scenario_file.load(n + '.toml').run() for n in\n"
+                 "        ('reentry_open_loop', 'reentry_pitch_hold_pid', 'reentry_pitch_hold_ndi')}\n"
+                 "for n, s in runs.items():\n"
+                 "    print(f'{n:24s} {s.status:9s} t = {s.final_time_s:6.2f} s  {s.stop_reason or \"\"}')"),
+        ("code", "fig, (a1, a2, a3) = plt.subplots(1, 3, figsize=(14, 3.3))\n"
+                 "for n, s in runs.items():\n"
+                 "    a1.plot(s.t, s.output('alpha') / DEG, label=n)\n"
+                 "    a2.plot(s.t, s.control('right_elevon') / DEG)\n"
+                 "    a3.plot(s.t, s.output('dynamic_pressure'))\n"
+                 "a1.set_ylabel('alpha [deg]'); a2.set_ylabel('elevons [deg]'); a3.set_ylabel('dynamic pressure [psf]')\n"
+                 "for ax in (a1, a2, a3): ax.set_xlabel('time [s]')\n"
+                 "a1.legend(fontsize=7)"),
+        ("markdown", "## LQR on the exact linear model at Mach 5, 65,000 ft\n\n"
+                     "The airframe is unstable there (a real pole near +1.9 1/s). An LQR on the longitudinal states "
+                     "with the pitch axis and the throttle; the closed loop absorbs a 1-deg elevon doublet that "
+                     "drives the open loop out of the aerodynamic data."),
+        ("code", "m = ghv.ghv_model('flat')\n"
+                 "r = ghv.solve_trim(m, ghv.trim(m, 'level', mach=5.0, altitude_ft=65000.0))\n"
+                 "lin = ghv.linearize(r)\n"
+                 "d = design_lqr(lin, ['airspeed', 'alpha', 'theta', 'q', 'altitude'], ['pitch', 'throttle'],\n"
+                 "               [1e-4, 100, 100, 10, 1e-6], [10, 1], m)\n"
+                 "print('closed-loop eigenvalues', np.round(d.eigenvalues, 3))\n"
+                 "kick = {c: Doublet(1 * DEG, 0.5, 0.5) for c in ('right_elevon', 'left_elevon')}\n"
+                 "free = ghv.simulate(m, r.x, r.u, 10.0, 0.01, inputs=kick, validity=True)\n"
+                 "held = ghv.simulate(m, r.x, r.u, 10.0, 0.01, inputs=kick, controllers=[LQR(d)], actuators=None)\n"
+                 "print('open loop:', free.status, free.stop_reason)\n"
+                 "plt.figure(figsize=(6, 3)); plt.plot(free.t, free.output('alpha') / DEG, label='open loop')\n"
+                 "plt.plot(held.t, held.output('alpha') / DEG, label='LQR'); plt.ylabel('alpha [deg]'); plt.legend()"),
+        ("markdown", "## The Earth effects (Wang, Liu & Li, Fig. 2)"),
+        ("code", "rows = earth_effects(np.arange(0, 25.5, 0.5), [v / 0.3048 for v in (30e3, 40e3, 50e3, 60e3)])\n"
+                 "fig = ghv.plots.earth_effects(rows)"),
+        ("markdown", "## An optimal ascent flown in 6-DOF\n\n`ocp/ascent_flyable.toml` (the corridor ascent with "
+                     "its planned elevons within +-14 deg) flown by the rotating-Earth 6-DOF with a dynamic-inversion "
+                     "alpha hold and the lateral SAS."),
+        ("code", "from ghv_casadi.optimal_control.flight import fly_solution\n"
+                 "sol = ghv.run(ghv.load_problem('ascent_flyable.toml')).solution\n"
+                 "chk = fly_solution(sol, ghv.vehicle('ghv', eom='spherical'))\n"
+                 "print(chk.summary()['status'], chk.summary()['max_deviation'])\n"
+                 "fig = ghv.plots.flight_check(chk, 'ascent_flyable.toml')"),
+    ],
 }
 
 

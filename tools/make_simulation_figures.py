@@ -39,6 +39,9 @@ for n, s in runs.items():
                   "elevon_range_deg": [float(s.control("right_elevon").min() / DEG),
                                        float(s.control("right_elevon").max() / DEG)]}
     if "alpha_command" in s.reported_names:
+        mid = (s.t >= 30) & (s.t <= 80)
+        numbers[n]["alpha_error_30_80s_deg"] = float(np.max(np.abs(s.output("alpha")[mid]
+                                                                   - s.signal("alpha_command")[mid])) / DEG)
         numbers[n]["alpha_error_after_10s_deg"] = float(np.max(np.abs(s.output("alpha")[sel]
                                                                       - s.signal("alpha_command")[sel])) / DEG)
         numbers[n]["alpha_error_first_10s_deg"] = float(np.max(np.abs(s.output("alpha")[~sel]
@@ -82,7 +85,7 @@ plots.save(plots.linear_vs_nonlinear(cases), docs / "linear_vs_nonlinear.png")
 numbers["m5_open_loop_eigenvalues"] = [[float(e.real), float(e.imag)] for e in np.linalg.eigvals(lin.A)]
 
 # the optimal trajectories flown in 6-DOF
-for name in ("reentry.toml", "ascent.toml"):
+for name in ("reentry.toml", "ascent.toml", "ascent_flyable.toml"):
     sol = ghv.run(ghv.load_problem(name)).solution
     pm = sol.phases[0].model
     m6 = ghv.vehicle("ghv", eom="spherical", propulsion={"model": pm.info.get("propulsion_model", "keshmiri")})
