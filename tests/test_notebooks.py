@@ -15,7 +15,8 @@ NEEDS = {"trim_and_linear_models.ipynb": "control"}
 def test_the_documented_notebooks_are_there():
     names = {p.name for p in NOTEBOOKS}
     assert {"model_overview.ipynb", "trim_and_linear_models.ipynb", "shuttle_reentry.ipynb",
-            "ghv_reentry.ipynb", "ghv_ascent.ipynb", "ghv_mission.ipynb", "simulation_and_control.ipynb"} <= names
+            "ghv_reentry.ipynb", "ghv_ascent.ipynb", "ghv_mission.ipynb", "simulation_and_control.ipynb",
+            "aero_database_fitting.ipynb"} <= names
 
 
 @pytest.mark.parametrize("path", NOTEBOOKS, ids=lambda p: p.name)

@@ -226,6 +226,39 @@ NOTEBOOKS = {
                  "for ax, title in ((a1, 'canard [deg]'), (a2, 'elevon [deg]'), (a3, 'equivalence ratio')):\n"
                  "    ax.set_xscale('log'); ax.set_xlabel('Mach'); ax.set_title(title, fontsize=9); ax.legend(fontsize=7)"),
     ],
+    "aero_database_fitting.ipynb": [
+        ("markdown", "# Aerodynamic tables to a model: merge, fit, fly\n\n"
+                     "Two hand-made sources merged by priority, the whole K05 database refitted by least squares "
+                     "(published structure and automatic order selection), and the fitted file trimmed like the "
+                     "built-in set (`ghv_casadi.physics.aero.database`, `.fitting`). See `docs/aero_fitting.md`."),
+        ("code", "import json, tempfile, pathlib\nimport numpy as np\nimport matplotlib.pyplot as plt\n"
+                 "import ghv_casadi as ghv\n"
+                 "from ghv_casadi.physics.aero.database import AeroTables, Points, merge, coverage, tables_from_polynomials\n"
+                 "from ghv_casadi.physics.aero.fitting import fit_tables\n"
+                 "tabs = tables_from_polynomials()\n"
+                 "print(len(tabs.points), 'tables,', len(tabs), 'points')"),
+        ("markdown", "## Merging: a wind tunnel over a CFD table\n\nThe wind tunnel (best) covers alpha 0-6 deg "
+                     "at Mach 6 and 10; the CFD (here: the K05 values) fills the rest."),
+        ("code", "key = ('hypersonic', 'CL', 'basic')\ncfd = tables_from_polynomials(regimes=('hypersonic',), source='cfd')\n"
+                 "p = cfd.points[key]\nsel = (p.alpha_deg <= 6) & np.isin(p.mach, [6.0, 10.0])\n"
+                 "wt = AeroTables({key: Points(p.mach[sel], p.alpha_deg[sel], p.deflection_deg[sel], p.value[sel] * 1.02,\n"
+                 "                             ['wind_tunnel'] * int(sel.sum()))}, 'wind tunnel')\n"
+                 "merged = merge([cfd, wt], ['wind_tunnel', 'cfd'])\n"
+                 "print({s: merged.points[key].source.count(s) for s in ('wind_tunnel', 'cfd')})\n"
+                 "fig = ghv.plots.coverage(AeroTables({key: merged.points[key]}, 'merged'))"),
+        ("markdown", "## Fitting the whole database"),
+        ("code", "for select in ('published', 'cv'):\n"
+                 "    doc, reps = fit_tables(tabs, select)\n"
+                 "    print(select, 'max rms', max(r.rms for r in reps), 'orders', sorted({r.order for r in reps}))\n"
+                 "fig = ghv.plots.fit_residuals(tabs, reps, 'CL')"),
+        ("markdown", "## The fitted file flies\n\nThe published-structure refit, trimmed at Mach 6, 80,000 ft "
+                     "against the built-in set."),
+        ("code", "doc, reps = fit_tables(tabs, 'published')\n"
+                 "path = pathlib.Path(tempfile.mkdtemp()) / 'refit.json'\npath.write_text(json.dumps(doc))\n"
+                 "for m in (ghv.ghv_model('flat'), ghv.vehicle('ghv', aero=f'file:{path}')):\n"
+                 "    r = ghv.solve_trim(m, ghv.trim(m, 'level', mach=6.0, altitude_ft=80000.0))\n"
+                 "    print(m.info['aero_kind'], f\"alpha = {np.degrees(r.output('alpha')):.8f} deg\")"),
+    ],
     "simulation_and_control.ipynb": [
         ("markdown", "# Simulation and flight control\n\n"
                      "The 6-DOF GHV flown open and closed loop (`ghv_casadi.analysis.simulate`, `ghv_casadi.control`): "

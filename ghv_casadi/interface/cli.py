@@ -67,6 +67,9 @@ def _vehicle_args(p, earth=True):
     p.add_argument("--residuals", choices=("remove", "keep"), default=None,
                    help="zero-deflection residuals of the control fits (the vehicle's 'residuals' option, where it "
                         "has one; default remove)")
+    p.add_argument("--aero", metavar="FILE", default=None,
+                   help="a coefficient file (e.g. written by 'ghv fit') as the aerodynamic database (the vehicle's "
+                        "'aero' option file:FILE, where it has one)")
     _propulsion_arg(p)
 
 
@@ -87,6 +90,12 @@ def _vehicle_options(args):
         opts["residuals"] = args.residuals
     if getattr(args, "tables", False):
         opts["aero"] = "tables"
+    if getattr(args, "aero", None):
+        if getattr(args, "tables", False):
+            raise GHVInputError("--aero: give a coefficient file or --tables, not both")
+        if not Path(args.aero).is_file():
+            raise GHVInputError(f"--aero: no file {args.aero!r}")
+        opts["aero"] = f"file:{args.aero}"
     if getattr(args, "propulsion", None):
         opts["propulsion"] = {"model": args.propulsion}
     return opts
@@ -552,6 +561,68 @@ def cmd_earth_effects(args):
     return 0
 
 
+def cmd_fit(args):
+    from ..physics.aero import database, fitting
+    from . import plots
+    from .export import write_json
+    out = _output_path(args.output, (".json",))
+    if out is None:
+        raise GHVInputError("-o/--output: give the coefficient file to write (.json)")
+    if not (1 <= args.max_order <= 7):
+        raise GHVInputError(f"--max-order: must be in 1..7, got {args.max_order}")
+    plot_dir = None
+    if args.plot is not None:
+        plot_dir = Path(args.plot)
+        if not plot_dir.is_dir():
+            raise GHVInputError(f"--plot: {args.plot!r} is not an existing folder")
+    from ..core.data import models_dir
+    tabs = []
+    for f in args.tables:
+        path = Path(f)
+        if not path.exists() and (models_dir() / "ghv" / path).is_file():
+            path = models_dir() / "ghv" / path          # a shipped table by name
+        if path.suffix.lower() == ".json":
+            tabs.append(database.read_breakpoint_json(path))
+        elif path.suffix.lower() == ".csv":
+            tabs.append(database.read_csv(path))
+        else:
+            raise GHVInputError(f"tables: {f!r} must be a .csv (long format) or .json (breakpoint tables)")
+    priority = _names(args.priority) if args.priority else None
+    merged = database.merge(tabs, priority) if len(tabs) > 1 or priority else tabs[0]
+    template = args.template
+    if template is not None and not Path(template).is_file():
+        raise GHVInputError(f"--template: no file {template!r}")
+    progress = None
+    if not args.quiet:
+        print(f"fitting {len(merged.points)} tables ({len(merged):,} points, sources: "
+              f"{', '.join(merged.sources())}) by {args.select}", file=sys.stderr)
+    doc, reports = fitting.fit_tables(merged, args.select, args.max_order, template,
+                                      zero_at_zero_deflection=not args.keep_residuals,
+                                      name=Path(out).stem, progress=progress)
+    missing = fitting.missing_for_a_model(doc)
+    _written(write_json(doc, out))
+    if plot_dir is not None:
+        for coeff in sorted({r.coefficient for r in reports}):
+            _written(plots.save(plots.fit_residuals(merged, reports, coeff), plot_dir / f"fit_{coeff}.png"))
+        _written(plots.save(plots.coverage(merged), plot_dir / "coverage.png"))
+    summary = {"status": "fitted", "file": str(out), "select": args.select, "max_order": args.max_order,
+               "tables": len(reports), "points": len(merged), "sources": merged.sources(),
+               "missing_for_a_model": missing, "fits": [r.as_dict() for r in reports]}
+    if args.json:
+        print(json.dumps(summary, indent=2, default=str))
+        return 0
+    print(f"{len(reports)} tables fitted ({args.select}, max order {args.max_order}) from {len(merged):,} points")
+    print(f"  {'regime':11s} {'coef':4s} {'part':13s} {'terms':>5s} {'order':>5s} {'rms':>10s} {'max err':>10s} "
+          f"{'cond':>9s}")
+    for r in reports:
+        print(f"  {r.regime:11s} {r.coefficient:4s} {r.part:13s} {len(r.terms):5d} {r.order:5d} {r.rms:10.3g} "
+              f"{r.max_error:10.3g} {r.condition:9.2g}")
+    if missing:
+        print(f"  not a complete model (no {', '.join(missing)}): the GHV model cannot load it")
+    print(f"  written: {out}")
+    return 0
+
+
 # ----------------------------------------------------------------------------- the parser
 
 def make_parser(model=None):
@@ -645,6 +716,24 @@ def make_parser(model=None):
     ee.add_argument("--plot", help="write the figure (.png, .pdf, .svg)")
     ee.add_argument("--json", action="store_true", help="machine-readable output")
     ee.set_defaults(func=cmd_earth_effects)
+
+    fi = sub.add_parser("fit", help="fit aerodynamic tables (CSV long format or breakpoint JSON) by least squares "
+                                    "into a coefficient file the model flies (--aero FILE)")
+    fi.add_argument("tables", nargs="+", help="tables: .csv (long format) or .json (breakpoint tables); several "
+                                              "are merged by --priority")
+    fi.add_argument("-o", "--output", help="the coefficient file to write (.json)")
+    fi.add_argument("--select", choices=("cv", "aic", "published"), default="cv",
+                    help="terms: cross-validated order (default), Akaike's criterion, or the template's structure")
+    fi.add_argument("--max-order", type=int, default=7, help="highest total order of the candidates (1..7, default 7)")
+    fi.add_argument("--priority", help="source names, best first (e.g. wind_tunnel,cfd,apas); default: as given")
+    fi.add_argument("--template", help="coefficient file of the published structure, units and mirrors "
+                                       "(default the shipped Keshmiri set)")
+    fi.add_argument("--keep-residuals", action="store_true",
+                    help="let a surface increment be nonzero undeflected (default: only terms with the deflection)")
+    fi.add_argument("--plot", help="folder for the figures: residuals per coefficient, coverage by source")
+    fi.add_argument("--quiet", action="store_true", help="no progress on stderr")
+    fi.add_argument("--json", action="store_true", help="machine-readable report on stdout")
+    fi.set_defaults(func=cmd_fit)
 
     from ..vehicles import BUILTIN
     s = sub.add_parser("signals", help="list a model's states, controls, parameters and outputs with units",

@@ -510,3 +510,54 @@ def linear_vs_nonlinear(cases):
     axes[0][0].legend(fontsize=8)
     fig.tight_layout()
     return fig
+
+
+def fit_residuals(tables, reports, coefficient):
+    """Fit minus data of every table of ``coefficient`` against alpha and Mach, one colour a regime
+    (:func:`~ghv_casadi.physics.aero.fitting.fit_tables` reports)."""
+    from ..physics.aero.fitting import _columns
+    plt = _plt()
+    fig, (a1, a2) = plt.subplots(1, 2, figsize=(11, 3.4), sharey=True)
+    colours = {"subsonic": "tab:blue", "supersonic": "tab:orange", "hypersonic": "tab:green"}
+    seen = set()
+    for rep in reports:
+        if rep.coefficient != coefficient:
+            continue
+        pts = tables.points[(rep.regime, rep.coefficient, rep.part)]
+        if any("CLa" in p for _, p in rep.terms):
+            continue                       # a CLa-dependent structure: the residual needs the lift fit too
+        X = _columns(pts, [p for _, p in rep.terms])
+        r = X @ np.array([c for c, _ in rep.terms]) - pts.value
+        label = rep.regime if rep.regime not in seen else None
+        seen.add(rep.regime)
+        a1.plot(pts.alpha_deg, r, ".", ms=2, color=colours.get(rep.regime), label=label)
+        a2.plot(pts.mach, r, ".", ms=2, color=colours.get(rep.regime))
+    a1.set_xlabel("alpha [deg]")
+    a2.set_xlabel("Mach")
+    a1.set_ylabel(f"{coefficient}: fit - data")
+    for ax in (a1, a2):
+        ax.grid(alpha=0.3)
+    if seen:
+        a1.legend(fontsize=8)
+    fig.suptitle(f"{coefficient}: residuals of every part's fit", fontsize=10)
+    fig.tight_layout()
+    return fig
+
+
+def coverage(tables):
+    """Which source supplies which (Mach, alpha) cell, over all tables (one marker a source)."""
+    from ..physics.aero.database import coverage as cover
+    plt = _plt()
+    rows = cover(tables)
+    fig, ax = plt.subplots(figsize=(7, 3.8))
+    for k, src in enumerate(sorted({r["source"] for r in rows})):
+        cells = {(r["mach"], r["alpha_deg"]) for r in rows if r["source"] == src}
+        m, a = zip(*sorted(cells))
+        ax.scatter(m, a, s=30 - 8 * k, marker="osd^v"[k % 5], label=src, alpha=0.8)
+    ax.set_xscale("log")
+    ax.set_xlabel("Mach")
+    ax.set_ylabel("alpha [deg]")
+    ax.legend(fontsize=8)
+    ax.set_title("coverage of the merged tables by source", fontsize=10)
+    fig.tight_layout()
+    return fig

@@ -14,6 +14,8 @@ Schema (every dimensioned value carries its unit; angles may be given in ``deg``
     relax_first = ["Cm_cg"]              # optional: solve first without these path constraints, then
                                          # the full problem from that solution (ghv_casadi.optimal_control.driver)
     corridor_psf = [500, 2260]           # optional: dynamic-pressure lines drawn on the plots
+    aero = "file:fit.json"               # optional: the vehicle's aero option (a coefficient file from
+                                         # 'ghv fit', relative to this file; or "tables")
     propulsion = { model = "tm102610" }  # optional: PropulsionOptions of the GHV engine (model: keshmiri or
                                          # tm102610; keshmiri also: rocket_augmentation = true, mode windows
                                          # [start, end], rocket_isp_vacuum_s = {value, unit}), passed to the
@@ -75,18 +77,30 @@ SECTION_KEYS = {"problem", "objective", "time", "initial", "final", "bounds", "p
 PHASE_SECTIONS = ("time", "initial", "final", "bounds", "path", "guess", "parameters")
 PHASE_KEYS = {"name", "model", "transcription", "intervals", "degree", *PHASE_SECTIONS}
 PROBLEM_KEYS = {"name", "description", "model", "transcription", "intervals", "degree", "mesh_tolerance",
-                "corridor_psf", "relax_first", "propulsion"}
+                "corridor_psf", "relax_first", "propulsion", "aero"}
 
 
-def build_model(name, path="<problem>", propulsion=None, key="problem.model"):
+def build_model(name, path="<problem>", propulsion=None, key="problem.model", aero=None):
     """The model a problem file names (a vehicle of :mod:`ghv_casadi.vehicles`; a ``file.py:function``
-    relative to the problem file); ``propulsion``: the builder's ``propulsion`` option."""
+    relative to the problem file); ``propulsion``: the builder's ``propulsion`` option; ``aero``: its
+    ``aero`` option (``"file:PATH"``: a coefficient file, relative to the problem file)."""
     from ..vehicles import build
     where, sep, func = name.rpartition(":")
     if sep and where.endswith(".py") and not Path(where).is_absolute():
         name = f"{Path(path).parent / where}:{func}"
+    opts = {"propulsion": propulsion} if propulsion else {}
+    if aero is not None:
+        if not isinstance(aero, str):
+            raise ProblemFileError(path, "problem.aero", f"expected a string (e.g. \"file:fit.json\"), got {aero!r}")
+        if aero.startswith("file:"):
+            f = Path(aero[5:])
+            f = f if f.is_absolute() else Path(path).parent / f
+            if not f.is_file():
+                raise ProblemFileError(path, "problem.aero", f"no coefficient file {str(f)!r}")
+            aero = f"file:{f}"
+        opts["aero"] = aero
     try:
-        return build(name, **({"propulsion": propulsion} if propulsion else {}))
+        return build(name, **opts)
     except VehicleOptionError as exc:
         raise ProblemFileError(path, f"problem.{exc.option}", exc.reason) from None
     except GHVInputError as exc:
@@ -237,7 +251,7 @@ def load(path, overrides=None, propulsion_model=None):
             r.fail(pre + "model", f"expected a vehicle name, got {mname!r}")
         if mname not in models:
             key = pre + "model" if "model" in pt else "problem.model"
-            models[mname] = build_model(mname, r.path, prob.get("propulsion"), key)
+            models[mname] = build_model(mname, r.path, prob.get("propulsion"), key, prob.get("aero"))
         phases.append(_phase(r, pt, models[mname], opts, pre, pt.get("name", f"phase{i}"), first=i == 0))
     objective = _objective(r, doc, phases)
     ipopt = r.table(doc.get("ipopt", {}), "ipopt")

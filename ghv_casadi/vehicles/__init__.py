@@ -1,9 +1,10 @@
 """Built-in vehicles, and how a vehicle is found by name.
 
 * ``ghv``: the winged-cone Generic Hypersonic Vehicle (:mod:`.ghv`), options ``eom`` ('flat',
-  'spherical' or 'point_mass'), ``aero`` ('polynomial' or 'tables'), ``residuals`` ('remove' or
-  'keep'), ``propulsion`` (a dict of :class:`~ghv_casadi.physics.propulsion.PropulsionOptions` fields,
-  ``model`` naming the engine: 'keshmiri' or 'tm102610'), ``elevons`` (the supersonic elevon set:
+  'spherical' or 'point_mass'), ``aero`` ('polynomial', 'tables' or 'file:PATH', a coefficient
+  file), ``residuals`` ('remove' or 'keep'), ``propulsion`` (a dict of
+  :class:`~ghv_casadi.physics.propulsion.PropulsionOptions` fields, ``model`` naming the engine:
+  'keshmiri' or 'tm102610'), ``elevons`` (the supersonic elevon set:
   'tm102610', the default, or 'k05' as published);
 * ``ghv_point_mass``: the same with ``eom='point_mass'`` (the trajectory problems' model);
 * ``wang-stengel``: the Wang-Stengel longitudinal winged-cone model (:mod:`.wang_stengel`);

@@ -27,6 +27,9 @@ Everything else the generic analysis needs (air data, states at a flight conditi
 the linearization sets of Keshmiri et al., AIAA 2006-6694, the validity ranges of the data and the
 500-2260 psf corridor of AIAA 2006-8087) is the :class:`GHVVehicle` on each model.
 """
+import hashlib
+from pathlib import Path
+
 import casadi as ca
 import numpy as np
 
@@ -145,10 +148,15 @@ class GHVComponents:
     """The physics models the GHV equations use, built once and shared by the three equation sets."""
 
     def __init__(self, aero="polynomial", aero_options=None, propulsion_options=None, atmosphere=None):
-        if aero not in AEROS:
-            raise GHVInputError(f"aero: {aero!r} is not one of {', '.join(AEROS)}")
         aero_options = aero_options or AeroOptions()
-        self.aero = KeshmiriAero(aero_options) if aero == "polynomial" else TabulatedAero(aero_options)
+        if isinstance(aero, str) and aero.startswith("file:"):
+            # a coefficient file in the schema of models/ghv/aero_keshmiri2005.json (e.g. from 'ghv fit')
+            self.aero = KeshmiriAero(aero_options, path=aero[len("file:"):])
+        elif aero in AEROS:
+            self.aero = KeshmiriAero(aero_options) if aero == "polynomial" else TabulatedAero(aero_options)
+        else:
+            raise GHVInputError(f"aero: {aero!r} is not one of {', '.join(AEROS)} or file:PATH")
+        self.aero_kind = aero if aero in AEROS else "file"
         self.engine = build_engine(propulsion_options or PropulsionOptions())
         self.canard = Canard()
         self.mass = MassModel()
@@ -156,7 +164,11 @@ class GHVComponents:
         self.geometry = _geometry()
 
     def info(self):
-        return {"vehicle": "ghv", "aero_kind": "tables" if isinstance(self.aero, TabulatedAero) else "polynomial",
+        extra = {}
+        if self.aero_kind == "file":     # the file's content, not only its name, keys the model cache
+            extra = {"aero_path": str(self.aero.path),
+                     "aero_sha256": hashlib.sha256(Path(self.aero.path).read_bytes()).hexdigest()[:16]}
+        return {"vehicle": "ghv", "aero_kind": self.aero_kind, **extra,
                 **self.aero.describe(), **self.canard.describe(), **self.engine.describe(),
                 "atmosphere": self.atmosphere.options(),
                 "mass_source": self.mass.source, "geometry_source": self.geometry["source"],
@@ -216,8 +228,9 @@ def build(eom="flat", aero="polynomial", aero_options=None, propulsion_options=N
     ----------
     eom : {'flat', 'spherical', 'point_mass'}
         Equation set (see the module docstring).
-    aero : {'polynomial', 'tables'}
-        The polynomial database or its tabulated form at the NASA breakpoints.
+    aero : {'polynomial', 'tables'} or 'file:PATH'
+        The polynomial database, its tabulated form at the NASA breakpoints, or a coefficient file in
+        the same schema (e.g. fitted by ``ghv fit``: :mod:`ghv_casadi.physics.aero.fitting`).
     aero_options : AeroOptions, optional
     propulsion_options : PropulsionOptions, optional
         ``engine_lag_s`` adds a ``thrust`` state (6-DOF and point mass alike).
