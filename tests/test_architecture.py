@@ -20,13 +20,14 @@ sys.path.insert(0, str(HERE))
 import toy_vehicles as tv  # noqa: E402
 
 #: the layers, lowest first; a module may import its own layer and those below it
-LAYERS = ["base", "core", "physics", "vehicles", "analysis", "control", "optimal_control", "interface", "entry"]
+LAYERS = ["base", "core", "physics", "vehicles", "analysis", "control", "optimal_control", "scale", "interface",
+          "entry"]
 BASE = {"errors", "units", "_version"}
 ENTRY = {"__main__"}             # ``python -m ghv_casadi``: the top
 #: generic modules: no vehicle may be named in them
 GENERIC = ["core", "physics/frames.py", "physics/earth.py", "physics/eom", "physics/heating.py",
            "physics/atmosphere.py", "physics/actuators.py", "vehicles/templates.py", "analysis", "control",
-           "optimal_control", "interface"]
+           "optimal_control", "scale", "interface"]
 #: what names a vehicle in code: a built-in vehicle's name as a string, or a word of one of their
 #: own signal or module names (in a string or an identifier); docstrings and comments may cite
 #: sources and give examples

@@ -245,12 +245,13 @@ NOTEBOOKS = {
                  "                             ['wind_tunnel'] * int(sel.sum()))}, 'wind tunnel')\n"
                  "merged = merge([cfd, wt], ['wind_tunnel', 'cfd'])\n"
                  "print({s: merged.points[key].source.count(s) for s in ('wind_tunnel', 'cfd')})\n"
-                 "fig = ghv.plots.coverage(AeroTables({key: merged.points[key]}, 'merged'))"),
+                 "fig = ghv.plots.coverage(coverage(AeroTables({key: merged.points[key]}, 'merged')))"),
         ("markdown", "## Fitting the whole database"),
         ("code", "for select in ('published', 'cv'):\n"
                  "    doc, reps = fit_tables(tabs, select)\n"
                  "    print(select, 'max rms', max(r.rms for r in reps), 'orders', sorted({r.order for r in reps}))\n"
-                 "fig = ghv.plots.fit_residuals(tabs, reps, 'CL')"),
+                 "from ghv_casadi.physics.aero.fitting import AeroFit\n"
+                 "fig = ghv.plots.fit_residuals(AeroFit(doc, reps, tabs).residuals('CL'), 'CL')"),
         ("markdown", "## The fitted file flies\n\nThe published-structure refit, trimmed at Mach 6, 80,000 ft "
                      "against the built-in set."),
         ("code", "doc, reps = fit_tables(tabs, 'published')\n"

@@ -362,7 +362,7 @@ def cmd_sweep(args):
     from ..analysis.sweep import sweep
     from . import plots
     from .export import sweep_csv, sweep_dict, write_sweep
-    out = _output_path(args.output, (".csv", ".json"))
+    out = _output_path(args.output, (".csv", ".json", ".parquet"))
     plot = _output_path(args.plot, plots.FIGURE_SUFFIXES, "--plot")
     limit = math.inf if args.allow_large else MAX_SWEEP_POINTS
     machs = _range(args.mach, "mach", limit)
@@ -392,6 +392,11 @@ def cmd_sweep(args):
         elif done == n or done % 50 == 0:
             print(f"trim {done}/{n}", file=sys.stderr, flush=True)
 
+    parquet = out is not None and out.suffix.lower() == ".parquet"
+    if args.workers is not None or args.scheduler is not None or parquet:
+        return _sweep_scaled(args, model, machs, alts, qbars, out, plot, total)
+    if args.resume:
+        raise GHVInputError("--resume: resumes a Parquet sweep (-o FILE.parquet, --workers N)")
     res = sweep(model, machs, altitudes_ft=alts, qbars_psf=qbars, mode=args.mode, progress=progress,
                 **_spec_options(args))
     if out is not None:
@@ -402,6 +407,39 @@ def cmd_sweep(args):
         print(json.dumps(sweep_dict(res), indent=2, default=str))
     else:
         print(f"{res.trimmed} of {total} points trimmed in {res.wall_s:.2f} s ({total / res.wall_s:.0f} trims/s)")
+        print(sweep_csv(res), end="")
+    return 0
+
+
+def _sweep_scaled(args, model, machs, alts, qbars, out, plot, total):
+    """The sweep in chunks on Dask (or serially with --workers 1), Parquet or CSV/JSON out."""
+    from ..analysis.sweep import SweepResult
+    from ..scale.sweep import distributed_sweep
+    from . import plots
+    from .export import sweep_csv, sweep_dict, write_sweep
+    if args.chunk < 1:
+        raise GHVInputError(f"--chunk: must be >= 1, got {args.chunk}")
+    parquet = out is not None and out.suffix.lower() == ".parquet"
+    if args.resume and not parquet:
+        raise GHVInputError("--resume: needs -o FILE.parquet (the parts of the run sit beside it)")
+    cols, rows, stats = distributed_sweep(args.vehicle, _vehicle_options(args), machs, alts, qbars, args.mode,
+                                          _spec_options(args), args.workers, args.scheduler, args.chunk,
+                                          out if parquet else None,
+                                          args.resume, progress=not args.json)
+    res = SweepResult(rows, [], "grid" if alts else "corridor", stats["wall_s"], cols)
+    if out is not None:
+        if parquet:
+            _written(out)
+        else:
+            _written(write_sweep(res, out))
+    if plot is not None:
+        _written(plots.save(plots.sweep_feasibility(res) if alts else plots.sweep_trim_lines(res), plot))
+    if args.json:
+        print(json.dumps({**sweep_dict(res), "run": stats}, indent=2, default=str))
+        return 0
+    print(f"{res.trimmed} of {total} points trimmed in {stats['wall_s']:.2f} s ({stats['chunks']} chunks, "
+          f"{stats['run_chunks']} run here, {stats['trims_per_s']:.0f} trims/s)")
+    if out is None:
         print(sweep_csv(res), end="")
     return 0
 
@@ -562,7 +600,6 @@ def cmd_earth_effects(args):
 
 
 def cmd_fit(args):
-    from ..physics.aero import database, fitting
     from . import plots
     from .export import write_json
     out = _output_path(args.output, (".json",))
@@ -575,50 +612,36 @@ def cmd_fit(args):
         plot_dir = Path(args.plot)
         if not plot_dir.is_dir():
             raise GHVInputError(f"--plot: {args.plot!r} is not an existing folder")
-    from ..core.data import models_dir
-    tabs = []
-    for f in args.tables:
-        path = Path(f)
-        if not path.exists() and (models_dir() / "ghv" / path).is_file():
-            path = models_dir() / "ghv" / path          # a shipped table by name
-        if path.suffix.lower() == ".json":
-            tabs.append(database.read_breakpoint_json(path))
-        elif path.suffix.lower() == ".csv":
-            tabs.append(database.read_csv(path))
-        else:
-            raise GHVInputError(f"tables: {f!r} must be a .csv (long format) or .json (breakpoint tables)")
-    priority = _names(args.priority) if args.priority else None
-    merged = database.merge(tabs, priority) if len(tabs) > 1 or priority else tabs[0]
-    template = args.template
-    if template is not None and not Path(template).is_file():
-        raise GHVInputError(f"--template: no file {template!r}")
-    progress = None
+    if args.template is not None and not Path(args.template).is_file():
+        raise GHVInputError(f"--template: no file {args.template!r}")
+    vehicle = _model(args).vehicle
+    if not hasattr(vehicle, "fit_aero"):
+        raise GHVInputError(f"--vehicle: {args.vehicle!r} has no aerodynamic-table fitting (Vehicle.fit_aero)")
     if not args.quiet:
-        print(f"fitting {len(merged.points)} tables ({len(merged):,} points, sources: "
-              f"{', '.join(merged.sources())}) by {args.select}", file=sys.stderr)
-    doc, reports = fitting.fit_tables(merged, args.select, args.max_order, template,
-                                      zero_at_zero_deflection=not args.keep_residuals,
-                                      name=Path(out).stem, progress=progress)
-    missing = fitting.missing_for_a_model(doc)
-    _written(write_json(doc, out))
+        print(f"fitting {', '.join(args.tables)} by {args.select} (max order {args.max_order})", file=sys.stderr)
+    fit = vehicle.fit_aero(args.tables, select=args.select, max_order=args.max_order,
+                           priority=_names(args.priority) if args.priority else None, template=args.template,
+                           keep_residuals=args.keep_residuals, name=Path(out).stem)
+    _written(write_json(fit.doc, out))
+    reports = [r.as_dict() for r in fit.reports]
     if plot_dir is not None:
-        for coeff in sorted({r.coefficient for r in reports}):
-            _written(plots.save(plots.fit_residuals(merged, reports, coeff), plot_dir / f"fit_{coeff}.png"))
-        _written(plots.save(plots.coverage(merged), plot_dir / "coverage.png"))
+        for coeff in sorted({r["coefficient"] for r in reports}):
+            _written(plots.save(plots.fit_residuals(fit.residuals(coeff), coeff), plot_dir / f"fit_{coeff}.png"))
+        _written(plots.save(plots.coverage(fit.coverage()), plot_dir / "coverage.png"))
     summary = {"status": "fitted", "file": str(out), "select": args.select, "max_order": args.max_order,
-               "tables": len(reports), "points": len(merged), "sources": merged.sources(),
-               "missing_for_a_model": missing, "fits": [r.as_dict() for r in reports]}
+               "tables": len(reports), "points": len(fit.tables), "sources": fit.tables.sources(),
+               "missing_for_a_model": fit.missing, "fits": reports}
     if args.json:
         print(json.dumps(summary, indent=2, default=str))
         return 0
-    print(f"{len(reports)} tables fitted ({args.select}, max order {args.max_order}) from {len(merged):,} points")
+    print(f"{len(reports)} tables fitted ({args.select}, max order {args.max_order}) from {len(fit.tables):,} points")
     print(f"  {'regime':11s} {'coef':4s} {'part':13s} {'terms':>5s} {'order':>5s} {'rms':>10s} {'max err':>10s} "
           f"{'cond':>9s}")
     for r in reports:
-        print(f"  {r.regime:11s} {r.coefficient:4s} {r.part:13s} {len(r.terms):5d} {r.order:5d} {r.rms:10.3g} "
-              f"{r.max_error:10.3g} {r.condition:9.2g}")
-    if missing:
-        print(f"  not a complete model (no {', '.join(missing)}): the GHV model cannot load it")
+        print(f"  {r['regime']:11s} {r['coefficient']:4s} {r['part']:13s} {len(r['terms']):5d} {r['order']:5d} "
+              f"{r['rms']:10.3g} {r['max_error']:10.3g} {r['condition']:9.2g}")
+    if fit.missing:
+        print(f"  not a complete model (no {', '.join(fit.missing)}): the vehicle cannot load it")
     print(f"  written: {out}")
     return 0
 
@@ -678,6 +701,13 @@ def make_parser(model=None):
     sw.add_argument("-o", "--output", help="write the table: .csv or .json")
     sw.add_argument("--plot", help="write a figure (.png): feasibility map (grid) or trim vs Mach (corridor)")
     sw.add_argument("--allow-large", action="store_true", help="sweep more than 100,000 points")
+    sw.add_argument("--workers", type=int, default=None,
+                    help="trim in parallel on a Dask LocalCluster of N worker processes (1: serially, in chunks; "
+                         "needs the 'scale' extra otherwise)")
+    sw.add_argument("--scheduler", default=None, help="a running Dask scheduler, tcp://HOST:8786 (or set "
+                                                      "DASK_SCHEDULER_ADDRESS)")
+    sw.add_argument("--chunk", type=int, default=25, help="neighbouring points a task (default 25)")
+    sw.add_argument("--resume", action="store_true", help="finish an interrupted Parquet sweep (-o FILE.parquet)")
     sw.set_defaults(func=cmd_sweep)
 
     o = sub.add_parser("optimize", help="solve a trajectory optimisation problem file (ocp/*.toml)")
@@ -727,12 +757,13 @@ def make_parser(model=None):
     fi.add_argument("--max-order", type=int, default=7, help="highest total order of the candidates (1..7, default 7)")
     fi.add_argument("--priority", help="source names, best first (e.g. wind_tunnel,cfd,apas); default: as given")
     fi.add_argument("--template", help="coefficient file of the published structure, units and mirrors "
-                                       "(default the shipped Keshmiri set)")
+                                       "(default the vehicle's own published set)")
     fi.add_argument("--keep-residuals", action="store_true",
                     help="let a surface increment be nonzero undeflected (default: only terms with the deflection)")
     fi.add_argument("--plot", help="folder for the figures: residuals per coefficient, coverage by source")
     fi.add_argument("--quiet", action="store_true", help="no progress on stderr")
     fi.add_argument("--json", action="store_true", help="machine-readable report on stdout")
+    _vehicle_args(fi, earth=False)
     fi.set_defaults(func=cmd_fit)
 
     from ..vehicles import BUILTIN

@@ -512,26 +512,18 @@ def linear_vs_nonlinear(cases):
     return fig
 
 
-def fit_residuals(tables, reports, coefficient):
-    """Fit minus data of every table of ``coefficient`` against alpha and Mach, one colour a regime
-    (:func:`~ghv_casadi.physics.aero.fitting.fit_tables` reports)."""
-    from ..physics.aero.fitting import _columns
+def fit_residuals(residuals, coefficient):
+    """Fit minus data of every table of ``coefficient`` against alpha and Mach, one colour a regime.
+    ``residuals``: ``[(regime, part, alpha_deg, mach, fit - data)]`` (``AeroFit.residuals``)."""
     plt = _plt()
     fig, (a1, a2) = plt.subplots(1, 2, figsize=(11, 3.4), sharey=True)
     colours = {"subsonic": "tab:blue", "supersonic": "tab:orange", "hypersonic": "tab:green"}
     seen = set()
-    for rep in reports:
-        if rep.coefficient != coefficient:
-            continue
-        pts = tables.points[(rep.regime, rep.coefficient, rep.part)]
-        if any("CLa" in p for _, p in rep.terms):
-            continue                       # a CLa-dependent structure: the residual needs the lift fit too
-        X = _columns(pts, [p for _, p in rep.terms])
-        r = X @ np.array([c for c, _ in rep.terms]) - pts.value
-        label = rep.regime if rep.regime not in seen else None
-        seen.add(rep.regime)
-        a1.plot(pts.alpha_deg, r, ".", ms=2, color=colours.get(rep.regime), label=label)
-        a2.plot(pts.mach, r, ".", ms=2, color=colours.get(rep.regime))
+    for regime, _part, alpha, mach, r in residuals:
+        label = regime if regime not in seen else None
+        seen.add(regime)
+        a1.plot(alpha, r, ".", ms=2, color=colours.get(regime), label=label)
+        a2.plot(mach, r, ".", ms=2, color=colours.get(regime))
     a1.set_xlabel("alpha [deg]")
     a2.set_xlabel("Mach")
     a1.set_ylabel(f"{coefficient}: fit - data")
@@ -544,11 +536,10 @@ def fit_residuals(tables, reports, coefficient):
     return fig
 
 
-def coverage(tables):
-    """Which source supplies which (Mach, alpha) cell, over all tables (one marker a source)."""
-    from ..physics.aero.database import coverage as cover
+def coverage(rows):
+    """Which source supplies which (Mach, alpha) cell: ``rows`` of ``{mach, alpha_deg, source}``
+    (``AeroFit.coverage()``), one marker a source."""
     plt = _plt()
-    rows = cover(tables)
     fig, ax = plt.subplots(figsize=(7, 3.8))
     for k, src in enumerate(sorted({r["source"] for r in rows})):
         cells = {(r["mach"], r["alpha_deg"]) for r in rows if r["source"] == src}

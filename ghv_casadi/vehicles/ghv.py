@@ -366,6 +366,12 @@ class GHVVehicle(Vehicle):
         return (f"GHV aerodynamic coefficients about the moment reference centre ({self.comp.aero.name})",
                 self.comp.aero.describe())
 
+    def fit_aero(self, paths, **options):
+        """Aerodynamic tables fitted into a coefficient file of this database's schema
+        (:func:`ghv_casadi.physics.aero.fitting.fit_files`; ``ghv fit``)."""
+        from ..physics.aero.fitting import fit_files
+        return fit_files(paths, **options)
+
 
 def _build_6dof(comp, eom, earth, lag, quaternion_gain):
     pos = ([_S("north", "ft", 1e5, -INF, INF, "north position", _LON, typical=1e3),

@@ -275,3 +275,61 @@ def missing_for_a_model(doc):
             elif coeff in ("CL", "CD", "Cm") and "basic" not in reg[coeff]:
                 out.append(f"{regime}.{coeff}.basic")
     return out
+
+
+@dataclass
+class AeroFit:
+    """A fit from files: the coefficient document, the per-table reports, the merged tables."""
+
+    doc: dict
+    reports: list
+    tables: object
+
+    @property
+    def missing(self):
+        """What the document lacks to be flown (see :func:`missing_for_a_model`)."""
+        return missing_for_a_model(self.doc)
+
+    def residuals(self, coefficient):
+        """``[(regime, part, alpha_deg array, mach array, fit - data array)]`` of ``coefficient``'s tables
+        (those whose structure uses CLa are evaluated with the regime's fitted basic lift)."""
+        cl = {r.regime: r.terms for r in self.reports if (r.coefficient, r.part) == ("CL", "basic")}
+        out = []
+        for rep in self.reports:
+            if rep.coefficient != coefficient:
+                continue
+            pts = self.tables.points[(rep.regime, rep.coefficient, rep.part)]
+            mons = [p for _, p in rep.terms]
+            cla = Polynomial(cl[rep.regime])(mach=pts.mach, alpha=pts.alpha_deg) \
+                if any("CLa" in p for p in mons) and rep.regime in cl else None
+            X = _columns(pts, mons, cla)
+            out.append((rep.regime, rep.part, pts.alpha_deg, pts.mach, X @ np.array([c for c, _ in rep.terms])
+                        - pts.value))
+        return out
+
+    def coverage(self):
+        from .database import coverage
+        return coverage(self.tables)
+
+
+def fit_files(paths, select="cv", max_order=7, priority=None, template=None, keep_residuals=False, name="fitted"):
+    """Read tables (``.csv`` long format, ``.json`` breakpoint tables), merge them by ``priority`` and fit
+    them -> :class:`AeroFit`.  A bare name of a shipped table (``models/ghv/``) works."""
+    from pathlib import Path
+
+    from .database import merge, read_breakpoint_json, read_csv
+    tabs = []
+    for f in paths:
+        path = Path(f)
+        if not path.exists() and (models_dir() / "ghv" / path).is_file():
+            path = models_dir() / "ghv" / path
+        if path.suffix.lower() == ".json":
+            tabs.append(read_breakpoint_json(path))
+        elif path.suffix.lower() == ".csv":
+            tabs.append(read_csv(path))
+        else:
+            raise GHVInputError(f"tables: {f!r} must be a .csv (long format) or .json (breakpoint tables)")
+    merged = merge(tabs, priority) if len(tabs) > 1 or priority else tabs[0]
+    doc, reports = fit_tables(merged, select, max_order, template, zero_at_zero_deflection=not keep_residuals,
+                              name=name)
+    return AeroFit(doc, reports, merged)

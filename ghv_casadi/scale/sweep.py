@@ -1,0 +1,144 @@
+"""Trim grids on Dask: chunks of neighbouring points, a model per worker, Parquet results that resume.
+
+The grid Mach x altitude (or Mach x dynamic pressure) is cut into chunks of ``chunk_size``
+neighbouring points along Mach at one altitude (line); each chunk is trimmed by
+:func:`ghv_casadi.analysis.sweep.sweep` from a cold start, warm-starting point to point inside it,
+on a model built once per worker process (:func:`_model`, cached by vehicle and options).  Because
+every chunk starts cold, a result depends only on its chunk: the same with 1, 2 or 3 workers and in
+any order of completion (tested bit for bit).
+
+Results: each finished chunk is written at once as ``OUT.parts/chunk_NNNNN.parquet``; at the end the
+parts are joined, in grid order, into ``OUT.parquet`` (written atomically) and removed.  With
+``resume`` the chunks whose parts exist are not run again.  The table's metadata (``ghv_casadi``)
+holds the grid axes, the units of the columns (in their names) and every modelling option.
+"""
+import json
+import os
+import sys
+import time
+from pathlib import Path
+
+from ..errors import GHVInputError
+from .runner import run_tasks
+
+_MODELS = {}
+
+
+def _model(vehicle, options_json):
+    """The vehicle's model, built once per process (a worker keeps it between its tasks)."""
+    key = (vehicle, options_json)
+    if key not in _MODELS:
+        from ..vehicles import build
+        _MODELS[key] = build(vehicle, **json.loads(options_json))
+    return _MODELS[key]
+
+
+def _trim_chunk(task):
+    """Worker side: trim one chunk -> (chunk index, rows, columns)."""
+    from ..analysis.sweep import sweep
+    model = _model(task["vehicle"], task["options"])
+    kind = "altitudes_ft" if task["kind"] == "grid" else "qbars_psf"
+    res = sweep(model, task["machs"], **{kind: [task["line"]]}, mode=task["mode"], **task["spec"])
+    return task["index"], res.rows, res.columns
+
+
+def chunks(machs, lines, chunk_size):
+    """(index, machs, line) of every chunk, in grid order (line by line, Mach ascending)."""
+    out = []
+    for line in lines:
+        for k in range(0, len(machs), chunk_size):
+            out.append((len(out), list(machs[k:k + chunk_size]), line))
+    return out
+
+
+def distributed_sweep(vehicle, options, machs, altitudes_ft=None, qbars_psf=None, mode="level", spec_options=None,
+                      workers=None, scheduler=None, chunk_size=25, out=None, resume=False, progress=True):
+    """Trim the grid on Dask (or serially with ``workers=1``) -> (columns, rows in grid order, stats).
+
+    ``out``: the Parquet file to write (parts beside it while running); ``resume``: skip the chunks
+    already written there.  ``stats``: ``{chunks, run_chunks, points, wall_s, trims_per_s}``.
+    """
+    if (altitudes_ft is None) == (qbars_psf is None):
+        raise GHVInputError("sweep: give either altitudes or dynamic pressures")
+    if not (isinstance(chunk_size, int) and chunk_size >= 1):
+        raise GHVInputError(f"chunk_size: a positive integer is required, got {chunk_size!r}")
+    kind = "grid" if altitudes_ft is not None else "corridor"
+    lines = [float(v) for v in (altitudes_ft if altitudes_ft is not None else qbars_psf)]
+    machs = [float(m) for m in machs]
+    opts_json = json.dumps(options or {}, sort_keys=True)
+    all_chunks = chunks(machs, lines, chunk_size)
+    parts = Path(f"{out}.parts") if out is not None else None
+    done = {}
+    if parts is not None:
+        if parts.exists() and not resume:
+            raise GHVInputError(f"-o/--output: {parts} holds the parts of an unfinished run; --resume it or remove it")
+        parts.mkdir(exist_ok=True)
+        if resume:
+            for p in sorted(parts.glob("chunk_*.parquet")):
+                done[int(p.stem.split("_")[1])] = _read_part(p)
+    tasks = [(i, {"index": i, "vehicle": vehicle, "options": opts_json, "machs": ms, "line": line, "kind": kind,
+                  "mode": mode, "spec": spec_options or {}})
+             for i, ms, line in all_chunks if i not in done]
+    total = sum(len(ms) for _, ms, _ in all_chunks)
+    t0 = time.perf_counter()
+    finished_points = sum(len(r) for r, _ in done.values())
+    columns = next((c for _, c in done.values()), None)
+    for key, (i, rows, cols) in run_tasks(_trim_chunk, tasks, workers, scheduler):
+        columns = cols
+        done[i] = (rows, cols)
+        if parts is not None:
+            _write_part(parts / f"chunk_{i:05d}.parquet", rows, cols)
+        finished_points += len(rows)
+        if progress:
+            dt = time.perf_counter() - t0
+            rate = (finished_points - 0) / dt if dt > 0 else 0.0
+            eta = (total - finished_points) / rate if rate > 0 else float("nan")
+            print(f"\r  {finished_points:,}/{total:,} trims, {rate:,.0f}/s, ETA {eta:,.0f} s", end="",
+                  file=sys.stderr, flush=True)
+    if progress:
+        print(file=sys.stderr)
+    rows = [r for i in sorted(done) for r in done[i][0]]
+    wall = time.perf_counter() - t0
+    stats = {"chunks": len(all_chunks), "run_chunks": len(tasks), "points": len(rows), "wall_s": wall,
+             "trims_per_s": len(tasks) and sum(len(t[1]["machs"]) for t in tasks) / max(wall, 1e-9)}
+    if out is not None:
+        meta = {"grid": {"mach": machs, ("altitude_ft" if kind == "grid" else "dynamic_pressure_psf"): lines},
+                "kind": kind, "mode": mode, "vehicle": vehicle, "vehicle_options": options or {},
+                "model_info": _model(vehicle, opts_json).info, "units": "in the column names"}
+        write_parquet(rows, columns, out, meta)
+        for p in parts.glob("chunk_*.parquet"):
+            p.unlink()
+        parts.rmdir()
+    return columns, rows, stats
+
+
+def _table(rows, columns, meta=None):
+    import pyarrow as pa
+    data = {c: [r.get(c) for r in rows] for c in columns}
+    table = pa.table(data)
+    if meta is not None:
+        table = table.replace_schema_metadata({"ghv_casadi": json.dumps(meta, default=str)})
+    return table
+
+
+def _write_part(path, rows, columns):
+    import pyarrow.parquet as pq
+    tmp = path.with_suffix(f".{os.getpid()}.tmp")
+    pq.write_table(_table(rows, columns), tmp)
+    os.replace(tmp, path)
+
+
+def _read_part(path):
+    import pyarrow.parquet as pq
+    t = pq.read_table(path)
+    return t.to_pylist(), t.column_names
+
+
+def write_parquet(rows, columns, path, meta):
+    """Rows as a Parquet table (atomically) with ``meta`` as JSON in the schema metadata."""
+    import pyarrow.parquet as pq
+    path = Path(path)
+    tmp = path.with_suffix(f".{os.getpid()}.tmp")
+    pq.write_table(_table(rows, columns, meta), tmp)
+    os.replace(tmp, path)
+    return path

@@ -1,0 +1,90 @@
+"""Scale-out of sweeps on Dask (issue 13, first part): the same results serially and on 2 or 3 workers,
+resuming an interrupted run, the Parquet table and its metadata, an unreachable scheduler."""
+import json
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+import pyarrow.parquet as pq
+import pytest
+
+from ghv_casadi.interface.cli import main
+from ghv_casadi.scale.sweep import _write_part, chunks, distributed_sweep
+
+MACHS = [4.0, 5.0, 6.0, 7.0, 8.0]
+ALTS = [70000.0, 90000.0]
+
+
+def _strip(rows):
+    """The rows without the solve's wall time (a timing, not a result)."""
+    return [{k: v for k, v in r.items() if k != "solve_wall_s"} for r in rows]
+
+
+@pytest.fixture(scope="module")
+def serial():
+    return distributed_sweep("ghv", {}, MACHS, ALTS, workers=1, chunk_size=2, progress=False)
+
+
+def test_local_cluster_gives_bit_identical_results_to_serial(serial):
+    """Every chunk starts cold, so a point's trim depends only on its chunk: the rows of 2 and 3
+    worker processes equal the serial rows exactly (every float to the bit), in grid order."""
+    cols, rows, stats = serial
+    assert stats["chunks"] == len(ALTS) * 3 and len(rows) == len(MACHS) * len(ALTS)
+    assert sum(r["status"] == "trimmed" for r in rows) >= 8
+    for workers in (2, 3):
+        c2, r2, _ = distributed_sweep("ghv", {}, MACHS, ALTS, workers=workers, chunk_size=2, progress=False)
+        assert c2 == cols and _strip(r2) == _strip(rows)
+
+
+def test_resume_runs_only_the_missing_chunks(serial, tmp_path):
+    cols, rows, _ = serial
+    out = tmp_path / "sweep.parquet"
+    parts = Path(f"{out}.parts")
+    parts.mkdir()
+    done, start = [0, 3], 0
+    for i, ms, _ in chunks(MACHS, ALTS, 2):           # an interrupted run left chunks 0 and 3
+        if i in done:
+            _write_part(parts / f"chunk_{i:05d}.parquet", rows[start:start + len(ms)], cols)
+        start += len(ms)
+    with pytest.raises(Exception, match="--resume"):
+        distributed_sweep("ghv", {}, MACHS, ALTS, workers=1, chunk_size=2, out=out, progress=False)
+    c, r, stats = distributed_sweep("ghv", {}, MACHS, ALTS, workers=1, chunk_size=2, out=out, resume=True,
+                                    progress=False)
+    assert stats["run_chunks"] == stats["chunks"] - len(done)
+    assert _strip(r) == _strip(rows) and not parts.exists()
+    table = pq.read_table(out)
+    assert table.num_rows == len(rows) and "alpha_deg" in table.column_names
+    meta = json.loads(table.schema.metadata[b"ghv_casadi"])
+    assert meta["grid"]["mach"] == MACHS and meta["grid"]["altitude_ft"] == ALTS
+    assert meta["model_info"]["vehicle"] == "ghv" and "propulsion_model" in meta["model_info"]
+
+
+def test_sweep_cli_on_workers_writes_parquet(tmp_path, capsys):
+    out = tmp_path / "grid.parquet"
+    assert main(["sweep", "--mach", "4,5,6", "--alt", "70000,90000", "--workers", "2", "--chunk", "2", "-o", str(out),
+                 "--json"]) == 0
+    doc = json.loads(capsys.readouterr().out)
+    assert doc["points"] == 6 and doc["run"]["chunks"] == 4
+    assert pq.read_table(out).num_rows == 6
+    assert main(["sweep", "--mach", "4,5", "--alt", "70000", "--resume", "-o", str(tmp_path / "x.csv")]) == 2
+    assert "--resume" in capsys.readouterr().err
+
+
+def test_unreachable_scheduler_exits_2_within_10_s():
+    t0 = time.perf_counter()
+    exe = Path(sys.executable).with_name("ghv")
+    cmd = [str(exe)] if exe.exists() else [sys.executable, "-m", "ghv_casadi"]
+    r = subprocess.run(cmd + ["sweep", "--mach", "5", "--alt", "70000", "--scheduler", "tcp://127.0.0.1:9"],
+                       capture_output=True, text=True, timeout=60)
+    wall = time.perf_counter() - t0
+    assert r.returncode == 2 and "tcp://127.0.0.1:9" in r.stderr and "Traceback" not in r.stderr
+    assert wall < 15.0          # 10 s to give up connecting, plus the process's start
+
+
+def test_rows_are_plain_values(serial):
+    _, rows, _ = serial
+    for r in rows:
+        for v in r.values():
+            assert v is None or isinstance(v, (str, int, float)) and (not isinstance(v, float) or np.isfinite(v))
