@@ -88,3 +88,70 @@ def test_rows_are_plain_values(serial):
     for r in rows:
         for v in r.values():
             assert v is None or isinstance(v, (str, int, float)) and (not isinstance(v, float) or np.isfinite(v))
+
+
+def test_linear_model_family_over_the_grid(tmp_path, capsys):
+    """--linear-models: the exact linear model of every trimmed point, stacked over the grid in one .mat
+    with its axes; the model at a point equals the serial linearization there; Octave loads it."""
+    import shutil
+
+    import scipy.io as sio
+
+    import ghv_casadi as ghv
+    fam = tmp_path / "family.mat"
+    assert main(["sweep", "--mach", "4,6", "--alt", "70000,90000", "--workers", "2", "--chunk", "2",
+                 "--linear-models", str(fam), "--json"]) == 0
+    doc = json.loads(capsys.readouterr().out)
+    n = doc["run"]["linear_models_written"]
+    d = sio.loadmat(fam, simplify_cells=True)
+    assert d["A"].shape[2] == n == len(d["Grid"]["mach"]) >= 3
+    k = [i for i in range(n) if d["Grid"]["mach"][i] == 6.0 and d["Grid"]["altitude_ft"][i] == 90000.0][0]
+    m = ghv.ghv_model("flat")
+    lin = ghv.linearize(ghv.solve_trim(m, ghv.trim(m, "level", mach=6.0, altitude_ft=90000.0)))
+    np.testing.assert_allclose(d["A"][:, :, k], lin.A, rtol=1e-6, atol=1e-9)
+    octave = shutil.which("octave-cli") or shutil.which("octave")
+    assert octave, "GNU Octave is installed by .ci/run"
+    r = subprocess.run([octave, "--no-gui", "--eval", f"load('{fam}'); disp(size(A, 3)); disp(numel(Grid.mach))"],
+                       capture_output=True, text=True, timeout=120)
+    assert r.stdout.split()[:2] == [str(n), str(n)], r.stdout + r.stderr
+
+
+def test_a_worker_killed_mid_run_loses_nothing(tmp_path):
+    """A worker process killed (SIGKILL) once the first results are in: its nanny restarts it, Dask
+    re-runs the lost tasks (retries), and every chunk arrives exactly once with the serial result."""
+    import os
+    import signal
+    import threading
+
+    import dask.distributed as dd
+    cluster = dd.LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=":0",
+                              silence_logs=50)
+    client = dd.Client(cluster)
+    try:
+        pids = list(client.run(os.getpid).values())
+        out = tmp_path / "killed.parquet"
+        parts = Path(f"{out}.parts")
+        killed = []
+
+        def kill():
+            t_end = time.perf_counter() + 60
+            while time.perf_counter() < t_end:
+                if parts.exists() and len(list(parts.glob("chunk_*.parquet"))) >= 3:
+                    os.kill(pids[0], signal.SIGKILL)
+                    killed.append(len(list(parts.glob("chunk_*.parquet"))))
+                    return
+                time.sleep(0.01)
+
+        machs = list(np.linspace(4.0, 8.0, 32))
+        t = threading.Thread(target=kill)
+        t.start()
+        c, r, stats = distributed_sweep("ghv", {}, machs, ALTS, chunk_size=1, scheduler=cluster.scheduler_address,
+                                        out=out, progress=False)
+        t.join()
+        assert killed and killed[0] < stats["chunks"]        # the kill landed while the sweep ran
+        assert stats["chunks"] == len(machs) * len(ALTS) == len(r)
+        assert _strip(r) == _strip(distributed_sweep("ghv", {}, machs, ALTS, workers=1, chunk_size=1,
+                                                     progress=False)[1])
+    finally:
+        client.close()
+        cluster.close()

@@ -393,7 +393,7 @@ def cmd_sweep(args):
             print(f"trim {done}/{n}", file=sys.stderr, flush=True)
 
     parquet = out is not None and out.suffix.lower() == ".parquet"
-    if args.workers is not None or args.scheduler is not None or parquet:
+    if args.workers is not None or args.scheduler is not None or parquet or args.linear_models:
         return _sweep_scaled(args, model, machs, alts, qbars, out, plot, total)
     if args.resume:
         raise GHVInputError("--resume: resumes a Parquet sweep (-o FILE.parquet, --workers N)")
@@ -422,10 +422,21 @@ def _sweep_scaled(args, model, machs, alts, qbars, out, plot, total):
     parquet = out is not None and out.suffix.lower() == ".parquet"
     if args.resume and not parquet:
         raise GHVInputError("--resume: needs -o FILE.parquet (the parts of the run sit beside it)")
+    family = _output_path(args.linear_models, (".mat",), "--linear-models")
     cols, rows, stats = distributed_sweep(args.vehicle, _vehicle_options(args), machs, alts, qbars, args.mode,
                                           _spec_options(args), args.workers, args.scheduler, args.chunk,
                                           out if parquet else None,
-                                          args.resume, progress=not args.json)
+                                          args.resume, progress=not args.json, linearize=family is not None)
+    if family is not None:
+        from .export import save_grid_mat
+        lins = stats.pop("linear_models")
+        keep = [k for k, lin in enumerate(lins) if lin is not None]
+        if not keep:
+            raise GHVInputError("--linear-models: no point of the grid trimmed")
+        grid = {"mach": [rows[k]["mach"] for k in keep], "altitude_ft": [rows[k]["altitude_ft"] for k in keep],
+                "dynamic_pressure_psf": [rows[k]["dynamic_pressure_psf"] for k in keep]}
+        _written(save_grid_mat([lins[k] for k in keep], grid, family))
+        stats["linear_models_written"] = len(keep)
     res = SweepResult(rows, [], "grid" if alts else "corridor", stats["wall_s"], cols)
     if out is not None:
         if parquet:
@@ -708,6 +719,9 @@ def make_parser(model=None):
                                                       "DASK_SCHEDULER_ADDRESS)")
     sw.add_argument("--chunk", type=int, default=25, help="neighbouring points a task (default 25)")
     sw.add_argument("--resume", action="store_true", help="finish an interrupted Parquet sweep (-o FILE.parquet)")
+    sw.add_argument("--linear-models", metavar="FILE.mat",
+                    help="also linearize every trimmed point and write the family: A, B, C, D stacked over the "
+                         "grid (nx x nx x N ...) with the grid axes (Grid.mach, Grid.altitude_ft), for MATLAB/Octave")
     sw.set_defaults(func=cmd_sweep)
 
     o = sub.add_parser("optimize", help="solve a trajectory optimisation problem file (ocp/*.toml)")

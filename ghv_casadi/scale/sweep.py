@@ -34,12 +34,16 @@ def _model(vehicle, options_json):
 
 
 def _trim_chunk(task):
-    """Worker side: trim one chunk -> (chunk index, rows, columns)."""
+    """Worker side: trim one chunk -> (chunk index, rows, columns, linear models or None)."""
     from ..analysis.sweep import sweep
     model = _model(task["vehicle"], task["options"])
     kind = "altitudes_ft" if task["kind"] == "grid" else "qbars_psf"
     res = sweep(model, task["machs"], **{kind: [task["line"]]}, mode=task["mode"], **task["spec"])
-    return task["index"], res.rows, res.columns
+    lins = None
+    if task.get("linearize"):
+        from ..analysis.linearize import linearize
+        lins = [linearize(r) if r.success else None for r in res.results]
+    return task["index"], res.rows, res.columns, lins
 
 
 def chunks(machs, lines, chunk_size):
@@ -52,12 +56,17 @@ def chunks(machs, lines, chunk_size):
 
 
 def distributed_sweep(vehicle, options, machs, altitudes_ft=None, qbars_psf=None, mode="level", spec_options=None,
-                      workers=None, scheduler=None, chunk_size=25, out=None, resume=False, progress=True):
+                      workers=None, scheduler=None, chunk_size=25, out=None, resume=False, progress=True,
+                      linearize=False):
     """Trim the grid on Dask (or serially with ``workers=1``) -> (columns, rows in grid order, stats).
 
     ``out``: the Parquet file to write (parts beside it while running); ``resume``: skip the chunks
-    already written there.  ``stats``: ``{chunks, run_chunks, points, wall_s, trims_per_s}``.
+    already written there.  ``stats``: ``{chunks, run_chunks, points, wall_s, trims_per_s}``, and with
+    ``linearize`` ``linear_models``: the exact linear model of every trimmed point, in grid order
+    (None where the point did not trim; not with ``resume``: the parts hold the rows only).
     """
+    if linearize and resume:
+        raise GHVInputError("linearize: not with --resume (the parts of a run keep its rows, not its linear models)")
     if (altitudes_ft is None) == (qbars_psf is None):
         raise GHVInputError("sweep: give either altitudes or dynamic pressures")
     if not (isinstance(chunk_size, int) and chunk_size >= 1):
@@ -77,15 +86,17 @@ def distributed_sweep(vehicle, options, machs, altitudes_ft=None, qbars_psf=None
             for p in sorted(parts.glob("chunk_*.parquet")):
                 done[int(p.stem.split("_")[1])] = _read_part(p)
     tasks = [(i, {"index": i, "vehicle": vehicle, "options": opts_json, "machs": ms, "line": line, "kind": kind,
-                  "mode": mode, "spec": spec_options or {}})
+                  "mode": mode, "spec": spec_options or {}, "linearize": bool(linearize)})
              for i, ms, line in all_chunks if i not in done]
     total = sum(len(ms) for _, ms, _ in all_chunks)
     t0 = time.perf_counter()
     finished_points = sum(len(r) for r, _ in done.values())
     columns = next((c for _, c in done.values()), None)
-    for key, (i, rows, cols) in run_tasks(_trim_chunk, tasks, workers, scheduler):
+    lin_parts = {}
+    for key, (i, rows, cols, lins) in run_tasks(_trim_chunk, tasks, workers, scheduler):
         columns = cols
         done[i] = (rows, cols)
+        lin_parts[i] = lins
         if parts is not None:
             _write_part(parts / f"chunk_{i:05d}.parquet", rows, cols)
         finished_points += len(rows)
@@ -101,6 +112,8 @@ def distributed_sweep(vehicle, options, machs, altitudes_ft=None, qbars_psf=None
     wall = time.perf_counter() - t0
     stats = {"chunks": len(all_chunks), "run_chunks": len(tasks), "points": len(rows), "wall_s": wall,
              "trims_per_s": len(tasks) and sum(len(t[1]["machs"]) for t in tasks) / max(wall, 1e-9)}
+    if linearize:
+        stats["linear_models"] = [m for i in sorted(lin_parts) for m in lin_parts[i]]
     if out is not None:
         meta = {"grid": {"mach": machs, ("altitude_ft" if kind == "grid" else "dynamic_pressure_psf"): lines},
                 "kind": kind, "mode": mode, "vehicle": vehicle, "vehicle_options": options or {},
