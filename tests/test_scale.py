@@ -155,3 +155,74 @@ def test_a_worker_killed_mid_run_loses_nothing(tmp_path):
     finally:
         client.close()
         cluster.close()
+
+
+def _mc(tmp_path, samples=24, extra=""):
+    from ghv_casadi.interface import montecarlo_file
+    text = montecarlo_file.resolve("montecarlo_m6_trim.toml").read_text().replace("samples = 200",
+                                                                                  f"samples = {samples}")
+    path = tmp_path / "mc.toml"
+    path.write_text(text + extra)
+    return montecarlo_file.load(path), path
+
+
+def test_montecarlo_is_deterministic_across_workers_and_sample_counts(tmp_path):
+    """The same seed gives bit-identical samples and results serially and on 2 workers; a sample's draw
+    depends on the seed and its index only (the first 8 of 24 samples = an 8-sample run's)."""
+    from ghv_casadi.scale.montecarlo import run_montecarlo
+    mc, _ = _mc(tmp_path)
+    serial, stats = run_montecarlo(mc, workers=1, progress=False)
+    assert stats["trimmed"] == 24
+    par, _ = run_montecarlo(mc, workers=2, per_task=5, progress=False)
+    assert par == serial
+    mc8, _ = _mc(tmp_path, 8)
+    short, _ = run_montecarlo(mc8, workers=1, progress=False)
+    assert [{k: v for k, v in r.items() if k.startswith("drawn_")} for r in short] == \
+        [{k: v for k, v in r.items() if k.startswith("drawn_")} for r in serial[:8]]
+
+
+def test_montecarlo_physics_more_lift_trims_at_less_alpha(tmp_path):
+    """Only the lift dispersed: the trimmed alpha falls as the lift factor rises (level flight needs the
+    same lift), and the sample standard deviation of the factor matches the stated sigma."""
+    from ghv_casadi.interface import montecarlo_file
+    from ghv_casadi.scale.montecarlo import run_montecarlo
+    text = montecarlo_file.resolve("montecarlo_m6_trim.toml").read_text()
+    head = text[:text.index("[dispersions]")]
+    path = tmp_path / "lift.toml"
+    path.write_text(head.replace("samples = 200", "samples = 60")
+                    + '[dispersions]\nCL_scale = { distribution = "normal", sigma = 0.05 }\n')
+    rows, _ = run_montecarlo(montecarlo_file.load(path), workers=1, progress=False)
+    s = np.array([r["drawn_CL_scale"] for r in rows])
+    a = np.array([r["alpha_deg"] for r in rows])
+    assert np.corrcoef(s, a)[0, 1] < -0.95
+    assert 0.035 < s.std(ddof=1) < 0.065
+
+
+@pytest.mark.parametrize("edit, key", [
+    (("sigma = 0.10 }", "sigma = -0.1 }"), "dispersions.CL_scale.sigma"),
+    (("CL_scale = {", "CQ_scale = {"), "dispersions.CQ_scale"),
+    (('distribution = "normal", sigma = 0.05 }', 'distribution = "gamma", sigma = 0.05 }'),
+     "dispersions.density_scale.distribution"),
+    (("samples = 200", "samples = 0"), "montecarlo.samples"),
+    (('weight = { value = 250000, unit = "lbf" }', 'weight = { value = 250000 }'), "condition.weight"),
+])
+def test_bad_montecarlo_files_exit_2(tmp_path, capsys, edit, key):
+    from ghv_casadi.interface import montecarlo_file
+    text = montecarlo_file.resolve("montecarlo_m6_trim.toml").read_text()
+    assert edit[0] in text
+    path = tmp_path / "bad_mc.toml"
+    path.write_text(text.replace(edit[0], edit[1], 1))
+    assert main(["montecarlo", str(path), "--workers", "1", "--quiet"]) == 2
+    err = capsys.readouterr().err
+    assert "bad_mc.toml" in err and key in err and "Traceback" not in err
+
+
+def test_montecarlo_cli(tmp_path, capsys):
+    out, png = tmp_path / "mc.parquet", tmp_path / "mc.png"
+    assert main(["montecarlo", "montecarlo_m6_trim.toml", "--samples", "12", "--workers", "1", "--quiet", "--json",
+                 "-o", str(out), "--plot", str(png)]) == 0
+    doc = json.loads(capsys.readouterr().out)
+    assert doc["run"]["samples"] == 12 and "alpha_deg" in doc["summary"]
+    t = pq.read_table(out)
+    assert t.num_rows == 12 and json.loads(t.schema.metadata[b"ghv_casadi"])["seed"] == 20261215
+    assert png.stat().st_size > 1000

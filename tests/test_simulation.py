@@ -405,7 +405,10 @@ def test_gain_schedule_interpolates_the_designs_and_flies():
     assert np.max(np.abs(sim.output("alpha")[-200:] - r.output("alpha"))) < 0.05 * DEG
 
 
-@pytest.mark.parametrize("path", sorted(scenarios_dir().glob("*.toml")), ids=lambda p: p.name)
+SCENARIO_FILES = sorted(p for p in scenarios_dir().glob("*.toml") if not p.name.startswith("montecarlo"))
+
+
+@pytest.mark.parametrize("path", SCENARIO_FILES, ids=lambda p: p.name)
 def test_every_shipped_scenario_file_loads(path):
     sc = scenario_file.load(path)
     assert sc.duration_s > 0 and np.all(np.isfinite(sc.x0)) and sc.name == path.stem

@@ -657,6 +657,58 @@ def cmd_fit(args):
     return 0
 
 
+def cmd_montecarlo(args):
+    import numpy as np
+
+    from ..scale.montecarlo import run_montecarlo
+    from . import montecarlo_file, plots
+    from .export import write_json, write_text
+    out = _output_path(args.output, (".csv", ".json", ".parquet"))
+    plot = _output_path(args.plot, plots.FIGURE_SUFFIXES, "--plot")
+    mc = montecarlo_file.load(args.file)
+    if args.samples is not None:
+        if args.samples < 1:
+            raise GHVInputError(f"--samples: must be >= 1, got {args.samples}")
+        mc.samples = args.samples
+    rows, stats = run_montecarlo(mc, args.workers, args.scheduler, progress=not args.quiet)
+    columns = list(dict.fromkeys(k for r in rows for k in r))
+    if out is not None:
+        suffix = out.suffix.lower()
+        if suffix == ".parquet":
+            from ..scale.sweep import write_parquet
+            _written(write_parquet(rows, columns, out, {"montecarlo": mc.name, "file": mc.path, "seed": mc.seed,
+                                                        "samples": mc.samples, "condition": mc.condition,
+                                                        "dispersions": mc.dispersions, "vehicle": mc.vehicle,
+                                                        "vehicle_options": mc.options}))
+        elif suffix == ".json":
+            _written(write_json({"montecarlo": mc.name, "run": stats, "columns": columns, "rows": rows}, out))
+        else:
+            lines = [",".join(columns)] + [",".join("" if r.get(c) is None else str(r.get(c)) for c in columns)
+                                           for r in rows]
+            _written(write_text("\n".join(lines) + "\n", out))
+    if plot is not None:
+        _written(plots.save(plots.montecarlo(rows, mc.name), plot))
+    summary = {}
+    for c in columns:
+        v = np.array([r[c] for r in rows if isinstance(r.get(c), (int, float)) and r.get(c) is not None], float)
+        if c != "sample" and v.size:
+            summary[c] = {"mean": float(v.mean()), "std": float(v.std(ddof=1)) if v.size > 1 else 0.0,
+                          "min": float(v.min()), "p05": float(np.percentile(v, 5)),
+                          "p95": float(np.percentile(v, 95)), "max": float(v.max()), "n": int(v.size)}
+    doc = {"status": "done", "montecarlo": mc.name, "seed": mc.seed, "run": stats, "summary": summary}
+    if args.json:
+        print(json.dumps(doc, indent=2, default=str))
+        return 0
+    print(f"{mc.name}: {stats['trimmed']} of {stats['samples']} samples trimmed in {stats['wall_s']:.2f} s "
+          f"({stats['samples_per_s']:.1f} samples/s)")
+    for c, d in summary.items():
+        print(f"  {c:28s} mean {d['mean']:12.5g}  std {d['std']:10.3g}  5-95 % [{d['p05']:.5g}, {d['p95']:.5g}]")
+    for label, f in (("written", out), ("plot", plot)):
+        if f:
+            print(f"  {label}: {f}")
+    return 0
+
+
 # ----------------------------------------------------------------------------- the parser
 
 def make_parser(model=None):
@@ -779,6 +831,19 @@ def make_parser(model=None):
     fi.add_argument("--json", action="store_true", help="machine-readable report on stdout")
     _vehicle_args(fi, earth=False)
     fi.set_defaults(func=cmd_fit)
+
+    mc = sub.add_parser("montecarlo", help="Monte Carlo dispersions of a trim and its modes (a TOML file), on Dask "
+                                           "or serially")
+    mc.add_argument("file", help="Monte Carlo file (TOML); a name in the installed scenarios/ folder also works")
+    mc.add_argument("--samples", type=int, default=None, help="override the file's number of samples")
+    mc.add_argument("--workers", type=int, default=None, help="Dask LocalCluster worker processes (1: serially; "
+                                                              "default one per core)")
+    mc.add_argument("--scheduler", default=None, help="a running Dask scheduler, tcp://HOST:8786")
+    mc.add_argument("-o", "--output", help="the samples: .parquet, .csv or .json")
+    mc.add_argument("--plot", help="histograms and scatter of the dispersions (.png, .pdf, .svg)")
+    mc.add_argument("--quiet", action="store_true", help="no progress on stderr")
+    mc.add_argument("--json", action="store_true", help="machine-readable summary on stdout")
+    mc.set_defaults(func=cmd_montecarlo)
 
     from ..vehicles import BUILTIN
     s = sub.add_parser("signals", help="list a model's states, controls, parameters and outputs with units",

@@ -552,3 +552,30 @@ def coverage(rows):
     ax.set_title("coverage of the merged tables by source", fontsize=10)
     fig.tight_layout()
     return fig
+
+
+def montecarlo(rows, title=""):
+    """Histograms of a Monte Carlo's trim (alpha, the first surface, the throttle) and of its least
+    damped short-period eigenvalue, and alpha against each drawn value."""
+    plt = _plt()
+    ok = [r for r in rows if r.get("status") == "trimmed"]
+    drawn = sorted(k for k in (rows[0] if rows else {}) if k.startswith("drawn_"))
+    outs = [k for k in ("alpha_deg", "right_elevon_deg", "elevator_deg", "throttle", "short_period_max_real_1_s",
+                        "dutch_roll_max_real_1_s") if ok and k in ok[0] and ok[0][k] is not None][:4]
+    n = len(outs) + len(drawn)
+    cols = 4
+    fig, axes = plt.subplots(-(-n // cols), cols, figsize=(14, 2.9 * -(-n // cols)), squeeze=False)
+    axes = axes.ravel()
+    for ax, k in zip(axes, outs):
+        ax.hist([r[k] for r in ok if r[k] is not None], bins=30)
+        ax.set_xlabel(k)
+        ax.set_ylabel("samples")
+    for ax, k in zip(axes[len(outs):], drawn):
+        ax.plot([r[k] for r in ok], [r["alpha_deg"] for r in ok], ".", ms=3)
+        ax.set_xlabel(k)
+        ax.set_ylabel("alpha_deg")
+    for ax in axes[n:]:
+        ax.set_visible(False)
+    fig.suptitle(f"{title}: {len(ok)} of {len(rows)} samples trimmed", fontsize=10)
+    fig.tight_layout()
+    return fig

@@ -96,7 +96,17 @@ _WEIGHT = _S("weight", "lbf", 1e5, *WEIGHT_RANGE_LBF,
              typical=1e3)
 _THRUST = _S("thrust_state", "lbf", 1e5, 0.0, INF, "engine thrust (state of the first-order engine lag)", "engine",
              typical=1e4)
-_PARAMS = [_S("xcg_offset", "ft", 1.0, -10.0, 10.0, "c.g. shift aft of the TM Fig. 33 schedule")]
+#: dispersion parameters (Monte Carlo, sensitivity): the six coefficients scaled, C_m offset, the air
+#: density and the inertia scaled; nominal 1 (0 for the offset), so the nominal model is unchanged
+DISPERSIONS = {"CL_scale": 1.0, "CD_scale": 1.0, "CY_scale": 1.0, "Cl_scale": 1.0, "Cm_scale": 1.0, "Cn_scale": 1.0,
+               "Cm_offset": 0.0, "density_scale": 1.0, "inertia_scale": 1.0}
+_PARAMS = [_S("xcg_offset", "ft", 1.0, -10.0, 10.0, "c.g. shift aft of the TM Fig. 33 schedule")] + [
+    _S(n, "-", 1.0, 0.0 if n.endswith("scale") else -1.0, 10.0 if n.endswith("scale") else 1.0,
+       (f"factor on the total {n.split('_')[0]} (dispersions; 1 nominal)" if n.endswith("_scale") and n[0] == "C"
+        else "additive C_m offset (dispersions; 0 nominal)" if n == "Cm_offset"
+        else f"factor on the {n.split('_')[0]} (dispersions; 1 nominal)"))
+    for n in DISPERSIONS]
+_PARAM_DEFAULTS = [0.0] + list(DISPERSIONS.values())
 _OUT_AIR = [
     _S("mach", "-", 10.0, 0, INF, "Mach number"),
     _S("dynamic_pressure", "lbf/ft^2", 1e3, 0, INF, "dynamic pressure 1/2 rho V^2"),
@@ -179,13 +189,15 @@ class GHVComponents:
         eng = list(self.engine.controls)
         return eng[:1] + _SURFACES_6DOF + eng[1:]
 
-    def loads(self, altitude, speed, alpha, beta, weight, thrust_state, controls, rates, xcg_offset):
+    def loads(self, altitude, speed, alpha, beta, weight, thrust_state, controls, rates, xcg_offset, disp=None):
         """Air data, aerodynamic and propulsive forces and moments (body axes, about the c.g.);
-        ``controls``: ``{name: expression}`` of the surfaces and the engine's controls."""
+        ``controls``: ``{name: expression}`` of the surfaces and the engine's controls; ``disp``: the
+        dispersion parameters (:data:`DISPERSIONS`, default nominal)."""
+        disp = {**DISPERSIONS, **(disp or {})}
         g = self.geometry
         S, cbar, b = g["reference_area_ft2"], g["mean_aerodynamic_chord_ft"], g["span_ft"]
         atm = self.atmosphere.symbolic(altitude)
-        rho, a = atm["density"], atm["speed_of_sound"]
+        rho, a = atm["density"] * disp["density_scale"], atm["speed_of_sound"]
         mach = speed / a
         qbar = 0.5 * rho * speed * speed
         v_safe = ca.fmax(speed, 1.0)
@@ -196,10 +208,14 @@ class GHVComponents:
         canard = self.canard.symbolic(mach, alpha, controls["canard"])
         for c, inc in canard.items():
             coef[c] = coef[c] + inc
+        coef = {c: v * disp[f"{c}_scale"] for c, v in coef.items()}
+        coef["Cm"] = coef["Cm"] + disp["Cm_offset"]
         lift, drag, side = qbar * S * coef["CL"], qbar * S * coef["CD"], qbar * S * coef["CY"]
         X = -drag * ca.cos(alpha) + lift * ca.sin(alpha)
         Z = -drag * ca.sin(alpha) - lift * ca.cos(alpha)
-        mp = self.mass.symbolic(weight)
+        mp = dict(self.mass.symbolic(weight))
+        for k in ("ixx_slug_ft2", "iyy_slug_ft2", "izz_slug_ft2"):
+            mp[k] = mp[k] * disp["inertia_scale"]
         xcg = mp["xcg_aft_of_mrc_ft"] + xcg_offset
         moments = ca.vertcat(qbar * S * b * coef["Cl"], qbar * S * cbar * coef["Cm"] - xcg * Z,
                              qbar * S * b * coef["Cn"] + xcg * side)
@@ -386,7 +402,8 @@ def _build_6dof(comp, eom, earth, lag, quaternion_gain):
     info = {**comp.info(), "eom": f"{eom}_6dof", **earth.as_dict(), "quaternion_gain": quaternion_gain}
     f = cached_function(f"ghv_{eom}6dof", (info, _data_files()),
                          lambda: _graph_6dof(comp, eom, earth, lag, quaternion_gain, states, outputs))
-    return Model(f.name(), f, states, comp.controls_6dof(), _PARAMS, outputs, [0.0], info, GHVVehicle(comp, eom))
+    return Model(f.name(), f, states, comp.controls_6dof(), _PARAMS, outputs, _PARAM_DEFAULTS, info,
+                 GHVVehicle(comp, eom))
 
 
 def _graph_6dof(comp, eom, earth, lag, quaternion_gain, states, outputs):
@@ -399,7 +416,7 @@ def _graph_6dof(comp, eom, earth, lag, quaternion_gain, states, outputs):
     thrust_state = x[14] if lag else None
     speed, alpha, beta = wind_angles(v_b)
     ld = comp.loads(alt, speed, alpha, beta, weight, thrust_state, {c.name: u[i] for i, c in enumerate(controls)},
-                    [omega[0], omega[1], omega[2]], p[0])
+                    [omega[0], omega[1], omega[2]], p[0], _disp(p))
     mp = ld["mass"]
     J = ca.diag(ca.vertcat(mp["ixx_slug_ft2"], mp["iyy_slug_ft2"], mp["izz_slug_ft2"]))
     if eom == "flat":
@@ -425,6 +442,11 @@ def _graph_6dof(comp, eom, earth, lag, quaternion_gain, states, outputs):
         **_force_outputs(ld, weight), **{k: c[k] for k in c}, **_mass_outputs(ld),
     }
     return _function(f"ghv_{eom}6dof", x, u, p, xdot, [y[s.name] for s in outputs])
+
+
+def _disp(p):
+    """The dispersion parameters of the symbol ``p`` by name."""
+    return {n: p[1 + k] for k, n in enumerate(DISPERSIONS)}
 
 
 def _function(name, x, u, p, xdot, y):
@@ -470,7 +492,8 @@ def _build_point_mass(comp, earth, lag):
     info = {**comp.info(), "eom": "point_mass_3dof", **earth.as_dict()}
     f = cached_function("ghv_point_mass", (info, _data_files()),
                         lambda: _graph_point_mass(comp, earth, lag, states, controls, outputs))
-    return Model(f.name(), f, states, controls, _PARAMS, outputs, [0.0], info, GHVVehicle(comp, "point_mass"))
+    return Model(f.name(), f, states, controls, _PARAMS, outputs, _PARAM_DEFAULTS, info,
+                 GHVVehicle(comp, "point_mass"))
 
 
 def _graph_point_mass(comp, earth, lag, states, controls, outputs):
@@ -481,7 +504,8 @@ def _graph_point_mass(comp, earth, lag, states, controls, outputs):
     alpha, bank, elevon = named["alpha"], named["bank"], named["elevon"]
     thrust_state = x[7] if lag else None
     surfaces = {"right_elevon": elevon, "left_elevon": elevon, "rudder": 0.0}
-    ld = comp.loads(x[0], x[3], alpha, 0.0, x[6], thrust_state, {**named, **surfaces}, [0.0, 0.0, 0.0], p[0])
+    ld = comp.loads(x[0], x[3], alpha, 0.0, x[6], thrust_state, {**named, **surfaces}, [0.0, 0.0, 0.0], p[0],
+                    _disp(p))
     T = ld["thrust"]
     f_along = T * ca.cos(alpha) - ld["drag"]
     f_normal = ld["lift"] + T * ca.sin(alpha)

@@ -1,0 +1,75 @@
+"""Monte Carlo files (TOML), read into a :class:`~ghv_casadi.scale.montecarlo.MonteCarlo`: the schema
+is in :mod:`ghv_casadi.scale.montecarlo`; the conventions (units, unknown keys, errors naming the file
+and the key) are the problem files'."""
+import json
+
+from ..errors import GHVInputError
+from ..scale.montecarlo import DISTRIBUTIONS, MonteCarlo
+from ..scale.sweep import _model
+from .problem_file import _Reader
+
+
+def resolve(path):
+    """``path``, or the shipped Monte Carlo file of that name (``scenarios/``)."""
+    from pathlib import Path
+
+    from ..core.data import scenarios_dir
+    path = Path(path)
+    if not path.exists() and (scenarios_dir() / path).is_file():
+        return scenarios_dir() / path
+    return path
+
+
+def load(path):
+    """Read a Monte Carlo file -> :class:`MonteCarlo` (errors name the file and the key)."""
+    path = resolve(path)
+    r = _Reader(path)
+    doc = r.read()
+    r.check_keys(doc, {"montecarlo", "condition", "dispersions"}, "")
+    mc = r.table(doc.get("montecarlo") or r.fail("montecarlo", "missing"), "montecarlo")
+    r.check_keys(mc, {"name", "description", "vehicle", "options", "samples", "seed"}, "montecarlo")
+    for key in ("name", "vehicle"):
+        if not isinstance(mc.get(key), str):
+            r.fail(f"montecarlo.{key}", "missing (a string)")
+    samples, seed = mc.get("samples"), mc.get("seed", 0)
+    if isinstance(samples, bool) or not isinstance(samples, int) or not 1 <= samples <= 1_000_000:
+        r.fail("montecarlo.samples", f"an integer in 1..1,000,000 is required, got {samples!r}")
+    if isinstance(seed, bool) or not isinstance(seed, int) or seed < 0:
+        r.fail("montecarlo.seed", f"a non-negative integer is required, got {seed!r}")
+    options = r.table(mc.get("options", {}), "montecarlo.options")
+    try:
+        model = _model(mc["vehicle"], json.dumps(options, sort_keys=True))
+    except GHVInputError as exc:
+        r.fail("montecarlo.vehicle", str(exc))
+    cond = r.table(doc.get("condition") or r.fail("condition", "missing"), "condition")
+    r.check_keys(cond, {"mode", "mach", "altitude", "weight"}, "condition")
+    for key in ("mach", "altitude", "weight"):
+        if key not in cond:
+            r.fail(f"condition.{key}", "missing")
+    mach = r.number(cond["mach"], "condition.mach")
+    alt = r.bound(cond["altitude"], "ft", "condition.altitude")[0]
+    weight = r.bound(cond["weight"], "lbf", "condition.weight")[0]
+    condition = {"mode": cond.get("mode", "level"), "mach": mach, "altitude_ft": alt, "weight_lbf": weight}
+    disp = {}
+    for name, entry in r.table(doc.get("dispersions") or r.fail("dispersions", "missing"), "dispersions").items():
+        key = f"dispersions.{name}"
+        if name != "weight" and name not in model.params:
+            r.fail(key, f"not a parameter of {model.name} ({', '.join(model.params.names)}) nor weight")
+        r.check_keys(entry, {"distribution", "sigma", "half_width"}, key)
+        dist = entry.get("distribution")
+        if dist not in DISTRIBUTIONS:
+            r.fail(f"{key}.distribution", f"{dist!r} is not one of {', '.join(DISTRIBUTIONS)}")
+        width = "sigma" if dist == "normal" else "half_width"
+        if width not in entry:
+            r.fail(f"{key}.{width}", f"missing (a {dist} dispersion takes {width})")
+        unit = "lbf" if name == "weight" else model.params[name].unit
+        raw = entry[width]
+        v = r.number(raw, f"{key}.{width}") if unit == "-" and not isinstance(raw, dict) else \
+            r.bound(raw if isinstance(raw, dict) else {"value": raw}, unit, f"{key}.{width}")[0]
+        if not v >= 0:
+            r.fail(f"{key}.{width}", f"must be >= 0, got {v!r}")
+        disp[name] = {"distribution": dist, width: v}
+    if not disp:
+        r.fail("dispersions", "no dispersion given")
+    return MonteCarlo(mc["name"], mc["vehicle"], options, samples, seed, condition, disp, mc.get("description", ""),
+                      str(path))
