@@ -40,8 +40,16 @@ def run_tasks(fn, tasks, workers=None, scheduler=None, connect_timeout_s=CONNECT
     dd = _dask()
     cluster = None
     if scheduler is None:
-        cluster = dd.LocalCluster(n_workers=workers or os.cpu_count() or 1, threads_per_worker=1, processes=True,
-                                  dashboard_address=":0", silence_logs=40)
+        import dask
+        # Dask's nanny starts workers with MALLOC_TRIM_THRESHOLD_=65536, which makes CasADi and IPOPT
+        # (many small allocations) 35 % slower here: the workers keep glibc's default instead
+        environ = {k: v for k, v in dask.config.get("distributed.nanny.pre-spawn-environ", {}).items()
+                   if k != "MALLOC_TRIM_THRESHOLD_"}
+        # and without the statistical profiler, which samples the worker's threads every 10 ms
+        with dask.config.set({"distributed.nanny.pre-spawn-environ": environ,
+                              "distributed.worker.profile.enabled": False}):
+            cluster = dd.LocalCluster(n_workers=workers or os.cpu_count() or 1, threads_per_worker=1,
+                                      processes=True, dashboard_address=":0", silence_logs=40)
         client = dd.Client(cluster)
     else:
         try:
