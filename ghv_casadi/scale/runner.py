@@ -14,6 +14,7 @@ An unreachable scheduler raises :class:`~ghv_casadi.errors.GHVInputError` naming
 within ``connect_timeout_s`` (default 10 s).
 """
 import os
+import uuid
 
 from ..errors import GHVInputError
 
@@ -57,8 +58,9 @@ def run_tasks(fn, tasks, workers=None, scheduler=None, connect_timeout_s=CONNECT
         except (OSError, TimeoutError) as exc:
             raise GHVInputError(f"scheduler: cannot reach {scheduler} within {connect_timeout_s:g} s "
                                 f"({type(exc).__name__})") from None
+    run = uuid.uuid4().hex[:12]          # task keys unique to this run: a shared scheduler keeps other runs' keys
     try:
-        futures = {client.submit(fn, task, pure=False, retries=2, key=f"ghv-{key}"): key for key, task in tasks}
+        futures = {client.submit(fn, task, pure=False, retries=2, key=f"ghv-{run}-{key}"): key for key, task in tasks}
         for fut in dd.as_completed(futures):
             yield futures[fut], fut.result()
     finally:
