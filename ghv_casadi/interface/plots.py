@@ -560,8 +560,14 @@ def montecarlo(rows, title=""):
     plt = _plt()
     ok = [r for r in rows if r.get("status") == "trimmed"]
     drawn = sorted(k for k in (rows[0] if rows else {}) if k.startswith("drawn_"))
-    outs = [k for k in ("alpha_deg", "right_elevon_deg", "elevator_deg", "throttle", "short_period_max_real_1_s",
-                        "dutch_roll_max_real_1_s") if ok and k in ok[0] and ok[0][k] is not None][:4]
+    def spread(k):
+        v = [r[k] for r in ok if isinstance(r.get(k), (int, float))]
+        return len(v) > 1 and max(v) > min(v)
+
+    keys = list(ok[0]) if ok else []
+    surface = [k for k in keys if k.endswith("_deg") and k != "alpha_deg" and not k.startswith("drawn_") and spread(k)]
+    outs = [k for k in ["alpha_deg", *surface[:1], *[k for k in keys if "throttle" in k][:1],
+                        "short_period_max_real_1_s", "dutch_roll_max_real_1_s"] if k in keys and spread(k)][:4]
     n = len(outs) + len(drawn)
     cols = 4
     fig, axes = plt.subplots(-(-n // cols), cols, figsize=(14, 2.9 * -(-n // cols)), squeeze=False)
