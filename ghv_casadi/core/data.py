@@ -38,6 +38,15 @@ def scenarios_dir() -> Path:
     return _root("scenarios")
 
 
+def resolve_in(path, folder):
+    """``path`` as given, or, when no such file exists, the file of that name in ``folder`` (a shipped
+    problem, scenario or table found by its bare name)."""
+    path = Path(path)
+    if not path.exists() and (Path(folder) / path).is_file():
+        return Path(folder) / path
+    return path
+
+
 def load_json(path):
     """Read a data file; a syntax error becomes a :class:`DataFileError` naming the file."""
     path = Path(path)

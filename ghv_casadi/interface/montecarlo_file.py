@@ -7,17 +7,7 @@ from ..errors import GHVInputError
 from ..scale.montecarlo import DISTRIBUTIONS, MonteCarlo
 from ..scale.sweep import _model
 from .problem_file import _Reader
-
-
-def resolve(path):
-    """``path``, or the shipped Monte Carlo file of that name (``scenarios/``)."""
-    from pathlib import Path
-
-    from ..core.data import scenarios_dir
-    path = Path(path)
-    if not path.exists() and (scenarios_dir() / path).is_file():
-        return scenarios_dir() / path
-    return path
+from .scenario_file import resolve  # the shipped Monte Carlo files sit in scenarios/ too
 
 
 def load(path):

@@ -429,11 +429,8 @@ def _parameters(r, ptab, model, pre):
 def resolve(path):
     """``path`` as given, or, when no such file exists, the built-in problem of that name
     (``ocp/`` of the package, e.g. ``'shuttle_reentry.toml'``)."""
-    from ..core.data import ocp_dir
-    path = Path(path)
-    if not path.exists() and (ocp_dir() / path).is_file():
-        return ocp_dir() / path
-    return path
+    from ..core.data import ocp_dir, resolve_in
+    return resolve_in(path, ocp_dir())
 
 
 def load_problem(path, overrides=None, propulsion_model=None):

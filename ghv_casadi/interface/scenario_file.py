@@ -52,7 +52,6 @@ refused, and an error names the file, the key and the reason.  Schema::
     limits = { dynamic_pressure = { upper = 3000, unit = "psf" }, load_factor = { lower = -3, upper = 3 } }
 """
 from dataclasses import dataclass, field
-from pathlib import Path
 
 import numpy as np
 
@@ -120,11 +119,8 @@ class Scenario:
 
 def resolve(path):
     """``path`` as given, or the built-in scenario of that name (``scenarios/`` of the package)."""
-    from ..core.data import scenarios_dir
-    path = Path(path)
-    if not path.exists() and (scenarios_dir() / path).is_file():
-        return scenarios_dir() / path
-    return path
+    from ..core.data import resolve_in, scenarios_dir
+    return resolve_in(path, scenarios_dir())
 
 
 def load(path):

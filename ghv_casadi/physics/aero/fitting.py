@@ -33,7 +33,7 @@ from itertools import product
 
 import numpy as np
 
-from ...core.data import load_json, models_dir
+from ...core.data import load_json, models_dir, resolve_in
 from ...errors import GHVInputError
 from .keshmiri import COEFFICIENTS, CONTROL_PARTS, DEFAULT_FILE, REGIMES
 from .polynomial import Polynomial
@@ -315,14 +315,11 @@ class AeroFit:
 def fit_files(paths, select="cv", max_order=7, priority=None, template=None, keep_residuals=False, name="fitted"):
     """Read tables (``.csv`` long format, ``.json`` breakpoint tables), merge them by ``priority`` and fit
     them -> :class:`AeroFit`.  A bare name of a shipped table (``models/ghv/``) works."""
-    from pathlib import Path
 
     from .database import merge, read_breakpoint_json, read_csv
     tabs = []
     for f in paths:
-        path = Path(f)
-        if not path.exists() and (models_dir() / "ghv" / path).is_file():
-            path = models_dir() / "ghv" / path
+        path = resolve_in(f, models_dir() / "ghv")
         if path.suffix.lower() == ".json":
             tabs.append(read_breakpoint_json(path))
         elif path.suffix.lower() == ".csv":
