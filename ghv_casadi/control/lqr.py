@@ -117,6 +117,17 @@ def coordinates_expr(model, x, names):
     return ca.vertcat(*[z[fc.names.index(n)] for n in names])
 
 
+def spread_increments(model, inputs, du, base):
+    """``{control: base[control] + w du[k]}`` for each input ``k``: a control, or a control axis spread
+    over its surfaces with their weights (surfaces shared by two axes receive both)."""
+    cmds = {}
+    for k, n in enumerate(inputs):
+        targets = axis_map(model, n) if n in model.vehicle.control_axes else {n: 1.0}
+        for ctl, w in targets.items():
+            cmds[ctl] = cmds.get(ctl, base[model.controls.index(ctl)]) + w * du[k]
+    return cmds
+
+
 class LQR(Controller):
     """Fly an :class:`LQRDesign` (``u = u_ff + M(-K(z - z_trim))``; u_ff should be the trim's controls)."""
 
@@ -129,13 +140,7 @@ class LQR(Controller):
         d = self.design
         dz = coordinates_expr(model, x, d.states) - ca.DM(d.z_trim)
         du = -ca.mtimes(ca.DM(d.K), dz)
-        cmds = {}
-        for k, n in enumerate(d.inputs):
-            targets = axis_map(model, n) if n in model.vehicle.control_axes else {n: 1.0}
-            for ctl, w in targets.items():
-                base = cmds.get(ctl, u_ff[model.controls.index(ctl)])
-                cmds[ctl] = base + w * du[k]
-        return cmds, [], {f"{n}_lqr": du[k] for k, n in enumerate(d.inputs)}
+        return spread_increments(model, d.inputs, du, u_ff), [], {f"{n}_lqr": du[k] for k, n in enumerate(d.inputs)}
 
     def describe(self):
         return {"controller": self.name, "states": self.design.states, "inputs": self.design.inputs,

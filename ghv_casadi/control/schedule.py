@@ -13,8 +13,7 @@ from ..analysis.closed_loop import Controller, reported_signal
 from ..analysis.linearize import linearize
 from ..analysis.trim import make_spec, solve_trim
 from ..errors import GHVInputError
-from .axes import axis_map
-from .lqr import coordinates_expr, design_lqr
+from .lqr import coordinates_expr, design_lqr, spread_increments
 
 
 def lqr_schedule(model, machs, states, inputs, Q, R, altitude_ft=None, qbar_psf=None, weight_lbf=None):
@@ -70,13 +69,7 @@ class GainSchedule(Controller):
         z0 = _interp(self.machs, np.stack([d.z_trim for d in self.designs]), mach)
         ut = _interp(self.machs, self.u_trims, mach)
         du = -ca.mtimes(K, coordinates_expr(model, x, d0.states) - z0)
-        cmds = {}
-        for k, n in enumerate(d0.inputs):
-            targets = axis_map(model, n) if n in model.vehicle.control_axes else {n: 1.0}
-            for ctl, w in targets.items():
-                base = cmds.get(ctl, ut[model.controls.index(ctl)])
-                cmds[ctl] = base + w * du[k]
-        return cmds, [], {f"{n}_lqr": du[k] for k, n in enumerate(d0.inputs)}
+        return spread_increments(model, d0.inputs, du, ut), [], {f"{n}_lqr": du[k] for k, n in enumerate(d0.inputs)}
 
     def describe(self):
         return {"controller": self.name, "machs": self.machs.tolist(), "states": self.designs[0].states,

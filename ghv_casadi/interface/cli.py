@@ -513,9 +513,7 @@ def cmd_optimize(args):
     print(solution_report(sol, summary))
     print(f"  in all: {result.total_iterations} IPOPT iterations in {len(result.solves)} solve(s), "
           f"{result.total_solve_s:.3f} s solving and building, {result.wall_s:.2f} s for the run")
-    for label, f in (("written", out), ("plot", plot)):
-        if f:
-            print(f"  {label}: {f}")
+    _print_files(out, plot)
     return 0
 
 
@@ -557,9 +555,7 @@ def cmd_simulate(args):
     run = summary["run"]
     print(f"  {run['method']}: {run['steps']} steps in {run['wall_s']:.3f} s "
           f"(+ {run['build_s']:.2f} s building, {run['compile_s']:.2f} s compiling)")
-    for label, f in (("written", out), ("plot", plot)):
-        if f:
-            print(f"  {label}: {f}")
+    _print_files(out, plot)
     return 0
 
 
@@ -604,9 +600,7 @@ def cmd_earth_effects(args):
     for r in rows:
         print(f"  {r['mach']:6.2f} {r['altitude_ft']:12,.0f} {r['centrifugal_radius_pct']:10.4f} "
               f"{r['coriolis_pct']:10.4f} {r['centrifugal_rotation_pct']:10.4f}")
-    for label, f in (("written", out), ("plot", plot)):
-        if f:
-            print(f"  {label}: {f}")
+    _print_files(out, plot)
     return 0
 
 
@@ -703,9 +697,7 @@ def cmd_montecarlo(args):
           f"({stats['samples_per_s']:.1f} samples/s)")
     for c, d in summary.items():
         print(f"  {c:28s} mean {d['mean']:12.5g}  std {d['std']:10.3g}  5-95 % [{d['p05']:.5g}, {d['p95']:.5g}]")
-    for label, f in (("written", out), ("plot", plot)):
-        if f:
-            print(f"  {label}: {f}")
+    _print_files(out, plot)
     return 0
 
 
@@ -886,6 +878,13 @@ def _undo_writes():
         except OSError:
             pass
     _WRITTEN.clear()
+
+
+def _print_files(out, plot):
+    """The footer of a command's report: the files it wrote."""
+    for label, f in (("written", out), ("plot", plot)):
+        if f:
+            print(f"  {label}: {f}")
 
 
 def _fail(json_mode, code, status, message, prefix="error: "):
