@@ -140,7 +140,6 @@ class ClosedLoop:
         self.reported = [s for c in self.controllers for s in c.outputs]
         self.z_names = (list(model.states.names) + [f"{a.control}_position" for a in self.actuators]
                         + [s.name for c in self.controllers for s in c.states])
-        self._built = False
 
     def u_ff_at(self, t):
         """Numeric feed-forward controls at time ``t`` [s]."""
@@ -217,7 +216,6 @@ class ClosedLoop:
         self.F = ca.Function("closed_loop", [t, z, p], [zdot], ["t", "z", "p"], ["zdot"])
         self.G = ca.Function("closed_loop_out", [t, z, p], outs, ["t", "z", "p"],
                              ["y", "u", "u_cmd", "reported", "margins"])
-        self._built = True
         return self
 
     def stop_message(self, index, value):

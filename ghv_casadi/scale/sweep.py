@@ -90,7 +90,7 @@ def distributed_sweep(vehicle, options, machs, altitudes_ft=None, qbars_psf=None
              for i, ms, line in all_chunks if i not in done]
     total = sum(len(ms) for _, ms, _ in all_chunks)
     t0 = time.perf_counter()
-    finished_points = sum(len(r) for r, _ in done.values())
+    resumed = finished_points = sum(len(r) for r, _ in done.values())
     columns = next((c for _, c in done.values()), None)
     lin_parts = {}
     for key, (i, rows, cols, lins) in run_tasks(_trim_chunk, tasks, workers, scheduler):
@@ -102,7 +102,7 @@ def distributed_sweep(vehicle, options, machs, altitudes_ft=None, qbars_psf=None
         finished_points += len(rows)
         if progress:
             dt = time.perf_counter() - t0
-            rate = (finished_points - 0) / dt if dt > 0 else 0.0
+            rate = (finished_points - resumed) / dt if dt > 0 else 0.0     # this run's trims only
             eta = (total - finished_points) / rate if rate > 0 else float("nan")
             print(f"\r  {finished_points:,}/{total:,} trims, {rate:,.0f}/s, ETA {eta:,.0f} s", end="",
                   file=sys.stderr, flush=True)
