@@ -11,7 +11,8 @@ import pyarrow.parquet as pq
 import pytest
 
 from ghv_casadi.interface.cli import main
-from ghv_casadi.scale.sweep import _write_part, chunks, distributed_sweep
+from ghv_casadi.scale.results import write_parquet
+from ghv_casadi.scale.sweep import chunks, distributed_sweep
 
 MACHS = [4.0, 5.0, 6.0, 7.0, 8.0]
 ALTS = [70000.0, 90000.0]
@@ -46,7 +47,7 @@ def test_resume_runs_only_the_missing_chunks(serial, tmp_path):
     done, start = [0, 3], 0
     for i, ms, _ in chunks(MACHS, ALTS, 2):           # an interrupted run left chunks 0 and 3
         if i in done:
-            _write_part(parts / f"chunk_{i:05d}.parquet", rows[start:start + len(ms)], cols)
+            write_parquet(rows[start:start + len(ms)], cols, parts / f"part_{i:05d}.parquet")
         start += len(ms)
     with pytest.raises(Exception, match="--resume"):
         distributed_sweep("ghv", {}, MACHS, ALTS, workers=1, chunk_size=2, out=out, progress=False)
@@ -136,9 +137,9 @@ def test_a_worker_killed_mid_run_loses_nothing(tmp_path):
         def kill():
             t_end = time.perf_counter() + 60
             while time.perf_counter() < t_end:
-                if parts.exists() and len(list(parts.glob("chunk_*.parquet"))) >= 3:
+                if parts.exists() and len(list(parts.glob("part_*.parquet"))) >= 3:
                     os.kill(pids[0], signal.SIGKILL)
-                    killed.append(len(list(parts.glob("chunk_*.parquet"))))
+                    killed.append(len(list(parts.glob("part_*.parquet"))))
                     return
                 time.sleep(0.01)
 
@@ -172,7 +173,7 @@ def test_montecarlo_is_deterministic_across_workers_and_sample_counts(tmp_path):
     from ghv_casadi.scale.montecarlo import run_montecarlo
     mc, _ = _mc(tmp_path)
     serial, stats = run_montecarlo(mc, workers=1, progress=False)
-    assert stats["trimmed"] == 24
+    assert stats["succeeded"] == 24
     par, _ = run_montecarlo(mc, workers=2, per_task=5, progress=False)
     assert par == serial
     mc8, _ = _mc(tmp_path, 8)

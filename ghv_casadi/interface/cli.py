@@ -393,7 +393,7 @@ def cmd_sweep(args):
             print(f"trim {done}/{n}", file=sys.stderr, flush=True)
 
     parquet = out is not None and out.suffix.lower() == ".parquet"
-    if args.workers is not None or args.scheduler is not None or parquet or args.linear_models:
+    if args.workers is not None or args.scheduler is not None or parquet or args.linear_models or args.modes_plot:
         return _sweep_scaled(args, model, machs, alts, qbars, out, plot, total)
     if args.resume:
         raise GHVInputError("--resume: resumes a Parquet sweep (-o FILE.parquet, --workers N)")
@@ -423,13 +423,19 @@ def _sweep_scaled(args, model, machs, alts, qbars, out, plot, total):
     if args.resume and not parquet:
         raise GHVInputError("--resume: needs -o FILE.parquet (the parts of the run sit beside it)")
     family = _output_path(args.linear_models, (".mat",), "--linear-models")
+    spread = _output_path(args.modes_plot, plots.FIGURE_SUFFIXES, "--modes-plot")
     cols, rows, stats = distributed_sweep(args.vehicle, _vehicle_options(args), machs, alts, qbars, args.mode,
                                           _spec_options(args), args.workers, args.scheduler, args.chunk,
                                           out if parquet else None,
-                                          args.resume, progress=not args.json, linearize=family is not None)
+                                          args.resume, progress=not args.json,
+                                          linearize=family is not None or spread is not None)
+    lins = stats.pop("linear_models", None)
+    if spread is not None:
+        if not any(lin is not None for lin in lins):
+            raise GHVInputError("--modes-plot: no point of the grid trimmed")
+        _written(plots.save(plots.mode_spread([lin for lin in lins if lin is not None]), spread))
     if family is not None:
         from .export import save_grid_mat
-        lins = stats.pop("linear_models")
         keep = [k for k, lin in enumerate(lins) if lin is not None]
         if not keep:
             raise GHVInputError("--linear-models: no point of the grid trimmed")
@@ -659,27 +665,25 @@ def cmd_montecarlo(args):
     from .export import write_json, write_text
     out = _output_path(args.output, (".csv", ".json", ".parquet"))
     plot = _output_path(args.plot, plots.FIGURE_SUFFIXES, "--plot")
+    if args.resume and (out is None or out.suffix.lower() != ".parquet"):
+        raise GHVInputError("--resume: needs -o FILE.parquet (the file whose parts an interrupted run left)")
     mc = montecarlo_file.load(args.file)
     if args.samples is not None:
         if args.samples < 1:
             raise GHVInputError(f"--samples: must be >= 1, got {args.samples}")
         mc.samples = args.samples
-    rows, stats = run_montecarlo(mc, args.workers, args.scheduler, progress=not args.quiet)
+    parquet = out if out is not None and out.suffix.lower() == ".parquet" else None
+    rows, stats = run_montecarlo(mc, args.workers, args.scheduler, progress=not args.quiet, out=parquet,
+                                 resume=args.resume)
     columns = list(dict.fromkeys(k for r in rows for k in r))
-    if out is not None:
-        suffix = out.suffix.lower()
-        if suffix == ".parquet":
-            from ..scale.sweep import write_parquet
-            _written(write_parquet(rows, columns, out, {"montecarlo": mc.name, "file": mc.path, "seed": mc.seed,
-                                                        "samples": mc.samples, "condition": mc.condition,
-                                                        "dispersions": mc.dispersions, "vehicle": mc.vehicle,
-                                                        "vehicle_options": mc.options}))
-        elif suffix == ".json":
-            _written(write_json({"montecarlo": mc.name, "run": stats, "columns": columns, "rows": rows}, out))
-        else:
-            lines = [",".join(columns)] + [",".join("" if r.get(c) is None else str(r.get(c)) for c in columns)
-                                           for r in rows]
-            _written(write_text("\n".join(lines) + "\n", out))
+    if parquet is not None:
+        _written(parquet)
+    elif out is not None and out.suffix.lower() == ".json":
+        _written(write_json({**mc.metadata(), "run": stats, "columns": columns, "rows": rows}, out))
+    elif out is not None:
+        lines = [",".join(columns)] + [",".join("" if r.get(c) is None else str(r.get(c)) for c in columns)
+                                       for r in rows]
+        _written(write_text("\n".join(lines) + "\n", out))
     if plot is not None:
         _written(plots.save(plots.montecarlo(rows, mc.name), plot))
     summary = {}
@@ -689,12 +693,18 @@ def cmd_montecarlo(args):
             summary[c] = {"mean": float(v.mean()), "std": float(v.std(ddof=1)) if v.size > 1 else 0.0,
                           "min": float(v.min()), "p05": float(np.percentile(v, 5)),
                           "p95": float(np.percentile(v, 95)), "max": float(v.max()), "n": int(v.size)}
-    doc = {"status": "done", "montecarlo": mc.name, "seed": mc.seed, "run": stats, "summary": summary}
+    doc = {"status": "done", "montecarlo": mc.name, "kind": mc.kind, "seed": mc.seed, "run": stats,
+           "summary": summary}
     if args.json:
         print(json.dumps(doc, indent=2, default=str))
         return 0
-    print(f"{mc.name}: {stats['trimmed']} of {stats['samples']} samples trimmed in {stats['wall_s']:.2f} s "
-          f"({stats['samples_per_s']:.1f} samples/s)")
+    verb = "trimmed" if mc.kind == "trim" else "converged"
+    print(f"{mc.name}: {stats['succeeded']} of {stats['samples']} samples {verb} in {stats['wall_s']:.2f} s "
+          f"({stats['samples_per_s']:.2f} samples/s)")
+    if mc.kind == "trajectory":
+        nominal = ", ".join(f"{k} {v:.6g}" for k, v in stats["nominal"].items() if k.startswith(("objective",
+                                                                                                   "fuel")))
+        print(f"  nominal ({stats['nominal_s']:.1f} s, intervals {stats['nominal_intervals']}): {nominal}")
     for c, d in summary.items():
         print(f"  {c:28s} mean {d['mean']:12.5g}  std {d['std']:10.3g}  5-95 % [{d['p05']:.5g}, {d['p95']:.5g}]")
     _print_files(out, plot)
@@ -763,6 +773,8 @@ def make_parser(model=None):
                                                       "DASK_SCHEDULER_ADDRESS)")
     sw.add_argument("--chunk", type=int, default=25, help="neighbouring points a task (default 25)")
     sw.add_argument("--resume", action="store_true", help="finish an interrupted Parquet sweep (-o FILE.parquet)")
+    sw.add_argument("--modes-plot", metavar="FILE.png", help="the eigenvalue spread vs Mach of the exact linear "
+                                                          "models over the grid (linearized on the workers)")
     sw.add_argument("--linear-models", metavar="FILE.mat",
                     help="also linearize every trimmed point and write the family: A, B, C, D stacked over the "
                          "grid (nx x nx x N ...) with the grid axes (Grid.mach, Grid.altitude_ft), for MATLAB/Octave")
@@ -824,14 +836,16 @@ def make_parser(model=None):
     _vehicle_args(fi, earth=False)
     fi.set_defaults(func=cmd_fit)
 
-    mc = sub.add_parser("montecarlo", help="Monte Carlo dispersions of a trim and its modes (a TOML file), on Dask "
-                                           "or serially")
+    mc = sub.add_parser("montecarlo", help="Monte Carlo dispersions of a trim and its modes, or of an optimal "
+                                           "trajectory (a TOML file), on Dask or serially")
     mc.add_argument("file", help="Monte Carlo file (TOML); a name in the installed scenarios/ folder also works")
     mc.add_argument("--samples", type=int, default=None, help="override the file's number of samples")
     mc.add_argument("--workers", type=int, default=None, help="Dask LocalCluster worker processes (1: serially; "
                                                               "default one per core)")
     mc.add_argument("--scheduler", default=None, help="a running Dask scheduler, tcp://HOST:8786")
-    mc.add_argument("-o", "--output", help="the samples: .parquet, .csv or .json")
+    mc.add_argument("-o", "--output", help="the samples: .parquet (parts written as they finish), .csv or .json")
+    mc.add_argument("--resume", action="store_true", help="finish an interrupted run of -o FILE.parquet: only the "
+                                                          "samples with no part are run")
     mc.add_argument("--plot", help="histograms and scatter of the dispersions (.png, .pdf, .svg)")
     mc.add_argument("--quiet", action="store_true", help="no progress on stderr")
     mc.add_argument("--json", action="store_true", help="machine-readable summary on stdout")

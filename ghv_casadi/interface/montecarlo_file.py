@@ -4,8 +4,9 @@ and the key) are the problem files'."""
 import json
 
 from ..errors import GHVInputError
-from ..scale.montecarlo import DISTRIBUTIONS, MonteCarlo
+from ..scale.montecarlo import DISTRIBUTIONS, MonteCarlo, trajectory_nominal
 from ..scale.sweep import _model
+from . import problem_file
 from .problem_file import _Reader
 from .scenario_file import resolve  # the shipped Monte Carlo files sit in scenarios/ too
 
@@ -17,21 +18,44 @@ def load(path):
     doc = r.read()
     r.check_keys(doc, {"montecarlo", "condition", "dispersions"}, "")
     mc = r.table(doc.get("montecarlo") or r.fail("montecarlo", "missing"), "montecarlo")
-    r.check_keys(mc, {"name", "description", "vehicle", "options", "samples", "seed"}, "montecarlo")
-    for key in ("name", "vehicle"):
-        if not isinstance(mc.get(key), str):
-            r.fail(f"montecarlo.{key}", "missing (a string)")
+    r.check_keys(mc, {"name", "description", "vehicle", "options", "problem", "samples", "seed"}, "montecarlo")
+    if not isinstance(mc.get("name"), str):
+        r.fail("montecarlo.name", "missing (a string)")
     samples, seed = mc.get("samples"), mc.get("seed", 0)
     if isinstance(samples, bool) or not isinstance(samples, int) or not 1 <= samples <= 1_000_000:
         r.fail("montecarlo.samples", f"an integer in 1..1,000,000 is required, got {samples!r}")
     if isinstance(seed, bool) or not isinstance(seed, int) or seed < 0:
         r.fail("montecarlo.seed", f"a non-negative integer is required, got {seed!r}")
+    common = {"name": mc["name"], "samples": samples, "seed": seed, "description": mc.get("description", ""),
+              "path": str(path)}
+    if "problem" in mc:
+        for key in ("vehicle", "options", "condition"):
+            if key in mc or key in doc:
+                r.fail(f"montecarlo.{key}" if key != "condition" else key,
+                       "not with montecarlo.problem (the problem file names its vehicle and conditions)")
+        if not isinstance(mc["problem"], str):
+            r.fail("montecarlo.problem", "a problem file's path or built-in name (a string) is required")
+        try:
+            problem_path = str(problem_file.resolve(mc["problem"]))
+            problem = problem_file.load_problem(problem_path)
+        except GHVInputError as exc:
+            r.fail("montecarlo.problem", str(exc))
+        models = [ph.model for ph in problem.phases]
+        disp = _dispersions(r, doc, models[0], lambda name: all(name in m.params for m in models))
+        try:
+            trajectory_nominal(problem, disp)
+        except GHVInputError as exc:
+            r.fail(str(exc).split(":")[0], str(exc).split(": ", 1)[1])
+        return MonteCarlo(dispersions=disp, problem=problem_path, loader=problem_file.load_problem, **common)
+    if not isinstance(mc.get("vehicle"), str):
+        r.fail("montecarlo.vehicle", "missing (a string; or montecarlo.problem for a trajectory)")
     options = r.table(mc.get("options", {}), "montecarlo.options")
     try:
         model = _model(mc["vehicle"], json.dumps(options, sort_keys=True))
     except GHVInputError as exc:
         r.fail("montecarlo.vehicle", str(exc))
-    cond = r.table(doc.get("condition") or r.fail("condition", "missing"), "condition")
+    cond = r.table(doc.get("condition") or r.fail("condition", "missing (or montecarlo.problem for a trajectory)"),
+                   "condition")
     r.check_keys(cond, {"mode", "mach", "altitude", "weight"}, "condition")
     for key in ("mach", "altitude", "weight"):
         if key not in cond:
@@ -40,10 +64,16 @@ def load(path):
     alt = r.bound(cond["altitude"], "ft", "condition.altitude")[0]
     weight = r.bound(cond["weight"], "lbf", "condition.weight")[0]
     condition = {"mode": cond.get("mode", "level"), "mach": mach, "altitude_ft": alt, "weight_lbf": weight}
+    disp = _dispersions(r, doc, model, lambda name: name in model.params)
+    return MonteCarlo(dispersions=disp, vehicle=mc["vehicle"], options=options, condition=condition, **common)
+
+
+def _dispersions(r, doc, model, known):
+    """The ``[dispersions]`` table: ``{name: {'distribution': ..., 'sigma' or 'half_width': value}}``."""
     disp = {}
     for name, entry in r.table(doc.get("dispersions") or r.fail("dispersions", "missing"), "dispersions").items():
         key = f"dispersions.{name}"
-        if name != "weight" and name not in model.params:
+        if name != "weight" and not known(name):
             r.fail(key, f"not a parameter of {model.name} ({', '.join(model.params.names)}) nor weight")
         r.check_keys(entry, {"distribution", "sigma", "half_width"}, key)
         dist = entry.get("distribution")
@@ -61,5 +91,4 @@ def load(path):
         disp[name] = {"distribution": dist, width: v}
     if not disp:
         r.fail("dispersions", "no dispersion given")
-    return MonteCarlo(mc["name"], mc["vehicle"], options, samples, seed, condition, disp, mc.get("description", ""),
-                      str(path))
+    return disp

@@ -159,6 +159,49 @@ def eigenvalues_vs_mach(results, lins=None):
     return fig
 
 
+def mode_spread(lins, families=("short period", "phugoid", "height mode", "roll", "Dutch roll", "spiral")):
+    """The spread of each mode family's eigenvalues over a grid of linear models: the largest real
+    part of the family [1/s] against Mach, one line per altitude (coloured), the band between the
+    least and the most stable altitude shaded.  Above zero the mode is unstable."""
+    from collections import defaultdict
+
+    from ..analysis.modes import modes
+    plt = _plt()
+    by = defaultdict(dict)                          # family -> {(altitude, mach): max real part}
+    for lin in lins:
+        op = lin.operating_point
+        key = (round(op["altitude_ft"], 6), op["mach"])
+        for md in modes(lin):
+            fam = next((f for f in families if md.name.startswith(f)), None)
+            if fam is not None:
+                by[fam][key] = max(by[fam].get(key, -np.inf), md.eigenvalue.real)
+    alts = sorted({round(lin.operating_point["altitude_ft"], 6) for lin in lins})
+    cmap = plt.get_cmap("viridis")
+    fig, axes = plt.subplots(2, 3, figsize=(13, 6.4), layout="constrained", squeeze=False)
+    for ax, fam in zip(axes.ravel(), families):
+        pts = by.get(fam, {})
+        machs = sorted({m for (_, m) in pts})
+        if machs:
+            lo = [min(v for (a, m), v in pts.items() if m == mach) for mach in machs]
+            hi = [max(v for (a, m), v in pts.items() if m == mach) for mach in machs]
+            ax.fill_between(machs, lo, hi, color="0.85", lw=0)
+        for i, alt in enumerate(alts):
+            line = sorted((m, v) for (a, m), v in pts.items() if a == alt)
+            if line:
+                ax.plot(*zip(*line), lw=0.9, color=cmap(i / max(1, len(alts) - 1)))
+        ax.axhline(0, color="k", lw=0.8)
+        ax.set_title(fam, fontsize=10)
+        ax.set_xlabel("Mach")
+        ax.set_ylabel("largest real part [1/s]")
+        ax.grid(alpha=0.3)
+    if alts:
+        fig.colorbar(plt.cm.ScalarMappable(norm=plt.Normalize(alts[0] / 1e3, alts[-1] / 1e3), cmap=cmap),
+                     ax=axes, label="altitude [1000 ft]")
+    fig.suptitle(f"eigenvalue spread of {len(lins):,} trimmed linear models (grey: range over the altitudes)",
+                 fontsize=10)
+    return fig
+
+
 def envelope_lines(ax, corridor_psf=(), mass_flux_lbm_ft2_s=(1.0, 10.0, 100.0), mach_max=14.0,
                    altitude_max_ft=160000.0):
     """Draw on ``ax`` (altitude [1000 ft] vs Mach) the lines of constant dynamic pressure (the corridor,
@@ -555,33 +598,49 @@ def coverage(rows):
 
 
 def montecarlo(rows, title=""):
-    """Histograms of a Monte Carlo's trim (alpha, the first surface, the throttle) and of its least
-    damped short-period eigenvalue, and alpha against each drawn value."""
+    """Histograms of a Monte Carlo's results and the main one against each drawn value.
+
+    A trim study: alpha, the first surface that varies, the throttle and the least damped
+    short-period and Dutch-roll eigenvalues; alpha is plotted against the draws.  A trajectory study:
+    the objective, the fuel, the final time and the peaks of the path constraints; the objective is
+    plotted against the draws.
+    """
     plt = _plt()
-    ok = [r for r in rows if r.get("status") == "trimmed"]
+    trims = any("alpha_deg" in r for r in rows)       # a trim study (a trajectory row has no alpha)
+    good = "trimmed" if trims else "converged"
+    ok = [r for r in rows if r.get("status") == good]
     drawn = sorted(k for k in (rows[0] if rows else {}) if k.startswith("drawn_"))
+
     def spread(k):
         v = [r[k] for r in ok if isinstance(r.get(k), (int, float))]
         return len(v) > 1 and max(v) > min(v)
 
     keys = list(ok[0]) if ok else []
-    surface = [k for k in keys if k.endswith("_deg") and k != "alpha_deg" and not k.startswith("drawn_") and spread(k)]
-    outs = [k for k in ["alpha_deg", *surface[:1], *[k for k in keys if "throttle" in k][:1],
-                        "short_period_max_real_1_s", "dutch_roll_max_real_1_s"] if k in keys and spread(k)][:4]
+    if trims:
+        surface = [k for k in keys if k.endswith("_deg") and k != "alpha_deg" and not k.startswith("drawn_")
+                   and spread(k)]
+        outs = ["alpha_deg", *surface[:1], *[k for k in keys if "throttle" in k][:1], "short_period_max_real_1_s",
+                "dutch_roll_max_real_1_s"]
+        main = "alpha_deg"
+    else:
+        objective = [k for k in keys if k.startswith("objective_")]
+        outs = [*objective, "fuel_used_lbf", "final_time_s", *[k for k in keys if k.startswith("peak_")]]
+        main = objective[0] if objective else "final_time_s"
+    outs = [k for k in outs if k in keys and spread(k)][:4]
     n = len(outs) + len(drawn)
     cols = 4
-    fig, axes = plt.subplots(-(-n // cols), cols, figsize=(14, 2.9 * -(-n // cols)), squeeze=False)
+    fig, axes = plt.subplots(max(1, -(-n // cols)), cols, figsize=(14, 2.9 * max(1, -(-n // cols))), squeeze=False)
     axes = axes.ravel()
     for ax, k in zip(axes, outs):
         ax.hist([r[k] for r in ok if r[k] is not None], bins=30)
         ax.set_xlabel(k)
         ax.set_ylabel("samples")
     for ax, k in zip(axes[len(outs):], drawn):
-        ax.plot([r[k] for r in ok], [r["alpha_deg"] for r in ok], ".", ms=3)
+        ax.plot([r[k] for r in ok], [r.get(main) for r in ok], ".", ms=3)
         ax.set_xlabel(k)
-        ax.set_ylabel("alpha_deg")
+        ax.set_ylabel(main)
     for ax in axes[n:]:
         ax.set_visible(False)
-    fig.suptitle(f"{title}: {len(ok)} of {len(rows)} samples trimmed", fontsize=10)
+    fig.suptitle(f"{title}: {len(ok)} of {len(rows)} samples {good}", fontsize=10)
     fig.tight_layout()
     return fig

@@ -124,7 +124,7 @@ class Solution:
                 "final_state": with_units(self.phases[-1].model.states, self.final_state()),
                 "iterations": self.iterations, "nodes": self.nodes,
                 "solve_wall_s": self.solve_wall_s, "build_wall_s": self.build_wall_s,
-                "max_violation": self.max_violation, **self._fuel(),
+                "max_violation": self.max_violation, **self.fuel_used(),
                 "phases": [self._phase_summary(ps) for ps in self.phases]}
 
     @staticmethod
@@ -135,7 +135,7 @@ class Solution:
                 **{f"{k}_end": v[1] for k, v in ends.items()},
                 "final_state": with_units(ps.model.states, ps.final_state())}
 
-    def _fuel(self):
+    def fuel_used(self):
         """``{'fuel_used_lbf': ...}`` where the model carries weight as a state (else empty)."""
         first, last = self.phases[0], self.phases[-1]
         if "weight" not in first.model.states or "weight" not in last.model.states:

@@ -1,7 +1,7 @@
-"""Monte Carlo dispersions of a trim and its modes, on Dask or serially.
+"""Monte Carlo dispersions of a trim and its modes, or of an optimal trajectory, on Dask or serially.
 
 A Monte Carlo file (TOML, the conventions of the problem and scenario files: every dimensioned value
-with its unit, unknown keys refused, errors naming file and key)::
+with its unit, unknown keys refused, errors naming file and key) studies either a trim::
 
     [montecarlo]
     name = "montecarlo_m6_trim"
@@ -18,34 +18,55 @@ with its unit, unknown keys refused, errors naming file and key)::
 
     [dispersions]                        # about the nominal: a model parameter, or the weight
     CL_scale = { distribution = "normal", sigma = 0.05 }          # factor on the total C_L
+    CD_scale_hypersonic = { distribution = "normal", sigma = 0.1 } # on C_D where the hypersonic fits act
     Cm_offset = { distribution = "uniform", half_width = 0.002 }  # added to C_m
     density_scale = { distribution = "normal", sigma = 0.05 }
     xcg_offset = { distribution = "normal", sigma = { value = 0.5, unit = "ft" } }
     weight = { distribution = "normal", sigma = { value = 5000, unit = "lbf" } }
 
-The names are the model's parameters (the GHV's: ``xcg_offset`` and the dispersion factors
-``CL_scale`` ... ``Cn_scale``, ``Cm_offset``, ``density_scale``, ``inertia_scale``), or ``weight``.
-A ``normal`` dispersion is N(nominal, sigma^2), a ``uniform`` one U(nominal - half_width, nominal +
-half_width).  The coefficient factors act on the totals, in every Mach regime alike.
+or an optimal trajectory: ``problem = "reentry.toml"`` (a problem file) in ``[montecarlo]`` instead
+of ``vehicle``, ``options`` and ``[condition]``.
+
+The names are the model's parameters (the GHV's: ``xcg_offset``; the factors ``CL_scale`` ...
+``Cn_scale`` on the totals in every Mach regime and ``CL_scale_subsonic`` ... ``Cn_scale_hypersonic``
+in one regime, blended with the database's regime weights; ``Cm_offset``, ``density_scale``,
+``inertia_scale``), or ``weight``.  A ``normal`` dispersion is N(nominal, sigma^2), a ``uniform``
+one U(nominal - half_width, nominal + half_width).  The nominal of a trajectory's parameter is its
+first phase's value (the drawn shift is applied to every phase); its weight is the first phase's
+fixed initial weight.
 
 Sample k draws its values from ``numpy.random.default_rng(SeedSequence(seed).spawn(samples)[k])``,
-in the dispersions' sorted order: a sample's values depend on the seed and its index only.  Each
-sample's trim is warm-started from the nominal trim (which every worker solves the same way), so
-the results do not depend on the worker count or the order of completion.  Outputs per sample: the
-drawn values, the trim's status, alpha, the surfaces and the throttle, and the least-damped
-eigenvalue of the short period, the phugoid and the Dutch roll (``*_max_real_1_s``), with the
-phugoid's frequency and damping.
+in the dispersions' sorted order: a sample's values depend on the seed and its index only.
+
+* **Trim**: each sample's trim is warm-started from the nominal trim (which every worker solves the
+  same way).  Outputs: the drawn values, the trim's status, alpha, the surfaces and the throttle,
+  the least-damped eigenvalue of the short period, the phugoid and the Dutch roll
+  (``*_max_real_1_s``), with the phugoid's frequency and damping.
+* **Trajectory**: the nominal problem is solved once, with its mesh refinement
+  (:func:`ghv_casadi.optimal_control.driver.run`), by the caller; every sample is then solved on the
+  nominal's final mesh, warm-started from the nominal solution (IPOPT's primal start).  Outputs: the
+  drawn values, the status, iterations and solve time, the objective, the final time, the fuel used
+  (models with a weight state), the final states, the peak of every output with an upper path
+  bound (not the equalities) and the largest mesh-interval error of the sample's solution (it says
+  whether the nominal mesh still resolves the dispersed trajectory).
+
+A result never depends on the worker count or the order of completion (tested bit for bit).
 """
 import json
+import sys
 import time
+from dataclasses import replace
 
 import numpy as np
 
+from ..errors import GHVInputError
+from .results import Parts, Progress
 from .runner import run_tasks
 
 DISTRIBUTIONS = ("normal", "uniform")
 MODE_FAMILIES = {"short_period": "short period", "phugoid": "phugoid", "dutch_roll": "Dutch roll"}
 _NOMINAL = {}
+_PROBLEMS = {}
 
 
 def draw(dispersions, nominal, samples, seed):
@@ -65,6 +86,7 @@ def draw(dispersions, nominal, samples, seed):
     return out
 
 
+# ------------------------------------------------------------------------------------------ trims
 def _nominal_trim(task):
     from ..analysis.trim import make_spec, solve_trim
     from .sweep import _model
@@ -77,8 +99,8 @@ def _nominal_trim(task):
     return _NOMINAL[key]
 
 
-def _samples_task(task):
-    """Worker side: the samples of one task -> (task index, rows)."""
+def _trim_samples(task):
+    """Worker side: the trims of one task's samples -> (task index, rows)."""
     from ..analysis.linearize import linearize
     from ..analysis.modes import modes
     from ..analysis.trim import control_key, make_spec, solve_trim
@@ -111,39 +133,198 @@ def _samples_task(task):
     return task["index"], rows
 
 
-def run_montecarlo(mc, workers=None, scheduler=None, per_task=10, progress=True):
-    """Run a :class:`MonteCarlo` -> (rows in sample order, stats)."""
-    from .sweep import _model
-    model = _model(mc.vehicle, json.dumps(mc.options, sort_keys=True))
-    nominal = {n: (mc.condition["weight_lbf"] if n == "weight" else float(model.default_params[model.params.index(n)]))
-               for n in mc.dispersions}
+# ------------------------------------------------------------------------------------------ trajectories
+def trajectory_nominal(problem, names):
+    """The nominal value of each dispersed name in a problem: the first phase's parameter, or its
+    fixed initial weight [lbf]; raises :class:`GHVInputError` naming what does not fit."""
+    first = problem.phases[0]
+    out = {}
+    for name in names:
+        if name == "weight":
+            lo, hi = first.initial.get("weight", (None, None))
+            if lo is None or lo != hi:
+                raise GHVInputError("dispersions.weight: the problem's first phase has no fixed initial weight")
+            out[name] = float(lo)
+            continue
+        for ph in problem.phases:
+            if name not in ph.model.params:
+                raise GHVInputError(f"dispersions.{name}: not a parameter of phase {ph.name!r}'s model "
+                                    f"{ph.model.name} ({', '.join(ph.model.params.names)}) nor weight")
+        out[name] = float(first.params[first.model.params.index(name)])
+    return out
+
+
+def perturbed_problem(problem, nominal, values):
+    """``problem`` with each drawn value's shift from the nominal applied to every phase's
+    parameter (and the first phase's initial weight)."""
+    phases = []
+    for i, ph in enumerate(problem.phases):
+        params = np.array(ph.params, dtype=float)
+        initial = dict(ph.initial)
+        for name, v in values.items():
+            shift = v - nominal[name]
+            if name == "weight":
+                if i == 0:
+                    lo, hi = initial["weight"]
+                    initial["weight"] = (lo + shift, hi + shift)
+            else:
+                params[ph.model.params.index(name)] += shift
+        phases.append(replace(ph, params=params, initial=initial))
+    return replace(problem, phases=phases)
+
+
+def trajectory_row(solution):
+    """The trajectory outputs of a sample (see the module docstring), units in the names."""
+    from ..core.signals import edge_name
+    from ..optimal_control.mesh import interval_errors
+    from ..optimal_control.solution import with_units
+    o = solution.problem.objective
+    last = solution.phases[-1]
+    if o.kind == "final":
+        m = solution.phases[o.phase].model
+        sig = m.states[o.name]
+        key = f"objective_{edge_name(sig)}"
+        value = float(np.degrees(solution.objective) if sig.unit == "rad" else solution.objective)
+    elif o.kind == "final_time":
+        key, value = "objective_final_time_s", solution.objective
+    else:
+        key, value = f"objective_integral_{o.name}", solution.objective
+    row = {key: value, "final_time_s": solution.final_time_s, **solution.fuel_used(),
+           **{f"final_{k}": v for k, v in with_units(last.model.states, solution.final_state()).items()}}
+    peaks = {}
+    for ps in solution.phases:
+        names = [n for n, (lo, hi) in ps.phase.path.items() if np.isfinite(hi) and lo < hi]     # not equalities
+        if names:
+            y = ps.dense(4)[3]
+            for n in names:
+                v = float(np.max(y[ps.model.outputs.index(n)]))
+                peaks[n] = max(peaks.get(n, -np.inf), v)
+    for n, v in peaks.items():
+        sig = solution.phases[-1].model.outputs[n]
+        row[f"peak_{edge_name(sig)}"] = float(np.degrees(v)) if sig.unit == "rad" else v
+    row["max_interval_error"] = max(float(interval_errors(ps).max()) for ps in solution.phases)
+    return row
+
+
+def _problem(task):
+    """The nominal problem on its final mesh, loaded once per worker."""
+    key = (task["problem"], json.dumps(task["meshes"]))
+    if key not in _PROBLEMS:
+        prob = task["loader"](task["problem"])
+        phases = [replace(ph, mesh=np.asarray(mesh, float), intervals=len(mesh) - 1)
+                  for ph, mesh in zip(prob.phases, task["meshes"])]
+        _PROBLEMS[key] = replace(prob, phases=phases)
+    return _PROBLEMS[key]
+
+
+def _trajectory_samples(task):
+    """Worker side: the optimal trajectories of one task's samples -> (task index, rows)."""
+    from ..optimal_control.nlp import CollocationNLP, OCPError
+    problem = _problem(task)
+    rows = []
+    for k, vals in task["samples"]:
+        prob = perturbed_problem(problem, task["nominal"], vals)
+        t0 = time.perf_counter()
+        row = {"sample": k, **{f"drawn_{n}": v for n, v in vals.items()}}
+        try:
+            sol = CollocationNLP(prob).solve(np.asarray(task["w0"]), max_iter=task["max_iter"])
+        except OCPError as exc:
+            row.update(status="failed", solver_status=exc.report["status"], iterations=exc.report["iterations"],
+                       solve_s=time.perf_counter() - t0)
+        else:
+            row.update(status="converged", solver_status=sol.status, iterations=sol.iterations,
+                       solve_s=time.perf_counter() - t0, **trajectory_row(sol))
+        rows.append(row)
+    return task["index"], rows
+
+
+# ------------------------------------------------------------------------------------------ the run
+def run_montecarlo(mc, workers=None, scheduler=None, per_task=None, progress=True, out=None, resume=False,
+                   nominal_solution=None, max_iter=500):
+    """Run a :class:`MonteCarlo` -> (rows in sample order, stats).
+
+    ``per_task`` samples go to a task (default 10 trims, 1 trajectory).  ``out``: a Parquet file, its
+    parts written as tasks finish (:class:`.results.Parts`); ``resume``: run only the tasks with no
+    part.  Trajectories: ``nominal_solution`` (a :class:`~ghv_casadi.optimal_control.driver.RunResult`)
+    skips the nominal solve; ``max_iter`` bounds each sample's IPOPT iterations.
+    ``stats``: samples, tasks, run_tasks, wall_s, samples_per_s, succeeded (and for trajectories
+    nominal_s, the nominal's objective and mesh).
+    """
+    trajectory = mc.kind == "trajectory"
+    per_task = per_task or (1 if trajectory else 10)
+    stats = {}
+    if trajectory:
+        from ..optimal_control.driver import run
+        problem = mc.loader(mc.problem)
+        nominal = trajectory_nominal(problem, mc.dispersions)
+        t0 = time.perf_counter()
+        if nominal_solution is None:
+            if progress:
+                print(f"  nominal: solving {mc.problem} with its mesh refinement", file=sys.stderr)
+            nominal_solution = run(problem)
+        sol = nominal_solution.solution
+        stats.update(nominal_s=time.perf_counter() - t0, nominal=trajectory_row(sol),
+                     nominal_intervals=[ph.intervals for ph in sol.problem.phases])
+        base = {"problem": mc.problem, "loader": mc.loader, "nominal": nominal, "w0": np.asarray(sol.w),
+                "max_iter": max_iter,
+                "meshes": [np.asarray(ps.transcription.mesh, float).tolist() for ps in sol.phases]}
+        fn = _trajectory_samples
+    else:
+        from .sweep import _model
+        model = _model(mc.vehicle, json.dumps(mc.options, sort_keys=True))
+        nominal = {n: (mc.condition["weight_lbf"] if n == "weight" else
+                       float(model.default_params[model.params.index(n)])) for n in mc.dispersions}
+        base = {"vehicle": mc.vehicle, "options": json.dumps(mc.options, sort_keys=True), "condition": mc.condition}
+        fn = _trim_samples
     drawn = draw(mc.dispersions, nominal, mc.samples, mc.seed)
-    base = {"vehicle": mc.vehicle, "options": json.dumps(mc.options, sort_keys=True), "condition": mc.condition}
+    parts = Parts(out, resume)
     tasks = []
     for i, k0 in enumerate(range(0, mc.samples, per_task)):
-        tasks.append((i, {**base, "index": i, "samples": [(k, drawn[k]) for k in range(k0, min(k0 + per_task,
-                                                                                                    mc.samples))]}))
+        if i not in parts.done:
+            ks = range(k0, min(k0 + per_task, mc.samples))
+            tasks.append((i, {**base, "index": i, "samples": [(k, drawn[k]) for k in ks]}))
     t0 = time.perf_counter()
-    got, n = {}, 0
-    import sys
-    for _, (i, rows) in run_tasks(_samples_task, tasks, workers, scheduler):
-        got[i] = rows
-        n += len(rows)
-        if progress:
-            dt = time.perf_counter() - t0
-            print(f"\r  {n}/{mc.samples} samples, {n / dt:,.1f}/s", end="", file=sys.stderr, flush=True)
-    if progress:
-        print(file=sys.stderr)
-    rows = [r for i in sorted(got) for r in got[i]]
+    bar = Progress(mc.samples, "samples", already=len(parts.rows()), enabled=progress)
+    for _, (i, rows) in run_tasks(fn, tasks, workers, scheduler):
+        parts.write(i, rows, list(dict.fromkeys(k for r in rows for k in r)))
+        bar.add(len(rows))
+    bar.close()
+    rows = parts.rows()
     wall = time.perf_counter() - t0
-    return rows, {"samples": mc.samples, "tasks": len(tasks), "wall_s": wall, "samples_per_s": mc.samples / wall,
-                  "trimmed": sum(r["status"] == "trimmed" for r in rows)}
+    ran = sum(len(t["samples"]) for _, t in tasks)
+    ok = "converged" if trajectory else "trimmed"
+    stats.update(samples=mc.samples, tasks=-(-mc.samples // per_task), run_tasks=len(tasks), wall_s=wall,
+                 samples_per_s=ran / wall if wall > 0 else 0.0, succeeded=sum(r["status"] == ok for r in rows))
+    parts.finish(mc.metadata())
+    return rows, stats
 
 
 class MonteCarlo:
-    """A Monte Carlo study read from a file (:func:`load`)."""
+    """A Monte Carlo study (read from a file by :func:`ghv_casadi.interface.montecarlo_file.load`).
 
-    def __init__(self, name, vehicle, options, samples, seed, condition, dispersions, description="", path=""):
-        self.name, self.vehicle, self.options = name, vehicle, dict(options)
+    ``kind`` is ``'trim'`` (``vehicle``, ``options``, ``condition``) or ``'trajectory'`` (``problem``:
+    a problem file's path, and ``loader``: the function that reads it, which every worker calls).
+    """
+
+    def __init__(self, name, samples, seed, dispersions, vehicle=None, options=None, condition=None,
+                 problem=None, loader=None, description="", path=""):
+        if (condition is None) == (problem is None):
+            raise GHVInputError("montecarlo: give a trim condition or a trajectory problem")
+        self.name, self.vehicle, self.options = name, vehicle, dict(options or {})
         self.samples, self.seed, self.condition = samples, seed, condition
+        self.problem, self.loader = problem, loader
         self.dispersions, self.description, self.path = dispersions, description, path
+
+    @property
+    def kind(self):
+        return "trim" if self.condition is not None else "trajectory"
+
+    def metadata(self):
+        """What a result file records of the study."""
+        out = {"montecarlo": self.name, "kind": self.kind, "file": self.path, "seed": self.seed,
+               "samples": self.samples, "dispersions": self.dispersions, "units": "in the column names"}
+        if self.kind == "trim":
+            out.update(condition=self.condition, vehicle=self.vehicle, vehicle_options=self.options)
+        else:
+            out.update(problem=self.problem)
+        return out

@@ -7,18 +7,17 @@ on a model built once per worker process (:func:`_model`, cached by vehicle and 
 every chunk starts cold, a result depends only on its chunk: the same with 1, 2 or 3 workers and in
 any order of completion (tested bit for bit).
 
-Results: each finished chunk is written at once as ``OUT.parts/chunk_NNNNN.parquet``; at the end the
-parts are joined, in grid order, into ``OUT.parquet`` (written atomically) and removed.  With
-``resume`` the chunks whose parts exist are not run again.  The table's metadata (``ghv_casadi``)
+Results (:class:`.results.Parts`): each finished chunk is written at once as
+``OUT.parquet.parts/part_NNNNN.parquet``; at the end the parts are joined, in grid order, into
+``OUT.parquet`` (written atomically) and removed.  With ``resume`` the chunks whose parts exist are
+not run again.  The table's metadata (``ghv_casadi``)
 holds the grid axes, the units of the columns (in their names) and every modelling option.
 """
 import json
-import os
-import sys
 import time
-from pathlib import Path
 
 from ..errors import GHVInputError
+from .results import Parts, Progress
 from .runner import run_tasks
 
 _MODELS = {}
@@ -76,82 +75,26 @@ def distributed_sweep(vehicle, options, machs, altitudes_ft=None, qbars_psf=None
     machs = [float(m) for m in machs]
     opts_json = json.dumps(options or {}, sort_keys=True)
     all_chunks = chunks(machs, lines, chunk_size)
-    parts = Path(f"{out}.parts") if out is not None else None
-    done = {}
-    if parts is not None:
-        if parts.exists() and not resume:
-            raise GHVInputError(f"-o/--output: {parts} holds the parts of an unfinished run; --resume it or remove it")
-        parts.mkdir(exist_ok=True)
-        if resume:
-            for p in sorted(parts.glob("chunk_*.parquet")):
-                done[int(p.stem.split("_")[1])] = _read_part(p)
+    parts = Parts(out, resume)
     tasks = [(i, {"index": i, "vehicle": vehicle, "options": opts_json, "machs": ms, "line": line, "kind": kind,
                   "mode": mode, "spec": spec_options or {}, "linearize": bool(linearize)})
-             for i, ms, line in all_chunks if i not in done]
+             for i, ms, line in all_chunks if i not in parts.done]
     total = sum(len(ms) for _, ms, _ in all_chunks)
     t0 = time.perf_counter()
-    resumed = finished_points = sum(len(r) for r, _ in done.values())
-    columns = next((c for _, c in done.values()), None)
+    bar = Progress(total, "trims", already=len(parts.rows()), enabled=progress)
     lin_parts = {}
     for key, (i, rows, cols, lins) in run_tasks(_trim_chunk, tasks, workers, scheduler):
-        columns = cols
-        done[i] = (rows, cols)
+        parts.write(i, rows, cols)
         lin_parts[i] = lins
-        if parts is not None:
-            _write_part(parts / f"chunk_{i:05d}.parquet", rows, cols)
-        finished_points += len(rows)
-        if progress:
-            dt = time.perf_counter() - t0
-            rate = (finished_points - resumed) / dt if dt > 0 else 0.0     # this run's trims only
-            eta = (total - finished_points) / rate if rate > 0 else float("nan")
-            print(f"\r  {finished_points:,}/{total:,} trims, {rate:,.0f}/s, ETA {eta:,.0f} s", end="",
-                  file=sys.stderr, flush=True)
-    if progress:
-        print(file=sys.stderr)
-    rows = [r for i in sorted(done) for r in done[i][0]]
+        bar.add(len(rows))
+    bar.close()
+    rows, columns = parts.rows(), parts.columns()
     wall = time.perf_counter() - t0
     stats = {"chunks": len(all_chunks), "run_chunks": len(tasks), "points": len(rows), "wall_s": wall,
              "trims_per_s": len(tasks) and sum(len(t[1]["machs"]) for t in tasks) / max(wall, 1e-9)}
     if linearize:
         stats["linear_models"] = [m for i in sorted(lin_parts) for m in lin_parts[i]]
-    if out is not None:
-        meta = {"grid": {"mach": machs, ("altitude_ft" if kind == "grid" else "dynamic_pressure_psf"): lines},
-                "kind": kind, "mode": mode, "vehicle": vehicle, "vehicle_options": options or {},
-                "model_info": _model(vehicle, opts_json).info, "units": "in the column names"}
-        write_parquet(rows, columns, out, meta)
-        for p in parts.glob("chunk_*.parquet"):
-            p.unlink()
-        parts.rmdir()
+    parts.finish({"grid": {"mach": machs, ("altitude_ft" if kind == "grid" else "dynamic_pressure_psf"): lines},
+                  "kind": kind, "mode": mode, "vehicle": vehicle, "vehicle_options": options or {},
+                  "model_info": _model(vehicle, opts_json).info, "units": "in the column names"})
     return columns, rows, stats
-
-
-def _table(rows, columns, meta=None):
-    import pyarrow as pa
-    data = {c: [r.get(c) for r in rows] for c in columns}
-    table = pa.table(data)
-    if meta is not None:
-        table = table.replace_schema_metadata({"ghv_casadi": json.dumps(meta, default=str)})
-    return table
-
-
-def _write_part(path, rows, columns):
-    import pyarrow.parquet as pq
-    tmp = path.with_suffix(f".{os.getpid()}.tmp")
-    pq.write_table(_table(rows, columns), tmp)
-    os.replace(tmp, path)
-
-
-def _read_part(path):
-    import pyarrow.parquet as pq
-    t = pq.read_table(path)
-    return t.to_pylist(), t.column_names
-
-
-def write_parquet(rows, columns, path, meta):
-    """Rows as a Parquet table (atomically) with ``meta`` as JSON in the schema metadata."""
-    import pyarrow.parquet as pq
-    path = Path(path)
-    tmp = path.with_suffix(f".{os.getpid()}.tmp")
-    pq.write_table(_table(rows, columns, meta), tmp)
-    os.replace(tmp, path)
-    return path

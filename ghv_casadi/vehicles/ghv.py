@@ -44,7 +44,9 @@ from ..physics.aero.canard import DEFLECTION_RANGE_DEG as CANARD_RANGE_DEG
 from ..physics.aero.canard import Canard
 from ..physics.aero.keshmiri import (
     ALPHA_RANGE_DEG,
+    COEFFICIENTS,
     MACH_RANGE,
+    REGIMES,
     AeroOptions,
     KeshmiriAero,
 )
@@ -96,16 +98,26 @@ _WEIGHT = _S("weight", "lbf", 1e5, *WEIGHT_RANGE_LBF,
              typical=1e3)
 _THRUST = _S("thrust_state", "lbf", 1e5, 0.0, INF, "engine thrust (state of the first-order engine lag)", "engine",
              typical=1e4)
-#: dispersion parameters (Monte Carlo, sensitivity): the six coefficients scaled, C_m offset, the air
-#: density and the inertia scaled; nominal 1 (0 for the offset), so the nominal model is unchanged
-DISPERSIONS = {"CL_scale": 1.0, "CD_scale": 1.0, "CY_scale": 1.0, "Cl_scale": 1.0, "Cm_scale": 1.0, "Cn_scale": 1.0,
+#: dispersion parameters (Monte Carlo, sensitivity), nominal 1 (0 for the offset) so the nominal model
+#: is unchanged: the six coefficients scaled in every Mach regime (``CL_scale``) and in one regime
+#: (``CL_scale_hypersonic``: the regime factors are blended with the database's own regime weights,
+#: so a factor acts where its regime's fits do), a C_m offset, the air density and the inertia scaled
+DISPERSIONS = {**{f"{c}_scale": 1.0 for c in COEFFICIENTS},
+               **{f"{c}_scale_{r}": 1.0 for c in COEFFICIENTS for r in REGIMES},
                "Cm_offset": 0.0, "density_scale": 1.0, "inertia_scale": 1.0}
+
+
+def _dispersion_signal(n):
+    if n == "Cm_offset":
+        return _S(n, "-", 1.0, -1.0, 1.0, "additive C_m offset (dispersions; 0 nominal)")
+    what, _, regime = n.partition("_scale")
+    where = f" in the {regime[1:]} regime (blended with the regime weights)" if regime else ""
+    subject = f"total {what}" if what[0] == "C" else what
+    return _S(n, "-", 1.0, 0.0, 10.0, f"factor on the {subject}{where} (dispersions; 1 nominal)")
+
+
 _PARAMS = [_S("xcg_offset", "ft", 1.0, -10.0, 10.0, "c.g. shift aft of the TM Fig. 33 schedule")] + [
-    _S(n, "-", 1.0, 0.0 if n.endswith("scale") else -1.0, 10.0 if n.endswith("scale") else 1.0,
-       (f"factor on the total {n.split('_')[0]} (dispersions; 1 nominal)" if n.endswith("_scale") and n[0] == "C"
-        else "additive C_m offset (dispersions; 0 nominal)" if n == "Cm_offset"
-        else f"factor on the {n.split('_')[0]} (dispersions; 1 nominal)"))
-    for n in DISPERSIONS]
+    _dispersion_signal(n) for n in DISPERSIONS]
 _PARAM_DEFAULTS = [0.0] + list(DISPERSIONS.values())
 _OUT_AIR = [
     _S("mach", "-", 10.0, 0, INF, "Mach number"),
@@ -208,7 +220,9 @@ class GHVComponents:
         canard = self.canard.symbolic(mach, alpha, controls["canard"])
         for c, inc in canard.items():
             coef[c] = coef[c] + inc
-        coef = {c: v * disp[f"{c}_scale"] for c, v in coef.items()}
+        weights = self.aero.regime_weights(mach)
+        coef = {c: v * disp[f"{c}_scale"] * sum(w * disp[f"{c}_scale_{r}"] for w, r in zip(weights, REGIMES))
+                for c, v in coef.items()}
         coef["Cm"] = coef["Cm"] + disp["Cm_offset"]
         lift, drag, side = qbar * S * coef["CL"], qbar * S * coef["CD"], qbar * S * coef["CY"]
         X = -drag * ca.cos(alpha) + lift * ca.sin(alpha)

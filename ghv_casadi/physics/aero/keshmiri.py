@@ -158,6 +158,12 @@ class AeroModel:
         self._function = None
         return doc
 
+    def regime_weights(self, mach):
+        """The Mach-regime blend weights (subsonic, supersonic, hypersonic); they sum to one."""
+        s1 = smootherstep(mach, *self.options.blend_sub_super)
+        s2 = smootherstep(mach, *self.options.blend_super_hyper)
+        return (1.0 - s1, s1 * (1.0 - s2), s2)
+
     @property
     def function(self):
         """The ``casadi.Function`` of the six coefficients (built on first use)."""
@@ -266,12 +272,6 @@ class KeshmiriAero(AeroModel):
         return fits
 
     # ------------------------------------------------------------ evaluation
-    def regime_weights(self, mach):
-        """Blend weights (subsonic, supersonic, hypersonic); they sum to one."""
-        s1 = smootherstep(mach, *self.options.blend_sub_super)
-        s2 = smootherstep(mach, *self.options.blend_super_hyper)
-        return (1.0 - s1, s1 * (1.0 - s2), s2)
-
     def regime_parts(self, regime, mach, alpha_deg, deltas_deg):
         """Each part of each coefficient of one regime (fit arguments as given, deg)."""
         fit = self.fits[regime]

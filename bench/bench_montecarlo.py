@@ -1,0 +1,87 @@
+"""Benchmark of the trajectory Monte Carlo on Dask (issue 13): ``ocp/reentry.toml`` under the
+dispersions of ``scenarios/montecarlo_reentry.toml``.
+
+Usage: ``python bench/bench_montecarlo.py [--out bench/results] [--samples 200]``.  Writes
+``montecarlo.json`` and ``montecarlo.png``.  The nominal problem is solved once (with its mesh
+refinement; its time is reported apart), then every sample is re-optimised on the nominal's final
+mesh from the nominal solution: serially in this process, then on a 2-worker ``LocalCluster``
+(started by the run: its start-up and each worker's problem build are in the figure).  The two runs
+must agree bit for bit.  Per-sample cost: the solve time of each sample (median, mean, 95th
+percentile) and the wall time over the samples.
+"""
+import argparse
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+from _common import write_results  # noqa: E402
+
+
+def main():
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--out", default=str(Path(__file__).resolve().parent / "results"))
+    ap.add_argument("--samples", type=int, default=200)
+    args = ap.parse_args()
+    from ghv_casadi.interface import montecarlo_file
+    from ghv_casadi.optimal_control.driver import run
+    from ghv_casadi.scale.montecarlo import run_montecarlo
+    mc = montecarlo_file.load("montecarlo_reentry.toml")
+    mc.samples = args.samples
+    t0 = time.perf_counter()
+    nominal = run(mc.loader(mc.problem))
+    res = {"samples": mc.samples, "nominal_s": time.perf_counter() - t0,
+           "nominal_iterations": nominal.total_iterations,
+           "nominal_downrange_deg": float(np.degrees(nominal.solution.objective))}
+    runs = {}
+    for workers in (1, 2):
+        t0 = time.perf_counter()
+        rows, stats = run_montecarlo(mc, workers=workers, nominal_solution=nominal, progress=True)
+        runs[workers] = rows
+        res[f"workers{workers}_wall_s"] = time.perf_counter() - t0
+        res[f"workers{workers}_s_per_sample"] = res[f"workers{workers}_wall_s"] / mc.samples
+    res["speedup_2_workers"] = res["workers1_wall_s"] / res["workers2_wall_s"]
+    strip = [{k: v for k, v in r.items() if k != "solve_s"} for r in runs[1]]
+    res["bit_identical"] = strip == [{k: v for k, v in r.items() if k != "solve_s"} for r in runs[2]]
+    rows = runs[1]
+    ok = [r for r in rows if r["status"] == "converged"]
+    solve = np.array([r["solve_s"] for r in rows])
+    its = np.array([r["iterations"] for r in rows])
+    dr = np.array([r["objective_longitude_deg"] for r in ok])
+    res.update(converged=len(ok), failed=len(rows) - len(ok),
+               sample_solve_s={"median": float(np.median(solve)), "mean": float(solve.mean()),
+                               "p95": float(np.percentile(solve, 95)), "max": float(solve.max())},
+               sample_iterations={"median": float(np.median(its)), "mean": float(its.mean()),
+                                  "p95": float(np.percentile(its, 95)), "max": int(its.max())},
+               downrange_deg={"mean": float(dr.mean()), "std": float(dr.std(ddof=1)) if dr.size > 1 else 0.0,
+                              "p05": float(np.percentile(dr, 5)), "p95": float(np.percentile(dr, 95))},
+               max_interval_error_p95=float(np.percentile([r["max_interval_error"] for r in ok], 95)))
+    res["_solve_s"] = solve.tolist()
+    write_results(res, args.out, "montecarlo", _plot)
+
+
+def _plot(res, path):
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    from ghv_casadi.interface.plots import save
+    fig, (a, b) = plt.subplots(1, 2, figsize=(10, 3.4))
+    a.bar(["serial", "2 workers"], [res["workers1_wall_s"], res["workers2_wall_s"]])
+    a.set_ylabel("wall time [s]")
+    a.set_title(f"{res['samples']} reentry re-optimisations: {res['speedup_2_workers']:.2f}x on 2 workers",
+                fontsize=10)
+    b.hist(res["_solve_s"], bins=40)
+    b.set_xlabel("solve time of a sample [s]")
+    b.set_ylabel("samples")
+    b.set_yscale("log")
+    b.set_title(f"median {res['sample_solve_s']['median']:.2f} s, p95 {res['sample_solve_s']['p95']:.1f} s",
+                fontsize=10)
+    fig.tight_layout()
+    save(fig, path)
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,67 @@
+"""The GHV's dispersion parameters act as their docstrings say: each factor scales its coefficient
+(in every regime, or in one regime through the database's own Mach blend weights), the offset adds
+to C_m, and the density and inertia factors scale those quantities; the nominal values change nothing."""
+import numpy as np
+import pytest
+
+from ghv_casadi.analysis.initial import flight_state
+from ghv_casadi.units import DEG
+from ghv_casadi.vehicles import ghv
+
+
+@pytest.fixture(scope="module")
+def model():
+    return ghv.build("flat")
+
+
+def outputs(model, mach, overrides):
+    x = flight_state(model, mach, 80000.0, alpha_rad=3 * DEG, weight_lbf=250000.0)
+    u = np.zeros(len(model.controls))
+    u[model.controls.index("right_elevon")] = u[model.controls.index("left_elevon")] = -5 * DEG
+    p = np.array(model.default_params, float)
+    for k, v in overrides.items():
+        p[model.params.index(k)] = v
+    return model.evaluate(x, u, p)["y"]
+
+
+def test_nominal_parameters_are_the_unperturbed_model(model):
+    assert model.params.names[0] == "xcg_offset"
+    assert len(model.params) == 1 + 6 + 18 + 3
+    for name, v in zip(model.params.names, model.default_params):
+        assert v == (0.0 if name in ("xcg_offset", "Cm_offset") else 1.0), name
+
+
+@pytest.mark.parametrize("coef", ["CL", "CD", "Cm", "CY"])
+def test_total_factor_scales_its_coefficient_at_every_mach(model, coef):
+    for mach in (0.6, 2.0, 6.0):
+        y0, y1 = outputs(model, mach, {}), outputs(model, mach, {f"{coef}_scale": 1.2})
+        assert y1[coef] == pytest.approx(1.2 * y0[coef], rel=1e-12, abs=1e-15)
+
+
+def test_regime_factor_acts_only_where_its_regime_does(model):
+    """Mach 6 is pure hypersonic, Mach 2 pure supersonic, Mach 0.6 pure subsonic; at Mach 3.8 the
+    supersonic and hypersonic fits are blended (window 3.6-4.0) and so are their factors."""
+    k = {"CL_scale_hypersonic": 1.3}
+    assert outputs(model, 6.0, k)["CL"] == pytest.approx(1.3 * outputs(model, 6.0, {})["CL"], rel=1e-12)
+    assert outputs(model, 2.0, k)["CL"] == pytest.approx(outputs(model, 2.0, {})["CL"], rel=1e-12)
+    assert outputs(model, 0.6, k)["CL"] == pytest.approx(outputs(model, 0.6, {})["CL"], rel=1e-12)
+    aero = ghv.GHVComponents().aero
+    w_hyp = float(aero.regime_weights(3.8)[2])
+    assert 0.2 < w_hyp < 0.8
+    assert outputs(model, 3.8, k)["CL"] == pytest.approx((1 + 0.3 * w_hyp) * outputs(model, 3.8, {})["CL"], rel=1e-9)
+    # the subsonic factor at Mach 0.6 and the supersonic one at Mach 2 act fully
+    assert outputs(model, 0.6, {"CD_scale_subsonic": 0.8})["CD"] == pytest.approx(0.8 * outputs(model, 0.6, {})["CD"])
+    assert outputs(model, 2.0, {"Cm_scale_supersonic": 1.1})["Cm"] == pytest.approx(1.1 * outputs(model, 2.0, {})["Cm"])
+
+
+def test_offset_density_and_inertia(model):
+    y0 = outputs(model, 6.0, {})
+    assert outputs(model, 6.0, {"Cm_offset": 0.002})["Cm"] == pytest.approx(y0["Cm"] + 0.002, abs=1e-14)
+    yd = outputs(model, 6.0, {"density_scale": 1.1})
+    assert yd["density"] == pytest.approx(1.1 * y0["density"], rel=1e-12)
+    assert yd["dynamic_pressure"] == pytest.approx(1.1 * y0["dynamic_pressure"], rel=1e-12)
+    assert yd["mach"] == pytest.approx(y0["mach"], rel=1e-12)          # the speed of sound is not dispersed
+    yi = outputs(model, 6.0, {"inertia_scale": 0.9})
+    for k in ("Ixx", "Iyy", "Izz"):
+        assert yi[k] == pytest.approx(0.9 * y0[k], rel=1e-12)
+    assert yi["mass"] == pytest.approx(y0["mass"], rel=1e-12)

@@ -1,0 +1,131 @@
+"""Monte Carlo of an optimal trajectory (issue 13): every sample re-optimised from the nominal on the
+nominal's mesh; deterministic across worker counts; the dispersions reach the problem as stated; the
+result moves the way the physics says; resumable; bad files exit 2 naming the key."""
+import json
+
+import numpy as np
+import pytest
+
+from ghv_casadi.interface import montecarlo_file
+from ghv_casadi.interface.cli import main
+from ghv_casadi.interface.problem_file import resolve as resolve_problem
+from ghv_casadi.scale.montecarlo import run_montecarlo
+from ghv_casadi.scale.results import read_parquet, write_parquet
+
+pytest.importorskip("dask.distributed")
+
+
+@pytest.fixture(scope="module")
+def small_problem(tmp_path_factory):
+    """ocp/reentry.toml on 12 + 12 intervals without mesh refinement (2 s a solve)."""
+    text = resolve_problem("reentry.toml").read_text()
+    assert "intervals = 30" in text and "mesh_tolerance" in text
+    path = tmp_path_factory.mktemp("mc") / "reentry_small.toml"
+    path.write_text("\n".join(ln for ln in text.replace("intervals = 30", "intervals = 12").splitlines()
+                              if not ln.startswith("mesh_tolerance")) + "\n")
+    return path
+
+
+def _file(tmp_path, problem, dispersions, samples=3, name="mc.toml"):
+    path = tmp_path / name
+    path.write_text(f'[montecarlo]\nname = "t"\nproblem = "{problem}"\nsamples = {samples}\nseed = 7\n\n'
+                    f"[dispersions]\n{dispersions}\n")
+    return path
+
+
+DISP = ('CL_scale_hypersonic = { distribution = "normal", sigma = 0.05 }\n'
+        'CD_scale = { distribution = "normal", sigma = 0.05 }\n'
+        'weight = { distribution = "normal", sigma = { value = 3000, unit = "lbf" } }\n')
+
+
+def test_trajectory_samples_are_bit_identical_on_1_and_2_workers(tmp_path, small_problem):
+    mc = montecarlo_file.load(_file(tmp_path, small_problem, DISP))
+    assert mc.kind == "trajectory"
+    serial, stats = run_montecarlo(mc, workers=1, progress=False)
+    assert stats["succeeded"] == 3 and stats["tasks"] == 3
+    par, _ = run_montecarlo(mc, workers=2, progress=False)
+    strip = lambda rows: [{k: v for k, v in r.items() if k != "solve_s"} for r in rows]  # noqa: E731
+    assert strip(par) == strip(serial)
+    for r in serial:
+        # the glide is unpowered: the drawn entry weight is carried to the end unchanged
+        assert r["final_weight_lbf"] == pytest.approx(r["drawn_weight"], rel=1e-9)
+        assert r["fuel_used_lbf"] == pytest.approx(0.0, abs=1e-6)
+        assert r["peak_dynamic_pressure_lbf_ft2"] <= 2260 * 1.02 and r["final_altitude_ft"] == pytest.approx(80000)
+        assert "peak_Cm_cg" not in r            # an equality path constraint has no peak
+
+
+def test_a_sample_at_the_nominal_is_the_nominal_optimum(tmp_path, small_problem):
+    """Zero spread: every sample solves the nominal problem from the nominal solution, so it returns
+    the nominal's objective (to IPOPT's tolerance), in fewer iterations than the nominal's cold start
+    (60 here; the primal warm start still restarts the barrier: 18)."""
+    mc = montecarlo_file.load(_file(tmp_path, small_problem, 'CL_scale = { distribution = "normal", sigma = 0 }',
+                                    samples=1))
+    rows, stats = run_montecarlo(mc, workers=1, progress=False)
+    assert rows[0]["status"] == "converged" and rows[0]["iterations"] <= 30
+    assert rows[0]["objective_longitude_deg"] == pytest.approx(stats["nominal"]["objective_longitude_deg"], rel=1e-7)
+
+
+def test_more_lift_glides_farther(tmp_path, small_problem):
+    """Only the lift of the hypersonic and supersonic fits dispersed: a higher lift factor at the same
+    drag is a higher L/D, and a glider with a higher L/D goes farther (Breguet's glide range grows
+    with L/D), so the optimal downrange rises with the drawn factor."""
+    disp = ('CL_scale_hypersonic = { distribution = "uniform", half_width = 0.08 }\n')
+    mc = montecarlo_file.load(_file(tmp_path, small_problem, disp, samples=4))
+    rows, _ = run_montecarlo(mc, workers=1, progress=False)
+    assert all(r["status"] == "converged" for r in rows)
+    order = np.argsort([r["drawn_CL_scale_hypersonic"] for r in rows])
+    ranges = np.array([rows[i]["objective_longitude_deg"] for i in order])
+    assert np.all(np.diff(ranges) > 0), ranges
+
+
+def test_trim_montecarlo_resumes_only_the_missing_tasks(tmp_path):
+    """An interrupted run left tasks 0 and 2 of 4: --resume runs tasks 1 and 3 only, and the joined
+    file equals an uninterrupted run's."""
+    text = montecarlo_file.resolve("montecarlo_m6_trim.toml").read_text().replace("samples = 200", "samples = 8")
+    path = tmp_path / "mc.toml"
+    path.write_text(text)
+    mc = montecarlo_file.load(path)
+    full, _ = run_montecarlo(mc, workers=1, per_task=2, progress=False)
+    out = tmp_path / "mc.parquet"
+    parts = tmp_path / "mc.parquet.parts"
+    parts.mkdir()
+    for i in (0, 2):
+        rows = full[2 * i:2 * i + 2]
+        write_parquet(rows, list(rows[0]), parts / f"part_{i:05d}.parquet")
+    with pytest.raises(Exception, match="--resume"):
+        run_montecarlo(mc, workers=1, per_task=2, progress=False, out=out)
+    rows, stats = run_montecarlo(mc, workers=1, per_task=2, progress=False, out=out, resume=True)
+    assert stats["run_tasks"] == 2 and rows == full and not parts.exists()
+    got, _, meta = read_parquet(out)
+    assert got == full and meta["kind"] == "trim" and meta["seed"] == 20261215
+
+
+def test_trajectory_cli(tmp_path, small_problem, capsys):
+    out = tmp_path / "r.parquet"
+    path = _file(tmp_path, small_problem, DISP, samples=2)
+    assert main(["montecarlo", str(path), "--workers", "1", "--quiet", "--json", "-o", str(out)]) == 0
+    doc = json.loads(capsys.readouterr().out)
+    assert doc["kind"] == "trajectory" and doc["run"]["succeeded"] == 2
+    assert "objective_longitude_deg" in doc["summary"] and "peak_heating_rate_BTU_ft2_s" in doc["summary"]
+    rows, _, meta = read_parquet(out)
+    assert len(rows) == 2 and meta["problem"].endswith("reentry_small.toml")
+    assert main(["montecarlo", str(path), "--workers", "1", "--quiet", "--resume"]) == 2
+    assert "--resume" in capsys.readouterr().err
+
+
+@pytest.mark.parametrize("text, key", [
+    ('[montecarlo]\nname = "t"\nproblem = "reentry.toml"\nvehicle = "ghv"\nsamples = 2\n[dispersions]\n'
+     'CL_scale = { distribution = "normal", sigma = 0.1 }\n', "montecarlo.vehicle"),
+    ('[montecarlo]\nname = "t"\nproblem = "no_such_problem.toml"\nsamples = 2\n[dispersions]\n'
+     'CL_scale = { distribution = "normal", sigma = 0.1 }\n', "montecarlo.problem"),
+    ('[montecarlo]\nname = "t"\nproblem = "reentry.toml"\nsamples = 2\n[dispersions]\n'
+     'CL_scale_transonic = { distribution = "normal", sigma = 0.1 }\n', "dispersions.CL_scale_transonic"),
+    ('[montecarlo]\nname = "t"\nproblem = "reentry.toml"\nsamples = 2\n[condition]\nmach = 6\n[dispersions]\n'
+     'CL_scale = { distribution = "normal", sigma = 0.1 }\n', "condition"),
+])
+def test_bad_trajectory_montecarlo_files_exit_2(tmp_path, capsys, text, key):
+    path = tmp_path / "bad_mc.toml"
+    path.write_text(text)
+    assert main(["montecarlo", str(path), "--workers", "1", "--quiet"]) == 2
+    err = capsys.readouterr().err
+    assert "bad_mc.toml" in err and key in err and "Traceback" not in err
