@@ -2,12 +2,14 @@
 dispersions of ``scenarios/montecarlo_reentry.toml``.
 
 Usage: ``python bench/bench_montecarlo.py [--out bench/results] [--samples 200]``.  Writes
-``montecarlo.json`` and ``montecarlo.png``.  The nominal problem is solved once (with its mesh
-refinement; its time is reported apart), then every sample is re-optimised on the nominal's final
-mesh from the nominal solution: serially in this process, then on a 2-worker ``LocalCluster``
-(started by the run: its start-up and each worker's problem build are in the figure).  The two runs
-must agree bit for bit.  Per-sample cost: the solve time of each sample (median, mean, 95th
-percentile) and the wall time over the samples.
+``montecarlo.json``, ``montecarlo.png`` and the samples, ``montecarlo_reentry.parquet`` (the figure
+of docs/scale.md is drawn from it: ``python tools/make_scale_figures.py``).
+
+The nominal problem is solved once (with its mesh refinement; its time is reported apart), then
+every sample is re-optimised on the nominal's final mesh from the nominal solution: serially in
+this process, then on a 2-worker ``LocalCluster`` (started by the run: its start-up and each
+worker's problem build are in the figure).  The two runs must agree bit for bit.  Per-sample cost:
+the solve time of each sample (median, mean, 95th percentile) and the wall time over the samples.
 """
 import argparse
 import sys
@@ -59,6 +61,9 @@ def main():
                               "p05": float(np.percentile(dr, 5)), "p95": float(np.percentile(dr, 95))},
                max_interval_error_p95=float(np.percentile([r["max_interval_error"] for r in ok], 95)))
     res["_solve_s"] = solve.tolist()
+    from ghv_casadi.scale.results import write_parquet
+    write_parquet(rows, list(dict.fromkeys(k for r in rows for k in r)), Path(args.out) / "montecarlo_reentry.parquet",
+                  mc.metadata())
     write_results(res, args.out, "montecarlo", _plot)
 
 

@@ -9,14 +9,14 @@ matplotlib.use("Agg")
 NOTEBOOKS = sorted((Path(__file__).resolve().parents[1] / "notebooks").glob("*.ipynb"))
 pytestmark = pytest.mark.slow
 #: notebooks that use an optional dependency (the test extra installs it)
-NEEDS = {"trim_and_linear_models.ipynb": "control"}
+NEEDS = {"trim_and_linear_models.ipynb": "control", "scale_out.ipynb": "dask.distributed"}
 
 
 def test_the_documented_notebooks_are_there():
     names = {p.name for p in NOTEBOOKS}
     assert {"model_overview.ipynb", "trim_and_linear_models.ipynb", "shuttle_reentry.ipynb",
             "ghv_reentry.ipynb", "ghv_ascent.ipynb", "ghv_mission.ipynb", "simulation_and_control.ipynb",
-            "aero_database_fitting.ipynb"} <= names
+            "aero_database_fitting.ipynb", "scale_out.ipynb"} <= names
 
 
 @pytest.mark.parametrize("path", NOTEBOOKS, ids=lambda p: p.name)

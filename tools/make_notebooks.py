@@ -312,6 +312,46 @@ NOTEBOOKS = {
                  "print(chk.summary()['status'], chk.summary()['max_deviation'])\n"
                  "fig = ghv.plots.flight_check(chk, 'ascent_flyable.toml')"),
     ],
+    "scale_out.ipynb": [
+        ("markdown", "# Scale-out on Dask: envelope grids, linear-model families, Monte Carlo\n\n"
+                     "The same calls run serially (`workers=1`), on a `LocalCluster` of this machine "
+                     "(`workers=2`) or on a cluster (`scheduler='tcp://HOST:8786'`). See `docs/scale.md`. "
+                     "Needs the `scale` extra: `pip install \".[scale]\"`."),
+        ("code", "import numpy as np\nimport ghv_casadi as ghv\n"
+                 "from ghv_casadi.analysis.sweep import SweepResult\n"
+                 "from ghv_casadi.interface import montecarlo_file\n"
+                 "from ghv_casadi.scale.montecarlo import run_montecarlo\n"
+                 "from ghv_casadi.scale.sweep import distributed_sweep"),
+        ("markdown", "## A Mach x altitude grid on two workers, linearized on the workers"),
+        ("code", "machs, alts = np.arange(2.0, 12.01, 0.5), np.arange(50000.0, 110001.0, 10000.0)\n"
+                 "cols, rows, stats = distributed_sweep('ghv', {}, machs, alts, workers=2, chunk_size=7,\n"
+                 "                                      linearize=True, progress=False)\n"
+                 "lins = [lin for lin in stats.pop('linear_models') if lin is not None]\n"
+                 "print(stats)\nprint(len(lins), 'of', len(rows), 'points trimmed and linearized')\n"
+                 "assert len(lins) == sum(r['status'] == 'trimmed' for r in rows) > 50"),
+        ("code", "fig = ghv.plots.sweep_feasibility(SweepResult(rows, [], 'grid', stats['wall_s'], cols))"),
+        ("markdown", "The eigenvalue spread over the grid: the largest real part of each mode family against "
+                     "Mach, one line per altitude. The short period and the Dutch roll of the bare airframe "
+                     "are unstable above Mach ~6, the spiral almost everywhere."),
+        ("code", "fig = ghv.plots.mode_spread(lins)"),
+        ("markdown", "## Monte Carlo of a trim and its modes\n\n`scenarios/montecarlo_m6_trim.toml`: the aero "
+                     "data within the twenty percent of Keshmiri et al. (AIAA 2006-8087), density, c.g., inertia "
+                     "and weight, at Mach 6 and 80,000 ft."),
+        ("code", "mc = montecarlo_file.load('montecarlo_m6_trim.toml')\nmc.samples = 100\n"
+                 "trims, st = run_montecarlo(mc, workers=2, progress=False)\nprint(st)\n"
+                 "fig = ghv.plots.montecarlo(trims, mc.name)"),
+        ("markdown", "## Monte Carlo of an optimal trajectory\n\n`scenarios/montecarlo_reentry.toml`: the "
+                     "maximum-downrange glide of `ocp/reentry.toml` re-optimised for each sample, warm-started "
+                     "from the nominal on its mesh. A few samples here; the benchmark runs 200 "
+                     "(`bench/bench_montecarlo.py`)."),
+        ("code", "mc = montecarlo_file.load('montecarlo_reentry.toml')\nmc.samples = 4\n"
+                 "glides, st = run_montecarlo(mc, workers=1, progress=False)\n"
+                 "print('nominal downrange %.2f deg' % st['nominal']['objective_longitude_deg'])\n"
+                 "for r in glides:\n"
+                 "    print(r['sample'], r['status'], r['iterations'], 'it',\n"
+                 "          'downrange %.2f deg' % r['objective_longitude_deg'] if r['status'] == 'converged' else '',\n"
+                 "          {k[6:]: round(v, 3) for k, v in r.items() if k.startswith('drawn_')})"),
+    ],
 }
 
 
