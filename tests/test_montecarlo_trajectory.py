@@ -28,7 +28,7 @@ def small_problem(tmp_path_factory):
 
 def _file(tmp_path, problem, dispersions, samples=3, name="mc.toml"):
     path = tmp_path / name
-    path.write_text(f'[montecarlo]\nname = "t"\nproblem = "{problem}"\nsamples = {samples}\nseed = 7\n\n'
+    path.write_text(f'[montecarlo]\nname = "t"\nproblem = "{problem}"\nsamples = {samples}\nseed = 7\nmax_iter = 500\n\n'
                     f"[dispersions]\n{dispersions}\n")
     return path
 
@@ -122,6 +122,8 @@ def test_trajectory_cli(tmp_path, small_problem, capsys):
      'CL_scale_transonic = { distribution = "normal", sigma = 0.1 }\n', "dispersions.CL_scale_transonic"),
     ('[montecarlo]\nname = "t"\nproblem = "reentry.toml"\nsamples = 2\n[condition]\nmach = 6\n[dispersions]\n'
      'CL_scale = { distribution = "normal", sigma = 0.1 }\n', "condition"),
+    ('[montecarlo]\nname = "t"\nproblem = "reentry.toml"\nsamples = 2\nmax_iter = 0\n[dispersions]\n'
+     'CL_scale = { distribution = "normal", sigma = 0.1 }\n', "montecarlo.max_iter"),
 ])
 def test_bad_trajectory_montecarlo_files_exit_2(tmp_path, capsys, text, key):
     path = tmp_path / "bad_mc.toml"

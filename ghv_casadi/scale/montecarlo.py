@@ -48,7 +48,10 @@ in the dispersions' sorted order: a sample's values depend on the seed and its i
   drawn values, the status, iterations and solve time, the objective, the final time, the fuel used
   (models with a weight state), the final states, the peak of every output with an upper path
   bound (not the equalities) and the largest mesh-interval error of the sample's solution (it says
-  whether the nominal mesh still resolves the dispersed trajectory).
+  whether the nominal mesh still resolves the dispersed trajectory).  A sample that does not
+  converge in ``max_iter`` IPOPT iterations (the file's ``montecarlo.max_iter``, default
+  :data:`MAX_ITER`) is ``failed``, with IPOPT's status: counted, not dropped.  Each sample is a local
+  optimum reached from the nominal's solution; a cold start may find another.
 
 A result never depends on the worker count or the order of completion (tested bit for bit).
 """
@@ -65,6 +68,8 @@ from .runner import run_tasks
 
 DISTRIBUTIONS = ("normal", "uniform")
 MODE_FAMILIES = {"short_period": "short period", "phugoid": "phugoid", "dutch_roll": "Dutch roll"}
+#: IPOPT iterations a trajectory sample may take from the nominal before it is counted as failed
+MAX_ITER = 150
 _NOMINAL = {}
 _PROBLEMS = {}
 
@@ -240,13 +245,13 @@ def _trajectory_samples(task):
 
 # ------------------------------------------------------------------------------------------ the run
 def run_montecarlo(mc, workers=None, scheduler=None, per_task=None, progress=True, out=None, resume=False,
-                   nominal_solution=None, max_iter=500):
+                   nominal_solution=None):
     """Run a :class:`MonteCarlo` -> (rows in sample order, stats).
 
     ``per_task`` samples go to a task (default 10 trims, 1 trajectory).  ``out``: a Parquet file, its
     parts written as tasks finish (:class:`.results.Parts`); ``resume``: run only the tasks with no
     part.  Trajectories: ``nominal_solution`` (a :class:`~ghv_casadi.optimal_control.driver.RunResult`)
-    skips the nominal solve; ``max_iter`` bounds each sample's IPOPT iterations.
+    skips the nominal solve; ``mc.max_iter`` bounds each sample's IPOPT iterations.
     ``stats``: samples, tasks, run_tasks, wall_s, samples_per_s, succeeded (and for trajectories
     nominal_s, the nominal's objective and mesh).
     """
@@ -266,7 +271,7 @@ def run_montecarlo(mc, workers=None, scheduler=None, per_task=None, progress=Tru
         stats.update(nominal_s=time.perf_counter() - t0, nominal=trajectory_row(sol),
                      nominal_intervals=[ph.intervals for ph in sol.problem.phases])
         base = {"problem": mc.problem, "loader": mc.loader, "nominal": nominal, "w0": np.asarray(sol.w),
-                "max_iter": max_iter,
+                "max_iter": mc.max_iter,
                 "meshes": [np.asarray(ps.transcription.mesh, float).tolist() for ps in sol.phases]}
         fn = _trajectory_samples
     else:
@@ -307,12 +312,12 @@ class MonteCarlo:
     """
 
     def __init__(self, name, samples, seed, dispersions, vehicle=None, options=None, condition=None,
-                 problem=None, loader=None, description="", path=""):
+                 problem=None, loader=None, description="", path="", max_iter=MAX_ITER):
         if (condition is None) == (problem is None):
             raise GHVInputError("montecarlo: give a trim condition or a trajectory problem")
         self.name, self.vehicle, self.options = name, vehicle, dict(options or {})
         self.samples, self.seed, self.condition = samples, seed, condition
-        self.problem, self.loader = problem, loader
+        self.problem, self.loader, self.max_iter = problem, loader, max_iter
         self.dispersions, self.description, self.path = dispersions, description, path
 
     @property
@@ -326,5 +331,5 @@ class MonteCarlo:
         if self.kind == "trim":
             out.update(condition=self.condition, vehicle=self.vehicle, vehicle_options=self.options)
         else:
-            out.update(problem=self.problem)
+            out.update(problem=self.problem, max_iter=self.max_iter)
         return out
