@@ -396,3 +396,34 @@ def test_mission_plot_marks_the_canard(ascent_full):
     assert len(marks) == 1 and np.all(marks[0].get_xdata() <= 2.0 + 1e-9)
     assert np.any(marks[0].get_xdata() < 0.9)                           # used where it acts
     assert [t.get_text() for t in ax.get_legend().get_texts()].count("canard in use") == 1
+
+
+def test_reentry_full_glides_from_the_top_of_the_ascent_to_the_approach():
+    """ocp/reentry_full.toml (issue 10, open: a coarse mesh, see the file): every node trimmed and
+    within the limits, the approach reached inside the aerodynamic data, and the energy balance of a
+    glide: the specific mechanical energy lost equals the work of the drag, integral of D V / m dt
+    (the lift is normal to the velocity, and the Coriolis force does no work in the rotating frame)."""
+    from ghv_casadi.analysis.budget import specific_energy
+    rr = run(problem_file.load(ocp_dir() / "reentry_full.toml"))
+    s = rr.solution
+    assert s.converged
+    m = s.phases[0].model
+    lost, work = 0.0, 0.0
+    for k, ps in enumerate(s.phases):
+        y, x, u = _check_trimmed_path(ps, upper={"dynamic_pressure": 2260, "load_factor": 3},
+                                      lower={"mach": 0.3})
+        assert np.all(u[m.controls.index("throttle")] == 0)                                   # a glide
+        if k == 0:
+            assert np.all(y["heating_rate"] <= 200 * (1 + TOL))
+        t, xd, _, yd = ps.dense(20)
+        e = specific_energy(m, xd[m.states.index("velocity")], xd[m.states.index("altitude")],
+                            xd[m.states.index("latitude")])
+        lost += float(e[0] - e[-1])
+        p = yd[m.outputs.index("drag")] * xd[m.states.index("velocity")] / yd[m.outputs.index("mass")]
+        work += float(np.sum(0.5 * (p[1:] + p[:-1]) * np.diff(t)))
+    assert lost == pytest.approx(work, rel=0.03)
+    last, _, _ = _outputs(s.phases[-1])
+    fs = s.final_state()
+    assert 0.3 - 1e-6 <= last["mach"][-1] <= 0.5 + 1e-6
+    assert 5000 - 1e-3 <= fs["altitude"] <= 20000 + 1e-3 and -8 - 1e-6 <= np.degrees(fs["gamma"]) <= 1e-6
+    assert np.degrees(s.objective) == pytest.approx(28.59, abs=0.05)                          # regression

@@ -28,8 +28,8 @@ def small_problem(tmp_path_factory):
 
 def _file(tmp_path, problem, dispersions, samples=3, name="mc.toml"):
     path = tmp_path / name
-    path.write_text(f'[montecarlo]\nname = "t"\nproblem = "{problem}"\nsamples = {samples}\nseed = 7\nmax_iter = 500\n\n'
-                    f"[dispersions]\n{dispersions}\n")
+    path.write_text(f'[montecarlo]\nname = "t"\nproblem = "{problem}"\nsamples = {samples}\nseed = 7\n'
+                    f"max_iter = 500\n\n[dispersions]\n{dispersions}\n")
     return path
 
 
