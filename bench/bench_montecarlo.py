@@ -49,10 +49,11 @@ def main():
     res["bit_identical"] = strip == [{k: v for k, v in r.items() if k != "solve_s"} for r in runs[2]]
     rows = runs[1]
     ok = [r for r in rows if r["status"] == "converged"]
-    solve = np.array([r["solve_s"] for r in rows])
-    its = np.array([r["iterations"] for r in rows])
+    solve = np.array([r["solve_s"] for r in rows if r["status"] != "invalid"])
+    its = np.array([r["iterations"] for r in rows if r["status"] != "invalid"])
     dr = np.array([r["objective_longitude_deg"] for r in ok])
-    res.update(converged=len(ok), failed=len(rows) - len(ok),
+    res.update(converged=len(ok), failed=sum(r["status"] == "failed" for r in rows),
+               invalid=sum(r["status"] == "invalid" for r in rows),
                sample_solve_s={"median": float(np.median(solve)), "mean": float(solve.mean()),
                                "p95": float(np.percentile(solve, 95)), "max": float(solve.max())},
                sample_iterations={"median": float(np.median(its)), "mean": float(its.mean()),

@@ -131,3 +131,37 @@ def test_bad_trajectory_montecarlo_files_exit_2(tmp_path, capsys, text, key):
     assert main(["montecarlo", str(path), "--workers", "1", "--quiet"]) == 2
     err = capsys.readouterr().err
     assert "bad_mc.toml" in err and key in err and "Traceback" not in err
+
+
+@pytest.mark.parametrize("name", ["montecarlo_m6_trim.toml", "montecarlo_reentry.toml"])
+def test_every_shipped_montecarlo_file_loads(name):
+    from ghv_casadi.core.data import scenarios_dir
+    assert sorted(p.name for p in scenarios_dir().glob("montecarlo_*.toml")) == \
+        ["montecarlo_m6_trim.toml", "montecarlo_reentry.toml"]
+    mc = montecarlo_file.load(name)
+    assert mc.samples == 200 and len(mc.dispersions) >= 6
+    assert mc.kind == ("trim" if "trim" in name else "trajectory")
+
+
+def test_a_draw_outside_the_model_is_invalid_not_solved(tmp_path, small_problem):
+    """A drawn entry weight below the empty weight (140,000 lb: the weight state's lower bound) is
+    physically impossible: the sample is recorded as invalid, with the reason, and the run goes on."""
+    disp = 'weight = { distribution = "uniform", half_width = { value = 30000, unit = "lbf" } }'
+    mc = montecarlo_file.load(_file(tmp_path, small_problem, disp, samples=8))      # sample 6: 123,213 lb
+    mc.max_iter = 1                               # the valid samples need not converge here
+    rows, _ = run_montecarlo(mc, workers=1, progress=False)
+    for r in rows:
+        if r["drawn_weight"] < 140000:
+            assert r["status"] == "invalid" and "weight" in r["reason"] and "140000" in r["reason"]
+        else:
+            assert r["status"] in ("converged", "failed")
+    assert any(r["status"] == "invalid" for r in rows) and any(r["status"] != "invalid" for r in rows)
+
+
+def test_an_invalid_trim_draw_is_recorded(tmp_path):
+    from ghv_casadi.scale.montecarlo import invalid_draw
+    from ghv_casadi.vehicles import ghv
+    model = ghv.build("flat")
+    assert invalid_draw(model, {"CL_scale": 1.1, "weight": 250000}) is None
+    assert "CL_scale" in invalid_draw(model, {"CL_scale": -0.1})
+    assert "weight" in invalid_draw(model, {"weight": 139000.0})

@@ -699,7 +699,8 @@ def cmd_montecarlo(args):
         print(json.dumps(doc, indent=2, default=str))
         return 0
     verb = "trimmed" if mc.kind == "trim" else "converged"
-    print(f"{mc.name}: {stats['succeeded']} of {stats['samples']} samples {verb} in {stats['wall_s']:.2f} s "
+    invalid = f", {stats['invalid']} invalid (drawn outside the model)" if stats["invalid"] else ""
+    print(f"{mc.name}: {stats['succeeded']} of {stats['samples']} samples {verb}{invalid} in {stats['wall_s']:.2f} s "
           f"({stats['samples_per_s']:.2f} samples/s)")
     if mc.kind == "trajectory":
         nominal = ", ".join(f"{k} {v:.6g}" for k, v in stats["nominal"].items() if k.startswith(("objective",

@@ -50,7 +50,9 @@ in the dispersions' sorted order: a sample's values depend on the seed and its i
   bound (not the equalities) and the largest mesh-interval error of the sample's solution (it says
   whether the nominal mesh still resolves the dispersed trajectory).  A sample that does not
   converge in ``max_iter`` IPOPT iterations (the file's ``montecarlo.max_iter``, default
-  :data:`MAX_ITER`) is ``failed``, with IPOPT's status: counted, not dropped.  Each sample is a local
+  :data:`MAX_ITER`) is ``failed``, with IPOPT's status: counted, not dropped.  A draw outside what
+  the model represents (a weight below the empty weight, a parameter outside its range) is
+  ``invalid``, with the reason, for trims and trajectories alike: not clipped, not solved.  Each sample is a local
   optimum reached from the nominal's solution; a cold start may find another.
 
 A result never depends on the worker count or the order of completion (tested bit for bit).
@@ -91,6 +93,19 @@ def draw(dispersions, nominal, samples, seed):
     return out
 
 
+def invalid_draw(model, values):
+    """Why a sample's drawn values lie outside what the model can represent (a parameter outside
+    its stated range, a weight outside the weight state's bounds: e.g. below the empty weight), or
+    None.  Such a sample is recorded as ``invalid`` with this reason: it is not clipped."""
+    for name, v in values.items():
+        sig = model.states["weight"] if name == "weight" and "weight" in model.states else \
+            model.params[name] if name != "weight" else None
+        if sig is not None and not sig.lower <= v <= sig.upper:
+            return (f"drawn {name} = {v:.6g} {sig.unit} is outside the model's range "
+                    f"[{sig.lower:g}, {sig.upper:g}]")
+    return None
+
+
 # ------------------------------------------------------------------------------------------ trims
 def _nominal_trim(task):
     from ..analysis.trim import make_spec, solve_trim
@@ -113,6 +128,11 @@ def _trim_samples(task):
     c = task["condition"]
     rows = []
     for k, vals in task["samples"]:
+        why = invalid_draw(model, vals)
+        if why is not None:
+            rows.append({"sample": k, **{f"drawn_{n}": v for n, v in vals.items()}, "status": "invalid",
+                         "reason": why})
+            continue
         p = model.default_params.copy()
         for name, v in vals.items():
             if name != "weight":
@@ -228,9 +248,16 @@ def _trajectory_samples(task):
     problem = _problem(task)
     rows = []
     for k, vals in task["samples"]:
-        prob = perturbed_problem(problem, task["nominal"], vals)
-        t0 = time.perf_counter()
         row = {"sample": k, **{f"drawn_{n}": v for n, v in vals.items()}}
+        prob = perturbed_problem(problem, task["nominal"], vals)
+        why = next((w for i, ph in enumerate(prob.phases) for w in [invalid_draw(ph.model, {
+            **{n: float(ph.params[ph.model.params.index(n)]) for n in vals if n != "weight"},
+            **({"weight": ph.initial["weight"][0]} if i == 0 and "weight" in vals else {})})] if w), None)
+        if why is not None:            # the values as every phase flies them
+            row.update(status="invalid", reason=why)
+            rows.append(row)
+            continue
+        t0 = time.perf_counter()
         try:
             sol = CollocationNLP(prob).solve(np.asarray(task["w0"]), max_iter=task["max_iter"])
         except OCPError as exc:
@@ -252,7 +279,7 @@ def run_montecarlo(mc, workers=None, scheduler=None, per_task=None, progress=Tru
     parts written as tasks finish (:class:`.results.Parts`); ``resume``: run only the tasks with no
     part.  Trajectories: ``nominal_solution`` (a :class:`~ghv_casadi.optimal_control.driver.RunResult`)
     skips the nominal solve; ``mc.max_iter`` bounds each sample's IPOPT iterations.
-    ``stats``: samples, tasks, run_tasks, wall_s, samples_per_s, succeeded (and for trajectories
+    ``stats``: samples, tasks, run_tasks, wall_s, samples_per_s, succeeded, invalid (and for trajectories
     nominal_s, the nominal's objective and mesh).
     """
     trajectory = mc.kind == "trajectory"
@@ -299,7 +326,8 @@ def run_montecarlo(mc, workers=None, scheduler=None, per_task=None, progress=Tru
     ran = sum(len(t["samples"]) for _, t in tasks)
     ok = "converged" if trajectory else "trimmed"
     stats.update(samples=mc.samples, tasks=-(-mc.samples // per_task), run_tasks=len(tasks), wall_s=wall,
-                 samples_per_s=ran / wall if wall > 0 else 0.0, succeeded=sum(r["status"] == ok for r in rows))
+                 samples_per_s=ran / wall if wall > 0 else 0.0, succeeded=sum(r["status"] == ok for r in rows),
+                 invalid=sum(r["status"] == "invalid" for r in rows))
     parts.finish(mc.metadata())
     return rows, stats
 
