@@ -133,11 +133,13 @@ def test_bad_trajectory_montecarlo_files_exit_2(tmp_path, capsys, text, key):
     assert "bad_mc.toml" in err and key in err and "Traceback" not in err
 
 
-@pytest.mark.parametrize("name", ["montecarlo_m6_trim.toml", "montecarlo_reentry.toml"])
+SHIPPED = ["montecarlo_ascent.toml", "montecarlo_m6_trim.toml", "montecarlo_reentry.toml"]
+
+
+@pytest.mark.parametrize("name", SHIPPED)
 def test_every_shipped_montecarlo_file_loads(name):
     from ghv_casadi.core.data import scenarios_dir
-    assert sorted(p.name for p in scenarios_dir().glob("montecarlo_*.toml")) == \
-        ["montecarlo_m6_trim.toml", "montecarlo_reentry.toml"]
+    assert sorted(p.name for p in scenarios_dir().glob("montecarlo_*.toml")) == SHIPPED
     mc = montecarlo_file.load(name)
     assert mc.samples == 200 and len(mc.dispersions) >= 6
     assert mc.kind == ("trim" if "trim" in name else "trajectory")
