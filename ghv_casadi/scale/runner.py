@@ -46,11 +46,13 @@ def run_tasks(fn, tasks, workers=None, scheduler=None, connect_timeout_s=CONNECT
         # (many small allocations) 35 % slower here: the workers keep glibc's default instead
         environ = {k: v for k, v in dask.config.get("distributed.nanny.pre-spawn-environ", {}).items()
                    if k != "MALLOC_TRIM_THRESHOLD_"}
-        # and without the statistical profiler, which samples the worker's threads every 10 ms
+        # and without the statistical profiler, which samples the worker's threads every 10 ms; the
+        # workers log only CRITICAL: at shutdown a worker's last heartbeat can race the scheduler's
+        # close and print a harmless CommClosedError traceback (task errors reach the client anyway)
         with dask.config.set({"distributed.nanny.pre-spawn-environ": environ,
                               "distributed.worker.profile.enabled": False}):
             cluster = dd.LocalCluster(n_workers=workers or os.cpu_count() or 1, threads_per_worker=1,
-                                      processes=True, dashboard_address=":0", silence_logs=40)
+                                      processes=True, dashboard_address=":0", silence_logs=50)
         client = dd.Client(cluster)
     else:
         try:
