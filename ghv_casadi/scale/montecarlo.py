@@ -43,7 +43,7 @@ in the dispersions' sorted order: a sample's values depend on the seed and its i
   the least-damped eigenvalue of the short period, the phugoid and the Dutch roll
   (``*_max_real_1_s``), with the phugoid's frequency and damping.
 * **Trajectory**: the nominal problem is solved once, with its mesh refinement
-  (:func:`ghv_casadi.optimal_control.driver.run`), by the caller; every sample is then solved on the
+  (:func:`ghv_casadi.optimal_control.driver.run`), on the client; every sample is then solved on the
   nominal's final mesh, warm-started from the nominal solution (IPOPT's primal start).  Outputs: the
   drawn values, the status, iterations and solve time, the objective, the final time, the fuel used
   (models with a weight state), the final states, the peak of every output with an upper path
@@ -52,8 +52,8 @@ in the dispersions' sorted order: a sample's values depend on the seed and its i
   converge in ``max_iter`` IPOPT iterations (the file's ``montecarlo.max_iter``, default
   :data:`MAX_ITER`) is ``failed``, with IPOPT's status: counted, not dropped.  A draw outside what
   the model represents (a weight below the empty weight, a parameter outside its range) is
-  ``invalid``, with the reason, for trims and trajectories alike: not clipped, not solved.  Each sample is a local
-  optimum reached from the nominal's solution; a cold start may find another.
+  ``invalid``, with the reason, for trims and trajectories alike: not clipped, not solved.  Each
+  sample is a local optimum reached from the nominal's solution; a cold start may find another.
 
 A result never depends on the worker count or the order of completion (tested bit for bit).
 """
