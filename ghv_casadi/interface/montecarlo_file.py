@@ -46,7 +46,8 @@ def load(path):
         try:
             trajectory_nominal(problem, disp)
         except GHVInputError as exc:
-            r.fail(str(exc).split(":")[0], str(exc).split(": ", 1)[1])
+            key, _, reason = str(exc).partition(": ")       # 'dispersions.NAME: why'
+            r.fail(key, reason)
         max_iter = mc.get("max_iter", MAX_ITER)
         if isinstance(max_iter, bool) or not isinstance(max_iter, int) or not 1 <= max_iter <= 100_000:
             r.fail("montecarlo.max_iter", f"an integer in 1..100,000 is required, got {max_iter!r}")

@@ -98,9 +98,13 @@ def invalid_draw(model, values):
     its stated range, a weight outside the weight state's bounds: e.g. below the empty weight), or
     None.  Such a sample is recorded as ``invalid`` with this reason: it is not clipped."""
     for name, v in values.items():
-        sig = model.states["weight"] if name == "weight" and "weight" in model.states else \
-            model.params[name] if name != "weight" else None
-        if sig is not None and not sig.lower <= v <= sig.upper:
+        if name != "weight":
+            sig = model.params[name]
+        elif "weight" in model.states:
+            sig = model.states["weight"]
+        else:
+            continue
+        if not sig.lower <= v <= sig.upper:
             return (f"drawn {name} = {v:.6g} {sig.unit} is outside the model's range "
                     f"[{sig.lower:g}, {sig.upper:g}]")
     return None
@@ -198,6 +202,19 @@ def perturbed_problem(problem, nominal, values):
     return replace(problem, phases=phases)
 
 
+def invalid_problem(problem, names):
+    """:func:`invalid_draw` of the dispersed ``names`` as every phase of a perturbed problem flies
+    them (each phase's parameter; the first phase's initial weight), or None."""
+    for i, ph in enumerate(problem.phases):
+        values = {n: float(ph.params[ph.model.params.index(n)]) for n in names if n != "weight"}
+        if i == 0 and "weight" in names:
+            values["weight"] = ph.initial["weight"][0]
+        why = invalid_draw(ph.model, values)
+        if why is not None:
+            return why
+    return None
+
+
 def trajectory_row(solution):
     """The trajectory outputs of a sample (see the module docstring), units in the names."""
     from ..core.signals import edge_name
@@ -250,10 +267,8 @@ def _trajectory_samples(task):
     for k, vals in task["samples"]:
         row = {"sample": k, **{f"drawn_{n}": v for n, v in vals.items()}}
         prob = perturbed_problem(problem, task["nominal"], vals)
-        why = next((w for i, ph in enumerate(prob.phases) for w in [invalid_draw(ph.model, {
-            **{n: float(ph.params[ph.model.params.index(n)]) for n in vals if n != "weight"},
-            **({"weight": ph.initial["weight"][0]} if i == 0 and "weight" in vals else {})})] if w), None)
-        if why is not None:            # the values as every phase flies them
+        why = invalid_problem(prob, vals)
+        if why is not None:
             row.update(status="invalid", reason=why)
             rows.append(row)
             continue

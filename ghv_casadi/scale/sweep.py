@@ -10,8 +10,8 @@ any order of completion (tested bit for bit).
 Results (:class:`.results.Parts`): each finished chunk is written at once as
 ``OUT.parquet.parts/part_NNNNN.parquet``; at the end the parts are joined, in grid order, into
 ``OUT.parquet`` (written atomically) and removed.  With ``resume`` the chunks whose parts exist are
-not run again.  The table's metadata (``ghv_casadi``)
-holds the grid axes, the units of the columns (in their names) and every modelling option.
+not run again.  The table's metadata (``ghv_casadi``) holds the grid axes, the units of the columns
+(in their names) and every modelling option.
 """
 import json
 import time
