@@ -167,3 +167,17 @@ def test_an_invalid_trim_draw_is_recorded(tmp_path):
     assert invalid_draw(model, {"CL_scale": 1.1, "weight": 250000}) is None
     assert "CL_scale" in invalid_draw(model, {"CL_scale": -0.1})
     assert "weight" in invalid_draw(model, {"weight": 139000.0})
+
+
+def test_csv_output_quotes_a_reason_with_commas():
+    """An invalid sample's reason holds the range '[140000, 300000]': the CSV keeps it one field."""
+    import csv
+    import io
+
+    from ghv_casadi.interface.export import rows_csv
+    rows = [{"sample": 0, "status": "invalid", "reason": "drawn weight = 123213 lbf is outside [140000, 300000]"},
+            {"sample": 1, "status": "converged", "objective_longitude_deg": 22.4}]
+    cols = ["sample", "status", "reason", "objective_longitude_deg"]
+    back = list(csv.DictReader(io.StringIO(rows_csv(rows, cols))))
+    assert back[0]["reason"] == rows[0]["reason"] and back[1]["reason"] == ""
+    assert float(back[1]["objective_longitude_deg"]) == 22.4

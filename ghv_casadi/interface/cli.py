@@ -662,7 +662,7 @@ def cmd_montecarlo(args):
 
     from ..scale.montecarlo import run_montecarlo
     from . import montecarlo_file, plots
-    from .export import write_json, write_text
+    from .export import rows_csv, write_json, write_text
     out = _output_path(args.output, (".csv", ".json", ".parquet"))
     plot = _output_path(args.plot, plots.FIGURE_SUFFIXES, "--plot")
     if args.resume and (out is None or out.suffix.lower() != ".parquet"):
@@ -681,9 +681,7 @@ def cmd_montecarlo(args):
     elif out is not None and out.suffix.lower() == ".json":
         _written(write_json({**mc.metadata(), "run": stats, "columns": columns, "rows": rows}, out))
     elif out is not None:
-        lines = [",".join(columns)] + [",".join("" if r.get(c) is None else str(r.get(c)) for c in columns)
-                                       for r in rows]
-        _written(write_text("\n".join(lines) + "\n", out))
+        _written(write_text(rows_csv(rows, columns), out))
     if plot is not None:
         _written(plots.save(plots.montecarlo(rows, mc.name), plot))
     summary = {}

@@ -196,14 +196,19 @@ def write_linear_model(lin, path):
 
 # ----------------------------------------------------------------------------- sweeps
 
+def rows_csv(rows, columns):
+    """Rows (dicts) as CSV text with the header ``columns`` (a missing value empty; text quoted)."""
+    buf = io.StringIO()
+    w = csv.DictWriter(buf, fieldnames=columns)
+    w.writeheader()
+    for r in rows:
+        w.writerow({k: r.get(k) for k in columns})
+    return buf.getvalue()
+
+
 def sweep_csv(result):
     """The rows of a :class:`~ghv_casadi.analysis.sweep.SweepResult` as CSV text."""
-    buf = io.StringIO()
-    w = csv.DictWriter(buf, fieldnames=result.columns)
-    w.writeheader()
-    for r in result.rows:
-        w.writerow({k: r.get(k) for k in result.columns})
-    return buf.getvalue()
+    return rows_csv(result.rows, result.columns)
 
 
 def sweep_dict(result):
