@@ -170,7 +170,7 @@ def mode_spread(lins, families=("short period", "phugoid", "height mode", "roll"
     by = defaultdict(dict)                          # family -> {(altitude, mach): max real part}
     for lin in lins:
         op = lin.operating_point
-        key = (round(op["altitude_ft"], 6), op["mach"])
+        key = (round(op["altitude_ft"], 6), round(op["mach"], 6))     # the trims' Mach differs in its last bits
         for md in modes(lin):
             fam = next((f for f in families if md.name.startswith(f)), None)
             if fam is not None:
