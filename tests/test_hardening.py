@@ -350,6 +350,31 @@ def test_sigterm_exits_143_and_writes_nothing(tmp_path):
     assert not list(tmp_path.iterdir())
 
 
+def test_a_signal_inside_the_progress_callback_stops_ipopt_instead_of_escaping_into_casadi():
+    # The race CI once lost: SIGTERM handled while IPOPT's progress callback runs raised SystemExit
+    # inside CasADi's call, which printed a traceback. The callback must return "stop" (non-zero).
+    import casadi as ca
+
+    from ghv_casadi.core.interrupt import check, watch
+    from ghv_casadi.optimal_control.nlp import _Progress
+
+    class Stream:
+        def write(self, text):
+            os.kill(os.getpid(), signal.SIGTERM)     # the handler raises SystemExit in the middle of print
+
+        def flush(self):
+            pass
+
+    cb = _Progress(2, 1, np.array([0.0]), np.array([1.0]), Stream())
+    args = [ca.DM([1.0, 2.0]), ca.DM(0.5), ca.DM([2.0]), ca.DM.zeros(2), ca.DM.zeros(1), ca.DM()]
+    with watch():
+        assert cb.eval(args) == [1]
+        assert cb.eval(args) == [1]                  # still pending: stop again, print nothing
+        with pytest.raises(SystemExit) as e:
+            check()
+    assert e.value.code == 143
+
+
 @pytest.mark.slow
 def test_ctrl_c_with_keep_last_iterate_keeps_it(tmp_path):
     code, _, _, err = _interrupt(tmp_path, ["optimize", "reentry.toml", "-o", "out.csv", "--keep-last-iterate"],

@@ -4,7 +4,9 @@ IPOPT runs inside CasADi: a ``KeyboardInterrupt`` raised there is caught by CasA
 the solver status ``NonIpopt_Exception_Thrown``, and a sweep's next point would then run on.
 :func:`watch` records the signal in a flag (and still raises in Python code), so that after a
 solver returns, :func:`check` re-raises it as :class:`Interrupted` (SIGINT) or ``SystemExit(143)``
-(SIGTERM).  It only installs handlers in the main thread and restores the previous ones.
+(SIGTERM).  A Python callback run by the solver (the progress line) asks IPOPT to stop when
+:func:`pending` is true, rather than letting the exception escape into CasADi, which would print
+its traceback.  It only installs handlers in the main thread and restores the previous ones.
 """
 import signal
 import threading
@@ -45,6 +47,12 @@ def watch():
         _state["depth"] -= 1
         for sig, h in previous.items():
             signal.signal(sig, h)
+
+
+def pending():
+    """True once SIGINT or SIGTERM arrived in a :func:`watch` block and :func:`check` has not yet
+    re-raised it: a solver callback returns "stop" instead of letting the exception cross C++."""
+    return _state["signal"] is not None
 
 
 def check(detail="", partial=None):

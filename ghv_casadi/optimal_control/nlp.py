@@ -12,7 +12,7 @@ import time
 import casadi as ca
 import numpy as np
 
-from ..core.interrupt import check, watch
+from ..core.interrupt import check, pending, watch
 from ..errors import GHVInputError
 from .layout import constraint_violation, layouts
 from .solution import Solution
@@ -59,6 +59,17 @@ class _Progress(ca.Callback):
         return ca.Sparsity(0, 0)
 
     def eval(self, arg):
+        # A signal handled in here raises inside CasADi's call of this method, and CasADi would print
+        # the exception with its traceback: ask IPOPT to stop instead (a non-zero return), and the
+        # solve's check() re-raises the signal once IPOPT has returned.
+        try:
+            return [1] if pending() else self._report(arg)
+        except (KeyboardInterrupt, SystemExit, SystemError):
+            if pending():
+                return [1]
+            raise
+
+    def _report(self, arg):
         g = np.asarray(arg[ca.nlpsol_out().index("g")]).ravel()
         viol = float(constraint_violation(g, self.lbg, self.ubg).max()) if g.size else 0.0
         f = float(arg[ca.nlpsol_out().index("f")])
