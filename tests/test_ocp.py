@@ -312,3 +312,48 @@ def test_natively_compiled_point_functions_equal_the_vm(monkeypatch):
         for x, y in zip(a if isinstance(a, tuple) else [a], b if isinstance(b, tuple) else [b]):
             scale = max(1.0, np.abs(np.array(y)).max())
             np.testing.assert_allclose(np.array(x), np.array(y), rtol=1e-12, atol=1e-12 * scale)
+
+
+def test_the_point_functions_are_built_once_for_the_phases_and_nlps_that_share_them():
+    from ghv_casadi.optimal_control import derivatives
+    p = _load(intervals=10)
+    a = CollocationNLP(p)
+    n = len(derivatives._ATOMS)
+    b = CollocationNLP(replace(p, phases=[replace(p.phases[0], intervals=20, mesh=np.linspace(0, 1, 21))]))
+    assert len(derivatives._ATOMS) == n                      # another mesh: the same functions
+    fa = derivatives._atom_functions(a.layouts[0], ["heating_rate"])
+    assert derivatives._atom_functions(b.layouts[0], ["heating_rate"]) is fa
+    other = [n for n in a.layouts[0].phase.model.outputs.names if n != "heating_rate"][:1]
+    assert derivatives._atom_functions(a.layouts[0], ["heating_rate"] + other) is not fa   # other outputs: rebuilt
+
+
+def test_multipliers_carried_to_the_same_mesh_are_the_solutions_own(hermite_simpson):
+    tx = CollocationNLP(_load())
+    lam_x, lam_g = tx.multipliers_from(hermite_simpson)
+    np.testing.assert_allclose(lam_x, hermite_simpson.lam[0], atol=1e-14)
+    np.testing.assert_allclose(lam_g, hermite_simpson.lam[1], atol=1e-14)
+    assert tx.solve(hermite_simpson.w, lam=(lam_x, lam_g)).iterations <= 2
+
+
+@pytest.mark.parametrize("transcription", ["hermite_simpson", "trapezoidal", "radau"])
+def test_multipliers_carried_to_a_refined_mesh_approximate_its_solutions(transcription):
+    """Every interval split in two: the carried-over multipliers are within a few per cent of those
+    the refined NLP converges to, and the warm start reaches the same optimum."""
+    p1 = _load(transcription=transcription, intervals=40)
+    coarse = CollocationNLP(p1).solve()
+    mesh = p1.phases[0].mesh
+    fine = np.sort(np.concatenate([mesh, 0.5 * (mesh[:-1] + mesh[1:])]))
+    tx = CollocationNLP(replace(p1, phases=[replace(p1.phases[0], mesh=fine, intervals=len(fine) - 1)]))
+    cold = tx.solve(tx.guess_from(coarse))
+    lam_x, lam_g = tx.multipliers_from(coarse)
+    assert np.abs(lam_x - cold.lam[0]).max() <= 1e-3 * np.abs(cold.lam[0]).max()
+    assert np.abs(lam_g - cold.lam[1]).max() <= 0.03 * np.abs(cold.lam[1]).max()
+    warm = tx.solve(tx.guess_from(coarse), lam=(lam_x, lam_g))
+    assert warm.objective == pytest.approx(cold.objective, abs=1e-9)
+
+
+def test_no_multipliers_are_carried_between_different_constraints(hermite_simpson):
+    p = _load()
+    ph = p.phases[0]
+    tx = CollocationNLP(replace(p, phases=[replace(ph, path={**ph.path, "dynamic_pressure": (-np.inf, 1e6)})]))
+    assert tx.multipliers_from(hermite_simpson) is None

@@ -71,8 +71,30 @@ class _AtomValues:
         return lambda name: col[d["rows"][name]]
 
 
+#: the point functions already built in this process, by (model graph, parameters, outputs, scales):
+#: the phases of one problem and the NLPs of one run (continuation, mesh rounds) share them, so they
+#: are built, code-generated and compiled once.  Each value keeps its model graph alive, so the
+#: graph's id in the key is not reused while the entry exists.
+_ATOMS = {}
+_ATOMS_KEEP = 32
+
+
 def _atom_functions(lay, needed):
-    """phi(z), d phi/dz, d2(mu' phi)/dz2 of one point, z = (scaled x, scaled u)."""
+    """phi(z), d phi/dz, d2(mu' phi)/dz2 of one point, z = (scaled x, scaled u) (memoised in
+    :data:`_ATOMS`)."""
+    m = lay.phase.model
+    key = (id(m.f), np.asarray(lay.phase.params, float).tobytes(), tuple(needed),
+           np.asarray(m.states.scales, float).tobytes(), np.asarray(m.controls.scales, float).tobytes(),
+           bool(os.environ.get("GHV_CASADI_NO_COMPILE")))
+    hit = _ATOMS.get(key)
+    if hit is None:
+        if len(_ATOMS) >= _ATOMS_KEEP:
+            _ATOMS.pop(next(iter(_ATOMS)))
+        hit = _ATOMS[key] = (m.f, _build_atom_functions(lay, needed))
+    return hit[1]
+
+
+def _build_atom_functions(lay, needed):
     m = lay.phase.model
     nz = lay.nx + lay.nu
     z = ca.SX.sym("z", nz)

@@ -53,9 +53,15 @@ class RefinementRound:
 
 
 def refine(problem, solution=None, tol=1e-6, max_rounds=6, max_intervals=2000, progress=None, allow_large=False,
-           **solve_kw):
+           multipliers=False, **solve_kw):
     """Solve ``problem`` and refine its mesh until every interval's error is below ``tol``.
 
+    Each round starts from the previous solution interpolated onto the new mesh; with
+    ``multipliers`` its multipliers are carried over too (:meth:`.nlp.CollocationNLP.multipliers_from`)
+    and IPOPT warm-starts from them (:data:`.nlp.WARM_START_OPTIONS`).  That is off by default: it
+    saves 2-4 of 8 iterations a round on the shuttle reentry, but from the GHV ascent_full's first
+    refinement round (trimmed, with control jumps in the transonic phase) IPOPT did not converge in
+    3,000 iterations at mu_init 1e-4 or 1e-6, where the primal start converges in 184 (December 2026).
     Returns (solution, rounds); the solution's problem carries the refined meshes.
     """
     rounds = []
@@ -83,5 +89,6 @@ def refine(problem, solution=None, tol=1e-6, max_rounds=6, max_intervals=2000, p
             break
         problem = replace(problem, phases=phases)
         tx = CollocationNLP(problem, allow_large=allow_large)
-        solution = tx.solve(tx.guess_from(solution), progress=progress, **solve_kw)
+        lam = tx.multipliers_from(solution) if multipliers else None
+        solution = tx.solve(tx.guess_from(solution), progress=progress, lam=lam, **solve_kw)
     return solution, rounds

@@ -190,6 +190,14 @@ def check_ipopt_options(options):
             raise GHVInputError(f"{name}: refused by IPOPT ({text.splitlines()[-1][:120]})") from None
 
 
+#: IPOPT options of a solve that starts from carried-over multipliers (``solve(lam=...)``): begin
+#: near the earlier solution's barrier parameter and keep the start close to the bounds, where the
+#: earlier solution's active constraints put it (a problem's own ipopt options still win).
+WARM_START_OPTIONS = {"ipopt.warm_start_init_point": "yes", "ipopt.mu_init": 1e-4,
+                      "ipopt.warm_start_bound_push": 1e-6, "ipopt.warm_start_mult_bound_push": 1e-6,
+                      "ipopt.warm_start_slack_bound_push": 1e-6}
+
+
 class CollocationNLP:
     """The NLP of a problem: build once, solve (with warm starts), and read solutions back.
 
@@ -302,6 +310,66 @@ class CollocationNLP:
             w0[lay.it0], w0[lay.itf] = t0 / lay.t_scale, tf / lay.t_scale
         return w0
 
+    def multipliers_from(self, solution):
+        """(lam_x, lam_g) carried over from an earlier solution of the same phases on other meshes
+        (a mesh-refinement round, a continuation stage), or None if it has none or its constraints
+        differ in kind.
+
+        Multipliers of constraints that hold along the phase (variable bounds at the points, path
+        constraints) approximate a density times the points' share of the phase, so their density
+        (multiplier / quadrature weight) is interpolated in normalised time and multiplied by the
+        new points' weights; defect
+        multipliers approximate the costate and are interpolated as such
+        (:meth:`~.transcription.Transcription.defect_layout`); the bounds of the end points (the
+        boundary conditions) and the boundary, link and duration constraints are taken over one for
+        one.
+        """
+        if solution.lam is None or solution.g_labels is None or len(solution.phases) != len(self.layouts):
+            return None
+        old_lays, nold = layouts(solution.problem)
+        lam_x_old, lam_g_old = (np.asarray(v, float).ravel() for v in solution.lam)
+        if nold != len(lam_x_old):
+            return None
+        lam_x = np.zeros(self.nvar)
+        for new, old in zip(self.layouts, old_lays):
+            if (new.nx, new.nu) != (old.nx, old.nu):
+                return None
+            pairs = ((new.ix, old.ix, _state_weights(new.tr), _state_weights(old.tr)),
+                     (new.iu, old.iu, _control_weights(new.tr), _control_weights(old.tr)))
+            for idx_new, idx_old, (tn, wn), (to, wo) in pairs:
+                for i in range(idx_new.shape[0]):
+                    v = lam_x_old[idx_old[i]]
+                    # the end points carry the boundary conditions (point multipliers): one for one
+                    lam_x[idx_new[i]] = np.interp(tn, to[1:-1], v[1:-1] / wo[1:-1]) * wn if len(to) > 2 else 0.0
+                    lam_x[idx_new[i][[0, -1]]] = v[[0, -1]]
+            for k in ("it0", "itf"):
+                lam_x[getattr(new, k)] = lam_x_old[getattr(old, k)]
+        groups_old = _groups(solution.g_labels)
+        groups_new = _groups(self.g_info)
+        if groups_old.keys() != groups_new.keys():
+            return None
+        lam_g = np.zeros(len(self.g_info))
+        for key, rows in groups_new.items():
+            rows_old = groups_old[key]
+            pi, kind, _ = key
+            new, old = self.layouts[pi], old_lays[pi]
+            v = lam_g_old[rows_old]
+            if kind == "defects":
+                (tn, hn, pn), (to, ho, _) = new.tr.defect_layout(new.nx), old.tr.defect_layout(old.nx)
+                if len(rows) != len(tn) * len(pn) or len(rows_old) != len(to) * len(pn):
+                    return None
+                V = v.reshape(len(to), -1).T                               # rows x columns (vec order)
+                out = np.array([np.interp(tn, to, V[r] / ho ** pn[r]) * hn ** pn[r] for r in range(V.shape[0])])
+                lam_g[rows] = out.T.ravel()
+            elif kind == "path":
+                (tn, wn), (to, wo) = _control_weights(new.tr), _control_weights(old.tr)
+                lam_g[rows] = np.interp(tn, to, v / wo) * wn
+            elif len(rows) == len(rows_old):
+                lam_g[rows] = v
+            else:
+                return None
+        return lam_x, lam_g
+
     # ----------------------------------------------------------------------------- solving
     def solve(self, w0=None, progress=None, max_iter=3000, tol=1e-8, lam=None):
         """Solve; returns :class:`~.solution.Solution` or raises :class:`OCPError`."""
@@ -310,6 +378,7 @@ class CollocationNLP:
         w0 = np.clip(w0, lbw, ubw)
         opts = {"ipopt.print_level": 0, "print_time": False, "ipopt.sb": "yes", "ipopt.max_iter": max_iter,
                 "ipopt.tol": tol, "ipopt.mu_strategy": "adaptive", "ipopt.nlp_scaling_method": "gradient-based",
+                **(WARM_START_OPTIONS if lam is not None else {}),
                 **{f"ipopt.{k}": v for k, v in self.problem.ipopt_options.items()}}
         cb = None
         if progress:
@@ -333,6 +402,7 @@ class CollocationNLP:
         result = Solution.from_vector(self.problem, self.layouts, w, constraint_violation(g, self.lbg, self.ubg),
                                       float(sol["f"]), stats, wall, build,
                                       (np.asarray(sol["lam_x"]).ravel(), np.asarray(sol["lam_g"]).ravel()))
+        result.g_labels = self.g_info
         check(f"at IPOPT iteration {result.iterations}", partial=result)     # Ctrl-C is not "infeasible"
         if not result.converged:
             raise OCPError(self.report(w, g, stats, lbw, ubw), result)
@@ -374,6 +444,28 @@ class ModelValues:
         m = lay.phase.model
         y = m.f(x, u, ca.DM(lay.phase.params))[1]
         return lambda name: y[m.outputs.index(name)]
+
+
+def _control_weights(t):
+    """(tau, quadrature weight) of a transcription's control points."""
+    return t.tau_x[t.with_u], t.quadrature()
+
+
+def _state_weights(t):
+    """(tau, weight) of a transcription's state points: its quadrature weights where the state and
+    control points coincide, else half the distance between each point's neighbours."""
+    if len(t.with_u) == len(t.tau_x):
+        return t.tau_x, t.quadrature()
+    d = np.diff(t.tau_x)
+    return t.tau_x, 0.5 * (np.concatenate([[0.0], d]) + np.concatenate([d, [0.0]]))
+
+
+def _groups(labels):
+    """The constraint rows of each (phase, kind, name) label, in order."""
+    out = {}
+    for row, (key, _) in enumerate(labels):
+        out.setdefault(key, []).append(row)
+    return out
 
 
 def _mid(lo, hi, default):

@@ -88,6 +88,7 @@ class Solution:
     nodes: int
     lam: tuple = None
     w: np.ndarray = None
+    g_labels: list = None       # the NLP's constraint labels ((phase, kind, name), node), for warm starts
 
     @classmethod
     def from_vector(cls, problem, layouts, w, violation, J, stats, wall, build, lam):

@@ -46,6 +46,13 @@ class Transcription:
         """(state point indices, control point indices) of mesh interval ``k``."""
         raise NotImplementedError
 
+    def defect_layout(self, nx):
+        """Where the columns of :meth:`defects` sit and how their multipliers scale, for carrying
+        multipliers over to another mesh: (tau of each column, its width in tau, the power of that
+        width that each of its rows' multipliers scales with).  Here: one column a mesh interval,
+        at its middle, whose multipliers approximate the costate (power 0)."""
+        return 0.5 * (self.mesh[:-1] + self.mesh[1:]), self.h, np.zeros(nx)
+
     def interpolate(self, t_x, x, t_u, u, times):
         """States and controls at ``times`` from their values at the state points (times ``t_x``) and
         control points (``t_u``): per interval, the Lagrange polynomial through that interval's points."""
@@ -118,6 +125,11 @@ class HermiteSimpson(Transcription):
         d2 = Xk1 - Xk - h / 6 * (Fk + 4 * Fm + Fk1)
         return ca.vertcat(d1, d2)
 
+    def defect_layout(self, nx):
+        """The midpoint (interpolation) rows' multipliers scale with the interval length, the
+        Simpson rows' approximate the costate."""
+        return 0.5 * (self.mesh[:-1] + self.mesh[1:]), self.h, np.concatenate([np.ones(nx), np.zeros(nx)])
+
     def quadrature(self):
         w = np.zeros(len(self.tau_x))
         w[0:-1:2] += self.h / 6
@@ -177,6 +189,11 @@ class Radau(Transcription):
             dX = ca.mtimes(Xk, ca.DM(self.C[:, 1:]))  # d/dtau at the collocation points
             out.append(dX - self.h[k] * T * Fk)
         return ca.horzcat(*out)
+
+    def defect_layout(self, nx):
+        """One column a collocation point; its multipliers approximate the costate times the point's
+        quadrature weight in its interval (B_j, which does not scale with the interval length)."""
+        return self.tau_x[self.with_u], np.tile(self.B[1:], self.N), np.ones(nx)
 
     def quadrature(self):
         """Weights for values at the collocation points (len N d)."""
