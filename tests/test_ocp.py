@@ -253,7 +253,8 @@ def test_ghv_glide_converges_and_survives_forward_simulation():
     assert worst < 0.1
 
 
-@pytest.mark.parametrize("variant", ["hermite_simpson", "trapezoidal", "radau", "two_phases_path_integral"])
+@pytest.mark.parametrize("variant", ["hermite_simpson", "trapezoidal", "radau", "two_phases_path_integral",
+                                     "rate_penalty"])
 def test_exact_derivatives_equal_automatic_differentiation(variant):
     """The assembled Jacobian, objective gradient and Lagrangian Hessian (derivatives.py) equal CasADi's
     AD of g and f (the gradient dense: IPOPT reads every entry)."""
@@ -267,6 +268,9 @@ def test_exact_derivatives_equal_automatic_differentiation(variant):
         second = replace(ph, name="b", initial={}, initial_time_s=(100.0, 3000.0), mesh=None, intervals=4,
                          transcription="radau", initial_outputs={"heating_rate": (0.0, 300.0)})
         p = Problem("two", [first, second], Objective("integral", "heating_rate", "min"))
+    elif variant == "rate_penalty":
+        p = _load(intervals=5)
+        p = replace(p, objective=replace(p.objective, rate_penalty={"bank": 0.3, "alpha": 0.1}))
     else:
         p = _load(transcription=variant, intervals=5)
     tx = CollocationNLP(p)                                   # the default: exact assembled derivatives
@@ -357,3 +361,45 @@ def test_no_multipliers_are_carried_between_different_constraints(hermite_simpso
     ph = p.phases[0]
     tx = CollocationNLP(replace(p, phases=[replace(ph, path={**ph.path, "dynamic_pressure": (-np.inf, 1e6)})]))
     assert tx.multipliers_from(hermite_simpson) is None
+
+
+def test_a_rate_penalty_smooths_the_controls_and_is_left_out_of_the_objective(hermite_simpson):
+    """Objective.rate_penalty: the reported objective is the final latitude itself, the penalty is
+    weight * sum (du)^2 / dtau of the scaled controls, and a tiny weight moves the optimum by about
+    its own size while a large one smooths the bank history."""
+    base = _load()
+    small = CollocationNLP(replace(base, objective=replace(base.objective, rate_penalty={"bank": 1e-6}))).solve()
+    assert small.objective == pytest.approx(small.final_state()["latitude"], abs=1e-12)
+    ps = small.phases[0]
+    bank = ps.u[ps.model.controls.index("bank")] / ps.model.controls["bank"].scale
+    tau = (ps.t_u - ps.t_u[0]) / (ps.t_u[-1] - ps.t_u[0])
+    assert small.rate_penalty == pytest.approx(1e-6 * np.sum(np.diff(bank) ** 2 / np.diff(tau)), rel=1e-9)
+    assert 0 < hermite_simpson.objective - small.objective < 10 * small.rate_penalty + 1e-9
+    large = CollocationNLP(replace(base, objective=replace(base.objective, rate_penalty={"bank": 1e-2}))).solve()
+    def variation(s):
+        p = s.phases[0]
+        return np.abs(np.diff(p.u[p.model.controls.index("bank")])).sum()
+    assert variation(large) < variation(hermite_simpson)
+    assert large.objective < small.objective
+
+
+@pytest.mark.parametrize("entry,reason", [('{ banking = 1e-6 }', "'banking' is not a control"),
+                                          ('{ bank = -1 }', "expected a weight >= 0"),
+                                          ('1e-6', "expected a table")])
+def test_rate_penalty_errors_name_the_key(tmp_path, entry, reason):
+    text = SHUTTLE.read_text().replace('maximize = "latitude"', f'maximize = "latitude"\nrate_penalty = {entry}')
+    with pytest.raises(problem_file.ProblemFileError, match="objective.rate_penalty") as e:
+        problem_file.load(_write(tmp_path, text))
+    assert reason in str(e.value)
+
+
+def test_cli_reports_the_rate_penalty_apart_from_the_objective(tmp_path, capsys):
+    from ghv_casadi.interface.cli import main
+    text = BASE.replace('maximize = "latitude"', 'maximize = "latitude"\nrate_penalty = { bank = 1e-6 }')
+    path = _write(tmp_path, text.replace("intervals = 100", "intervals = 30"))
+    assert main(["optimize", str(path), "--quiet"]) == 0
+    out = capsys.readouterr().out
+    assert "control-rate penalty" in out and "weights bank 1e-06" in out
+    assert main(["optimize", str(path), "--quiet", "--json"]) == 0
+    summary = json.loads(capsys.readouterr().out)
+    assert 0 < summary["rate_penalty"] < 1e-3 and summary["objective_spec"]["rate_penalty"] == {"bank": 1e-6}

@@ -26,6 +26,8 @@ Schema (every dimensioned value carries its unit; angles may be given in ``deg``
     maximize = "latitude"                # a state at the final time; or minimize = "...",
     # integral = "fuel_flow"             # with sense = "min" | "max": an output integrated over time
     # minimize = "final_time"
+    rate_penalty = { bank = 1e-6 }       # optional: weight * integral of (du/dtau)^2 of these controls
+                                         # (scaled, tau the normalised phase time) added to the cost
 
     [time]
     initial = { value = 0, unit = "s" }
@@ -256,7 +258,8 @@ def load(path, overrides=None, propulsion_model=None):
     objective = _objective(r, doc, phases)
     ipopt = r.table(doc.get("ipopt", {}), "ipopt")
     r.build(lambda f: f"ipopt.{f}", check_ipopt_options, ipopt)
-    keys = {"relax_first": "problem.relax_first", "objective": "objective", "phases": "phase"}
+    keys = {"relax_first": "problem.relax_first", "objective": "objective", "phases": "phase",
+            "objective.rate_penalty": "objective.rate_penalty"}
     return r.build(lambda f: keys.get(f, "problem"), Problem, prob["name"], phases, objective,
                    prob.get("description", ""), ipopt,
                    mesh_tolerance=prob.get("mesh_tolerance"), corridor_psf=prob.get("corridor_psf"), source=str(path),
@@ -316,21 +319,26 @@ def _objective(r, doc, phases):
     obj = doc.get("objective")
     if obj is None:
         r.fail("objective", "missing")
-    r.check_keys(obj, {"maximize", "minimize", "integral", "sense", "phase"}, "objective")
+    r.check_keys(obj, {"maximize", "minimize", "integral", "sense", "phase", "rate_penalty"}, "objective")
+    pen = obj.get("rate_penalty", {})
+    if not isinstance(pen, dict):
+        r.fail("objective.rate_penalty", f"expected a table {{control = weight}}, got {pen!r}")
+    pen = {k: r.number(v, f"objective.rate_penalty.{k}") for k, v in pen.items()}
     if "integral" in obj:
-        return r.build(lambda f: "objective", Objective, "integral", obj["integral"], obj.get("sense", "min"))
+        return r.build(lambda f: f or "objective", Objective, "integral", obj["integral"], obj.get("sense", "min"),
+                       rate_penalty=pen)
     if ("maximize" in obj) == ("minimize" in obj):
         r.fail("objective", "give exactly one of maximize, minimize or integral")
     name = obj.get("maximize", obj.get("minimize"))
     sense = "max" if "maximize" in obj else "min"
     if name == "final_time":
-        return Objective("final_time", "", sense)
+        return r.build(lambda f: f or "objective", Objective, "final_time", "", sense, rate_penalty=pen)
     ph = obj.get("phase", -1)
     if isinstance(ph, bool) or not isinstance(ph, int) or not -len(phases) <= ph < len(phases):
         r.fail("objective.phase", f"expected a phase index from {-len(phases)} to {len(phases) - 1}, got {ph!r}")
     if not isinstance(name, str) or name not in phases[ph].model.states:
         r.fail("objective", f"unknown state {name!r}; valid: {', '.join(phases[ph].model.states.names)}, final_time")
-    return Objective("final", name, sense, ph)
+    return r.build(lambda f: f or "objective", Objective, "final", name, sense, ph, rate_penalty=pen)
 
 
 def _phase(r, pt, model, opts, pre, name, first=True):

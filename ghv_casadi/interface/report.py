@@ -88,6 +88,10 @@ def solution_report(sol, summary=None):
     lines = [f"{sol.problem.name}: {sol.status}, objective {value:.8g} {unit} ({o.sense} {o.name or o.kind})",
              f"  final time {sol.final_time_s:.4f} s, {sol.nodes} nodes; the last solve: {sol.iterations} IPOPT "
              f"iterations, {sol.solve_wall_s:.3f} s (+ {sol.build_wall_s:.3f} s to build)"]
+    if o.rate_penalty:
+        weights = ", ".join(f"{k} {w:g}" for k, w in o.rate_penalty.items())
+        lines.append(f"  control-rate penalty {sol.rate_penalty:.3g} in the minimised cost (scaled, not in the "
+                     f"objective; weights {weights})")
     m = sol.phases[-1].model
     for name, v in sol.final_state().items():
         s_unit = m.states[name].unit

@@ -134,8 +134,29 @@ def assemble(layouts, problem, w, values):
     if obj.kind == "final_time":
         J = w[layouts[-1].itf]
     J = J if obj.sense == "min" else -J
+    if obj.rate_penalty:
+        J = J + rate_penalty(layouts, obj.rate_penalty, w)
     g, lbg, ubg, info = acc
     return ca.vertcat(*g), J, np.concatenate(lbg), np.concatenate(ubg), info
+
+
+def rate_penalty(layouts, weights, w):
+    """The control-rate penalty of :attr:`.problem.Objective.rate_penalty` for the variables ``w``
+    (symbolic or numeric): per phase and named control, weight * sum (du_k)^2 / dtau_k over
+    consecutive control points, u scaled (the NLP's own variables), tau the normalised time."""
+    P = 0.0
+    for lay in layouts:
+        names = lay.phase.model.controls.names
+        dtau = np.diff(lay.tr.tau_x[lay.tr.with_u])
+        if not len(dtau):
+            continue
+        for name, c in weights.items():
+            if name not in names or c == 0:
+                continue
+            row = lay.iu[names.index(name)]
+            du = w[row[1:].tolist()] - w[row[:-1].tolist()]
+            P = P + c * ca.dot(du * du, ca.DM(1.0 / dtau))
+    return P
 
 
 def _add(acc, expr, lo, hi, info):
@@ -399,10 +420,11 @@ class CollocationNLP:
         stats = solver.stats()
         w = np.asarray(sol["x"]).ravel()
         g = np.asarray(sol["g"]).ravel()
+        penalty = float(rate_penalty(self.layouts, self.problem.objective.rate_penalty, ca.DM(w)))
         result = Solution.from_vector(self.problem, self.layouts, w, constraint_violation(g, self.lbg, self.ubg),
-                                      float(sol["f"]), stats, wall, build,
+                                      float(sol["f"]) - penalty, stats, wall, build,
                                       (np.asarray(sol["lam_x"]).ravel(), np.asarray(sol["lam_g"]).ravel()))
-        result.g_labels = self.g_info
+        result.g_labels, result.rate_penalty = self.g_info, penalty
         check(f"at IPOPT iteration {result.iterations}", partial=result)     # Ctrl-C is not "infeasible"
         if not result.converged:
             raise OCPError(self.report(w, g, stats, lbw, ubw), result)

@@ -126,18 +126,30 @@ class Objective:
     sense : {'min', 'max'}
     phase : int
         For ``'final'``: the phase (default the last).
+    rate_penalty : dict
+        ``{control name: weight}``: adds ``weight * integral of (du/dtau)^2 dtau`` of each named
+        control (scaled by its signal scale, tau the phase's normalised time) over every phase that
+        has it to the minimised cost, discretised as ``sum (du_k)^2 / dtau_k`` between consecutive
+        control points.  A small weight (e.g. 1e-6) removes chattering on singular arcs, where
+        the optimum would switch a control back and forth and mesh refinement cannot converge, at
+        a cost of the order of the weight; the reported objective leaves the penalty out
+        (:attr:`.solution.Solution.rate_penalty` holds it).
     """
 
     kind: str
     name: str = ""
     sense: str = "min"
     phase: int = -1
+    rate_penalty: dict = field(default_factory=dict)
 
     def __post_init__(self):
         if self.kind not in ("final", "integral", "final_time"):
             raise GHVInputError(f"objective: kind {self.kind!r} is not 'final', 'integral' or 'final_time'")
         if self.sense not in ("min", "max"):
             raise GHVInputError(f"objective: sense {self.sense!r} is not 'min' or 'max'")
+        for name, weight in self.rate_penalty.items():
+            if isinstance(weight, bool) or not isinstance(weight, (int, float)) or not 0 <= weight < np.inf:
+                raise GHVInputError(f"objective.rate_penalty.{name}: expected a weight >= 0, got {weight!r}")
 
 
 @dataclass
@@ -168,6 +180,10 @@ class Problem:
         if o.kind == "final" and o.name not in self.phases[o.phase].model.states:
             raise GHVInputError(f"objective: unknown state {o.name!r}; valid: "
                                 f"{', '.join(self.phases[o.phase].model.states.names)}")
+        for name in o.rate_penalty:
+            if not any(name in ph.model.controls for ph in self.phases):
+                raise GHVInputError(f"objective.rate_penalty: {name!r} is not a control of any phase; valid: "
+                                    f"{', '.join(self.phases[0].model.controls.names)}")
         if o.kind == "integral":
             for ph in self.phases:
                 if o.name not in ph.model.outputs:

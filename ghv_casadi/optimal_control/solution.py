@@ -89,6 +89,7 @@ class Solution:
     lam: tuple = None
     w: np.ndarray = None
     g_labels: list = None       # the NLP's constraint labels ((phase, kind, name), node), for warm starts
+    rate_penalty: float = 0.0   # the control-rate penalty in the minimised cost, left out of objective
 
     @classmethod
     def from_vector(cls, problem, layouts, w, violation, J, stats, wall, build, lam):
@@ -125,7 +126,7 @@ class Solution:
                 "final_state": with_units(self.phases[-1].model.states, self.final_state()),
                 "iterations": self.iterations, "nodes": self.nodes,
                 "solve_wall_s": self.solve_wall_s, "build_wall_s": self.build_wall_s,
-                "max_violation": self.max_violation, **self.fuel_used(),
+                "max_violation": self.max_violation, "rate_penalty": self.rate_penalty, **self.fuel_used(),
                 "phases": [self._phase_summary(ps) for ps in self.phases]}
 
     @staticmethod
