@@ -20,7 +20,7 @@ pytestmark = pytest.mark.slow          # each problem solves in seconds; the mod
 #: Regression values: this project's own results, pinned so that a change is seen (not literature
 #: values: no published optimum exists for these problems).  docs/trajectories.md reports them.
 REGRESSION = {"ascent_fuel_lbf": 144729.0, "ascent_time_s": 352.7, "ascent_tm_fuel_lbf": 47252.0,
-              "ascent_tm_time_s": 286.6, "ascent_full_fuel_lbf": 57358.0, "reentry_longitude_deg": 22.37,
+              "ascent_tm_time_s": 286.6, "ascent_full_fuel_lbf": 57486.0, "reentry_longitude_deg": 22.37,
               "reentry_time_s": 1162.3, "crossrange_latitude_deg": 12.41}
 
 
@@ -398,15 +398,19 @@ def test_mission_plot_marks_the_canard(ascent_full):
     assert [t.get_text() for t in ax.get_legend().get_texts()].count("canard in use") == 1
 
 
-def test_reentry_full_glides_from_the_top_of_the_ascent_to_the_approach():
-    """ocp/reentry_full.toml (issue 10, open: a coarse mesh, see the file): every node trimmed and
-    within the limits, the approach reached inside the aerodynamic data, and the energy balance of a
-    glide: the specific mechanical energy lost equals the work of the drag, integral of D V / m dt
-    (the lift is normal to the velocity, and the Coriolis force does no work in the rotating frame)."""
+@pytest.mark.parametrize("name,figure_deg", [("reentry_full.toml", 28.30), ("reentry_full_crossrange.toml", 16.92)],
+                         ids=["downrange", "crossrange"])
+def test_reentry_full_glides_from_the_top_of_the_ascent_to_the_approach(name, figure_deg):
+    """ocp/reentry_full.toml and its crossrange variant, solved with mesh refinement to 1e-3 (with
+    the control-rate penalty of the files): every node trimmed and within the limits, the approach
+    reached inside the aerodynamic data, and the energy balance of a glide: the specific mechanical
+    energy lost equals the work of the drag, integral of D V / m dt (the lift is normal to the
+    velocity, and the Coriolis force does no work in the rotating frame)."""
     from ghv_casadi.analysis.budget import specific_energy
-    rr = run(problem_file.load(ocp_dir() / "reentry_full.toml"))
+    rr = run(problem_file.load(ocp_dir() / name))
     s = rr.solution
-    assert s.converged
+    assert s.converged and rr.max_error <= 1e-3
+    assert 0 < s.rate_penalty < 0.05 * abs(s.objective)
     m = s.phases[0].model
     lost, work = 0.0, 0.0
     for k, ps in enumerate(s.phases):
@@ -421,9 +425,9 @@ def test_reentry_full_glides_from_the_top_of_the_ascent_to_the_approach():
         lost += float(e[0] - e[-1])
         p = yd[m.outputs.index("drag")] * xd[m.states.index("velocity")] / yd[m.outputs.index("mass")]
         work += float(np.sum(0.5 * (p[1:] + p[:-1]) * np.diff(t)))
-    assert lost == pytest.approx(work, rel=0.03)
+    assert lost == pytest.approx(work, rel=0.005)
     last, _, _ = _outputs(s.phases[-1])
     fs = s.final_state()
     assert 0.3 - 1e-6 <= last["mach"][-1] <= 0.5 + 1e-6
     assert 5000 - 1e-3 <= fs["altitude"] <= 20000 + 1e-3 and -8 - 1e-6 <= np.degrees(fs["gamma"]) <= 1e-6
-    assert np.degrees(s.objective) == pytest.approx(28.59, abs=0.05)                          # regression
+    assert np.degrees(s.objective) == pytest.approx(figure_deg, abs=0.05)                     # regression
