@@ -31,8 +31,11 @@ asc = ghv.run(ghv.load_problem("ascent.toml")).solution
 asc_tm = ghv.run(ghv.load_problem("ascent.toml", propulsion_model="tm102610")).solution
 plots.save(plots.ascent_envelope([asc, asc_tm], labels=["keshmiri", "tm102610"]), docs / "ascent_envelope.png")
 full = ghv.run(ghv.load_problem("ascent_full.toml")).solution
-plots.save(plots.ascent_envelope([full], highlight_controls=("canard",)), docs / "mission_envelope.png")
+glide = ghv.run(ghv.load_problem("reentry_full.toml")).solution
+plots.save(plots.ascent_envelope([full, glide], labels=["ascent", "glide"], highlight_controls=("canard",)),
+           docs / "mission_envelope.png")
 plots.save(plots.solution(full), docs / "ascent_full.png")
+plots.save(plots.solution(glide), docs / "reentry_full.png")
 plots.save(plots.solution(asc), docs / "ascent.png")
 ree = ghv.run(ghv.load_problem("reentry.toml")).solution
 plots.save(plots.solution(ree), docs / "reentry.png")

@@ -225,6 +225,16 @@ NOTEBOOKS = {
                  "    a3.plot(mach, u[m.controls.index('throttle')], label=ps.phase.name)\n"
                  "for ax, title in ((a1, 'canard [deg]'), (a2, 'elevon [deg]'), (a3, 'equivalence ratio')):\n"
                  "    ax.set_xscale('log'); ax.set_xlabel('Mach'); ax.set_title(title, fontsize=9); ax.legend(fontsize=7)"),
+        ("markdown", "## Back down: the glide from the top of the ascent to the approach\n\n"
+                     "Unpowered from Mach 12 at 102,000 ft with the 243,000 lb left to Mach 0.3-0.5 at 5,000-20,000 ft, "
+                     "maximum downrange, trimmed at every node, mesh refined to 1e-3 (`ocp/reentry_full.toml`; "
+                     "the control-rate penalty of the file keeps the subsonic bank from chattering)."),
+        ("code", "glide = ghv.run(ghv.load_problem('reentry_full.toml'))\n"
+                 "g = glide.solution\n"
+                 "print(g.status, f'{np.degrees(g.objective):.2f} deg of longitude in {g.final_time_s:.0f} s, '\n"
+                 "      f'mesh error {glide.max_error:.1e}')\n"
+                 "assert g.converged and glide.max_error <= 1e-3\n"
+                 "fig = ghv.plots.ascent_envelope([full, g], labels=['ascent', 'glide'], highlight_controls=('canard',))"),
     ],
     "aero_database_fitting.ipynb": [
         ("markdown", "# Aerodynamic tables to a model: merge, fit, fly\n\n"
