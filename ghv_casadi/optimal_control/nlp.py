@@ -339,11 +339,10 @@ class CollocationNLP:
         Multipliers of constraints that hold along the phase (variable bounds at the points, path
         constraints) approximate a density times the points' share of the phase, so their density
         (multiplier / quadrature weight) is interpolated in normalised time and multiplied by the
-        new points' weights; defect
-        multipliers approximate the costate and are interpolated as such
-        (:meth:`~.transcription.Transcription.defect_layout`); the bounds of the end points (the
-        boundary conditions) and the boundary, link and duration constraints are taken over one for
-        one.
+        new points' weights; defect multipliers approximate the costate and are interpolated as
+        such (:meth:`~.transcription.Transcription.defect_layout`); the bounds of the end points
+        (the boundary conditions) and the boundary, link and duration constraints are taken over
+        one for one.
         """
         if solution.lam is None or solution.g_labels is None or len(solution.phases) != len(self.layouts):
             return None

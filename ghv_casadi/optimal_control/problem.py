@@ -130,10 +130,11 @@ class Objective:
         ``{control name: weight}``: adds ``weight * integral of (du/dtau)^2 dtau`` of each named
         control (scaled by its signal scale, tau the phase's normalised time) over every phase that
         has it to the minimised cost, discretised as ``sum (du_k)^2 / dtau_k`` between consecutive
-        control points.  A small weight (e.g. 1e-6) removes chattering on singular arcs, where
-        the optimum would switch a control back and forth and mesh refinement cannot converge, at
-        a cost of the order of the weight; the reported objective leaves the penalty out
-        (:attr:`.solution.Solution.rate_penalty` holds it).
+        control points.  A small weight removes chattering on singular arcs, where the optimum
+        would switch a control back and forth and mesh refinement cannot converge (1e-5 and 1e-4
+        in the GHV mission files; what each costs in the objective is measured in docs/mission.md).
+        The reported objective leaves the penalty out (:attr:`.solution.Solution.rate_penalty`
+        holds it).
     """
 
     kind: str
