@@ -431,3 +431,20 @@ def test_reentry_full_glides_from_the_top_of_the_ascent_to_the_approach(name, fi
     assert 0.3 - 1e-6 <= last["mach"][-1] <= 0.5 + 1e-6
     assert 5000 - 1e-3 <= fs["altitude"] <= 20000 + 1e-3 and -8 - 1e-6 <= np.degrees(fs["gamma"]) <= 1e-6
     assert np.degrees(s.objective) == pytest.approx(figure_deg, abs=0.05)                     # regression
+
+
+@pytest.mark.parametrize("engine,speed_ft_s", [("tm102610", 25194.4), ("keshmiri", 12520.2)])
+def test_ascent_max_mach_goes_as_far_as_the_propellant(engine, speed_ft_s):
+    """ocp/ascent_max_mach.toml on each engine: the top speed is where the propellant runs out (the
+    weight on the 140,000-lb empty bound), inside the corridor and trimmed at every node on a mesh
+    refined to 1e-3, and the speed gained passes the budget checks (rocket equation per phase with
+    that phase's Isp, the rocket's Isp where it burns alone, energy below the hydrogen's heat)."""
+    rr = run(problem_file.load(ocp_dir() / "ascent_max_mach.toml", propulsion_model=engine))
+    s = rr.solution
+    assert s.converged and rr.max_error <= 1e-3
+    for ps in s.phases:
+        _check_trimmed_path(ps, lower={"dynamic_pressure": 500}, upper={"dynamic_pressure": 2260})
+    fs = s.final_state()
+    assert fs["weight"] == pytest.approx(140000.0, abs=1.0)
+    _check_budget(s, rocket_phases=("beyond_mach_4",) if engine == "keshmiri" else ())
+    assert fs["velocity"] == pytest.approx(speed_ft_s, rel=1e-3)                              # regression
