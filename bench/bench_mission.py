@@ -23,7 +23,8 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))
 from _common import write_results  # noqa: E402
 
 CASES = [("ascent.toml", "keshmiri"), ("ascent.toml", "tm102610"), ("ascent_full.toml", None),
-         ("ascent_max_mach.toml", "keshmiri"), ("reentry_full.toml", None), ("reentry_full_crossrange.toml", None)]
+         ("ascent_max_mach.toml", "keshmiri"), ("ascent_max_mach.toml", None), ("reentry_full.toml", None),
+         ("reentry_full_crossrange.toml", None)]
 #: cases whose derivative functions stay in the VM anyway (below derivatives.COMPILE_ABOVE_INSTRUCTIONS)
 VM_ONLY = {"reentry_full.toml", "reentry_full_crossrange.toml"}
 
