@@ -29,10 +29,9 @@ CASES = [("ascent.toml", "keshmiri"), ("ascent.toml", "tm102610"), ("ascent_full
 VM_ONLY = {"reentry_full.toml", "reentry_full_crossrange.toml"}
 
 
-def _one(name, engine, compiled, cache=None):
-    """Run one problem in a fresh process (fresh caches unless ``cache`` names a folder): its summary
-    and the wall time."""
-    env = {**os.environ, "GHV_CASADI_CACHE": cache or tempfile.mkdtemp(prefix="ghv_bench_")}
+def _one(name, engine, compiled, cache):
+    """Run one problem in a fresh process with the cache folder ``cache``: its summary and the wall time."""
+    env = {**os.environ, "GHV_CASADI_CACHE": cache}
     if not compiled:
         env["GHV_CASADI_NO_COMPILE"] = "1"
     exe = Path(sys.executable).with_name("ghv")
@@ -50,7 +49,7 @@ def _one(name, engine, compiled, cache=None):
             "nodes": out.get("nodes"), "fuel_used_lbf": out.get("fuel_used_lbf"),
             "final_time_s": out.get("final_time_s"), "final_mach": (out.get("phases") or [{}])[-1].get("mach_end"),
             "objective": out.get("objective"), "objective_unit": out.get("objective_unit"),
-            "max_interval_error": run.get("max_interval_error"), "env": env["GHV_CASADI_CACHE"]}
+            "max_interval_error": run.get("max_interval_error")}
 
 
 def main():
@@ -70,13 +69,12 @@ def main():
                 key = f"{name.removesuffix('.toml')}_{engine or 'file'}"
             if args.only not in key:
                 continue
-            res[key] = _one(name, engine, compiled)
+            cache = tempfile.mkdtemp(prefix="ghv_bench_")          # empty: a cold run
+            res[key] = _one(name, engine, compiled, cache)
             print(key, res[key], flush=True)
-            if name == "ascent_full.toml" and compiled:
-                res[key + "_warm"] = _one(name, engine, compiled, cache=res[key]["env"])
+            if name == "ascent_full.toml" and compiled:           # again, on the cache the first filled
+                res[key + "_warm"] = _one(name, engine, compiled, cache)
                 print(key + "_warm", res[key + "_warm"], flush=True)
-    for v in res.values():
-        v.pop("env", None)
     write_results(res, args.out, "mission", _plot)
 
 
