@@ -227,3 +227,42 @@ def test_montecarlo_cli(tmp_path, capsys):
     t = pq.read_table(out)
     assert t.num_rows == 12 and json.loads(t.schema.metadata[b"ghv_casadi"])["seed"] == 20261215
     assert png.stat().st_size > 1000
+
+
+def test_ctrl_c_then_resume_runs_only_the_missing_samples(tmp_path):
+    """A real Ctrl-C: ``ghv montecarlo -o FILE.parquet`` on 2 workers, interrupted once a few tasks
+    are in, exits 130 with no output file and says how many tasks it kept; ``--resume`` (serially)
+    runs the other tasks only, keeps the interrupted run's rows bit for bit and gives every sample
+    exactly once, in sample order."""
+    import signal
+    import subprocess
+
+    from ghv_casadi.scale.results import read_parquet
+    exe = Path(sys.executable).with_name("ghv")
+    cmd = [str(exe)] if exe.exists() else [sys.executable, "-m", "ghv_casadi"]
+    samples, out = 600, tmp_path / "mc.parquet"
+    parts = Path(f"{out}.parts")
+    args = ["montecarlo", "montecarlo_m6_trim.toml", "--samples", str(samples), "-o", str(out)]
+    p = subprocess.Popen(cmd + args + ["--workers", "2"], cwd=tmp_path, stdout=subprocess.PIPE,
+                         stderr=subprocess.PIPE, text=True)
+    t_end = time.perf_counter() + 120
+    while time.perf_counter() < t_end and p.poll() is None and len(list(parts.glob("part_*.parquet"))) < 3:
+        time.sleep(0.02)
+    assert p.poll() is None, "finished before the signal"
+    p.send_signal(signal.SIGINT)
+    _, err = p.communicate(timeout=60)
+    assert p.returncode == 130 and "Traceback" not in err, err
+    kept = sorted(parts.glob("part_*.parquet"))
+    assert not out.exists() and 3 <= len(kept) < samples // 10
+    assert f"of {samples // 10} tasks" in err and "--resume" in err and str(parts) in err
+    before = {int(k.stem.split("_")[1]): read_parquet(k)[0] for k in kept}
+
+    r = subprocess.run(cmd + args + ["--workers", "1", "--resume", "--quiet", "--json"], cwd=tmp_path,
+                       capture_output=True, text=True, timeout=300)
+    assert r.returncode == 0, r.stderr
+    run = json.loads(r.stdout)["run"]
+    assert run["run_tasks"] == samples // 10 - len(kept) and run["tasks"] == samples // 10
+    rows, _, _ = read_parquet(out)
+    assert [row["sample"] for row in rows] == list(range(samples)) and not parts.exists()
+    for i, part in before.items():
+        assert rows[10 * i:10 * i + 10] == part

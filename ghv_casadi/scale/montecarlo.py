@@ -64,6 +64,7 @@ from dataclasses import replace
 
 import numpy as np
 
+from ..core.interrupt import Interrupted
 from ..errors import GHVInputError
 from .results import Parts, Progress
 from .runner import run_tasks
@@ -332,9 +333,13 @@ def run_montecarlo(mc, workers=None, scheduler=None, per_task=None, progress=Tru
             tasks.append((i, {**base, "index": i, "samples": [(k, drawn[k]) for k in ks]}))
     t0 = time.perf_counter()
     bar = Progress(mc.samples, "samples", already=len(parts.rows()), enabled=progress)
-    for _, (i, rows) in run_tasks(fn, tasks, workers, scheduler):
-        parts.write(i, rows, list(dict.fromkeys(k for r in rows for k in r)))
-        bar.add(len(rows))
+    try:
+        for _, (i, rows) in run_tasks(fn, tasks, workers, scheduler):
+            parts.write(i, rows, list(dict.fromkeys(k for r in rows for k in r)))
+            bar.add(len(rows))
+    except Interrupted as exc:
+        bar.close()
+        raise parts.interrupted(exc, -(-mc.samples // per_task)) from None
     bar.close()
     rows = parts.rows()
     wall = time.perf_counter() - t0

@@ -78,6 +78,15 @@ class Parts:
         """The columns of the rows, in the order they first appear."""
         return list(dict.fromkeys(c for i in sorted(self.done) for c in self.done[i][1]))
 
+    def interrupted(self, exc, tasks):
+        """``exc`` (a Ctrl-C) with what an interrupted run keeps: how many of its ``tasks`` are in the
+        parts folder, and that ``--resume`` finishes the rest (unchanged when nothing is written)."""
+        from ..core.interrupt import Interrupted
+        if self.dir is None:
+            return exc
+        return Interrupted(f"after {len(self.done)} of {tasks} tasks; their results are kept in {self.dir}: "
+                           "the same command with --resume runs the other tasks only", exc.partial)
+
     def finish(self, meta):
         """Join the parts into the output (atomically) and remove them; returns the output path."""
         if self.out is None:

@@ -16,6 +16,7 @@ not run again.  The table's metadata (``ghv_casadi``) holds the grid axes, the u
 import json
 import time
 
+from ..core.interrupt import Interrupted
 from ..errors import GHVInputError
 from .results import Parts, Progress
 from .runner import run_tasks
@@ -83,10 +84,14 @@ def distributed_sweep(vehicle, options, machs, altitudes_ft=None, qbars_psf=None
     t0 = time.perf_counter()
     bar = Progress(total, "trims", already=len(parts.rows()), enabled=progress)
     lin_parts = {}
-    for key, (i, rows, cols, lins) in run_tasks(_trim_chunk, tasks, workers, scheduler):
-        parts.write(i, rows, cols)
-        lin_parts[i] = lins
-        bar.add(len(rows))
+    try:
+        for key, (i, rows, cols, lins) in run_tasks(_trim_chunk, tasks, workers, scheduler):
+            parts.write(i, rows, cols)
+            lin_parts[i] = lins
+            bar.add(len(rows))
+    except Interrupted as exc:
+        bar.close()
+        raise parts.interrupted(exc, len(all_chunks)) from None
     bar.close()
     rows, columns = parts.rows(), parts.columns()
     wall = time.perf_counter() - t0
