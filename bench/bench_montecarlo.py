@@ -8,7 +8,9 @@ of docs/scale.md is drawn from it: ``python tools/make_scale_figures.py``).
 The nominal problem is solved once (with its mesh refinement; its time is reported apart), then
 every sample is re-optimised on the nominal's final mesh from the nominal solution: serially in
 this process, then on a 2-worker ``LocalCluster`` (started by the run: its start-up and each
-worker's problem build are in the figure).  The two runs must agree bit for bit.  Per-sample cost:
+worker's problem build are in the figure).  The two runs must agree bit for bit.  A sample is
+warm-started with the nominal's point and multipliers, and one that fails from there is retried by
+continuation (``montecarlo.continuation`` steps); the samples converted that way are counted.  Per-sample cost:
 the solve time of each sample (median, mean, 95th percentile) and the wall time over the samples.
 """
 import argparse
@@ -53,6 +55,8 @@ def main():
     its = np.array([r["iterations"] for r in rows if r["status"] != "invalid"])
     dr = np.array([r["objective_longitude_deg"] for r in ok])
     res.update(converged=len(ok), failed=sum(r["status"] == "failed" for r in rows),
+               converged_by_continuation=sum(r.get("continuation_steps", 0) > 0 for r in ok),
+               failed_statuses=sorted({r["solver_status"] for r in rows if r["status"] == "failed"}),
                invalid=sum(r["status"] == "invalid" for r in rows),
                sample_solve_s={"median": float(np.median(solve)), "mean": float(solve.mean()),
                                "p95": float(np.percentile(solve, 95)), "max": float(solve.max())},

@@ -26,9 +26,9 @@ def outputs(model, mach, overrides):
 
 def test_nominal_parameters_are_the_unperturbed_model(model):
     assert model.params.names[0] == "xcg_offset"
-    assert len(model.params) == 1 + 6 + 18 + 3
+    assert len(model.params) == 1 + 6 + 18 + 3 + 5 + 18
     for name, v in zip(model.params.names, model.default_params):
-        assert v == (0.0 if name in ("xcg_offset", "Cm_offset") else 1.0), name
+        assert v == (0.0 if "_offset" in name else 1.0), name
 
 
 @pytest.mark.parametrize("coef", ["CL", "CD", "Cm", "CY"])
@@ -52,6 +52,20 @@ def test_regime_factor_acts_only_where_its_regime_does(model):
     # the subsonic factor at Mach 0.6 and the supersonic one at Mach 2 act fully
     assert outputs(model, 0.6, {"CD_scale_subsonic": 0.8})["CD"] == pytest.approx(0.8 * outputs(model, 0.6, {})["CD"])
     assert outputs(model, 2.0, {"Cm_scale_supersonic": 1.1})["Cm"] == pytest.approx(1.1 * outputs(model, 2.0, {})["Cm"])
+
+
+@pytest.mark.parametrize("coef", ["CL", "CD", "CY", "Cl", "Cm", "Cn"])
+def test_offsets_add_to_their_coefficient_in_every_regime_or_in_one(model, coef):
+    """An additive offset on a total coefficient acts at every Mach; a regime's offset acts fully
+    where its regime's fits act alone and with the database's blend weight in a transition window."""
+    aero = ghv.GHVComponents().aero
+    for mach in (0.6, 2.0, 3.8, 6.0):
+        y0 = outputs(model, mach, {})
+        assert outputs(model, mach, {f"{coef}_offset": 0.003})[coef] == pytest.approx(y0[coef] + 0.003, abs=1e-13)
+        w_hyp = float(aero.regime_weights(mach)[2])
+        got = outputs(model, mach, {f"{coef}_offset_hypersonic": -0.004})[coef]
+        assert got == pytest.approx(y0[coef] - 0.004 * w_hyp, abs=1e-13)
+    assert float(aero.regime_weights(6.0)[2]) == 1.0 and float(aero.regime_weights(2.0)[2]) == 0.0
 
 
 def test_offset_density_and_inertia(model):

@@ -55,13 +55,13 @@ def test_trajectory_samples_are_bit_identical_on_1_and_2_workers(tmp_path, small
 
 
 def test_a_sample_at_the_nominal_is_the_nominal_optimum(tmp_path, small_problem):
-    """Zero spread: every sample solves the nominal problem from the nominal solution, so it returns
-    the nominal's objective (to IPOPT's tolerance), in fewer iterations than the nominal's cold start
-    (60 here; the primal warm start still restarts the barrier: 18)."""
+    """Zero spread: every sample solves the nominal problem from the nominal solution (its point and
+    its multipliers), so it returns the nominal's objective (to IPOPT's tolerance) in a few
+    iterations (6 here, against the nominal's 60 from its guess; 18 from the point alone)."""
     mc = montecarlo_file.load(_file(tmp_path, small_problem, 'CL_scale = { distribution = "normal", sigma = 0 }',
                                     samples=1))
     rows, stats = run_montecarlo(mc, workers=1, progress=False)
-    assert rows[0]["status"] == "converged" and rows[0]["iterations"] <= 30
+    assert rows[0]["status"] == "converged" and rows[0]["iterations"] <= 12 and rows[0]["continuation_steps"] == 0
     assert rows[0]["objective_longitude_deg"] == pytest.approx(stats["nominal"]["objective_longitude_deg"], rel=1e-7)
 
 
@@ -124,6 +124,8 @@ def test_trajectory_cli(tmp_path, small_problem, capsys):
      'CL_scale = { distribution = "normal", sigma = 0.1 }\n', "condition"),
     ('[montecarlo]\nname = "t"\nproblem = "reentry.toml"\nsamples = 2\nmax_iter = 0\n[dispersions]\n'
      'CL_scale = { distribution = "normal", sigma = 0.1 }\n', "montecarlo.max_iter"),
+    ('[montecarlo]\nname = "t"\nproblem = "reentry.toml"\nsamples = 2\ncontinuation = 1\n[dispersions]\n'
+     'CL_scale = { distribution = "normal", sigma = 0.1 }\n', "montecarlo.continuation"),
 ])
 def test_bad_trajectory_montecarlo_files_exit_2(tmp_path, capsys, text, key):
     path = tmp_path / "bad_mc.toml"
@@ -150,7 +152,7 @@ def test_a_draw_outside_the_model_is_invalid_not_solved(tmp_path, small_problem)
     physically impossible: the sample is recorded as invalid, with the reason, and the run goes on."""
     disp = 'weight = { distribution = "uniform", half_width = { value = 30000, unit = "lbf" } }'
     mc = montecarlo_file.load(_file(tmp_path, small_problem, disp, samples=8))      # sample 6: 123,213 lb
-    mc.max_iter = 1                               # the valid samples need not converge here
+    mc.max_iter, mc.continuation = 1, 0           # the valid samples need not converge here
     rows, _ = run_montecarlo(mc, workers=1, progress=False)
     for r in rows:
         if r["drawn_weight"] < 140000:
@@ -181,3 +183,27 @@ def test_csv_output_quotes_a_reason_with_commas():
     back = list(csv.DictReader(io.StringIO(rows_csv(rows, cols))))
     assert back[0]["reason"] == rows[0]["reason"] and back[1]["reason"] == ""
     assert float(back[1]["objective_longitude_deg"]) == 22.4
+
+
+def test_a_sample_that_fails_from_the_nominal_is_reached_by_continuation(small_problem):
+    """Hypersonic lift 0.7 and drag 1.3 of nominal: with one IPOPT iteration fewer than the direct
+    solve from the nominal needs, the direct solve fails; two continuation steps (half the shift,
+    then all of it, each from the last) converge within the same limit a solve, to the direct
+    solve's optimum: the last step is the drawn problem itself."""
+    from ghv_casadi.interface.problem_file import load_problem
+    from ghv_casadi.optimal_control.driver import run
+    from ghv_casadi.scale.montecarlo import solve_sample, trajectory_nominal
+    names = ["CL_scale_hypersonic", "CD_scale_hypersonic"]
+    problem = load_problem(str(small_problem))
+    nominal = trajectory_nominal(problem, names)
+    nom = run(problem).solution
+    values = dict(zip(names, (0.7, 1.3)))
+    direct, rec = solve_sample(nom.problem, nominal, values, nom.w, nom.lam, max_iter=500, continuation=0)
+    assert direct is not None and rec["continuation_steps"] == 0
+    n = rec["iterations"]
+    failed, rec1 = solve_sample(nom.problem, nominal, values, nom.w, nom.lam, max_iter=n - 1, continuation=0)
+    assert failed is None and rec1["solver_status"] == "Maximum_Iterations_Exceeded"
+    sol, rec2 = solve_sample(nom.problem, nominal, values, nom.w, nom.lam, max_iter=n - 1, continuation=2)
+    assert sol is not None and rec2["continuation_steps"] == 2 and rec2["iterations"] > n - 1
+    assert sol.objective == pytest.approx(direct.objective, abs=1e-9)
+    assert sol.objective < nom.objective          # less hypersonic L/D: a shorter glide

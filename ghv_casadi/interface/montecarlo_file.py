@@ -4,7 +4,7 @@ and the key) are the problem files'."""
 import json
 
 from ..errors import GHVInputError
-from ..scale.montecarlo import DISTRIBUTIONS, MAX_ITER, MonteCarlo, trajectory_nominal
+from ..scale.montecarlo import CONTINUATION, DISTRIBUTIONS, MAX_ITER, MonteCarlo, trajectory_nominal
 from ..scale.sweep import _model
 from . import problem_file
 from .problem_file import _Reader
@@ -18,8 +18,8 @@ def load(path):
     doc = r.read()
     r.check_keys(doc, {"montecarlo", "condition", "dispersions"}, "")
     mc = r.table(doc.get("montecarlo") or r.fail("montecarlo", "missing"), "montecarlo")
-    r.check_keys(mc, {"name", "description", "vehicle", "options", "problem", "samples", "seed", "max_iter"},
-                 "montecarlo")
+    r.check_keys(mc, {"name", "description", "vehicle", "options", "problem", "samples", "seed", "max_iter",
+                      "continuation"}, "montecarlo")
     if not isinstance(mc.get("name"), str):
         r.fail("montecarlo.name", "missing (a string)")
     samples, seed = mc.get("samples"), mc.get("seed", 0)
@@ -51,10 +51,14 @@ def load(path):
         max_iter = mc.get("max_iter", MAX_ITER)
         if isinstance(max_iter, bool) or not isinstance(max_iter, int) or not 1 <= max_iter <= 100_000:
             r.fail("montecarlo.max_iter", f"an integer in 1..100,000 is required, got {max_iter!r}")
+        steps = mc.get("continuation", CONTINUATION)
+        if isinstance(steps, bool) or not isinstance(steps, int) or steps < 0 or steps == 1 or steps > 20:
+            r.fail("montecarlo.continuation", f"0 (none) or an integer in 2..20 is required, got {steps!r}")
         return MonteCarlo(dispersions=disp, problem=problem_path, loader=problem_file.load_problem, max_iter=max_iter,
-                          **common)
-    if "max_iter" in mc:
-        r.fail("montecarlo.max_iter", "only for a trajectory (montecarlo.problem)")
+                          continuation=steps, **common)
+    for key in ("max_iter", "continuation"):
+        if key in mc:
+            r.fail(f"montecarlo.{key}", "only for a trajectory (montecarlo.problem)")
     if not isinstance(mc.get("vehicle"), str):
         r.fail("montecarlo.vehicle", "missing (a string; or montecarlo.problem for a trajectory)")
     options = r.table(mc.get("options", {}), "montecarlo.options")

@@ -27,9 +27,10 @@ with its unit, unknown keys refused, errors naming file and key) studies either 
 or an optimal trajectory: ``problem = "reentry.toml"`` (a problem file) in ``[montecarlo]`` instead
 of ``vehicle``, ``options`` and ``[condition]``.
 
-The names are the model's parameters (the GHV's: ``xcg_offset``; the factors ``CL_scale`` ...
-``Cn_scale`` on the totals in every Mach regime and ``CL_scale_subsonic`` ... ``Cn_scale_hypersonic``
-in one regime, blended with the database's regime weights; ``Cm_offset``, ``density_scale``,
+The names are the model's parameters (the GHV's: ``xcg_offset``; the multiplicative factors
+``CL_scale`` ... ``Cn_scale`` and the additive offsets ``CL_offset`` ... ``Cn_offset`` on the totals in
+every Mach regime, and ``CL_scale_subsonic`` ... ``Cn_scale_hypersonic``, ``CL_offset_subsonic`` ...
+``Cn_offset_hypersonic`` in one regime, blended with the database's regime weights; ``density_scale``,
 ``inertia_scale``), or ``weight``.  A ``normal`` dispersion is N(nominal, sigma^2), a ``uniform``
 one U(nominal - half_width, nominal + half_width).  The nominal of a trajectory's parameter is its
 first phase's value (the drawn shift is applied to every phase); its weight is the first phase's
@@ -44,13 +45,17 @@ in the dispersions' sorted order: a sample's values depend on the seed and its i
   (``*_max_real_1_s``), with the phugoid's frequency and damping.
 * **Trajectory**: the nominal problem is solved once, with its mesh refinement
   (:func:`ghv_casadi.optimal_control.driver.run`), on the client; every sample is then solved on the
-  nominal's final mesh, warm-started from the nominal solution (IPOPT's primal start).  Outputs: the
-  drawn values, the status, iterations and solve time, the objective, the final time, the fuel used
+  nominal's final mesh, warm-started from the nominal solution (its primal point and multipliers:
+  IPOPT's warm start).  A sample that does not converge from there in ``max_iter`` IPOPT iterations
+  (the file's ``montecarlo.max_iter``, default :data:`MAX_ITER`) is solved again by continuation:
+  its drawn values are reached from the nominal in ``montecarlo.continuation`` equal steps (default
+  :data:`CONTINUATION`; 0 turns it off), each step warm-started from the last (:func:`solve_sample`).
+  Outputs: the drawn values, the status, IPOPT's status, the iterations (all solves together), the
+  continuation steps used (0: none) and the solve time, the objective, the final time, the fuel used
   (models with a weight state), the final states, the peak of every output with an upper path
   bound (not the equalities) and the largest mesh-interval error of the sample's solution (it says
-  whether the nominal mesh still resolves the dispersed trajectory).  A sample that does not
-  converge in ``max_iter`` IPOPT iterations (the file's ``montecarlo.max_iter``, default
-  :data:`MAX_ITER`) is ``failed``, with IPOPT's status: counted, not dropped.  A draw outside what
+  whether the nominal mesh still resolves the dispersed trajectory).  A sample that converges
+  neither way is ``failed``, with IPOPT's status: counted, not dropped.  A draw outside what
   the model represents (a weight below the empty weight, a parameter outside its range) is
   ``invalid``, with the reason, for trims and trajectories alike: not clipped, not solved.  Each
   sample is a local optimum reached from the nominal's solution; a cold start may find another.
@@ -73,6 +78,8 @@ DISTRIBUTIONS = ("normal", "uniform")
 MODE_FAMILIES = {"short_period": "short period", "phugoid": "phugoid", "dutch_roll": "Dutch roll"}
 #: IPOPT iterations a trajectory sample may take from the nominal before it is counted as failed
 MAX_ITER = 150
+#: steps from the nominal to the drawn values when a trajectory sample fails from the nominal (0: none)
+CONTINUATION = 2
 _NOMINAL = {}
 _PROBLEMS = {}
 
@@ -260,28 +267,54 @@ def _problem(task):
     return _PROBLEMS[key]
 
 
+def solve_sample(problem, nominal, values, w0, lam=None, max_iter=MAX_ITER, continuation=CONTINUATION):
+    """The optimum of ``problem`` (on its mesh) with ``values`` drawn about ``nominal`` ->
+    (solution or None, record).
+
+    First from the nominal's solution: its primal point ``w0`` and, when given, its multipliers
+    ``lam`` = (lam_x, lam_g) on the same mesh (IPOPT's warm start).  If that does not converge in
+    ``max_iter`` iterations and ``continuation`` >= 2, the values are walked from the nominal to the
+    drawn ones in ``continuation`` equal steps, each solve (``max_iter`` again) started from the step
+    before: the last step is the drawn problem itself, so a result is the same problem's optimum.
+    ``record``: ``solver_status`` (IPOPT's last), ``iterations`` (of every solve together) and
+    ``continuation_steps`` (0 when the first solve converged; the steps taken when it failed).
+    """
+    from ..optimal_control.nlp import CollocationNLP, OCPError
+    plans = [[1.0]] + ([[(j + 1) / continuation for j in range(continuation)]] if continuation >= 2 else [])
+    iterations, status = 0, None
+    for plan in plans:
+        w, mult, sol = np.asarray(w0), lam, None
+        for frac in plan:
+            step = {n: nominal[n] + frac * (v - nominal[n]) for n, v in values.items()} if frac != 1.0 else values
+            try:
+                sol = CollocationNLP(perturbed_problem(problem, nominal, step)).solve(w, max_iter=max_iter, lam=mult)
+            except OCPError as exc:
+                iterations, status, sol = iterations + exc.report["iterations"], exc.report["status"], None
+                break
+            iterations, status, w, mult = iterations + sol.iterations, sol.status, sol.w, sol.lam
+        record = {"solver_status": status, "iterations": iterations,
+                  "continuation_steps": 0 if len(plan) == 1 else len(plan)}
+        if sol is not None:
+            return sol, record
+    return None, record
+
+
 def _trajectory_samples(task):
     """Worker side: the optimal trajectories of one task's samples -> (task index, rows)."""
-    from ..optimal_control.nlp import CollocationNLP, OCPError
     problem = _problem(task)
     rows = []
     for k, vals in task["samples"]:
         row = {"sample": k, **{f"drawn_{n}": v for n, v in vals.items()}}
-        prob = perturbed_problem(problem, task["nominal"], vals)
-        why = invalid_problem(prob, vals)
+        why = invalid_problem(perturbed_problem(problem, task["nominal"], vals), vals)
         if why is not None:
             row.update(status="invalid", reason=why)
             rows.append(row)
             continue
         t0 = time.perf_counter()
-        try:
-            sol = CollocationNLP(prob).solve(np.asarray(task["w0"]), max_iter=task["max_iter"])
-        except OCPError as exc:
-            row.update(status="failed", solver_status=exc.report["status"], iterations=exc.report["iterations"],
-                       solve_s=time.perf_counter() - t0)
-        else:
-            row.update(status="converged", solver_status=sol.status, iterations=sol.iterations,
-                       solve_s=time.perf_counter() - t0, **trajectory_row(sol))
+        sol, record = solve_sample(problem, task["nominal"], vals, task["w0"], task["lam"], task["max_iter"],
+                                   task["continuation"])
+        row.update(status="failed" if sol is None else "converged", **record, solve_s=time.perf_counter() - t0,
+                   **({} if sol is None else trajectory_row(sol)))
         rows.append(row)
     return task["index"], rows
 
@@ -314,7 +347,7 @@ def run_montecarlo(mc, workers=None, scheduler=None, per_task=None, progress=Tru
         stats.update(nominal_s=time.perf_counter() - t0, nominal=trajectory_row(sol),
                      nominal_intervals=[ph.intervals for ph in sol.problem.phases])
         base = {"problem": mc.problem, "loader": mc.loader, "nominal": nominal, "w0": np.asarray(sol.w),
-                "max_iter": mc.max_iter,
+                "lam": sol.lam, "max_iter": mc.max_iter, "continuation": mc.continuation,
                 "meshes": [np.asarray(ps.transcription.mesh, float).tolist() for ps in sol.phases]}
         fn = _trajectory_samples
     else:
@@ -360,12 +393,12 @@ class MonteCarlo:
     """
 
     def __init__(self, name, samples, seed, dispersions, vehicle=None, options=None, condition=None,
-                 problem=None, loader=None, description="", path="", max_iter=MAX_ITER):
+                 problem=None, loader=None, description="", path="", max_iter=MAX_ITER, continuation=CONTINUATION):
         if (condition is None) == (problem is None):
             raise GHVInputError("montecarlo: give a trim condition or a trajectory problem")
         self.name, self.vehicle, self.options = name, vehicle, dict(options or {})
         self.samples, self.seed, self.condition = samples, seed, condition
-        self.problem, self.loader, self.max_iter = problem, loader, max_iter
+        self.problem, self.loader, self.max_iter, self.continuation = problem, loader, max_iter, continuation
         self.dispersions, self.description, self.path = dispersions, description, path
 
     @property
@@ -379,5 +412,5 @@ class MonteCarlo:
         if self.kind == "trim":
             out.update(condition=self.condition, vehicle=self.vehicle, vehicle_options=self.options)
         else:
-            out.update(problem=self.problem, max_iter=self.max_iter)
+            out.update(problem=self.problem, max_iter=self.max_iter, continuation=self.continuation)
         return out

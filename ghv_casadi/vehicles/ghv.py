@@ -98,18 +98,23 @@ _WEIGHT = _S("weight", "lbf", 1e5, *WEIGHT_RANGE_LBF,
              typical=1e3)
 _THRUST = _S("thrust_state", "lbf", 1e5, 0.0, INF, "engine thrust (state of the first-order engine lag)", "engine",
              typical=1e4)
-#: dispersion parameters (Monte Carlo, sensitivity), nominal 1 (0 for the offset) so the nominal model
-#: is unchanged: the six coefficients scaled in every Mach regime (``CL_scale``) and in one regime
-#: (``CL_scale_hypersonic``: the regime factors are blended with the database's own regime weights,
-#: so a factor acts where its regime's fits do), a C_m offset, the air density and the inertia scaled
+#: dispersion parameters (Monte Carlo, sensitivity), nominal 1 (0 for the offsets) so the nominal
+#: model is unchanged: the six coefficients scaled (``CL_scale``) and offset (``CL_offset``) in every
+#: Mach regime, and in one regime (``CL_scale_hypersonic``, ``CL_offset_hypersonic``: the regime terms
+#: are blended with the database's own regime weights, so they act where their regime's fits do), the
+#: air density and the inertia scaled.  ``Cm_offset`` keeps its place; the other offsets follow.
 DISPERSIONS = {**{f"{c}_scale": 1.0 for c in COEFFICIENTS},
                **{f"{c}_scale_{r}": 1.0 for c in COEFFICIENTS for r in REGIMES},
-               "Cm_offset": 0.0, "density_scale": 1.0, "inertia_scale": 1.0}
+               "Cm_offset": 0.0, "density_scale": 1.0, "inertia_scale": 1.0,
+               **{f"{c}_offset": 0.0 for c in COEFFICIENTS if c != "Cm"},
+               **{f"{c}_offset_{r}": 0.0 for c in COEFFICIENTS for r in REGIMES}}
 
 
 def _dispersion_signal(n):
-    if n == "Cm_offset":
-        return _S(n, "-", 1.0, -1.0, 1.0, "additive C_m offset (dispersions; 0 nominal)")
+    if "_offset" in n:
+        what, _, regime = n.partition("_offset")
+        where = f" in the {regime[1:]} regime (blended with the regime weights)" if regime else ""
+        return _S(n, "-", 1.0, -1.0, 1.0, f"additive offset on the total {what}{where} (dispersions; 0 nominal)")
     what, _, regime = n.partition("_scale")
     where = f" in the {regime[1:]} regime (blended with the regime weights)" if regime else ""
     subject = f"total {what}" if what[0] == "C" else what
@@ -222,8 +227,8 @@ class GHVComponents:
             coef[c] = coef[c] + inc
         weights = self.aero.regime_weights(mach)
         coef = {c: v * disp[f"{c}_scale"] * sum(w * disp[f"{c}_scale_{r}"] for w, r in zip(weights, REGIMES))
+                + disp[f"{c}_offset"] + sum(w * disp[f"{c}_offset_{r}"] for w, r in zip(weights, REGIMES))
                 for c, v in coef.items()}
-        coef["Cm"] = coef["Cm"] + disp["Cm_offset"]
         lift, drag, side = qbar * S * coef["CL"], qbar * S * coef["CD"], qbar * S * coef["CY"]
         X = -drag * ca.cos(alpha) + lift * ca.sin(alpha)
         Z = -drag * ca.sin(alpha) - lift * ca.cos(alpha)
