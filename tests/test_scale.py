@@ -110,11 +110,22 @@ def test_linear_model_family_over_the_grid(tmp_path, capsys):
     m = ghv.ghv_model("flat")
     lin = ghv.linearize(ghv.solve_trim(m, ghv.trim(m, "level", mach=6.0, altitude_ft=90000.0)))
     np.testing.assert_allclose(d["A"][:, :, k], lin.A, rtol=1e-6, atol=1e-9)
+    # the same models in the grid's shape (Mach x altitude), NaN where a point did not trim
+    assert list(d["Axes"]["mach"]) == [4.0, 6.0] and list(d["Axes"]["altitude_ft"]) == [70000.0, 90000.0]
+    nx = d["A"].shape[0]
+    assert d["Agrid"].shape == (nx, nx, 2, 2) and d["x0grid"].shape == (nx, 2, 2)
+    assert d["Trimmed"].sum() == n and d["Trimmed"][1, 1]
+    np.testing.assert_array_equal(d["Agrid"][:, :, 1, 1], d["A"][:, :, k])
+    for i, j in zip(*np.nonzero(~d["Trimmed"].astype(bool))):
+        assert np.isnan(d["Agrid"][:, :, i, j]).all()
+    for kk in range(n):
+        i, j = [4.0, 6.0].index(d["Grid"]["mach"][kk]), [70000.0, 90000.0].index(d["Grid"]["altitude_ft"][kk])
+        np.testing.assert_array_equal(d["Bgrid"][:, :, i, j], d["B"][:, :, kk])
     octave = shutil.which("octave-cli") or shutil.which("octave")
     assert octave, "GNU Octave is installed by .ci/run"
-    r = subprocess.run([octave, "--no-gui", "--eval", f"load('{fam}'); disp(size(A, 3)); disp(numel(Grid.mach))"],
-                       capture_output=True, text=True, timeout=120)
-    assert r.stdout.split()[:2] == [str(n), str(n)], r.stdout + r.stderr
+    r = subprocess.run([octave, "--no-gui", "--eval", f"load('{fam}'); disp(size(A, 3)); disp(numel(Grid.mach)); "
+                        "disp(size(Agrid, 4)); disp(nnz(Trimmed))"], capture_output=True, text=True, timeout=120)
+    assert r.stdout.split()[:4] == [str(n), str(n), "2", str(n)], r.stdout + r.stderr
 
 
 def test_a_worker_killed_mid_run_loses_nothing(tmp_path):

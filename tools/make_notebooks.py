@@ -344,6 +344,28 @@ NOTEBOOKS = {
                      "Mach, one line per altitude. The short period and the Dutch roll of the bare airframe "
                      "are unstable above Mach ~6, the spiral almost everywhere."),
         ("code", "fig = ghv.plots.mode_spread(lins)"),
+        ("markdown", "## The family for gain scheduling\n\nThe `.mat` file of `ghv sweep --linear-models` holds "
+                     "the models stacked and in the grid's shape (`Agrid`: nx x nx x nMach x nAlt, NaN where a "
+                     "point did not trim). Read back and interpolated between grid points, as a scheduled "
+                     "controller would:"),
+        ("code", "import tempfile\nfrom pathlib import Path\nimport scipy.io as sio\n"
+                 "from scipy.interpolate import RegularGridInterpolator\n"
+                 "from ghv_casadi.interface.export import save_grid_mat\n"
+                 "keep = [k for k, r in enumerate(rows) if r['status'] == 'trimmed']\n"
+                 "grid = {'mach': [rows[k]['mach'] for k in keep], 'altitude_ft': [rows[k]['altitude_ft'] for k in keep]}\n"
+                 "cells = [(k % len(machs), k // len(machs)) for k in keep]\n"
+                 "path = Path(tempfile.mkdtemp()) / 'family.mat'\n"
+                 "save_grid_mat(lins, grid, path, {'mach': machs, 'altitude_ft': alts}, cells)\n"
+                 "d = sio.loadmat(path, simplify_cells=True)\n"
+                 "print('Agrid', d['Agrid'].shape, '-', int(d['Trimmed'].sum()), 'of', d['Trimmed'].size, 'trimmed')\n"
+                 "A_at = RegularGridInterpolator((d['Axes']['mach'], d['Axes']['altitude_ft']),\n"
+                 "                               np.moveaxis(d['Agrid'], (2, 3), (0, 1)))\n"
+                 "A = A_at([6.25, 85000.0])[0]          # between Mach 6 and 6.5, 80,000 and 90,000 ft\n"
+                 "assert np.isfinite(A).all()\n"
+                 "i, j = np.unravel_index(np.argmax(np.abs(A)), A.shape)\n"
+                 "corners = [d['Agrid'][i, j, m, h] for m in (8, 9) for h in (3, 4)]\n"
+                 "print('A[%d, %d] at Mach 6.25, 85,000 ft: %.5g (the four grid corners: %s)'\n"
+                 "      % (i, j, A[i, j], ', '.join('%.5g' % c for c in corners)))"),
         ("markdown", "## Monte Carlo of a trim and its modes\n\n`scenarios/montecarlo_m6_trim.toml`: the aero "
                      "data within the twenty percent of Keshmiri et al. (AIAA 2006-8087), density, c.g., inertia "
                      "and weight, at Mach 6 and 80,000 ft."),
@@ -351,9 +373,10 @@ NOTEBOOKS = {
                  "trims, st = run_montecarlo(mc, workers=2, progress=False)\nprint(st)\n"
                  "fig = ghv.plots.montecarlo(trims, mc.name)"),
         ("markdown", "## Monte Carlo of an optimal trajectory\n\n`scenarios/montecarlo_reentry.toml`: the "
-                     "maximum-downrange glide of `ocp/reentry.toml` re-optimised for each sample, warm-started "
-                     "from the nominal on its mesh. A few samples here; the benchmark runs 200 "
-                     "(`bench/bench_montecarlo.py`)."),
+                     "maximum-downrange glide of `ocp/reentry.toml` re-optimised for each sample on the nominal's "
+                     "mesh, warm-started from the nominal's point and multipliers; a sample that fails from there "
+                     "is solved again by continuation (`continuation_steps`). A few samples here; the benchmark "
+                     "runs 200 (`bench/bench_montecarlo.py`)."),
         ("code", "mc = montecarlo_file.load('montecarlo_reentry.toml')\nmc.samples = 4\n"
                  "glides, st = run_montecarlo(mc, workers=1, progress=False)\n"
                  "print('nominal downrange %.2f deg' % st['nominal']['objective_longitude_deg'])\n"

@@ -441,7 +441,10 @@ def _sweep_scaled(args, model, machs, alts, qbars, out, plot, total):
             raise GHVInputError("--linear-models: no point of the grid trimmed")
         grid = {"mach": [rows[k]["mach"] for k in keep], "altitude_ft": [rows[k]["altitude_ft"] for k in keep],
                 "dynamic_pressure_psf": [rows[k]["dynamic_pressure_psf"] for k in keep]}
-        _written(save_grid_mat([lins[k] for k in keep], grid, family))
+        lines = ("altitude_ft", alts) if alts else ("dynamic_pressure_psf", qbars)
+        axes = {"mach": machs, lines[0]: lines[1]}
+        cells = [(k % len(machs), k // len(machs)) for k in keep]      # rows: line by line, Mach ascending
+        _written(save_grid_mat([lins[k] for k in keep], grid, family, axes, cells))
         stats["linear_models_written"] = len(keep)
     res = SweepResult(rows, [], "grid" if alts else "corridor", stats["wall_s"], cols)
     if out is not None:

@@ -129,8 +129,15 @@ def save_mat(lin, path):
     return atomic_write(path, lambda fh: savemat(fh, data, do_compression=True, oned_as="column"))
 
 
-def save_grid_mat(lins, grid, path):
+def save_grid_mat(lins, grid, path, axes=None, cells=None):
     """Write N linear models of identical structure on a grid.
+
+    The models are stacked along the last axis (``A`` is nx x nx x N, ``x0`` nx x N, ...) with
+    ``Grid.<name>`` the coordinates of each.  With ``axes`` and ``cells`` the file also holds them
+    in the shape of a rectangular grid, for gain scheduling and LPV tools that interpolate on one
+    (MATLAB ``interpn``, ``griddedInterpolant``, model arrays): ``Agrid`` is nx x nx x n1 x n2,
+    ``x0grid`` nx x n1 x n2, ..., NaN at the grid points that have no model, ``Trimmed`` (n1 x n2,
+    logical) says which do, and ``Axes.<name>`` holds the axes in order.
 
     Parameters
     ----------
@@ -138,6 +145,10 @@ def save_grid_mat(lins, grid, path):
     grid : dict
         ``{name: vector}`` of the grid coordinates of each model (length N), e.g.
         ``{'mach': [...], 'altitude_ft': [...]}``.
+    axes : dict, optional
+        ``{name: vector}`` of the two grid axes, first axis first (e.g. ``mach`` then ``altitude_ft``).
+    cells : list of (int, int), optional
+        The grid indices (i along the first axis, j along the second) of each model.
     """
     from scipy.io import savemat
     if not lins:
@@ -159,6 +170,19 @@ def save_grid_mat(lins, grid, path):
             "InputUnit": _cell(first.input_units), "OutputUnit": _cell(first.output_units),
             "Grid": {k: np.asarray(v, float).reshape(-1, 1) for k, v in grid.items()},
             "Metadata": _matlab_struct(metadata(first))}
+    if axes is not None:
+        shape = tuple(len(v) for v in axes.values())
+        if len(shape) != 2 or cells is None or len(cells) != len(lins):
+            raise GHVInputError("grid export: two axes and one grid cell per model are required")
+        trimmed = np.zeros(shape, bool)
+        for name in ("A", "B", "C", "D", "x0", "u0", "y0", "dx0"):
+            full = np.full(data[name].shape[:-1] + shape, np.nan)
+            for k, (i, j) in enumerate(cells):
+                full[..., i, j] = data[name][..., k]
+                trimmed[i, j] = True
+            data[f"{name}grid"] = full
+        data["Trimmed"] = trimmed
+        data["Axes"] = {k: np.asarray(v, float).reshape(-1, 1) for k, v in axes.items()}
     return atomic_write(path, lambda fh: savemat(fh, data, do_compression=True, oned_as="column"))
 
 
