@@ -1,9 +1,11 @@
 """Benchmark of the trajectory Monte Carlo on Dask (issue 13): ``ocp/reentry.toml`` under the
 dispersions of ``scenarios/montecarlo_reentry.toml``.
 
-Usage: ``python bench/bench_montecarlo.py [--out bench/results] [--samples 200]``.  Writes
-``montecarlo.json``, ``montecarlo.png`` and the samples, ``montecarlo_reentry.parquet`` (the figure
-of docs/scale.md is drawn from it: ``python tools/make_scale_figures.py``).
+Usage: ``python bench/bench_montecarlo.py [--out bench/results] [--samples 200] [--file NAME]
+[--workers 1,2]``.  Writes ``montecarlo.json``, ``montecarlo.png`` and the samples,
+``montecarlo_reentry.parquet`` (the figure of docs/scale.md is drawn from it:
+``python tools/make_scale_figures.py``); another file (``--file montecarlo_ascent.toml``) writes
+``<its name>.json``, ``.png`` and ``.parquet``.  ``--workers 2`` runs the 2-worker case only.
 
 The nominal problem is solved once (with its mesh refinement; its time is reported apart), then
 every sample is re-optimised on the nominal's final mesh from the nominal solution: serially in
@@ -28,32 +30,38 @@ def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("--out", default=str(Path(__file__).resolve().parent / "results"))
     ap.add_argument("--samples", type=int, default=200)
+    ap.add_argument("--file", default="montecarlo_reentry.toml")
+    ap.add_argument("--workers", default="1,2", help="the worker counts to run, e.g. 1,2 or 2")
     args = ap.parse_args()
+    counts = [int(w) for w in args.workers.split(",")]
     from ghv_casadi.interface import montecarlo_file
     from ghv_casadi.optimal_control.driver import run
-    from ghv_casadi.scale.montecarlo import run_montecarlo
-    mc = montecarlo_file.load("montecarlo_reentry.toml")
+    from ghv_casadi.scale.montecarlo import run_montecarlo, trajectory_row
+    mc = montecarlo_file.load(args.file)
     mc.samples = args.samples
     t0 = time.perf_counter()
     nominal = run(mc.loader(mc.problem))
-    res = {"samples": mc.samples, "nominal_s": time.perf_counter() - t0,
-           "nominal_iterations": nominal.total_iterations,
-           "nominal_downrange_deg": float(np.degrees(nominal.solution.objective))}
+    res = {"file": args.file, "samples": mc.samples, "nominal_s": time.perf_counter() - t0,
+           "nominal_iterations": nominal.total_iterations}
     runs = {}
-    for workers in (1, 2):
+    for workers in counts:
         t0 = time.perf_counter()
         rows, stats = run_montecarlo(mc, workers=workers, nominal_solution=nominal, progress=True)
         runs[workers] = rows
         res[f"workers{workers}_wall_s"] = time.perf_counter() - t0
         res[f"workers{workers}_s_per_sample"] = res[f"workers{workers}_wall_s"] / mc.samples
-    res["speedup_2_workers"] = res["workers1_wall_s"] / res["workers2_wall_s"]
-    strip = [{k: v for k, v in r.items() if k != "solve_s"} for r in runs[1]]
-    res["bit_identical"] = strip == [{k: v for k, v in r.items() if k != "solve_s"} for r in runs[2]]
-    rows = runs[1]
+    if len(runs) == 2:
+        res["speedup_2_workers"] = res["workers1_wall_s"] / res["workers2_wall_s"]
+        strip = [{k: v for k, v in r.items() if k != "solve_s"} for r in runs[1]]
+        res["bit_identical"] = strip == [{k: v for k, v in r.items() if k != "solve_s"} for r in runs[2]]
+    rows = runs[counts[0]]
     ok = [r for r in rows if r["status"] == "converged"]
     solve = np.array([r["solve_s"] for r in rows if r["status"] != "invalid"])
     its = np.array([r["iterations"] for r in rows if r["status"] != "invalid"])
-    dr = np.array([r["objective_longitude_deg"] for r in ok])
+    key = next(k for k in rows[0] if k.startswith("objective_")) if ok else None
+    res["objective"] = key
+    res["nominal_objective"] = nominal_value = trajectory_row(nominal.solution)[key] if key else None
+    dr = np.array([r[key] for r in ok])
     res.update(converged=len(ok), failed=sum(r["status"] == "failed" for r in rows),
                converged_by_continuation=sum(r.get("continuation_steps", 0) > 0 for r in ok),
                failed_statuses=sorted({r["solver_status"] for r in rows if r["status"] == "failed"}),
@@ -62,14 +70,15 @@ def main():
                                "p95": float(np.percentile(solve, 95)), "max": float(solve.max())},
                sample_iterations={"median": float(np.median(its)), "mean": float(its.mean()),
                                   "p95": float(np.percentile(its, 95)), "max": int(its.max())},
-               downrange_deg={"mean": float(dr.mean()), "std": float(dr.std(ddof=1)) if dr.size > 1 else 0.0,
-                              "p05": float(np.percentile(dr, 5)), "p95": float(np.percentile(dr, 95))},
+               objective_stats={"mean": float(dr.mean()), "std": float(dr.std(ddof=1)) if dr.size > 1 else 0.0,
+                                "p05": float(np.percentile(dr, 5)), "p95": float(np.percentile(dr, 95)),
+                                "nominal": nominal_value},
                max_interval_error_p95=float(np.percentile([r["max_interval_error"] for r in ok], 95)))
     res["_solve_s"] = solve.tolist()
     from ghv_casadi.scale.results import write_parquet
-    write_parquet(rows, list(dict.fromkeys(k for r in rows for k in r)), Path(args.out) / "montecarlo_reentry.parquet",
+    write_parquet(rows, list(dict.fromkeys(k for r in rows for k in r)), Path(args.out) / f"{mc.name}.parquet",
                   mc.metadata())
-    write_results(res, args.out, "montecarlo", _plot)
+    write_results(res, args.out, "montecarlo" if mc.name == "montecarlo_reentry" else mc.name, _plot)
 
 
 def _plot(res, path):
@@ -79,10 +88,11 @@ def _plot(res, path):
 
     from ghv_casadi.interface.plots import save
     fig, (a, b) = plt.subplots(1, 2, figsize=(10, 3.4))
-    a.bar(["serial", "2 workers"], [res["workers1_wall_s"], res["workers2_wall_s"]])
+    counts = [w for w in (1, 2) if f"workers{w}_wall_s" in res]
+    a.bar(["serial" if w == 1 else f"{w} workers" for w in counts], [res[f"workers{w}_wall_s"] for w in counts])
     a.set_ylabel("wall time [s]")
-    a.set_title(f"{res['samples']} reentry re-optimisations: {res['speedup_2_workers']:.2f}x on 2 workers",
-                fontsize=10)
+    speed = f": {res['speedup_2_workers']:.2f}x on 2 workers" if "speedup_2_workers" in res else ""
+    a.set_title(f"{res['samples']} samples of {res['file']}{speed}", fontsize=10)
     b.hist(res["_solve_s"], bins=40)
     b.set_xlabel("solve time of a sample [s]")
     b.set_ylabel("samples")

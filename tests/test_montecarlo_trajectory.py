@@ -55,13 +55,13 @@ def test_trajectory_samples_are_bit_identical_on_1_and_2_workers(tmp_path, small
 
 
 def test_a_sample_at_the_nominal_is_the_nominal_optimum(tmp_path, small_problem):
-    """Zero spread: every sample solves the nominal problem from the nominal solution (its point and
-    its multipliers), so it returns the nominal's objective (to IPOPT's tolerance) in a few
-    iterations (6 here, against the nominal's 60 from its guess; 18 from the point alone)."""
+    """Zero spread: every sample solves the nominal problem from the nominal solution, so it returns
+    the nominal's objective (to IPOPT's tolerance), in fewer iterations than the nominal's cold start
+    (60 here; the primal warm start still restarts the barrier: 18)."""
     mc = montecarlo_file.load(_file(tmp_path, small_problem, 'CL_scale = { distribution = "normal", sigma = 0 }',
                                     samples=1))
     rows, stats = run_montecarlo(mc, workers=1, progress=False)
-    assert rows[0]["status"] == "converged" and rows[0]["iterations"] <= 12 and rows[0]["continuation_steps"] == 0
+    assert rows[0]["status"] == "converged" and rows[0]["iterations"] <= 30 and rows[0]["start"] == "nominal"
     assert rows[0]["objective_longitude_deg"] == pytest.approx(stats["nominal"]["objective_longitude_deg"], rel=1e-7)
 
 
@@ -185,25 +185,49 @@ def test_csv_output_quotes_a_reason_with_commas():
     assert float(back[1]["objective_longitude_deg"]) == 22.4
 
 
-def test_a_sample_that_fails_from_the_nominal_is_reached_by_continuation(small_problem):
-    """Hypersonic lift 0.7 and drag 1.3 of nominal: with one IPOPT iteration fewer than the direct
-    solve from the nominal needs, the direct solve fails; two continuation steps (half the shift,
-    then all of it, each from the last) converge within the same limit a solve, to the direct
-    solve's optimum: the last step is the drawn problem itself."""
+@pytest.fixture(scope="module")
+def small_nominal(small_problem):
     from ghv_casadi.interface.problem_file import load_problem
     from ghv_casadi.optimal_control.driver import run
-    from ghv_casadi.scale.montecarlo import solve_sample, trajectory_nominal
+    return run(load_problem(str(small_problem))).solution
+
+
+def test_the_nominal_multipliers_are_the_second_start(small_nominal):
+    """At the nominal values, the nominal's point and multipliers are the optimum itself: the warm
+    start converges in a few iterations (6 here), the primal start restarts the barrier (18). With a
+    limit of 10 the first start fails and the second converges, to the nominal optimum."""
+    from ghv_casadi.scale.montecarlo import solve_sample
+    nom = small_nominal
+    nominal = {"CL_scale": 1.0}
+    sol, rec = solve_sample(nom.problem, nominal, nominal, nom.w, nom.lam, max_iter=500, continuation=0)
+    assert rec["start"] == "nominal" and rec["iterations"] > 10
+    sol, rec = solve_sample(nom.problem, nominal, nominal, nom.w, nom.lam, max_iter=10, continuation=0)
+    assert sol is not None and rec["start"] == "multipliers" and rec["iterations"] <= 10 + 10
+    assert sol.objective == pytest.approx(nom.objective, abs=1e-9)
+
+
+def test_a_sample_that_fails_from_the_nominal_is_reached_by_continuation(small_nominal):
+    """Hypersonic lift 0.7 and drag 1.3 of nominal: with one IPOPT iteration fewer than the quicker
+    of the two direct starts needs (point alone; point and multipliers), both fail; two
+    continuation steps (half the shift, then all of it, each from the last) converge within the
+    same limit a solve (about 13 iterations each here, against 23-24 directly), to the direct
+    solve's optimum: the last step is the drawn problem itself."""
+    from ghv_casadi.optimal_control.nlp import CollocationNLP
+    from ghv_casadi.scale.montecarlo import perturbed_problem, solve_sample, trajectory_nominal
     names = ["CL_scale_hypersonic", "CD_scale_hypersonic"]
-    problem = load_problem(str(small_problem))
-    nominal = trajectory_nominal(problem, names)
-    nom = run(problem).solution
+    nom = small_nominal
+    nominal = trajectory_nominal(nom.problem, names)
     values = dict(zip(names, (0.7, 1.3)))
-    direct, rec = solve_sample(nom.problem, nominal, values, nom.w, nom.lam, max_iter=500, continuation=0)
-    assert direct is not None and rec["continuation_steps"] == 0
-    n = rec["iterations"]
+    direct, rec = solve_sample(nom.problem, nominal, values, nom.w, max_iter=500, continuation=0)
+    assert direct is not None and rec["start"] == "nominal" and rec["continuation_steps"] == 0
+    warm = CollocationNLP(perturbed_problem(nom.problem, nominal, values)).solve(nom.w, max_iter=500, lam=nom.lam)
+    assert warm.objective == pytest.approx(direct.objective, abs=1e-9)
+    n = min(rec["iterations"], warm.iterations)
     failed, rec1 = solve_sample(nom.problem, nominal, values, nom.w, nom.lam, max_iter=n - 1, continuation=0)
-    assert failed is None and rec1["solver_status"] == "Maximum_Iterations_Exceeded"
+    assert failed is None and rec1["start"] == "multipliers"
+    assert rec1["solver_status"] == "Maximum_Iterations_Exceeded"
     sol, rec2 = solve_sample(nom.problem, nominal, values, nom.w, nom.lam, max_iter=n - 1, continuation=2)
-    assert sol is not None and rec2["continuation_steps"] == 2 and rec2["iterations"] > n - 1
+    assert sol is not None and rec2["start"] == "continuation" and rec2["continuation_steps"] == 2
+    assert rec2["iterations"] > 2 * (n - 1)
     assert sol.objective == pytest.approx(direct.objective, abs=1e-9)
     assert sol.objective < nom.objective          # less hypersonic L/D: a shorter glide

@@ -45,13 +45,14 @@ in the dispersions' sorted order: a sample's values depend on the seed and its i
   (``*_max_real_1_s``), with the phugoid's frequency and damping.
 * **Trajectory**: the nominal problem is solved once, with its mesh refinement
   (:func:`ghv_casadi.optimal_control.driver.run`), on the client; every sample is then solved on the
-  nominal's final mesh, warm-started from the nominal solution (its primal point and multipliers:
-  IPOPT's warm start).  A sample that does not converge from there in ``max_iter`` IPOPT iterations
-  (the file's ``montecarlo.max_iter``, default :data:`MAX_ITER`) is solved again by continuation:
-  its drawn values are reached from the nominal in ``montecarlo.continuation`` equal steps (default
-  :data:`CONTINUATION`; 0 turns it off), each step warm-started from the last (:func:`solve_sample`).
-  Outputs: the drawn values, the status, IPOPT's status, the iterations (all solves together), the
-  continuation steps used (0: none) and the solve time, the objective, the final time, the fuel used
+  nominal's final mesh, started from the nominal solution (IPOPT's primal start).  A sample that
+  does not converge from there in ``max_iter`` IPOPT iterations (the file's ``montecarlo.max_iter``,
+  default :data:`MAX_ITER`) is solved again from the nominal's point and multipliers (IPOPT's warm
+  start), then by continuation: its drawn values reached from the nominal in
+  ``montecarlo.continuation`` equal steps (default :data:`CONTINUATION`; 0 turns it off), each
+  started from the last (:func:`solve_sample`).  Outputs: the drawn values, the status, the start
+  that converged, IPOPT's status, the iterations (all solves together), the continuation steps
+  (0: none) and the solve time, the objective, the final time, the fuel used
   (models with a weight state), the final states, the peak of every output with an upper path
   bound (not the equalities) and the largest mesh-interval error of the sample's solution (it says
   whether the nominal mesh still resolves the dispersed trajectory).  A sample that converges
@@ -271,29 +272,37 @@ def solve_sample(problem, nominal, values, w0, lam=None, max_iter=MAX_ITER, cont
     """The optimum of ``problem`` (on its mesh) with ``values`` drawn about ``nominal`` ->
     (solution or None, record).
 
-    First from the nominal's solution: its primal point ``w0`` and, when given, its multipliers
-    ``lam`` = (lam_x, lam_g) on the same mesh (IPOPT's warm start).  If that does not converge in
-    ``max_iter`` iterations and ``continuation`` >= 2, the values are walked from the nominal to the
-    drawn ones in ``continuation`` equal steps, each solve (``max_iter`` again) started from the step
-    before: the last step is the drawn problem itself, so a result is the same problem's optimum.
-    ``record``: ``solver_status`` (IPOPT's last), ``iterations`` (of every solve together) and
-    ``continuation_steps`` (0 when the first solve converged; the steps taken when it failed).
+    Up to three starts, each solve bounded by ``max_iter`` IPOPT iterations, until one converges:
+
+    1. ``nominal``: from the nominal's solution point ``w0`` (IPOPT's primal start);
+    2. ``multipliers``: from ``w0`` with the nominal's multipliers ``lam`` = (lam_x, lam_g) on the
+       same mesh (IPOPT's warm start; skipped when ``lam`` is None);
+    3. ``continuation`` (when ``continuation`` >= 2): the values walked from the nominal to the drawn
+       ones in ``continuation`` equal steps, each solve warm-started from the point and multipliers
+       of the step before (the first from the nominal's).
+
+    On 40 reentry samples the first two each failed on samples the other solved (6 and 7 of 40), so
+    one is tried after the other.  Every start ends on the drawn problem itself, so a result is that
+    problem's optimum.  ``record``: ``start`` (the one that converged, or the last tried),
+    ``solver_status`` (IPOPT's last), ``iterations`` (of every solve together) and
+    ``continuation_steps`` (0 unless the continuation ran).
     """
     from ..optimal_control.nlp import CollocationNLP, OCPError
-    plans = [[1.0]] + ([[(j + 1) / continuation for j in range(continuation)]] if continuation >= 2 else [])
-    iterations, status = 0, None
-    for plan in plans:
-        w, mult, sol = np.asarray(w0), lam, None
-        for frac in plan:
-            step = {n: nominal[n] + frac * (v - nominal[n]) for n, v in values.items()} if frac != 1.0 else values
+    plans = [("nominal", [1.0], False)] + ([("multipliers", [1.0], True)] if lam is not None else []) + \
+        ([("continuation", [(j + 1) / continuation for j in range(continuation)], True)] if continuation >= 2 else [])
+    iterations = 0
+    for start, fractions, with_lam in plans:
+        w, mult, sol = np.asarray(w0), lam if with_lam else None, None
+        for frac in fractions:
+            step = values if frac == 1.0 else {n: nominal[n] + frac * (v - nominal[n]) for n, v in values.items()}
             try:
                 sol = CollocationNLP(perturbed_problem(problem, nominal, step)).solve(w, max_iter=max_iter, lam=mult)
             except OCPError as exc:
                 iterations, status, sol = iterations + exc.report["iterations"], exc.report["status"], None
                 break
-            iterations, status, w, mult = iterations + sol.iterations, sol.status, sol.w, sol.lam
-        record = {"solver_status": status, "iterations": iterations,
-                  "continuation_steps": 0 if len(plan) == 1 else len(plan)}
+            iterations, status, w, mult = iterations + sol.iterations, sol.status, sol.w, sol.lam if with_lam else None
+        record = {"start": start, "solver_status": status, "iterations": iterations,
+                  "continuation_steps": len(fractions) if start == "continuation" else 0}
         if sol is not None:
             return sol, record
     return None, record
