@@ -374,9 +374,9 @@ NOTEBOOKS = {
                  "fig = ghv.plots.montecarlo(trims, mc.name)"),
         ("markdown", "## Monte Carlo of an optimal trajectory\n\n`scenarios/montecarlo_reentry.toml`: the "
                      "maximum-downrange glide of `ocp/reentry.toml` re-optimised for each sample on the nominal's "
-                     "mesh, warm-started from the nominal's point and multipliers; a sample that fails from there "
-                     "is solved again by continuation (`continuation_steps`). A few samples here; the benchmark "
-                     "runs 200 (`bench/bench_montecarlo.py`)."),
+                     "mesh, started from the nominal's point; a sample that fails from there is solved again from "
+                     "the nominal's point and multipliers, then by continuation (the `start` column says which "
+                     "converged). A few samples here; the benchmark runs 200 (`bench/bench_montecarlo.py`)."),
         ("code", "mc = montecarlo_file.load('montecarlo_reentry.toml')\nmc.samples = 4\n"
                  "glides, st = run_montecarlo(mc, workers=1, progress=False)\n"
                  "print('nominal downrange %.2f deg' % st['nominal']['objective_longitude_deg'])\n"
