@@ -73,11 +73,15 @@ def test_sweep_cli_on_workers_writes_parquet(tmp_path, capsys):
     assert "--resume" in capsys.readouterr().err
 
 
+def _ghv():
+    """The installed ``ghv`` command (or ``python -m ghv_casadi`` where there is none)."""
+    exe = Path(sys.executable).with_name("ghv")
+    return [str(exe)] if exe.exists() else [sys.executable, "-m", "ghv_casadi"]
+
+
 def test_unreachable_scheduler_exits_2_within_10_s():
     t0 = time.perf_counter()
-    exe = Path(sys.executable).with_name("ghv")
-    cmd = [str(exe)] if exe.exists() else [sys.executable, "-m", "ghv_casadi"]
-    r = subprocess.run(cmd + ["sweep", "--mach", "5", "--alt", "70000", "--scheduler", "tcp://127.0.0.1:9"],
+    r = subprocess.run(_ghv() + ["sweep", "--mach", "5", "--alt", "70000", "--scheduler", "tcp://127.0.0.1:9"],
                        capture_output=True, text=True, timeout=60)
     wall = time.perf_counter() - t0
     assert r.returncode == 2 and "tcp://127.0.0.1:9" in r.stderr and "Traceback" not in r.stderr
@@ -246,11 +250,9 @@ def test_ctrl_c_then_resume_runs_only_the_missing_samples(tmp_path):
     runs the other tasks only, keeps the interrupted run's rows bit for bit and gives every sample
     exactly once, in sample order."""
     import signal
-    import subprocess
 
     from ghv_casadi.scale.results import read_parquet
-    exe = Path(sys.executable).with_name("ghv")
-    cmd = [str(exe)] if exe.exists() else [sys.executable, "-m", "ghv_casadi"]
+    cmd = _ghv()
     samples, out = 600, tmp_path / "mc.parquet"
     parts = Path(f"{out}.parts")
     args = ["montecarlo", "montecarlo_m6_trim.toml", "--samples", str(samples), "-o", str(out)]
