@@ -174,13 +174,13 @@ def save_grid_mat(lins, grid, path, axes=None, cells=None):
         shape = tuple(len(v) for v in axes.values())
         if len(shape) != 2 or cells is None or len(cells) != len(lins):
             raise GHVInputError("grid export: two axes and one grid cell per model are required")
-        trimmed = np.zeros(shape, bool)
+        rows, cols = np.array(cells, int).T
         for name in ("A", "B", "C", "D", "x0", "u0", "y0", "dx0"):
             full = np.full(data[name].shape[:-1] + shape, np.nan)
-            for k, (i, j) in enumerate(cells):
-                full[..., i, j] = data[name][..., k]
-                trimmed[i, j] = True
+            full[..., rows, cols] = data[name]
             data[f"{name}grid"] = full
+        trimmed = np.zeros(shape, bool)
+        trimmed[rows, cols] = True
         data["Trimmed"] = trimmed
         data["Axes"] = {k: np.asarray(v, float).reshape(-1, 1) for k, v in axes.items()}
     return atomic_write(path, lambda fh: savemat(fh, data, do_compression=True, oned_as="column"))
