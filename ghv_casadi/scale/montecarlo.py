@@ -290,13 +290,15 @@ def solve_sample(problem, nominal, values, w0, lam=None, max_iter=MAX_ITER, cont
     from ..optimal_control.nlp import CollocationNLP, OCPError
     plans = [("nominal", [1.0], False)] + ([("multipliers", [1.0], True)] if lam is not None else []) + \
         ([("continuation", [(j + 1) / continuation for j in range(continuation)], True)] if continuation >= 2 else [])
-    iterations = 0
+    iterations, nlps = 0, {}
     for start, fractions, with_lam in plans:
         w, mult, sol = np.asarray(w0), lam if with_lam else None, None
         for frac in fractions:
-            step = values if frac == 1.0 else {n: nominal[n] + frac * (v - nominal[n]) for n, v in values.items()}
+            if frac not in nlps:             # the drawn problem's NLP (frac 1) is built once for every start
+                step = values if frac == 1.0 else {n: nominal[n] + frac * (v - nominal[n]) for n, v in values.items()}
+                nlps[frac] = CollocationNLP(perturbed_problem(problem, nominal, step))
             try:
-                sol = CollocationNLP(perturbed_problem(problem, nominal, step)).solve(w, max_iter=max_iter, lam=mult)
+                sol = nlps[frac].solve(w, max_iter=max_iter, lam=mult)
             except OCPError as exc:
                 iterations, status, sol = iterations + exc.report["iterations"], exc.report["status"], None
                 break
