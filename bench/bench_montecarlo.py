@@ -10,10 +10,11 @@ Usage: ``python bench/bench_montecarlo.py [--out bench/results] [--samples 200] 
 The nominal problem is solved once (with its mesh refinement; its time is reported apart), then
 every sample is re-optimised on the nominal's final mesh from the nominal solution: serially in
 this process, then on a 2-worker ``LocalCluster`` (started by the run: its start-up and each
-worker's problem build are in the figure).  The two runs must agree bit for bit.  A sample is
-warm-started with the nominal's point and multipliers, and one that fails from there is retried by
-continuation (``montecarlo.continuation`` steps); the samples converted that way are counted.  Per-sample cost:
-the solve time of each sample (median, mean, 95th percentile) and the wall time over the samples.
+worker's problem build are in the figure).  The two runs must agree bit for bit.  A sample starts
+from the nominal's point; one that fails from there is solved again from its point and multipliers,
+then by continuation (``montecarlo.continuation`` steps): the samples that continuation converted
+are counted.  Per-sample cost: the solve time of each sample (median, mean, 95th percentile) and the
+wall time over the samples.
 """
 import argparse
 import sys
