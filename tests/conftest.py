@@ -33,7 +33,7 @@ def aero():
 @pytest.fixture(scope="session")
 def aero_keep():
     from ghv_casadi.physics.aero.keshmiri import AeroOptions, KeshmiriAero
-    return KeshmiriAero(AeroOptions(control_residuals="keep", supersonic_elevons="k05", transonic_drag="blend"))
+    return KeshmiriAero(AeroOptions.as_published())
 
 
 @pytest.fixture(autouse=True, scope="session")

@@ -104,7 +104,7 @@ def test_te_up_elevon_reduces_lift_at_every_supersonic_mach():
     assert k05(2.0, 4 * D, 0.0, 20 * D, 20 * D)["CL"] > k05(2.0, 4 * D)["CL"] + 0.05     # the published fit
     # the supersonic set at the TM panels reproduces the TM increments (both elevons), to within the
     # rounding of the Mach corner at 2.5, where C_L,delta drops fourfold from Mach 1.5 (~6e-4)
-    inc = aero.tm_elevons
+    inc = aero.tm_elevons["supersonic"]
     assert float(inc.increment("CL", 2.5, 4.0, 20.0)) == pytest.approx(-0.0136, abs=7e-4)
     assert float(inc.increment("CL", 1.5, 4.0, -20.0)) == pytest.approx(0.0539, abs=1.5e-3)
     assert float(inc.increment("Cm", 2.5, 4.0, 20.0)) == pytest.approx(0.0094, abs=7e-4)

@@ -199,7 +199,8 @@ def test_no_pitch_trim_exists_at_mach_1_05_to_1_1():
     their supersonic elevons and the regime blend of the drag; no canard, the canard control at 0).
     The default model trims there (tests/test_canard_and_transonic.py)."""
     from ghv_casadi.physics.aero.keshmiri import AeroOptions
-    m = ghv.build("point_mass", aero_options=AeroOptions(supersonic_elevons="k05", transonic_drag="blend"))
+    m = ghv.build("point_mass", aero_options=AeroOptions(supersonic_elevons="k05", subsonic_elevons="k05",
+                                                          transonic_drag="blend", transonic_lift="blend"))
     iy = m.outputs.index("Cm_cg")
     for mach in (1.05, 1.08, 1.1):
         for w in (150000, 225000, 300000):

@@ -26,7 +26,7 @@ DELTA = [-20.0, -10.0, 0.0, 10.0, 20.0]
 
 
 def build():
-    poly = KeshmiriAero(AeroOptions(control_residuals="keep", supersonic_elevons="k05", transonic_drag="blend"))
+    poly = KeshmiriAero(AeroOptions.as_published())
     tables = {c: {} for c in COEFFICIENTS}
     for coeff in COEFFICIENTS:
         for part in TABLE_PARTS_2D[coeff]:

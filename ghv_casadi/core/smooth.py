@@ -40,3 +40,9 @@ def rounded_ramp(x, half_width):
     u = ca.fmin(ca.fmax((x + w) / (2.0 * w), 0.0), 1.0)
     # 2w times the integral of 6u^5 - 15u^4 + 10u^3 from 0 to u, plus the linear part beyond the zone
     return 2.0 * w * u ** 4 * (u * (u - 3.0) + 2.5) + ca.fmax(x - w, 0.0)
+
+
+def smooth_abs(x, half_width):
+    """|x| with the corner rounded on [-w, w] (the sum of two :func:`rounded_ramp`): exact outside,
+    even, C3, and ``2 ROUNDED_RAMP_CORNER w`` at x = 0."""
+    return rounded_ramp(x, half_width) + rounded_ramp(-x, half_width)

@@ -4,7 +4,7 @@
   'spherical' or 'point_mass'), ``aero`` ('polynomial', 'tables' or 'file:PATH', a coefficient
   file), ``residuals`` ('remove' or 'keep'), ``propulsion`` (a dict of
   :class:`~ghv_casadi.physics.propulsion.PropulsionOptions` fields, ``model`` naming the engine:
-  'keshmiri' or 'tm102610'), ``elevons`` (the supersonic elevon set:
+  'keshmiri' or 'tm102610'), ``elevons`` (the subsonic and supersonic elevon sets:
   'tm102610', the default, or 'k05' as published);
 * ``ghv_point_mass``: the same with ``eom='point_mass'`` (the trajectory problems' model);
 * ``wang-stengel``: the Wang-Stengel longitudinal winged-cone model (:mod:`.wang_stengel`);
@@ -42,9 +42,9 @@ def _ghv(eom="flat", aero="polynomial", residuals="remove", propulsion=None, ele
     except GHVInputError as exc:
         raise VehicleOptionError("propulsion", str(exc)) from None
     try:
-        aero_options = AeroOptions(control_residuals=residuals, supersonic_elevons=elevons)
+        aero_options = AeroOptions(control_residuals=residuals, supersonic_elevons=elevons, subsonic_elevons=elevons)
     except GHVInputError as exc:
-        raise VehicleOptionError("elevons" if str(exc).startswith("supersonic") else "residuals", str(exc)) from None
+        raise VehicleOptionError("elevons" if "elevons" in str(exc).split(":")[0] else "residuals", str(exc)) from None
     return build(eom, aero=aero, aero_options=aero_options, propulsion_options=engine)
 
 

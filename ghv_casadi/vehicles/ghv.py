@@ -138,6 +138,8 @@ _OUT_FORCES = [
     _S("fuel_flow", "lbf/s", 1e2, 0, INF, "propellant weight flow (fuel and any rocket oxidiser), T / Isp"),
     _S("oxidiser_flow", "lbf/s", 1e2, 0, INF, "the rocket's liquid-oxygen share of the propellant flow"),
     _S("isp", "s", 1e3, 0, INF, "effective specific impulse, thrust / propellant weight flow"),
+    _S("isp_limit", "s", 1e3, 0, INF, "the physical bound on isp here (first law for the air-breathers, "
+       "480 s for a rocket); isp <= isp_limit by construction"),
     _S("load_factor", "-", 1.0, -INF, INF, "normal load factor: -Z_body / weight (1 in level flight)"),
     _S("lift_over_drag", "-", 1.0, -INF, INF, "L/D"),
     _S("heating_rate", "BTU/(ft^2 s)", 1e2, 0, INF, "stagnation heating rate (Chapman, R_n = nose radius)"),
@@ -225,6 +227,7 @@ class GHVComponents:
         canard = self.canard.symbolic(mach, alpha, controls["canard"])
         for c, inc in canard.items():
             coef[c] = coef[c] + inc
+        coef["CD"] = self.aero.floor_drag(mach, coef["CD"])
         weights = self.aero.regime_weights(mach)
         coef = {c: v * disp[f"{c}_scale"] * sum(w * disp[f"{c}_scale_{r}"] for w, r in zip(weights, REGIMES))
                 + disp[f"{c}_offset"] + sum(w * disp[f"{c}_offset_{r}"] for w, r in zip(weights, REGIMES))
@@ -239,7 +242,7 @@ class GHVComponents:
         moments = ca.vertcat(qbar * S * b * coef["Cl"], qbar * S * cbar * coef["Cm"] - xcg * Z,
                              qbar * S * b * coef["Cn"] + xcg * side)
         prop = self.engine.symbolic({c.name: controls[c.name] for c in self.engine.controls}, mach, altitude, qbar,
-                                    atm["pressure"])
+                                    atm["pressure"], speed)
         thrust = prop["thrust_lbf"] if thrust_state is None else thrust_state
         flow = prop["fuel_flow_lbf_s"] if thrust_state is None else thrust / prop["isp_s"]
         oxidiser = prop["oxidiser_flow_lbf_s"]
@@ -249,7 +252,7 @@ class GHVComponents:
         return {
             "force_b": ca.vertcat(X + thrust, side, Z), "moment_b": moments, "coef": coef,
             "mass": mp, "xcg": xcg, "thrust_cmd": prop["thrust_lbf"], "thrust": thrust, "fuel_flow": flow,
-            "oxidiser_flow": oxidiser, "isp": prop["isp_s"], "mach": mach, "qbar": qbar, "rho": rho, "a": a,
+            "oxidiser_flow": oxidiser, "isp": prop["isp_s"], "isp_limit": prop["isp_limit_s"], "mach": mach, "qbar": qbar, "rho": rho, "a": a,
             "lift": lift, "drag": drag,
             "side": side, "Z": Z, "heating": heating,
         }
@@ -395,6 +398,7 @@ class GHVVehicle(Vehicle):
         out = self.comp.aero(mach, alpha_rad, beta_rad, s["right_elevon"], s["left_elevon"], s["rudder"])
         for c, inc in self.comp.canard.symbolic(mach, alpha_rad, s["canard"]).items():
             out[c] += float(ca.evalf(inc))
+        out["CD"] = float(ca.evalf(self.comp.aero.floor_drag(mach, out["CD"])))
         return out
 
     def aero_description(self):
@@ -477,7 +481,8 @@ def _function(name, x, u, p, xdot, y):
 
 def _force_outputs(ld, weight):
     return {"lift": ld["lift"], "drag": ld["drag"], "thrust": ld["thrust"], "fuel_flow": ld["fuel_flow"],
-            "oxidiser_flow": ld["oxidiser_flow"], "isp": ld["isp"], "load_factor": -ld["Z"] / weight,
+            "oxidiser_flow": ld["oxidiser_flow"], "isp": ld["isp"], "isp_limit": ld["isp_limit"],
+            "load_factor": -ld["Z"] / weight,
             "lift_over_drag": ld["lift"] / ld["drag"], "heating_rate": ld["heating"]}
 
 

@@ -228,7 +228,7 @@ def tables_from_polynomials(path=None, machs=None, alphas_deg=None, deflections_
     with ``machs_per_regime`` evenly spaced ones: the NASA grid alone has 3 Machs in each of the
     subsonic and supersonic ranges, too few to identify their 5th-power Mach terms."""
     from .keshmiri import MACH_RANGE, AeroOptions, KeshmiriAero
-    aero = KeshmiriAero(AeroOptions(control_residuals="keep", supersonic_elevons="k05"), path)
+    aero = KeshmiriAero(AeroOptions.as_published(transonic_drag="rise"), path)
     bp = load_json(models_dir() / "ghv" / "aero_tables_nasa_breakpoints.json")["breakpoints"]
     alphas = np.asarray(alphas_deg if alphas_deg is not None else bp["alpha_deg"], float)
     defl = np.asarray(deflections_deg if deflections_deg is not None else bp["deflection_deg"], float)

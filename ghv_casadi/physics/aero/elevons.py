@@ -1,4 +1,5 @@
-"""A corrected supersonic elevon set for the Keshmiri aerodynamic model, from the NASA TM-102610 data.
+"""Corrected subsonic and supersonic elevon sets for the Keshmiri aerodynamic model, from the NASA
+TM-102610 data.
 
 Why.  In the supersonic regime of the K05 fits (Keshmiri et al., AIAA 2005-6257) the elevon lift
 increment has no linear term and a large even one (+2.72e-4 delta^2): trailing-edge-up deflection
@@ -17,6 +18,12 @@ Mach 1.5, alpha -1..0, inside clusters of overlapping markers) are filled by lin
 along alpha from their neighbours.  Interpolation is the rounded-linear
 :class:`~ghv_casadi.core.interpolation.SmoothTable` in Mach, alpha and deflection.
 
+Subsonic.  The K05 subsonic elevon drag fit has the wrong sign at Mach 0.3 and is 2.3 times too
+negative at Mach 0.9 against the TM's Fig. 3 (both elevons +20 deg trailing edge up at alpha 12 deg
+drove the total C_D to -0.003 near Mach 0.9).  :class:`TMElevons` with the panels
+:data:`SUBSONIC_PANELS` (Mach 0.3, 0.7, 0.9 and, for the transonic blend window, 1.5) gives the
+subsonic set's elevon C_L, C_D and C_m the same way (``AeroOptions.subsonic_elevons``).
+
 What is missing.  The TM figures digitised here cover lift, drag and pitching moment; the elevons'
 side-force, rolling- and yawing-moment increments of the supersonic set stay the K05 fits.
 The TM data step between Mach 1.5 (panel code) and 2.5 (hypersonic code): C_L,delta drops fourfold;
@@ -31,6 +38,8 @@ from ...errors import DataFileError
 DEFAULT_FILE = "ghv/aero_tm102610_elevons.json"
 #: the TM panels used for the supersonic regime
 MACH_PANELS = (0.9, 1.5, 2.5, 4.0)
+#: the TM panels used for the subsonic regime (its blend weight is non-zero up to Mach 1.1)
+SUBSONIC_PANELS = (0.3, 0.7, 0.9, 1.5)
 CORNER = 0.15
 _FIGURES = {"CL": ("CL_delta_a", "CL_delta_e"), "CD": ("CD_delta_a", "CD_delta_e"), "Cm": ("Cm_delta_a", "Cm_delta_e")}
 
@@ -52,8 +61,9 @@ def _fill_along_alpha(values, alpha):
     return out
 
 
-class TMSupersonicElevons:
-    """Per-elevon ``{CL, CD, Cm}`` increments of the TM at Mach 0.9-4.0 (see the module docstring).
+class TMElevons:
+    """Per-elevon ``{CL, CD, Cm}`` increments of the TM on the Mach panels ``panels`` (see the module
+    docstring), held flat outside them.
 
     Parameters
     ----------
@@ -62,9 +72,11 @@ class TMSupersonicElevons:
     remove_residuals : bool
         Subtract the zero-deflection readings (0 within a pixel or two), so an undeflected elevon
         adds nothing (the meaning of an increment).
+    panels : tuple of float
+        The TM Mach panels to interpolate over (default :data:`MACH_PANELS`, the supersonic set's).
     """
 
-    def __init__(self, path=None, remove_residuals=True):
+    def __init__(self, path=None, remove_residuals=True, panels=MACH_PANELS):
         self.path = path or (models_dir() / DEFAULT_FILE)
         doc = load_json(self.path)
         self.source = require(doc, "source", self.path, str)
@@ -76,9 +88,9 @@ class TMSupersonicElevons:
             alpha = list(require(right, "alpha_deg", self.path, list))
             delta = list(require(right, "deflection_deg", self.path, list))
             try:
-                rows = [mach.index(m) for m in MACH_PANELS]
+                rows = [mach.index(m) for m in panels]
             except ValueError:
-                raise DataFileError(self.path, f"{right_key}.mach", f"needs the panels {MACH_PANELS}") from None
+                raise DataFileError(self.path, f"{right_key}.mach", f"needs the panels {panels}") from None
             vals = []
             for fig in (right, left):
                 v = np.array([[[np.nan if x is None else x for x in a] for a in d] for d in fig["values"]], float)
@@ -89,7 +101,7 @@ class TMSupersonicElevons:
             if remove_residuals:
                 both = both - both[:, [delta.index(0)], :]
             self.data[coeff] = both
-            self.tables[coeff] = SmoothTable([list(MACH_PANELS), delta, alpha], both, CORNER,
+            self.tables[coeff] = SmoothTable([list(panels), delta, alpha], both, CORNER,
                                              ["mach", "elevon deflection", "alpha"])
 
     def increment(self, coeff, mach, alpha_deg, delta_deg):
@@ -98,3 +110,10 @@ class TMSupersonicElevons:
         t = self.tables[coeff]
         out = t(mach, delta_deg, alpha_deg)
         return out - t(mach, 0.0, alpha_deg) if self.remove_residuals else out
+
+
+class TMSupersonicElevons(TMElevons):
+    """:class:`TMElevons` on the supersonic panels Mach 0.9-4.0 (:data:`MACH_PANELS`)."""
+
+    def __init__(self, path=None, remove_residuals=True):
+        super().__init__(path, remove_residuals, MACH_PANELS)

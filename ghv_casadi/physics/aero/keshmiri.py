@@ -46,9 +46,33 @@ Modelling choices (each recorded in :meth:`AeroOptions.as_dict`, and so in every
   quintic over Mach 0.9-1.25: a drag rise with no local minimum, between the two sets' values
   (the holds are reached smoothly over +-0.02 Mach).  C_L and C_m keep the regime blend.
   ``'blend'``: the regime blend for C_D too (as before).
+* **Transonic lift and moment** (``transonic_lift``).  ``'hold'`` (default): C_L and C_m are joined
+  like C_D under ``'rise'`` (each set held at the end of its validity, Mach 0.88 and 1.27, joined by
+  the C2 quintic over Mach 0.9-1.25), so the three coefficients change together and the drag at a
+  fixed C_L rises through the transonic pass (with the regime blend of C_L and C_m the drag at fixed
+  C_L fell 12 % from Mach 0.9 to 1.03-1.05: the supersonic set's C_L, extrapolated down to Mach 1,
+  is higher than at its own Mach 1.25); ``'blend'``: the regime blend (as before).
 * **Supersonic elevons** (``supersonic_elevons``).  ``'tm102610'`` (default): the supersonic set's
   elevon C_L, C_D and C_m increments are the TM-102610 data (:mod:`.elevons`: the K05 supersonic
   C_L,delta adds lift for trailing edge up, contradicting the TM); ``'k05'``: the fits as published.
+* **Subsonic elevons** (``subsonic_elevons``).  ``'tm102610'`` (default): the subsonic set's elevon
+  C_L, C_D and C_m increments are the TM-102610 data at Mach 0.3, 0.7, 0.9 (and 1.5 for the blend
+  window): the K05 subsonic C_D,delta has the wrong sign at Mach 0.3 and is 2.3 times too negative at
+  0.9 against the TM's Fig. 3, which let the total C_D go negative (-0.003 near Mach 0.9 at alpha
+  12 deg, both elevons +20 deg); ``'k05'``: the fits as published.
+* **Hypersonic drag at negative alpha** (``hypersonic_drag``).  ``'even'`` (default): the hypersonic
+  set's basic C_D is evaluated at a smoothed |alpha| (:func:`~ghv_casadi.core.smooth.smooth_abs`,
+  exact for |alpha| >= 0.5 deg, C1 at 0), so it is even in alpha like the TM's drag data: the fit
+  falls steeply below 0 deg (Mach 8: 0.0006 at -1 deg against 0.0056 at +1 deg), a drag the
+  optimiser found and flew at alpha = -1 deg; ``'fit'``: the polynomial as published.
+* **Drag floor** (``drag_floor``).  ``'zero_alpha'`` (default): the total C_D (with the canard) is
+  floored, smoothly (:func:`~ghv_casadi.core.smooth.rounded_ramp` over :data:`DRAG_FLOOR_ZONE`,
+  exact above it), at the undeflected vehicle's C_D at alpha = 0 and that Mach.  The surface
+  increments were measured one surface at a time; summed at high alpha with every surface trailing
+  edge up (each lowers the drag with the lift) they fall up to 0.0036 below the vehicle's zero-lift
+  drag (Mach 0.3, alpha 12 deg, both elevons +20 deg, canard -10 deg), a superposition outside what
+  the data represent.  Near Mach 20 the hypersonic fit's own minimum lies at alpha ~ 1 deg, 2 %
+  below its alpha = 0 value; the floor lifts it to that value.  ``'none'``: no floor.
 """
 from dataclasses import asdict, dataclass
 from typing import Literal
@@ -56,7 +80,7 @@ from typing import Literal
 import casadi as ca
 
 from ...core.data import load_json, models_dir, require
-from ...core.smooth import rounded_ramp, smootherstep
+from ...core.smooth import rounded_ramp, smooth_abs, smootherstep
 from ...errors import DataFileError, GHVInputError
 from ...units import RAD2DEG
 from .polynomial import Polynomial, Powers
@@ -73,6 +97,10 @@ DEFAULT_FILE = "ghv/aero_keshmiri2005.json"
 #: the transonic drag rise: the Mach window of the join, and the Mach values each set is held at
 TRANSONIC_DRAG_MACH = (0.90, 1.25)
 _HOLD_SUB, _HOLD_SUPER, _HOLD_ZONE = 0.88, 1.27, 0.02
+#: the half-width [deg] of the smoothed |alpha| of the even hypersonic drag
+EVEN_DRAG_ZONE_DEG = 0.5
+#: the half-width of the smooth drag floor's corner (C_D)
+DRAG_FLOOR_ZONE = 2e-4
 
 
 @dataclass(frozen=True)
@@ -93,6 +121,14 @@ class AeroOptions:
         The transonic drag rise over Mach 0.9-1.25 (default) or the regime blend for C_D too.
     supersonic_elevons : 'tm102610' or 'k05'
         The supersonic set's elevon C_L, C_D, C_m: from the TM data (default) or the K05 fits.
+    subsonic_elevons : 'tm102610' or 'k05'
+        The subsonic set's elevon C_L, C_D, C_m: from the TM data (default) or the K05 fits.
+    hypersonic_drag : 'even' or 'fit'
+        The hypersonic basic C_D even in alpha (default) or the fit as published.
+    transonic_lift : 'hold' or 'blend'
+        C_L and C_m joined over Mach 0.9-1.25 like the drag rise (default) or regime-blended.
+    drag_floor : 'zero_alpha' or 'none'
+        The total C_D floored at the undeflected vehicle's alpha = 0 value (default) or not.
     """
 
     control_residuals: Literal["remove", "keep"] = "remove"
@@ -101,6 +137,10 @@ class AeroOptions:
     out_of_range: Literal["clip", "extrapolate"] = "clip"
     transonic_drag: Literal["rise", "blend"] = "rise"
     supersonic_elevons: Literal["tm102610", "k05"] = "tm102610"
+    subsonic_elevons: Literal["tm102610", "k05"] = "tm102610"
+    hypersonic_drag: Literal["even", "fit"] = "even"
+    transonic_lift: Literal["hold", "blend"] = "hold"
+    drag_floor: Literal["zero_alpha", "none"] = "zero_alpha"
 
     def __post_init__(self):
         if self.control_residuals not in ("remove", "keep"):
@@ -109,12 +149,23 @@ class AeroOptions:
             raise GHVInputError(f"out_of_range: {self.out_of_range!r} is not 'clip' or 'extrapolate'")
         if self.transonic_drag not in ("rise", "blend"):
             raise GHVInputError(f"transonic_drag: {self.transonic_drag!r} is not 'rise' or 'blend'")
-        if self.supersonic_elevons not in ("tm102610", "k05"):
-            raise GHVInputError(f"supersonic_elevons: {self.supersonic_elevons!r} is not 'tm102610' or 'k05'")
+        for name, valid in (("supersonic_elevons", ("tm102610", "k05")), ("subsonic_elevons", ("tm102610", "k05")),
+                            ("hypersonic_drag", ("even", "fit")), ("transonic_lift", ("hold", "blend")),
+                            ("drag_floor", ("zero_alpha", "none"))):
+            if getattr(self, name) not in valid:
+                raise GHVInputError(f"{name}: {getattr(self, name)!r} is not {valid[0]!r} or {valid[1]!r}")
         (a, b), (c, d) = self.blend_sub_super, self.blend_super_hyper
         if not (MACH_RANGE[0] <= a < b <= c < d <= MACH_RANGE[1]):
             raise GHVInputError(f"blend windows: need {MACH_RANGE[0]} <= {a} < {b} <= {c} < {d} <= "
                                 f"{MACH_RANGE[1]} (Mach)")
+
+    @classmethod
+    def as_published(cls, **overrides):
+        """The options of the K05 polynomials as printed: residuals kept, the K05 elevons in both
+        regimes, the plain regime blend, the hypersonic drag as fitted, no drag floor."""
+        return cls(**{"control_residuals": "keep", "supersonic_elevons": "k05", "subsonic_elevons": "k05",
+                      "transonic_drag": "blend", "transonic_lift": "blend", "hypersonic_drag": "fit",
+                      "drag_floor": "none", **overrides})
 
     def as_dict(self):
         d = asdict(self)
@@ -210,6 +261,14 @@ class AeroModel:
                 raise GHVInputError(f"{name} = {value:g}{unit} is outside the aerodynamic data's valid "
                                     f"range [{lo:g}, {hi:g}]{unit}")
 
+    def floor_drag(self, mach, cd):
+        """``cd`` (the total C_D of the vehicle, its canard included) floored as the ``drag_floor``
+        option says (see the module docstring); ``mach`` as given to :meth:`symbolic`."""
+        if getattr(self.options, "drag_floor", "none") != "zero_alpha":
+            return cd
+        floor = self.symbolic(mach, 0.0, 0.0, 0.0, 0.0, 0.0)["CD"]
+        return floor + rounded_ramp(cd - floor, DRAG_FLOOR_ZONE)
+
     def describe(self):
         """The options record (name, source and every option), kept in every result."""
         return {"aero_model": self.name, "aero_source": self.source, **self.options.as_dict()}
@@ -233,10 +292,13 @@ class KeshmiriAero(AeroModel):
         doc = self._load(options, path)
         self.fits = self._parse(require(doc, "regimes", self.path, dict))
         self._parts_fn = None
-        self.tm_elevons = None
-        if self.options.supersonic_elevons == "tm102610":
-            from .elevons import TMSupersonicElevons
-            self.tm_elevons = TMSupersonicElevons(remove_residuals=self.options.control_residuals == "remove")
+        from .elevons import MACH_PANELS, SUBSONIC_PANELS, TMElevons
+        remove = self.options.control_residuals == "remove"
+        #: the regimes whose elevon C_L, C_D, C_m are the TM's: {regime: TMElevons}
+        self.tm_elevons = {regime: TMElevons(remove_residuals=remove, panels=panels)
+                           for regime, option, panels in (("subsonic", self.options.subsonic_elevons, SUBSONIC_PANELS),
+                                                          ("supersonic", self.options.supersonic_elevons, MACH_PANELS))
+                           if option == "tm102610"}
 
     # ------------------------------------------------------------------ data
     def _parse(self, regimes):
@@ -288,10 +350,14 @@ class KeshmiriAero(AeroModel):
                 else:
                     parts[part] = cla if (coeff, part) == ("CL", "basic") else sign * poly(base)
             out[coeff] = parts
-        if regime == "supersonic" and self.tm_elevons is not None:
+        if regime == "hypersonic" and self.options.hypersonic_drag == "even":
+            sign, poly = fit["CD"]["basic"]
+            out["CD"]["basic"] = sign * poly(alpha=smooth_abs(alpha_deg, EVEN_DRAG_ZONE_DEG), mach=mach)
+        tm = self.tm_elevons.get(regime)
+        if tm is not None:
             for coeff in ("CL", "CD", "Cm"):
                 for part in ("right_elevon", "left_elevon"):
-                    out[coeff][part] = self.tm_elevons.increment(coeff, mach, alpha_deg, deltas_deg[part])
+                    out[coeff][part] = tm.increment(coeff, mach, alpha_deg, deltas_deg[part])
         return out
 
     def symbolic(self, mach, alpha_rad, beta_rad, right_elevon_rad, left_elevon_rad, rudder_rad,
@@ -302,22 +368,22 @@ class KeshmiriAero(AeroModel):
         weights = self.regime_weights(m)
         total = dict.fromkeys(COEFFICIENTS, 0.0)
         parts_total = {c: {} for c in COEFFICIENTS}
-        rise = self.options.transonic_drag == "rise"
-        if rise:
-            # C_D: each set held at the end of its validity, joined over the transonic window
+        # the coefficients joined over the transonic window (each set held at the end of its validity)
+        held = ({"CD"} if self.options.transonic_drag == "rise" else set()) | \
+            ({"CL", "Cm"} if self.options.transonic_lift == "hold" else set())
+        if held:
             m_sub = m - rounded_ramp(m - _HOLD_SUB, _HOLD_ZONE)
             m_sup = _HOLD_SUPER + rounded_ramp(m - _HOLD_SUPER, _HOLD_ZONE)
             s1 = smootherstep(m, *TRANSONIC_DRAG_MACH)
             s2 = smootherstep(m, *self.options.blend_super_hyper)
-            drag = {"subsonic": (1.0 - s1, m_sub), "supersonic": (s1 * (1.0 - s2), m_sup), "hypersonic": (s2, m)}
+            join = {"subsonic": (1.0 - s1, m_sub), "supersonic": (s1 * (1.0 - s2), m_sup), "hypersonic": (s2, m)}
         for w, regime in zip(weights, REGIMES):
             parts = self.regime_parts(regime, m, alpha_deg, deltas)
-            if rise:
-                wd, md = drag[regime]
-                parts["CD"] = parts["CD"] if regime == "hypersonic" else \
-                    self.regime_parts(regime, md, alpha_deg, deltas)["CD"]
+            if held and regime != "hypersonic":
+                at_hold = self.regime_parts(regime, join[regime][1], alpha_deg, deltas)
+                parts.update({c: at_hold[c] for c in held})
             for coeff, pdict in parts.items():
-                wc = drag[regime][0] if rise and coeff == "CD" else w
+                wc = join[regime][0] if coeff in held else w
                 for part, value in pdict.items():
                     contrib = wc * value * multipliers.get(part, 1.0)
                     total[coeff] = total[coeff] + contrib

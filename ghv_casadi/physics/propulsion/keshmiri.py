@@ -32,7 +32,7 @@ from ...core.data import number, numbers, require
 from ...core.signals import Signal
 from ...core.smooth import smooth_max0, smootherstep
 from ...errors import DataFileError, GHVInputError
-from . import Engine
+from . import ROCKET_ISP_LIMIT_S, Engine, clip_isp
 from .rocket import Rocket
 
 DEFAULT_FILE = "ghv/propulsion.json"
@@ -135,7 +135,7 @@ class CombinedCycleEngine(Engine):
         return (smooth_max0((1.0 - s) * rk_lo + s * rk_hi, self._eps)
                 - (1.0 - throttle) * smooth_max0(rk_off, self._eps))
 
-    def symbolic(self, u, mach, altitude_ft, qbar_psf=None, pressure_psf=None):
+    def symbolic(self, u, mach, altitude_ft, qbar_psf=None, pressure_psf=None, speed_ft_s=None):
         """``{thrust_lbf, fuel_flow_lbf_s, oxidiser_flow_lbf_s, isp_s, rocket_thrust_lbf, w_turbojet,
         w_ramjet, w_rocket}`` expressions; ``u``: ``{'throttle': PLA[, 'rocket_throttle': PLA]}``;
         ``pressure_psf``: ambient pressure [lbf/ft^2] (the rocket's Isp; None: vacuum)."""
@@ -150,11 +150,15 @@ class CombinedCycleEngine(Engine):
         thrust = air + rocket
         isp_rk = self.rocket.isp(pressure_psf)
         rocket_flow = rocket / isp_rk
-        flow = air / self.isp_air_breathing(mach) + rocket_flow
+        # the air-breathers' Isp within the first law at stoichiometric (the lowest bound for phi <= 1)
+        air_limit = self.isp_limit(self._speed(mach, altitude_ft, speed_ft_s), 1.0)
+        isp_air = clip_isp(self.isp_air_breathing(mach), air_limit)
+        flow = air / isp_air + rocket_flow
         # effective Isp; the 1e-6 lbf/s keeps it defined (the air-breather's) at zero thrust
-        isp = (thrust + 1e-6 * self.isp_air_breathing(mach)) / (flow + 1e-6)
+        isp = (thrust + 1e-6 * isp_air) / (flow + 1e-6)
+        limit = (thrust + 1e-6 * air_limit) / (air / air_limit + rocket / ROCKET_ISP_LIMIT_S + 1e-6)
         return {"thrust_lbf": thrust, "fuel_flow_lbf_s": flow,
-                "oxidiser_flow_lbf_s": rocket_flow * self.rocket.oxidiser_share, "isp_s": isp,
+                "oxidiser_flow_lbf_s": rocket_flow * self.rocket.oxidiser_share, "isp_s": isp, "isp_limit_s": limit,
                 "rocket_thrust_lbf": rocket, "w_turbojet": w[0], "w_ramjet": w[1], "w_rocket": w[2]}
 
     def describe(self):

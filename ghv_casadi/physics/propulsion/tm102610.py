@@ -26,6 +26,13 @@ linear interpolant is (nearly) a convex combination of the data, so it stays wit
 fuel), and passes through every breakpoint read (each axis's values are corrected for the corner
 rounding); all three are tested, against the stated reading uncertainty.
 Outside the data (Mach > 25, q > 5,000 psf, phi > 10 or 100) the tables are held flat.
+
+**The first law.**  Fuel-rich, at Mach 5-7.75 and phi >~ 2, the deck's Isp exceeds what the fuel
+that can burn allows (:func:`~ghv_casadi.physics.propulsion.air_breathing_isp_limit`: Mach 6, phi 2:
+2,780 s against 2,617 s; phi 3: 2,713 s against 1,797 s).  The Isp is clipped smoothly at that bound
+(:func:`~ghv_casadi.physics.propulsion.clip_isp`), so the propellant flow is never below what the
+thrust costs in energy; the data points above the bound are listed, with the reason, in the data
+file's ``flagged_points`` (:func:`first_law_flags`).  ``max_overall_efficiency`` adds a knock-down.
 """
 import casadi as ca
 import numpy as np
@@ -33,8 +40,9 @@ import numpy as np
 from ...core.data import require
 from ...core.interpolation import SmoothLinear
 from ...core.signals import Signal
+from ...core.smooth import rounded_ramp
 from ...errors import DataFileError, GHVInputError
-from . import Engine
+from . import Engine, clip_isp
 
 DEFAULT_FILE = "ghv/engine_tm102610.json"
 #: the corner half-width of the interpolation, as a fraction of the shorter neighbouring spacing
@@ -42,6 +50,8 @@ DEFAULT_FILE = "ghv/engine_tm102610.json"
 CORNER, CORNER_MACH = 0.15, 0.1
 #: the TM's range of the equivalence ratio (Figs. 34-35)
 PHI_RANGE = (0.0, 10.0)
+#: the least Isp the deck gives [s]: the smallest value read (Mach 0.3, phi 100)
+ISP_FLOOR_S = 3.0
 
 
 class _Panel:
@@ -131,15 +141,49 @@ class EngineDeck(Engine):
         """Specific impulse [s]."""
         return sum(w * pn(qbar_psf, phi) for w, pn in zip(self.mach_isp.exact_weights(mach), self.isp_panels))
 
-    def symbolic(self, u, mach, altitude_ft=None, qbar_psf=None, pressure_psf=None):
-        """``{thrust_lbf, fuel_flow_lbf_s, oxidiser_flow_lbf_s, isp_s}``; ``u``: ``{'throttle': phi}``."""
+    def symbolic(self, u, mach, altitude_ft=None, qbar_psf=None, pressure_psf=None, speed_ft_s=None):
+        """``{thrust_lbf, fuel_flow_lbf_s, oxidiser_flow_lbf_s, isp_s, isp_deck_s, isp_limit_s}``;
+        ``u``: ``{'throttle': phi}``; ``isp_s`` is the deck's Isp clipped at the first-law bound
+        ``isp_limit_s`` (the module docstring)."""
         phi = u["throttle"]
         q = ca.fmax(qbar_psf, 0.0)
         thrust = q * self.thrust_coefficient(mach, q, phi)
-        isp = self.isp(mach, q, phi)
+        # the rounded corners take the Isp slightly negative at Mach 2.0-2.02, phi 3-3.3 (-2 s; the
+        # data fall from 1,657 s to 42 s between phi 1.98 and 3.05): floored at the data's least, 3 s
+        deck = ISP_FLOOR_S + rounded_ramp(self.isp(mach, q, phi) - ISP_FLOOR_S, 1.0)
+        limit = self.isp_limit(self._speed(mach, altitude_ft, speed_ft_s), phi)
+        isp = clip_isp(deck, limit)
         return {"thrust_lbf": thrust, "fuel_flow_lbf_s": thrust / isp, "oxidiser_flow_lbf_s": 0.0 * thrust,
-                "isp_s": isp}
+                "isp_s": isp, "isp_deck_s": deck, "isp_limit_s": limit}
 
     def describe(self):
         return {**self.options.as_dict(), "propulsion_source": self.source,
                 "throttle": f"equivalence ratio 0..{self.controls[0].upper:g}", "interpolation_corner": CORNER}
+
+
+#: the speed of sound [ft/s] the data file's first-law flags are computed at: the coldest of the
+#: corridor's atmosphere (US76, 216.65 K, 36,089-65,617 ft), where the bound is the highest (the
+#: bound falls with speed), so a flagged point is above the bound at every altitude of the corridor
+FLAG_SPEED_OF_SOUND_FT_S = 968.08
+
+
+def first_law_flags(deck, speed_of_sound_ft_s=FLAG_SPEED_OF_SOUND_FT_S):
+    """The Isp data points read off TM Fig. 35 that exceed the first-law bound
+    (:func:`~ghv_casadi.physics.propulsion.air_breathing_isp_limit` at Mach x ``speed_of_sound_ft_s``):
+    ``[{mach, phi, qbar_psf, isp_s, limit_s, reason}]``, phi = 0 (no fuel) skipped."""
+    flags = []
+    qbar = dict(zip(deck.data["mach"], deck.data["qbar_psf"]))
+    for entry in deck.data["breakpoints_read_isp"]:
+        m = float(entry["mach"])
+        for qb, row in zip(qbar[m], entry["values_read_per_q"]):
+            for phi, isp in zip(entry["phi_read"], row):
+                if phi <= 0:
+                    continue
+                limit = float(deck.isp_limit(m * speed_of_sound_ft_s, phi))
+                if isp > limit:
+                    flags.append({"mach": m, "phi": phi, "qbar_psf": qb, "isp_s": isp, "limit_s": round(limit, 1),
+                                  "reason": f"Isp {isp:.0f} s is above the first-law bound {limit:.0f} s (the heat of "
+                                            f"the min(phi, 1) = {min(phi, 1.0):g} of stoichiometric fuel that can burn, "
+                                            f"the captured air's kinetic energy, at Mach {m:g} x "
+                                            f"{speed_of_sound_ft_s:g} ft/s); the model clips it there"})
+    return flags
