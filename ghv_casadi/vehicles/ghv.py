@@ -252,7 +252,8 @@ class GHVComponents:
         return {
             "force_b": ca.vertcat(X + thrust, side, Z), "moment_b": moments, "coef": coef,
             "mass": mp, "xcg": xcg, "thrust_cmd": prop["thrust_lbf"], "thrust": thrust, "fuel_flow": flow,
-            "oxidiser_flow": oxidiser, "isp": prop["isp_s"], "isp_limit": prop["isp_limit_s"], "mach": mach, "qbar": qbar, "rho": rho, "a": a,
+            "oxidiser_flow": oxidiser, "isp": prop["isp_s"], "isp_limit": prop["isp_limit_s"],
+            "mach": mach, "qbar": qbar, "rho": rho, "a": a,
             "lift": lift, "drag": drag,
             "side": side, "Z": Z, "heating": heating,
         }

@@ -61,6 +61,7 @@ def air_breathing_isp_limit(speed_ft_s, phi, lhv_btu_per_lbm=HYDROGEN_LHV_BTU_PE
     infinite at phi = 0 (no fuel); phi is floored at 1e-4 to keep it finite.
     """
     import casadi as ca
+
     from ...core.smooth import rounded_ramp
     lhv = lhv_btu_per_lbm * BTU_PER_LBM_FT2_S2
     phi = ca.fmax(phi, 1e-4)

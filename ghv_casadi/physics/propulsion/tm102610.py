@@ -182,8 +182,8 @@ def first_law_flags(deck, speed_of_sound_ft_s=FLAG_SPEED_OF_SOUND_FT_S):
                 limit = float(deck.isp_limit(m * speed_of_sound_ft_s, phi))
                 if isp > limit:
                     flags.append({"mach": m, "phi": phi, "qbar_psf": qb, "isp_s": isp, "limit_s": round(limit, 1),
-                                  "reason": f"Isp {isp:.0f} s is above the first-law bound {limit:.0f} s (the heat of "
-                                            f"the min(phi, 1) = {min(phi, 1.0):g} of stoichiometric fuel that can burn, "
-                                            f"the captured air's kinetic energy, at Mach {m:g} x "
+                                  "reason": f"Isp {isp:.0f} s is above the first-law bound {limit:.0f} s (the heat "
+                                            f"of the min(phi, 1) = {min(phi, 1.0):g} of stoichiometric fuel that can "
+                                            f"burn, the captured air's kinetic energy, at Mach {m:g} x "
                                             f"{speed_of_sound_ft_s:g} ft/s); the model clips it there"})
     return flags
