@@ -65,6 +65,16 @@ class Vehicle:
     validity : dict
         ``{output name: (lower, upper)}``: the box a simulation stops on leaving (the aero data's
         alpha and Mach range, in the outputs' units).
+    limits : dict
+        ``{name: {'signal', 'lower', 'upper', 'unit', 'source'}}``: the vehicle's flight limits on
+        outputs (library units; a bound may be None), which problem files use by name (phase key
+        ``limits``) and the admissibility audit (:mod:`ghv_casadi.analysis.audit`) checks.
+    control_margins : dict
+        ``{control name: margin}``: how far inside its travel a plan keeps each surface (the
+        control's unit), used by the ``control_margin`` limit of problem files and by the audit.
+    admissibility : tuple
+        The audit's rules of the model's physics (:class:`ghv_casadi.core.admissibility.Rule`): where the
+        data hold and what the physics forbids (negative drag, an Isp above its bound, ...).
     """
 
     name = "vehicle"
@@ -77,6 +87,9 @@ class Vehicle:
     actuators = ()
     control_axes = {}
     validity = {}
+    limits = {}
+    control_margins = {}
+    admissibility = ()
     _air_function = None
 
     def air_data(self, altitude_ft):

@@ -471,7 +471,7 @@ def cmd_optimize(args):
     from ..optimal_control.driver import run
     from ..optimal_control.nlp import OCPError, check_size
     from . import plots, problem_file
-    from .report import ocp_failure_report, solution_report
+    from .report import audit_dict, audit_report, ocp_failure_report, solution_report
     path = problem_file.resolve(args.file)      # a built-in problem by name also works
     out = _output_path(args.output, (".csv", ".json", ".mat"))
     plot = _output_path(args.plot, plots.FIGURE_SUFFIXES, "--plot")
@@ -509,20 +509,35 @@ def cmd_optimize(args):
             print("ghv: kept the last iterate, marked as not converged", file=sys.stderr)
         raise
     _write_solution(sol, out, plot)
+    audit = sol.audit()
     summary = {**sol.summary(), "run": {"solves": result.solves, "total_iterations": result.total_iterations,
                                         "total_solve_s": result.total_solve_s, "wall_s": result.wall_s,
-                                        "max_interval_error": result.max_error}}
+                                        "max_interval_error": result.max_error},
+               "audit": audit_dict(audit)}
     limit = args.mesh_tolerance or problem.mesh_tolerance or COARSE_MESH_ERROR
     if result.max_error > limit:
         print(f"ghv: warning: the mesh is coarse: the largest interval error is {result.max_error:.2g} (scaled), above "
               f"{limit:g}; refine it with --mesh-tolerance or more --intervals", file=sys.stderr)
     if args.json:
         print(json.dumps(summary, indent=2, default=str))
-        return 0
+        return _audit_exit(audit, args)
     print(solution_report(sol, summary))
     print(f"  in all: {result.total_iterations} IPOPT iterations in {len(result.solves)} solve(s), "
           f"{result.total_solve_s:.3f} s solving and building, {result.wall_s:.2f} s for the run")
+    print("\n".join(audit_report(audit)))
     _print_files(out, plot)
+    return _audit_exit(audit, args)
+
+
+def _audit_exit(audit, args):
+    """0, or 4 (with one line on stderr) when ``--strict`` and the audit failed."""
+    if audit.passed:
+        return 0
+    names = "; ".join(c.name for c in audit.failed)
+    if args.strict:
+        print(f"ghv: the admissibility audit failed ({names}); exit 4 (--strict)", file=sys.stderr)
+        return 4
+    print(f"ghv: warning: the admissibility audit failed: {names} (--strict makes this exit 4)", file=sys.stderr)
     return 0
 
 
@@ -536,8 +551,10 @@ def _write_solution(sol, out, plot):
 
 
 def cmd_simulate(args):
+    from ..analysis.audit import simulation_audit as sim_audit
     from . import plots, scenario_file
     from .export import simulation_summary, write_simulation
+    from .report import audit_dict, audit_report
     out = _output_path(args.output, (".csv", ".json", ".mat"))
     plot = _output_path(args.plot, plots.FIGURE_SUFFIXES, "--plot")
     scenario = scenario_file.load(args.file)
@@ -553,10 +570,11 @@ def cmd_simulate(args):
         _written(write_simulation(sim, out, scenario))
     if plot is not None:
         _written(plots.save(plots.simulation(sim, scenario.name), plot))
-    summary = simulation_summary(sim, scenario)
+    audit = sim_audit(sim, scenario.name)
+    summary = {**simulation_summary(sim, scenario), "audit": audit_dict(audit)}
     if args.json:
         print(json.dumps(summary, indent=2, default=str))
-        return 0
+        return _audit_exit(audit, args)
     print(f"{scenario.name}: {sim.status} at t = {sim.final_time_s:.2f} s"
           + (f" ({sim.stop_reason})" if sim.stop_reason else ""))
     for k, v in summary["final_state"].items():
@@ -564,8 +582,9 @@ def cmd_simulate(args):
     run = summary["run"]
     print(f"  {run['method']}: {run['steps']} steps in {run['wall_s']:.3f} s "
           f"(+ {run['build_s']:.2f} s building, {run['compile_s']:.2f} s compiling)")
+    print("\n".join(audit_report(audit)))
     _print_files(out, plot)
-    return 0
+    return _audit_exit(audit, args)
 
 
 def _altitudes(text):
@@ -796,6 +815,8 @@ def make_parser(model=None):
     _propulsion_arg(o)
     o.add_argument("--quiet", action="store_true", help="no progress on stderr")
     o.add_argument("--json", action="store_true", help="machine-readable summary on stdout")
+    o.add_argument("--strict", action="store_true",
+                   help="exit 4 when the admissibility audit of the optimum fails (docs/cli.md#the-audit)")
     o.set_defaults(func=cmd_optimize)
 
     si = sub.add_parser("simulate", help="fly a simulation scenario file (scenarios/*.toml): 6-DOF, open or "
@@ -805,6 +826,8 @@ def make_parser(model=None):
     si.add_argument("--plot", help="write a figure of the time histories (.png, .pdf, .svg)")
     si.add_argument("--quiet", action="store_true", help="no progress on stderr")
     si.add_argument("--json", action="store_true", help="machine-readable summary on stdout")
+    si.add_argument("--strict", action="store_true",
+                    help="exit 4 when the admissibility audit of the flight fails (docs/cli.md#the-audit)")
     si.set_defaults(func=cmd_simulate)
 
     ee = sub.add_parser("earth-effects", help="centrifugal, Coriolis and rotation accelerations as %% of gravity "

@@ -48,6 +48,11 @@ Schema (every dimensioned value carries its unit; angles may be given in ``deg``
     [parameters]                         # model parameters (default: the model's), e.g. a c.g. shift
     xcg_offset = { value = -4, unit = "ft" }
 
+    limits = ["heating_rate", "load_factor", "control_margin"]
+                                         # optional: the vehicle's own limits by name (Vehicle.limits:
+                                         # path constraints, intersected with [path]; "control_margin":
+                                         # each surface its margin inside its travel, Vehicle.control_margins)
+
     [[phase]]                            # optional: several phases; each may hold the tables above
     name = "turbojet"                    # (time, initial, final, bounds, path, guess, parameters,
                                          #  model, transcription, intervals, degree)
@@ -75,8 +80,9 @@ MAX_FILE_BYTES = 1_000_000
 
 
 SECTION_KEYS = {"problem", "objective", "time", "initial", "final", "bounds", "path", "guess", "parameters", "phase",
+                "limits",
                 "ipopt"}
-PHASE_SECTIONS = ("time", "initial", "final", "bounds", "path", "guess", "parameters")
+PHASE_SECTIONS = ("time", "initial", "final", "bounds", "path", "guess", "parameters", "limits")
 PHASE_KEYS = {"name", "model", "transcription", "intervals", "degree", *PHASE_SECTIONS}
 PROBLEM_KEYS = {"name", "description", "model", "transcription", "intervals", "degree", "mesh_tolerance",
                 "corridor_psf", "relax_first", "propulsion", "aero"}
@@ -348,6 +354,7 @@ def _phase(r, pt, model, opts, pre, name, first=True):
     final, final_y = _named(r, pt, "final", model, pre, model.states, model.outputs)
     sb, cb = _named(r, pt, "bounds", model, pre, model.states, model.controls)
     path_c, _ = _named(r, pt, "path", model, pre, model.outputs)
+    _vehicle_limits(r, pt.get("limits", []), model, pre, path_c, cb)
     guess = _guess(r, pt.get("guess", {}), model, pre)
     if tf_guess is not None:
         guess["final_time_s"] = tf_guess
@@ -364,6 +371,39 @@ def _phase(r, pt, model, opts, pre, name, first=True):
     return r.build(key, Phase, model, name, opts.get("intervals", 50), opts.get("transcription", "hermite_simpson"),
                    opts.get("degree", 3), t0, tf, initial, final, sb, cb, path_c, guess, params=params,
                    initial_outputs=initial_y, final_outputs=final_y)
+
+
+def _intersect(table, name, lo, hi):
+    a, b = table.get(name, (-np.inf, np.inf))
+    table[name] = (max(a, -np.inf if lo is None else lo), min(b, np.inf if hi is None else hi))
+
+
+def _vehicle_limits(r, names, model, pre, path_c, control_bounds):
+    """The phase's ``limits = [...]``: the vehicle's named limits added to ``path_c`` and, for
+    ``control_margin``, each surface's travel less its margin added to ``control_bounds`` (both
+    intersected with what the file states)."""
+    key = pre + "limits"
+    vehicle = model.vehicle
+    known = sorted(vehicle.limits) + (["control_margin"] if vehicle.control_margins else [])
+    if not isinstance(names, list) or not all(isinstance(n, str) for n in names):
+        r.fail(key, f"expected a list of limit names, e.g. [\"heating_rate\"]; {model.name} has: "
+                    f"{', '.join(known) or 'none'}")
+    for name in names:
+        if name not in known:
+            r.fail(key, f"{model.name} has no limit {name!r}; its limits: {', '.join(known) or 'none'}")
+        if name == "control_margin":
+            for control, margin in vehicle.control_margins.items():
+                if control in model.controls:
+                    sig = model.controls[control]
+                    lo, hi = control_bounds.get(control, (sig.lower, sig.upper))
+                    if lo == hi:             # held at a value: no travel to keep
+                        continue
+                    _intersect(control_bounds, control, sig.lower + margin, sig.upper - margin)
+            continue
+        lim = vehicle.limits[name]
+        if lim["signal"] not in model.outputs:
+            r.fail(key, f"{name}: {model.name} has no output {lim['signal']!r}")
+        _intersect(path_c, lim["signal"], lim["lower"], lim["upper"])
 
 
 def _time(r, time, pre, first):

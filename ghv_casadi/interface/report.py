@@ -104,3 +104,37 @@ def solution_report(sol, summary=None):
             mach = f", Mach {ph['mach_start']:.4g} -> {ph['mach_end']:.4g}" if "mach_start" in ph else ""
             lines.append(f"  phase {ph['name']}: t {ph['t0_s']:.2f} -> {ph['tf_s']:.2f} s{mach}")
     return "\n".join(lines)
+
+
+def _edge_value(value, unit):
+    """(value, unit) as the command line speaks: angles in degrees."""
+    return (float(value) * RAD2DEG, "deg") if unit == "rad" else (float(value), unit)
+
+
+def audit_dict(audit):
+    """The admissibility audit as JSON-able data (the ``audit`` key of ``--json``), angles in deg."""
+    d = audit.as_dict()
+    for c in d["checks"]:
+        unit = c["unit"]
+        for k in ("worst", "bound", "excess"):
+            c[k], c["unit"] = _edge_value(c[k], unit)
+    return d
+
+
+def audit_report(audit):
+    """The admissibility audit as text: one line, and one more for each check that failed (what,
+    where, by how much)."""
+    n = len(audit.checks)
+    if audit.passed:
+        return [f"  admissibility audit: all {n} checks passed over {audit.samples} samples (nodes and between)"]
+    lines = [f"  admissibility audit: {len(audit.failed)} of {n} checks FAILED over {audit.samples} samples:"]
+    for c in audit.failed:
+        worst, unit = _edge_value(c.worst, c.unit)
+        bound, _ = _edge_value(c.bound, c.unit)
+        excess, _ = _edge_value(c.excess, c.unit)
+        w = c.where
+        at = f"{w.get('segment', '')} t = {w.get('time_s', float('nan')):.2f} s" + (
+            f", Mach {w['mach']:.3f}" if "mach" in w else "")
+        where = "at a node" if c.at_node else "between nodes"
+        lines.append(f"    {c.name}: {worst:.6g} against {bound:.6g} {unit} (beyond by {excess:.3g}), {at}, {where}")
+    return lines

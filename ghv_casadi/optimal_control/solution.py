@@ -146,6 +146,21 @@ class Solution:
         return {"fuel_used_lbf": float(first.x[i0, 0] - last.x[i1, -1])}
 
     # ------------------------------------------------------------------ checks and plots
+    def audit(self, per_interval=10, **tolerances):
+        """The admissibility audit (:func:`ghv_casadi.analysis.audit.audit`) of every phase, at the
+        nodes and ``per_interval`` samples a mesh interval between them, against the vehicle's rules,
+        limits and margins and each phase's path constraints; returns the
+        :class:`~ghv_casadi.analysis.audit.Audit`."""
+        from ..analysis.audit import Segment, audit
+        segments = []
+        for ps in self.phases:
+            t, x, u, y = ps.dense(per_interval)
+            node = np.isin(np.round(t, 9), np.round(ps.t, 9))
+            lo, hi = ps.phase.bounds("controls")
+            fixed = tuple(c.name for c, a, b in zip(ps.model.controls, lo, hi) if a == b)
+            segments.append(Segment(ps.phase.name, ps.model, t, x, u, y, node, dict(ps.phase.path), fixed))
+        return audit(segments, **tolerances)
+
     def simulate(self, steps_per_interval=20):
         """Integrate the dynamics (RK4, one chained call a phase) with the optimal controls
         interpolated, from the initial state, each phase from the end of the simulation of the one

@@ -33,6 +33,7 @@ from pathlib import Path
 import casadi as ca
 import numpy as np
 
+from ..core.admissibility import Rule
 from ..core.cache import cached_function
 from ..core.data import load_json, models_dir, number, require
 from ..core.model import Model
@@ -339,6 +340,36 @@ CONTROL_AXES = {"pitch": {"right_elevon": 1.0, "left_elevon": 1.0},
                 "yaw": {"rudder": 1.0}}
 
 
+_UNITS = {"psf": "lbf/ft^2"}
+
+
+def _limits(path=None):
+    """The flight limits and control margins of ``models/ghv/limits.json`` in library units:
+    ``({name: {signal, lower, upper, unit, source}}, {control: margin [rad]})``."""
+    path = path or (models_dir() / "ghv/limits.json")
+    doc = load_json(path)
+    limits = {}
+    for name, entry in require(doc, "limits", path, dict).items():
+        limits[name] = {"signal": entry.get("signal", name), "lower": entry.get("lower"), "upper": entry.get("upper"),
+                        "unit": _UNITS.get(entry["unit"], entry["unit"]), "source": require(entry, "source", path, str)}
+    margins = require(doc, "control_margins", path, dict)
+    return limits, {k: v * DEG for k, v in require(margins, "deg", path, dict).items()}
+
+
+def _admissibility():
+    (m0, m1), (a0, a1), (d0, d1) = MACH_RANGE, ALPHA_BOUNDS_RAD, (-MAX_DEFL, MAX_DEFL)
+    box = [Rule("Mach inside the aerodynamic data", "mach", m0, m1, kind="data", tolerance=1e-6),
+           Rule("alpha inside the aerodynamic data", "alpha", a0, a1, kind="data", tolerance=1e-8)]
+    box += [Rule(f"{s} inside the aerodynamic data", s, d0, d1, kind="data", tolerance=1e-8)
+            for s in ("elevon", "right_elevon", "left_elevon", "rudder")]
+    box.append(Rule("canard inside the aerodynamic data", "canard", _CANARD.lower, _CANARD.upper, kind="data",
+                    tolerance=1e-8))
+    return tuple([Rule("drag is not negative", "drag", lower=0.0, tolerance=1e-6),
+                  Rule("Isp within its physical bound (first law; rocket limit)", "isp", upper_signal="isp_limit",
+                       active=("fuel_flow", 1e-3), tolerance=1e-6),
+                  Rule("weight never rises", "weight", monotone="non_increasing", tolerance=1e-9)] + box)
+
+
 class GHVVehicle(Vehicle):
     """The GHV's answers to the generic analysis (see :mod:`ghv_casadi.core.vehicle`).
 
@@ -357,6 +388,8 @@ class GHVVehicle(Vehicle):
 
     def __init__(self, comp, eom):
         self.comp, self.eom = comp, eom
+        self.limits, self.control_margins = _limits()
+        self.admissibility = ADMISSIBILITY
         self.trim_modes = {"flat": ("level", "climb", "turn", "pullup"), "spherical": ("level", "climb")}.get(eom, ())
         self.linearization = LINEARIZATION_6DOF if eom != "point_mass" else Vehicle.linearization
         self.ranges = {**DEFAULT_RANGES, "mach": MACH_RANGE, "altitude_ft": (0.0, ALT_MAX_FT),
@@ -545,3 +578,9 @@ def _graph_point_mass(comp, earth, lag, states, controls, outputs):
          **_mass_outputs(ld)}
     y["load_factor"] = f_normal / x[6]
     return _function("ghv_point_mass", x, u, p, xdot, [y[s.name] for s in outputs])
+
+
+#: the GHV's admissibility rules (:mod:`ghv_casadi.analysis.audit`): no negative drag, no Isp above its
+#: bound where fuel flows, no weight rising, and the aerodynamic data's box (Mach 0.3-24.2, alpha
+#: -1..12 deg, elevons and rudder +-20 deg, canard +-10 deg)
+ADMISSIBILITY = _admissibility()
