@@ -17,8 +17,10 @@ there too.  The audit checks every sample of a result, at the nodes and between 
 Between the nodes a collocated trajectory is an interpolant: its excursions beyond a path limit are
 of the order of the interpolation error.  They are reported as they are, and pass within
 ``between_tolerance`` (relative to the limit; default 1 %); at the nodes the limits must hold to
-``node_tolerance`` (relative; default 1e-6).  The physics rules and the data box have no such
-tolerance beyond round-off.
+``node_tolerance`` (relative; default 1e-6).  A problem's equality path constraints (lower =
+upper, e.g. pitch trim Cm_cg = 0) are conditions of the collocation, not limits: they are checked at
+the nodes; between them their residual is part of the interpolation error that mesh refinement
+measures.  The physics rules and the data box have no tolerance beyond round-off.
 
 Results are data (:class:`Audit`, :class:`Check`); the text and JSON are the interface's.
 """
@@ -144,8 +146,12 @@ def audit(segments, rules=None, node_tolerance=NODE_TOLERANCE, between_tolerance
             hi = None if hi is None or not np.isfinite(hi) else hi
             if lo is None and hi is None:
                 continue
-            name = f"{sig} within the problem's limit"
-            rules.append(Rule(name, sig, lo, hi, kind="limit", active=("__segment__", seg.label)))
+            if lo is not None and lo == hi:
+                rules.append(Rule(f"{sig} = {lo:g} at the nodes (the problem's condition)", sig, lo, hi, kind="node",
+                                  active=("__segment__", seg.label)))
+                continue
+            rules.append(Rule(f"{sig} within the problem's limit", sig, lo, hi, kind="limit",
+                              active=("__segment__", seg.label)))
     checks = []
     for rule in rules:
         check = _check(rule, segments, node_tolerance, between_tolerance)
@@ -159,7 +165,7 @@ def _merge_problem_limits(checks):
     """One check per problem limit name and bound (the segments' rules are added one a segment)."""
     seen = {}
     for c in list(checks):
-        if c.kind != "limit" or "problem" not in c.name:
+        if c.kind not in ("limit", "node") or "problem" not in c.name:
             continue
         key = (c.name, c.signal)
         if key in seen:
@@ -215,6 +221,9 @@ def _check(rule, segments, node_tol, between_tol):
             d = np.where(mask, sign * (v - bound), -np.inf)
             if rule.kind == "limit":
                 tol = np.where(seg.node, node_tol, between_tol) * (abs(bound) if bound else scale)
+            elif rule.kind == "node":        # checked at the nodes only
+                d = np.where(seg.node, d, -np.inf)
+                tol = np.full(len(v), node_tol * (abs(bound) if bound else scale))
             else:
                 tol = np.full(len(v), rule.tolerance)
             k = int(np.argmax(d - tol))

@@ -24,8 +24,9 @@ class Rule:
         Only where this signal exceeds this value (e.g. ``('fuel_flow', 1e-3)``: where fuel flows).
     monotone : {'non_increasing', None}
         The signal may not rise from sample to sample (e.g. the weight).
-    kind : {'physics', 'data', 'limit', 'margin'}
-        Physics forbids it / outside the data / a flight limit / a control margin.
+    kind : {'physics', 'data', 'limit', 'margin', 'node'}
+        Physics forbids it / outside the data / a flight limit / a control margin / a condition
+        checked at the collocation nodes only.
     tolerance : float
         Absolute tolerance of the rule (the signal's unit): round-off, a corner's rounding.
     """

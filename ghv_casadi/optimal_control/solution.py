@@ -151,7 +151,10 @@ class Solution:
         nodes and ``per_interval`` samples a mesh interval between them, against the vehicle's rules,
         limits and margins and each phase's path constraints; returns the
         :class:`~ghv_casadi.analysis.audit.Audit`."""
+        import time
+
         from ..analysis.audit import Segment, audit
+        t0 = time.perf_counter()
         segments = []
         for ps in self.phases:
             t, x, u, y = ps.dense(per_interval)
@@ -159,7 +162,9 @@ class Solution:
             lo, hi = ps.phase.bounds("controls")
             fixed = tuple(c.name for c, a, b in zip(ps.model.controls, lo, hi) if a == b)
             segments.append(Segment(ps.phase.name, ps.model, t, x, u, y, node, dict(ps.phase.path), fixed))
-        return audit(segments, **tolerances)
+        result = audit(segments, **tolerances)
+        result.wall_s = time.perf_counter() - t0         # the sampling and the model's outputs too
+        return result
 
     def simulate(self, steps_per_interval=20):
         """Integrate the dynamics (RK4, one chained call a phase) with the optimal controls
