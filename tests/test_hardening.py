@@ -122,6 +122,9 @@ CLI_CASES = [
     (["optimize", "ok.toml", "--plot", "d.png"], "'d.png' is a folder"),
     (["optimize", "ok.toml", "-o", "afile/s.csv"], "'afile' is a file, not a folder"),
     (["optimize", "ok.toml", "--transcription", "euler"], "invalid choice"),
+    (["optimize", "ok.toml", "--aero-calibration", "cfd"], "invalid choice"),
+    (["optimize", "ok.toml", "--strict=yes"], "ignored explicit argument"),
+    (["simulate", "nosuch.toml", "--strict"], "nosuch.toml"),
 ]
 
 FILE_CASES = [
@@ -161,6 +164,13 @@ FILE_CASES = [
     (_edit("[problem]", '[problem]\nrelax_first = "heating"'), "problem.relax_first", "expected a list"),
     (_edit("[problem]", '[problem]\npropulsion = { rocket_isp_s = { value = 450, unit = "s" } }'),
      "problem.propulsion", "takes no such option"),
+    ('limits = ["heating_rate"]\n' + BASE, "limits", "has no limit 'heating_rate'; its limits: none"),
+    ('limits = "heating_rate"\n' + BASE, "limits", "expected a list of limit names"),
+    ('limits = [5]\n' + BASE, "limits", "expected a list of limit names"),
+    (_edit("[problem]", '[problem]\naero_calibration = "wind_tunnel"'), "problem.aero_calibration",
+     "takes no such option"),
+    (_edit('model = "shuttle"', 'model = "ghv_point_mass"\naero_calibration = "cfd"'), "problem.aero_calibration",
+     "'cfd' is not 'none' or 'wind_tunnel'"),
     ("this is not = = toml", "<syntax>", ""),
 ]
 

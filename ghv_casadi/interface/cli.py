@@ -480,7 +480,7 @@ def cmd_optimize(args):
     if args.mesh_tolerance is not None and not (math.isfinite(args.mesh_tolerance) and args.mesh_tolerance > 0):
         raise GHVInputError(f"--mesh-tolerance: must be a positive number, got {args.mesh_tolerance}")
     problem = problem_file.load(path, {"transcription": args.transcription, "intervals": args.intervals},
-                                propulsion_model=args.propulsion)
+                                propulsion_model=args.propulsion, aero_calibration=args.aero_calibration)
     check_size(problem, args.allow_large, "--allow-large")     # before any work and any output
     progress = not args.quiet
     if progress:
@@ -815,6 +815,9 @@ def make_parser(model=None):
     _propulsion_arg(o)
     o.add_argument("--quiet", action="store_true", help="no progress on stderr")
     o.add_argument("--json", action="store_true", help="machine-readable summary on stdout")
+    o.add_argument("--aero-calibration", choices=("none", "wind_tunnel"),
+                   help="the GHV's hypersonic drag: the fits ('none') or scaled to the wind tunnel's trimmed "
+                        "(L/D)max of 2.7 ('wind_tunnel'); replaces the file's [problem] aero_calibration")
     o.add_argument("--strict", action="store_true",
                    help="exit 4 when the admissibility audit of the optimum fails (docs/cli.md#the-audit)")
     o.set_defaults(func=cmd_optimize)

@@ -21,6 +21,9 @@ Schema (every dimensioned value carries its unit; angles may be given in ``deg``
                                          # [start, end], rocket_isp_vacuum_s = {value, unit}), passed to the
                                          # vehicle's builder as its ``propulsion`` option; ``ghv optimize
                                          # --propulsion NAME`` replaces the model
+    aero_calibration = "wind_tunnel"     # optional: the vehicle's hypersonic drag calibration ("none", the
+                                         # fits, or "wind_tunnel": trimmed (L/D)max 2.7); ``ghv optimize
+                                         # --aero-calibration NAME`` replaces it
 
     [objective]
     maximize = "latitude"                # a state at the final time; or minimize = "...",
@@ -85,13 +88,14 @@ SECTION_KEYS = {"problem", "objective", "time", "initial", "final", "bounds", "p
 PHASE_SECTIONS = ("time", "initial", "final", "bounds", "path", "guess", "parameters", "limits")
 PHASE_KEYS = {"name", "model", "transcription", "intervals", "degree", *PHASE_SECTIONS}
 PROBLEM_KEYS = {"name", "description", "model", "transcription", "intervals", "degree", "mesh_tolerance",
-                "corridor_psf", "relax_first", "propulsion", "aero"}
+                "corridor_psf", "relax_first", "propulsion", "aero", "aero_calibration"}
 
 
-def build_model(name, path="<problem>", propulsion=None, key="problem.model", aero=None):
+def build_model(name, path="<problem>", propulsion=None, key="problem.model", aero=None, calibration=None):
     """The model a problem file names (a vehicle of :mod:`ghv_casadi.vehicles`; a ``file.py:function``
     relative to the problem file); ``propulsion``: the builder's ``propulsion`` option; ``aero``: its
-    ``aero`` option (``"file:PATH"``: a coefficient file, relative to the problem file)."""
+    ``aero`` option (``"file:PATH"``: a coefficient file, relative to the problem file);
+    ``calibration``: its ``calibration`` option (``[problem] aero_calibration``)."""
     from ..vehicles import build
     where, sep, func = name.rpartition(":")
     if sep and where.endswith(".py") and not Path(where).is_absolute():
@@ -107,10 +111,13 @@ def build_model(name, path="<problem>", propulsion=None, key="problem.model", ae
                 raise ProblemFileError(path, "problem.aero", f"no coefficient file {str(f)!r}")
             aero = f"file:{f}"
         opts["aero"] = aero
+    if calibration is not None:
+        opts["calibration"] = calibration
     try:
         return build(name, **opts)
     except VehicleOptionError as exc:
-        raise ProblemFileError(path, f"problem.{exc.option}", exc.reason) from None
+        option = "aero_calibration" if exc.option == "calibration" else exc.option
+        raise ProblemFileError(path, f"problem.{option}", exc.reason) from None
     except GHVInputError as exc:
         raise ProblemFileError(path, key, str(exc)) from None
 
@@ -223,9 +230,10 @@ class _Reader:
 PHASE_OPTIONS = ("model", "transcription", "intervals", "degree")
 
 
-def load(path, overrides=None, propulsion_model=None):
+def load(path, overrides=None, propulsion_model=None, aero_calibration=None):
     """Read a problem file.  ``overrides``: ``{'transcription': ..., 'intervals': ...}`` (CLI options);
-    ``propulsion_model``: an engine model name replacing the file's ``[problem] propulsion.model``.
+    ``propulsion_model``: an engine model name replacing the file's ``[problem] propulsion.model``;
+    ``aero_calibration``: the vehicle's calibration replacing the file's ``[problem] aero_calibration``.
 
     The file is read section by section (:func:`_problem_section`, :func:`_phase`, :func:`_objective`);
     what the problem classes validate themselves (a transcription's name, interval counts, a bound's
@@ -237,6 +245,8 @@ def load(path, overrides=None, propulsion_model=None):
     prob = _problem_section(r, doc)
     if propulsion_model is not None:
         prob = {**prob, "propulsion": {**prob.get("propulsion", {}), "model": propulsion_model}}
+    if aero_calibration is not None:
+        prob = {**prob, "aero_calibration": aero_calibration}
     base = {k: prob[k] for k in PHASE_OPTIONS if k in prob}
     cli = {k: v for k, v in (overrides or {}).items() if v is not None}
     many = "phase" in doc
@@ -259,7 +269,8 @@ def load(path, overrides=None, propulsion_model=None):
             r.fail(pre + "model", f"expected a vehicle name, got {mname!r}")
         if mname not in models:
             key = pre + "model" if "model" in pt else "problem.model"
-            models[mname] = build_model(mname, r.path, prob.get("propulsion"), key, prob.get("aero"))
+            models[mname] = build_model(mname, r.path, prob.get("propulsion"), key, prob.get("aero"),
+                                        prob.get("aero_calibration"))
         phases.append(_phase(r, pt, models[mname], opts, pre, pt.get("name", f"phase{i}"), first=i == 0))
     objective = _objective(r, doc, phases)
     ipopt = r.table(doc.get("ipopt", {}), "ipopt")
@@ -481,6 +492,6 @@ def resolve(path):
     return resolve_in(path, ocp_dir())
 
 
-def load_problem(path, overrides=None, propulsion_model=None):
+def load_problem(path, overrides=None, propulsion_model=None, aero_calibration=None):
     """Read a problem file (a path, or the name of a built-in one, e.g. ``'ascent.toml'``); see :func:`load`."""
-    return load(resolve(path), overrides, propulsion_model)
+    return load(resolve(path), overrides, propulsion_model, aero_calibration)

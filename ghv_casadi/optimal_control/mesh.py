@@ -34,6 +34,36 @@ def interval_errors(phase_solution, substeps=8):
     return np.max(np.abs(ends - xs[:, :, -1]) / m.states.scales[:, None], axis=0)
 
 
+def path_excess(phase_solution, substeps=8):
+    """The largest relative excess of each mesh interval's samples beyond the phase's inequality
+    path limits (``(y - upper) / |upper|`` or ``(lower - y) / |lower|``; 0 where they hold): what the
+    admissibility audit (:mod:`ghv_casadi.analysis.audit`) checks between the nodes."""
+    ps = phase_solution
+    m, mesh = ps.model, ps.transcription.mesh
+    N = len(mesh) - 1
+    limits = [(m.outputs.index(n), lo, hi) for n, (lo, hi) in ps.phase.path.items() if lo != hi]
+    if not limits:
+        return np.zeros(N)
+    frac = np.linspace(0.0, 1.0, substeps + 1)
+    ts = ps.t[0] + (ps.t[-1] - ps.t[0]) * (mesh[:-1, None] + np.diff(mesh)[:, None] * frac[None, :])
+    y = ps.at(ts.ravel())[2].reshape(len(m.outputs), N, substeps + 1)
+    worst = np.zeros(N)
+    for i, lo, hi in limits:
+        for bound, sign in ((hi, 1.0), (lo, -1.0)):
+            if np.isfinite(bound) and bound != 0:
+                worst = np.maximum(worst, np.max(sign * (y[i] - bound), axis=1) / abs(bound))
+    return worst
+
+
+def refinement_errors(phase_solution, tol):
+    """Each interval's error for refinement: the scaled state error (:func:`interval_errors`), or,
+    where larger, ``tol`` times the path excess between the nodes (:func:`path_excess`) in units of
+    the audit's between-node tolerance, so an interval whose samples break a path limit by more than
+    the audit allows is split like one whose states are inaccurate."""
+    from ..analysis.audit import BETWEEN_TOLERANCE
+    return np.maximum(interval_errors(phase_solution), tol * path_excess(phase_solution) / BETWEEN_TOLERANCE)
+
+
 def solve_record(stage, sol):
     """What one NLP solve cost: ``{'stage', 'intervals', 'iterations', 'solve_wall_s', 'build_wall_s'}``."""
     return {"stage": stage, "intervals": [len(ps.transcription.mesh) - 1 for ps in sol.phases],
@@ -54,7 +84,8 @@ class RefinementRound:
 
 def refine(problem, solution=None, tol=1e-6, max_rounds=6, max_intervals=2000, progress=None, allow_large=False,
            multipliers=False, **solve_kw):
-    """Solve ``problem`` and refine its mesh until every interval's error is below ``tol``.
+    """Solve ``problem`` and refine its mesh until every interval's error is below ``tol``
+    (:func:`refinement_errors`: the states' error, and the path limits between the nodes).
 
     Each round starts from the previous solution interpolated onto the new mesh; with
     ``multipliers`` its multipliers are carried over too (:meth:`.nlp.CollocationNLP.multipliers_from`)
@@ -68,7 +99,7 @@ def refine(problem, solution=None, tol=1e-6, max_rounds=6, max_intervals=2000, p
     if solution is None:
         solution = CollocationNLP(problem, allow_large=allow_large).solve(progress=progress, **solve_kw)
     for k in range(max_rounds):
-        errs = [interval_errors(ps) for ps in solution.phases]
+        errs = [refinement_errors(ps, tol) for ps in solution.phases]
         worst = max(float(e.max()) for e in errs)
         rounds.append(RefinementRound([len(e) for e in errs], worst, solution.objective, solution.iterations,
                                       solve_record(f"mesh round {k}", solution)))

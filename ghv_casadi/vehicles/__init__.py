@@ -5,7 +5,8 @@
   file), ``residuals`` ('remove' or 'keep'), ``propulsion`` (a dict of
   :class:`~ghv_casadi.physics.propulsion.PropulsionOptions` fields, ``model`` naming the engine:
   'keshmiri' or 'tm102610'), ``elevons`` (the subsonic and supersonic elevon sets:
-  'tm102610', the default, or 'k05' as published);
+  'tm102610', the default, or 'k05' as published), ``calibration`` (the hypersonic drag: 'none', the
+  fits, or 'wind_tunnel', scaled to the wind tunnel's (L/D)max of 2.7);
 * ``ghv_point_mass``: the same with ``eom='point_mass'`` (the trajectory problems' model);
 * ``wang-stengel``: the Wang-Stengel longitudinal winged-cone model (:mod:`.wang_stengel`);
 * ``shuttle``: Betts' shuttle reentry benchmark (:mod:`.shuttle`).
@@ -25,7 +26,7 @@ from ..errors import GHVInputError, VehicleOptionError
 DEFAULT_VEHICLE = "ghv"
 
 
-def _ghv(eom="flat", aero="polynomial", residuals="remove", propulsion=None, elevons="tm102610"):
+def _ghv(eom="flat", aero="polynomial", residuals="remove", propulsion=None, elevons="tm102610", calibration="none"):
     from dataclasses import fields
 
     from ..physics.aero.keshmiri import AeroOptions
@@ -42,14 +43,17 @@ def _ghv(eom="flat", aero="polynomial", residuals="remove", propulsion=None, ele
     except GHVInputError as exc:
         raise VehicleOptionError("propulsion", str(exc)) from None
     try:
-        aero_options = AeroOptions(control_residuals=residuals, supersonic_elevons=elevons, subsonic_elevons=elevons)
+        aero_options = AeroOptions(control_residuals=residuals, supersonic_elevons=elevons, subsonic_elevons=elevons,
+                                   hypersonic_drag_calibration=calibration)
     except GHVInputError as exc:
-        raise VehicleOptionError("elevons" if "elevons" in str(exc).split(":")[0] else "residuals", str(exc)) from None
+        field = str(exc).split(":")[0]
+        option = "elevons" if "elevons" in field else "calibration" if "calibration" in field else "residuals"
+        raise VehicleOptionError(option, str(exc)) from None
     return build(eom, aero=aero, aero_options=aero_options, propulsion_options=engine)
 
 
-def _ghv_point_mass(aero="polynomial", residuals="remove", propulsion=None, elevons="tm102610"):
-    return _ghv("point_mass", aero, residuals, propulsion, elevons)
+def _ghv_point_mass(aero="polynomial", residuals="remove", propulsion=None, elevons="tm102610", calibration="none"):
+    return _ghv("point_mass", aero, residuals, propulsion, elevons, calibration)
 
 
 def _wang_stengel():

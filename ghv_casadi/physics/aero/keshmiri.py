@@ -65,6 +65,13 @@ Modelling choices (each recorded in :meth:`AeroOptions.as_dict`, and so in every
   exact for |alpha| >= 0.5 deg, C1 at 0), so it is even in alpha like the TM's drag data: the fit
   falls steeply below 0 deg (Mach 8: 0.0006 at -1 deg against 0.0056 at +1 deg), a drag the
   optimiser found and flew at alpha = -1 deg; ``'fit'``: the polynomial as published.
+* **Hypersonic drag calibration** (``hypersonic_drag_calibration``).  ``'none'`` (default): the fits.
+  ``'wind_tunnel'``: the hypersonic set's C_D (every part) times a factor k(Mach) of
+  ``models/ghv/aero_calibration_wind_tunnel.json`` (smooth piecewise-linear in Mach, held outside
+  Mach 4-24.2), which brings the pitch-trimmed (L/D)max of the fits (2.2-4.7 at Mach 4-24) down to
+  2.7, the wind tunnel's bound (K05: (L/D)max < 2.7 at supersonic and hypersonic speeds); k = 1 where
+  the fits are already below it (Mach 21, 24.2), at most 1.72 (Mach 6).  Computed by
+  ``tools/trimmed_lift_to_drag.py``.
 * **Drag floor** (``drag_floor``).  ``'zero_alpha'`` (default): the total C_D (with the canard) is
   floored, smoothly (:func:`~ghv_casadi.core.smooth.rounded_ramp` over :data:`DRAG_FLOOR_ZONE`,
   exact above it), at the undeflected vehicle's C_D at alpha = 0 and that Mach.  The surface
@@ -129,6 +136,8 @@ class AeroOptions:
         C_L and C_m joined over Mach 0.9-1.25 like the drag rise (default) or regime-blended.
     drag_floor : 'zero_alpha' or 'none'
         The total C_D floored at the undeflected vehicle's alpha = 0 value (default) or not.
+    hypersonic_drag_calibration : 'none' or 'wind_tunnel'
+        The hypersonic C_D as fitted (default) or scaled to the wind tunnel's (L/D)max.
     """
 
     control_residuals: Literal["remove", "keep"] = "remove"
@@ -141,6 +150,7 @@ class AeroOptions:
     hypersonic_drag: Literal["even", "fit"] = "even"
     transonic_lift: Literal["hold", "blend"] = "hold"
     drag_floor: Literal["zero_alpha", "none"] = "zero_alpha"
+    hypersonic_drag_calibration: Literal["none", "wind_tunnel"] = "none"
 
     def __post_init__(self):
         if self.control_residuals not in ("remove", "keep"):
@@ -151,7 +161,8 @@ class AeroOptions:
             raise GHVInputError(f"transonic_drag: {self.transonic_drag!r} is not 'rise' or 'blend'")
         for name, valid in (("supersonic_elevons", ("tm102610", "k05")), ("subsonic_elevons", ("tm102610", "k05")),
                             ("hypersonic_drag", ("even", "fit")), ("transonic_lift", ("hold", "blend")),
-                            ("drag_floor", ("zero_alpha", "none"))):
+                            ("drag_floor", ("zero_alpha", "none")),
+                            ("hypersonic_drag_calibration", ("none", "wind_tunnel"))):
             if getattr(self, name) not in valid:
                 raise GHVInputError(f"{name}: {getattr(self, name)!r} is not {valid[0]!r} or {valid[1]!r}")
         (a, b), (c, d) = self.blend_sub_super, self.blend_super_hyper
@@ -172,6 +183,22 @@ class AeroOptions:
         d["blend_sub_super"] = list(self.blend_sub_super)
         d["blend_super_hyper"] = list(self.blend_super_hyper)
         return d
+
+
+CALIBRATION_FILE = "ghv/aero_calibration_wind_tunnel.json"
+
+
+def _calibration_factor(path=None):
+    """k(Mach): the hypersonic drag factor of the wind-tunnel calibration, smooth piecewise linear."""
+    from ...core.interpolation import SmoothLinear
+    path = path or (models_dir() / CALIBRATION_FILE)
+    doc = load_json(path)
+    mach = [float(m) for m in require(doc, "mach", path, list)]
+    k = [float(v) for v in require(doc, "drag_factor", path, list)]
+    if len(k) != len(mach) or min(k) < 1.0:
+        raise DataFileError(path, "drag_factor", "one factor >= 1 per Mach")
+    axis = SmoothLinear(mach, 0.2, "mach (drag calibration)")
+    return lambda m: sum(w * kk for w, kk in zip(axis.exact_weights(m), k))
 
 
 def _clip(x, lo, hi):
@@ -292,6 +319,9 @@ class KeshmiriAero(AeroModel):
         doc = self._load(options, path)
         self.fits = self._parse(require(doc, "regimes", self.path, dict))
         self._parts_fn = None
+        self._drag_factor = None
+        if self.options.hypersonic_drag_calibration == "wind_tunnel":
+            self._drag_factor = _calibration_factor()
         from .elevons import MACH_PANELS, SUBSONIC_PANELS, TMElevons
         remove = self.options.control_residuals == "remove"
         #: the regimes whose elevon C_L, C_D, C_m are the TM's: {regime: TMElevons}
@@ -353,6 +383,9 @@ class KeshmiriAero(AeroModel):
         if regime == "hypersonic" and self.options.hypersonic_drag == "even":
             sign, poly = fit["CD"]["basic"]
             out["CD"]["basic"] = sign * poly(alpha=smooth_abs(alpha_deg, EVEN_DRAG_ZONE_DEG), mach=mach)
+        if regime == "hypersonic" and self._drag_factor is not None:
+            k = self._drag_factor(mach)
+            out["CD"] = {part: k * v for part, v in out["CD"].items()}
         tm = self.tm_elevons.get(regime)
         if tm is not None:
             for coeff in ("CL", "CD", "Cm"):
