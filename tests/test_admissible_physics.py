@@ -195,3 +195,26 @@ def test_data_file_flags_the_points_above_the_first_law():
     assert doc["first_law_flags"] == json.loads(json.dumps(first_law_flags(engine)))
     assert {(f["mach"], f["phi"]) for f in doc["first_law_flags"]} == {(6.0, 3.0), (6.0, 5.0)}
     assert all("first-law bound" in f["reason"] for f in doc["first_law_flags"])
+
+
+@pytest.mark.slow
+def test_wind_tunnel_calibration_brings_the_trimmed_lift_to_drag_to_2_7():
+    """With ``calibration = 'wind_tunnel'`` the pitch-trimmed (L/D)max of the hypersonic vehicle is at
+    most 2.7 (K05: the wind tunnel's (L/D)max < 2.7) at its calibration Machs and between them; the
+    fits alone reach 4.65 at Mach 6.  The factor is 1 where the fits are already below 2.7."""
+    import importlib.util
+    from pathlib import Path
+
+    from ghv_casadi.vehicles import build as build_vehicle
+    tool = Path(__file__).parents[1] / "tools" / "trimmed_lift_to_drag.py"
+    spec = importlib.util.spec_from_file_location("tld", tool)
+    tld = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(tld)
+    fits, calibrated = build_vehicle("ghv_point_mass"), build_vehicle("ghv_point_mass", calibration="wind_tunnel")
+    assert tld.trimmed_ld_max(fits, 6.0)[0] > 4.5
+    doc = json.loads((models_dir() / "ghv" / "aero_calibration_wind_tunnel.json").read_text())
+    for mach, ld_fit, k in zip(doc["mach"], doc["trimmed_lift_to_drag_max"], doc["drag_factor"]):
+        assert k == pytest.approx(max(1.0, ld_fit / 2.7), abs=1e-4)
+    for mach in (5.25, 6.5, 7.5, 10.5, 14.0, 21.0):
+        ld = tld.trimmed_ld_max(calibrated, mach)[0]
+        assert ld <= 2.7 * 1.02, (mach, ld)

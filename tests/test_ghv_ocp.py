@@ -19,15 +19,26 @@ pytestmark = pytest.mark.slow          # each problem solves in seconds; the mod
 
 #: Regression values: this project's own results, pinned so that a change is seen (not literature
 #: values: no published optimum exists for these problems).  docs/trajectories.md reports them.
-REGRESSION = {"ascent_fuel_lbf": 144729.0, "ascent_time_s": 352.7, "ascent_tm_fuel_lbf": 47252.0,
-              "ascent_tm_time_s": 286.6, "ascent_full_fuel_lbf": 57486.0, "reentry_longitude_deg": 22.37,
-              "reentry_time_s": 1162.3, "crossrange_latitude_deg": 12.41}
+# the shipped optima (December 2026, with the admissible aero and engines, the heating, load-factor and
+# control-margin limits of models/ghv/limits.json; docs/admissibility.md gives the figures before)
+REGRESSION = {"ascent_fuel_lbf": 144742.0, "ascent_time_s": 353.5, "ascent_tm_fuel_lbf": 47509.0,
+              "ascent_tm_time_s": 291.3, "ascent_full_fuel_lbf": 58657.0, "reentry_longitude_deg": 22.32,
+              "reentry_time_s": 1160.5, "crossrange_latitude_deg": 12.19}
 
 
 def _outputs(ps):
     """Outputs (by name), states and controls at every collocation point."""
     x, u, y = ps.at(ps.t)
     return {name: y[i] for i, name in enumerate(ps.model.outputs.names)}, x, u
+
+
+def _assert_admissible(solution):
+    """The optimum passes its admissibility audit (ghv_casadi.analysis.audit): no negative drag, no
+    Isp above the first law, inside the aero data's box, the surfaces inside their margins, the
+    vehicle's and the problem's limits at the nodes and between them, the weight never rising."""
+    audit = solution.audit()
+    assert audit.passed, [(c.name, c.worst, c.bound, c.where) for c in audit.failed]
+    return audit
 
 
 def _check_trimmed_path(ps, lower=(), upper=()):
@@ -100,6 +111,7 @@ def reentry():
 def test_ascent_meets_every_constraint(ascent):
     s = ascent.solution
     assert s.converged and ascent.rounds[-1].max_error <= 1e-3
+    _assert_admissible(s)
     m = s.phases[0].model
     for ps in s.phases:
         y, x, u = _check_trimmed_path(ps, lower={"dynamic_pressure": 500}, upper={"dynamic_pressure": 2260})
@@ -125,6 +137,7 @@ def test_ascent_budget_on_both_engines(ascent, ascent_tm):
     assert 366.0 <= rocket.effective_isp_s <= 452.3 * 1.01
     tb = _check_budget(ascent_tm.solution)
     assert ascent_tm.solution.converged and ascent_tm.rounds[-1].max_error <= 1e-3
+    _assert_admissible(ascent_tm.solution)
     assert tb[-1].propellant_lbf == pytest.approx(REGRESSION["ascent_tm_fuel_lbf"], rel=3e-3)      # regression
     assert ascent_tm.solution.final_time_s == pytest.approx(REGRESSION["ascent_tm_time_s"], abs=1.5)
     for ps in ascent_tm.solution.phases:
@@ -138,6 +151,7 @@ def test_ascent_full_from_lift_off_on_the_tm_deck(ascent_full):
     Mach 12 above 100,000 ft, trimmed at every node (the canard below Mach 0.9), inside the budget."""
     s = ascent_full.solution
     assert s.converged
+    _assert_admissible(s)
     for ps in s.phases:
         lower = {"dynamic_pressure": 500} if ps.phase.name == "corridor" else {}
         _check_trimmed_path(ps, lower=lower, upper={"dynamic_pressure": 2260})
@@ -169,6 +183,7 @@ def test_ascent_survives_forward_simulation(ascent):
 def test_reentry_trimmed_meets_every_constraint(reentry):
     s = reentry.solution
     assert s.converged and reentry.rounds[-1].max_error <= 1e-3
+    _assert_admissible(s)
     m = s.phases[0].model
     sched = ghv.build("point_mass")
     for ps in s.phases:
@@ -351,6 +366,7 @@ def test_reentry_crossrange_variant_trimmed():
     r = run(problem_file.load(ocp_dir() / "reentry_crossrange.toml"))
     s = r.solution
     assert s.converged and r.rounds[-1].max_error <= 1e-3
+    _assert_admissible(s)
     for ps in s.phases:
         _check_trimmed_path(ps, upper=REENTRY_LIMITS)
     fs = s.final_state()
@@ -399,18 +415,22 @@ def test_mission_plot_marks_the_canard(ascent_full):
     assert [t.get_text() for t in ax.get_legend().get_texts()].count("canard in use") == 1
 
 
-@pytest.mark.parametrize("name,figure_deg", [("reentry_full.toml", 28.30), ("reentry_full_crossrange.toml", 16.92)],
-                         ids=["downrange", "crossrange"])
-def test_reentry_full_glides_from_the_top_of_the_ascent_to_the_approach(name, figure_deg):
+@pytest.mark.parametrize("name,figure_deg,calibration", [("reentry_full.toml", 28.16, None),
+                                                        ("reentry_full_crossrange.toml", 16.76, None),
+                                                        ("reentry_full.toml", 19.52, "wind_tunnel")],
+                         ids=["downrange", "crossrange", "downrange-wind-tunnel-drag"])
+def test_reentry_full_glides_from_the_top_of_the_ascent_to_the_approach(name, figure_deg, calibration):
     """ocp/reentry_full.toml and its crossrange variant, solved with mesh refinement to 1e-3 (with
     the control-rate penalty of the files): every node trimmed and within the limits, the approach
     reached inside the aerodynamic data, and the energy balance of a glide: the specific mechanical
     energy lost equals the work of the drag, integral of D V / m dt (the lift is normal to the
-    velocity, and the Coriolis force does no work in the rotating frame)."""
+    velocity, and the Coriolis force does no work in the rotating frame).  With the hypersonic drag
+    calibrated to the wind tunnel's trimmed (L/D)max of 2.7 the downrange glide is 31 % shorter."""
     from ghv_casadi.analysis.budget import specific_energy
-    rr = run(problem_file.load(ocp_dir() / name))
+    rr = run(problem_file.load(ocp_dir() / name, aero_calibration=calibration))
     s = rr.solution
     assert s.converged and rr.max_error <= 1e-3
+    _assert_admissible(s)
     assert 0 < s.rate_penalty < 0.05 * abs(s.objective)
     m = s.phases[0].model
     lost, work = 0.0, 0.0
@@ -434,7 +454,7 @@ def test_reentry_full_glides_from_the_top_of_the_ascent_to_the_approach(name, fi
     assert np.degrees(s.objective) == pytest.approx(figure_deg, abs=0.05)                     # regression
 
 
-@pytest.mark.parametrize("engine,speed_ft_s", [("tm102610", 25194.4), ("keshmiri", 12520.2)])
+@pytest.mark.parametrize("engine,speed_ft_s", [("tm102610", 18128.0), ("keshmiri", 12520.0)])
 def test_ascent_max_mach_goes_as_far_as_the_propellant(engine, speed_ft_s):
     """ocp/ascent_max_mach.toml on each engine: the top speed is where the propellant runs out (the
     weight on the 140,000-lb empty bound), inside the corridor and trimmed at every node on a mesh
@@ -443,6 +463,9 @@ def test_ascent_max_mach_goes_as_far_as_the_propellant(engine, speed_ft_s):
     rr = run(problem_file.load(ocp_dir() / "ascent_max_mach.toml", propulsion_model=engine))
     s = rr.solution
     assert s.converged and rr.max_error <= 1e-3
+    audit = s.audit()                       # the heating limit (200 BTU/(ft^2 s)) between nodes too
+    assert audit.passed, [(c.name, c.worst, c.bound, c.where) for c in audit.failed]
+    assert next(c for c in audit.checks if c.signal == "heating_rate").worst <= 200 * 1.01
     for ps in s.phases:
         _check_trimmed_path(ps, lower={"dynamic_pressure": 500}, upper={"dynamic_pressure": 2260})
     fs = s.final_state()

@@ -18,7 +18,7 @@ from ghv_casadi.core.data import models_dir
 from ghv_casadi.units import DEG
 from ghv_casadi.vehicles import build as build_vehicle
 
-MACHS = (4.0, 5.0, 6.0, 8.0, 10.0, 12.0, 15.0, 18.0, 21.0, 24.2)
+MACHS = (4.0, 4.5, 5.0, 5.5, 6.0, 7.0, 8.0, 9.0, 10.0, 11.0, 12.0, 13.5, 15.0, 16.5, 18.0, 19.5, 21.0, 22.5, 24.2)
 TARGET = 2.7
 
 

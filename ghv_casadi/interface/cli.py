@@ -816,8 +816,8 @@ def make_parser(model=None):
     o.add_argument("--quiet", action="store_true", help="no progress on stderr")
     o.add_argument("--json", action="store_true", help="machine-readable summary on stdout")
     o.add_argument("--aero-calibration", choices=("none", "wind_tunnel"),
-                   help="the GHV's hypersonic drag: the fits ('none') or scaled to the wind tunnel's trimmed "
-                        "(L/D)max of 2.7 ('wind_tunnel'); replaces the file's [problem] aero_calibration")
+                   help="the vehicle's aerodynamic calibration option (its 'calibration'): 'none' or 'wind_tunnel' "
+                        "(docs/admissibility.md); replaces the file's [problem] aero_calibration")
     o.add_argument("--strict", action="store_true",
                    help="exit 4 when the admissibility audit of the optimum fails (docs/cli.md#the-audit)")
     o.set_defaults(func=cmd_optimize)

@@ -70,7 +70,7 @@ Modelling choices (each recorded in :meth:`AeroOptions.as_dict`, and so in every
   ``models/ghv/aero_calibration_wind_tunnel.json`` (smooth piecewise-linear in Mach, held outside
   Mach 4-24.2), which brings the pitch-trimmed (L/D)max of the fits (2.2-4.7 at Mach 4-24) down to
   2.7, the wind tunnel's bound (K05: (L/D)max < 2.7 at supersonic and hypersonic speeds); k = 1 where
-  the fits are already below it (Mach 21, 24.2), at most 1.72 (Mach 6).  Computed by
+  the fits are already below it (Mach 19.5-24.2), at most 1.73 (Mach 7).  Computed by
   ``tools/trimmed_lift_to_drag.py``.
 * **Drag floor** (``drag_floor``).  ``'zero_alpha'`` (default): the total C_D (with the canard) is
   floored, smoothly (:func:`~ghv_casadi.core.smooth.rounded_ramp` over :data:`DRAG_FLOOR_ZONE`,
