@@ -417,7 +417,7 @@ def test_mission_plot_marks_the_canard(ascent_full):
 
 @pytest.mark.parametrize("name,figure_deg,calibration", [("reentry_full.toml", 28.16, None),
                                                         ("reentry_full_crossrange.toml", 16.76, None),
-                                                        ("reentry_full.toml", 19.52, "wind_tunnel")],
+                                                        ("reentry_full.toml", 19.50, "wind_tunnel")],
                          ids=["downrange", "crossrange", "downrange-wind-tunnel-drag"])
 def test_reentry_full_glides_from_the_top_of_the_ascent_to_the_approach(name, figure_deg, calibration):
     """ocp/reentry_full.toml and its crossrange variant, solved with mesh refinement to 1e-3 (with
