@@ -194,15 +194,17 @@ def small_nominal(small_problem):
 
 def test_the_nominal_multipliers_are_the_second_start(small_nominal):
     """At the nominal values, the nominal's point and multipliers are the optimum itself: the warm
-    start converges in a few iterations (6 here), the primal start restarts the barrier (18). With a
-    limit of 10 the first start fails and the second converges, to the nominal optimum."""
+    start converges in a few iterations (about 6), the primal start restarts the barrier (10-18).
+    With a limit one below what the primal start needs, the first start fails and the second
+    converges, to the nominal optimum."""
     from ghv_casadi.scale.montecarlo import solve_sample
     nom = small_nominal
     nominal = {"CL_scale": 1.0}
     sol, rec = solve_sample(nom.problem, nominal, nominal, nom.w, nom.lam, max_iter=500, continuation=0)
-    assert rec["start"] == "nominal" and rec["iterations"] > 10
-    sol, rec = solve_sample(nom.problem, nominal, nominal, nom.w, nom.lam, max_iter=10, continuation=0)
-    assert sol is not None and rec["start"] == "multipliers" and rec["iterations"] <= 10 + 10
+    primal = rec["iterations"]
+    assert rec["start"] == "nominal" and primal > 7
+    sol, rec = solve_sample(nom.problem, nominal, nominal, nom.w, nom.lam, max_iter=primal - 1, continuation=0)
+    assert sol is not None and rec["start"] == "multipliers" and rec["iterations"] <= 2 * (primal - 1)
     assert sol.objective == pytest.approx(nom.objective, abs=1e-9)
 
 

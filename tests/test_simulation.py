@@ -74,12 +74,15 @@ def test_stop_events_fire_within_one_step():
     for method, dt in (("rk4", 0.01), ("cvodes", 0.01)):
         sim = simulate(m, [h0, 0.0], [], 20.0, dt, method=method)
         assert sim.status == "stopped" and "altitude reached 0 ft" in sim.stop_reason
-        assert impact <= sim.final_time_s <= impact + dt + 1e-9
-        assert sim.state("altitude")[-1] <= 0 < sim.state("altitude")[-2]
+        # the run ends on the crossing, linear between the two samples around it (the chord of the
+        # parabola crosses within g dt^2 / 8 of the impact)
+        assert sim.final_time_s == pytest.approx(impact, abs=G0_FT_S2 * dt ** 2 / 8 / np.sqrt(2 * G0_FT_S2 * h0) + 1e-9)
+        assert sim.state("altitude")[-1] == pytest.approx(0.0, abs=1e-9) and sim.state("altitude")[-2] > 0
     # an output limit, with its value and bound in the reason
     sim = simulate(m, [h0, 0.0], [], 20.0, 0.01, limits=[Limit("vz", -100.0, np.inf)])
     t_lim = 100.0 / G0_FT_S2
-    assert t_lim <= sim.final_time_s <= t_lim + 0.01 + 1e-9 and "vz" in sim.stop_reason
+    assert sim.final_time_s == pytest.approx(t_lim, abs=1e-9) and "vz" in sim.stop_reason     # vz is linear in t
+    assert sim.state("vz")[-1] == pytest.approx(-100.0, abs=1e-9)
     # the run returns the trajectory up to the event, not an exception; a NaN ends it too
     m2 = _fall_model()
     sim = Simulator(m2, [h0, 0.0], [], validity=False).run(20.0)
@@ -240,7 +243,8 @@ def test_pid_alpha_hold_and_the_open_loop_divergence():
     open_loop = scenario_file.load("reentry_open_loop.toml").run()
     assert open_loop.status == "stopped" and "alpha" in open_loop.stop_reason
     assert 5.0 < open_loop.final_time_s < 30.0
-    assert open_loop.output("alpha")[-1] > 12 * DEG > open_loop.output("alpha")[-2]
+    assert open_loop.output("alpha")[-1] == pytest.approx(12 * DEG, abs=1e-12)     # ends on the crossing
+    assert open_loop.output("alpha")[-2] < 12 * DEG
 
 
 def test_cvodes_agrees_with_rk4_in_closed_loop():
@@ -444,10 +448,12 @@ def test_the_corridor_ascent_is_flyable_only_with_an_elevon_margin():
 
 
 @pytest.mark.slow
-def test_the_trimmed_reentry_plan_starts_on_the_elevon_limit():
-    """reentry.toml's plan starts at Mach 10 and 180,000 ft with alpha ~4.3 deg, which the elevons balance
-    only at their -20 deg limit (the trim constraint is active): flown in 6-DOF the surfaces are saturated
-    from the start and the airframe departs in pitch within the first minute."""
+def test_the_trimmed_reentry_plan_flies_most_of_the_way_with_its_elevon_margin():
+    """reentry.toml's plan keeps the elevons 1 deg inside their travel (the vehicle's control margin;
+    before it, the plan started on the -20 deg limit and the airframe departed in pitch within the first
+    minute).  Flown in 6-DOF the dynamic inversion still saturates them briefly at the start, but the
+    flight holds the plan for over 1,000 of its 1,160 s before alpha leaves the data."""
     sol, chk = _fly("reentry.toml")
     assert chk.simulation.status == "stopped" and "alpha" in chk.simulation.stop_reason
-    assert chk.simulation.final_time_s < 60.0 and chk.saturation_s < 1.0
+    assert chk.saturation_s < 1.0
+    assert 1000.0 < chk.simulation.final_time_s < sol.final_time_s

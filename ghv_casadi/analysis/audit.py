@@ -242,7 +242,10 @@ def _check(rule, segments, node_tol, between_tol):
 
 def simulation_audit(sim, label="simulation", **tolerances):
     """The audit of a :class:`~ghv_casadi.analysis.simulate.Simulation` (every output sample is a
-    node: a simulation is no interpolant) against its vehicle's rules, limits and margins."""
+    node: a simulation is no interpolant) against its vehicle's rules and limits.  The control
+    margins are not checked: they are what a plan leaves to the flight controller, which may use the
+    whole travel (the actuators saturate at it)."""
     seg = Segment(label, sim.model, np.asarray(sim.t, float), np.asarray(sim.x, float).T, np.asarray(sim.u, float).T,
                   np.asarray(sim.y, float).T, np.ones(len(sim.t), bool))
-    return audit([seg], **tolerances)
+    rules = [r for r in vehicle_rules(sim.model) if r.kind != "margin"]
+    return audit([seg], rules, **tolerances)

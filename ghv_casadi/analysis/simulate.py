@@ -275,9 +275,17 @@ class Simulator:
                 k = int(bad[0])
                 j = int(np.argmin(np.where(np.isfinite(M[:, k]), M[:, k], -np.inf)))
                 name = loop.limits[j // 2].name
+                Z, t, Y, U, Uc, R = Z[:, :k + 1], t[:k + 1], Y[:, :k + 1], U[:, :k + 1], Uc[:, :k + 1], R[:, :k + 1]
+                if k > 0 and np.all(np.isfinite(M[:, k])) and M[j, k - 1] > M[j, k]:
+                    # the last sample is the crossing itself, linear between the two samples around it,
+                    # so the run ends on the limit (the margin is linear in the signal), not past it
+                    theta = float(M[j, k - 1] / (M[j, k - 1] - M[j, k]))
+                    for a in (Z, Y, U, Uc, R):
+                        a[:, k] = a[:, k - 1] + theta * (a[:, k] - a[:, k - 1])
+                    t = t.copy()
+                    t[k] = t[k - 1] + theta * (t[k] - t[k - 1])
                 val = Z[model.states.index(name), k] if name in model.states else Y[model.outputs.index(name), k]
                 reason = f"{loop.stop_message(j, float(val))} at t = {t[k]:.4g} s"
-                Z, t, Y, U, Uc, R = Z[:, :k + 1], t[:k + 1], Y[:, :k + 1], U[:, :k + 1], Uc[:, :k + 1], R[:, :k + 1]
         wall = _time.perf_counter() - start
         nx = len(model.states)
         rk4 = self.method == "rk4"
