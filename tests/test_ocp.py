@@ -249,6 +249,8 @@ def test_ghv_glide_converges_and_survives_forward_simulation():
     assert y[m.outputs.index("heating_rate")].max() <= 60 * (1 + 1e-6)
     assert y[m.outputs.index("load_factor")].max() <= 2.5 * (1 + 1e-6)
     assert 20.0 < np.degrees(s.objective) < 30.0            # about 1,500 nmi of downrange
+    audit = s.audit()                                       # the shipped problem passes its audit
+    assert audit.passed, [(c.name, c.worst, c.bound) for c in audit.failed]
     _, worst = s.simulate()
     assert worst < 0.1
 

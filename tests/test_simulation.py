@@ -439,6 +439,7 @@ def test_the_corridor_ascent_is_flyable_only_with_an_elevon_margin():
     assert chk.saturation_s is not None and chk.simulation.final_time_s < sol.final_time_s
     assert chk.deviations_before_saturation["alpha"] < 1.0 * DEG
     sol2, chk2 = _fly("ascent_flyable.toml")
+    assert sol.audit().passed and sol2.audit().passed            # both plans pass their audits
     assert chk2.simulation.status == "completed" and chk2.saturation_s is None
     assert chk2.peak_surface_rad < 19 * DEG
     fuel = [290000.0 - s.final_state()["weight"] for s in (sol, sol2)]
