@@ -68,6 +68,7 @@ class Audit:
     checks: list
     samples: int
     wall_s: float = 0.0
+    between: int = 0          # samples between collocation nodes (0 for a simulation)
 
     @property
     def passed(self):
@@ -78,7 +79,7 @@ class Audit:
         return [c for c in self.checks if not c.passed]
 
     def as_dict(self):
-        return {"passed": self.passed, "samples": self.samples, "wall_s": self.wall_s,
+        return {"passed": self.passed, "samples": self.samples, "between_nodes": self.between, "wall_s": self.wall_s,
                 "failed": [c.name for c in self.failed], "checks": [c.as_dict() for c in self.checks]}
 
 
@@ -158,7 +159,8 @@ def audit(segments, rules=None, node_tolerance=NODE_TOLERANCE, between_tolerance
         if check is not None:
             checks.append(check)
     _merge_problem_limits(checks)
-    return Audit(checks, int(sum(len(s.t) for s in segments)), time.perf_counter() - t0)
+    return Audit(checks, int(sum(len(s.t) for s in segments)), time.perf_counter() - t0,
+                 int(sum((~np.asarray(s.node, bool)).sum() for s in segments)))
 
 
 def _merge_problem_limits(checks):

@@ -125,9 +125,10 @@ def audit_report(audit):
     """The admissibility audit as text: one line, and one more for each check that failed (what,
     where, by how much)."""
     n = len(audit.checks)
+    over = f"{audit.samples} samples" + (f" ({audit.between} between the nodes)" if audit.between else "")
     if audit.passed:
-        return [f"  admissibility audit: all {n} checks passed over {audit.samples} samples (nodes and between)"]
-    lines = [f"  admissibility audit: {len(audit.failed)} of {n} checks FAILED over {audit.samples} samples:"]
+        return [f"  admissibility audit: all {n} check{'s' if n != 1 else ''} passed over {over}"]
+    lines = [f"  admissibility audit: {len(audit.failed)} of {n} checks FAILED over {over}:"]
     for c in audit.failed:
         worst, unit = _edge_value(c.worst, c.unit)
         bound, _ = _edge_value(c.bound, c.unit)
