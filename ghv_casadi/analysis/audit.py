@@ -24,7 +24,7 @@ measures.  The physics rules and the data box have no tolerance beyond round-off
 
 Results are data (:class:`Audit`, :class:`Check`); the text and JSON are the interface's.
 """
-from dataclasses import asdict, dataclass, field
+from dataclasses import asdict, dataclass, field, replace
 
 import numpy as np
 
@@ -107,9 +107,9 @@ class Segment:
         return None, None
 
 
-def vehicle_rules(model, segments=()):
+def vehicle_rules(model):
     """The rules of ``model``'s vehicle: its admissibility rules, its flight limits, its control
-    margins (on the surfaces that are free in some segment)."""
+    margins (checked where a surface is free: :attr:`Segment.fixed` leaves it out)."""
     v = model.vehicle
     rules = list(getattr(v, "admissibility", ()) or ())
     for name, lim in (getattr(v, "limits", {}) or {}).items():
@@ -133,6 +133,26 @@ def _where(seg, i):
     return w
 
 
+def _segment_rules(seg):
+    """The rules of one segment's own limits: inequalities as limits, equalities (lower = upper) as
+    conditions at the nodes."""
+    rules = []
+    for sig, (lo, hi) in seg.limits.items():
+        lo = None if lo is None or not np.isfinite(lo) else lo
+        hi = None if hi is None or not np.isfinite(hi) else hi
+        if lo is not None and lo == hi:
+            rules.append(Rule(f"{sig} = {lo:g} at the nodes (the problem's condition)", sig, lo, hi, kind="node"))
+        elif lo is not None or hi is not None:
+            rules.append(Rule(f"{sig} within the problem's limit", sig, lo, hi, kind="limit"))
+    return rules
+
+
+def _worse(a, b):
+    """One check of two segments' checks of the same rule: the worse sample, both verdicts."""
+    w = b if b.excess > a.excess else a
+    return replace(w, passed=a.passed and b.passed, samples=a.samples + b.samples)
+
+
 def audit(segments, rules=None, node_tolerance=NODE_TOLERANCE, between_tolerance=BETWEEN_TOLERANCE):
     """Audit ``segments`` (:class:`Segment`) against ``rules`` (default: the first segment's model's
     :func:`vehicle_rules`) and each segment's own limits; returns :class:`Audit`."""
@@ -140,45 +160,16 @@ def audit(segments, rules=None, node_tolerance=NODE_TOLERANCE, between_tolerance
     t0 = time.perf_counter()
     if not segments:
         return Audit([], 0)
-    rules = list(vehicle_rules(segments[0].model, segments) if rules is None else rules)
+    rules = vehicle_rules(segments[0].model) if rules is None else rules
+    checks = [c for c in (_check(r, segments, node_tolerance, between_tolerance) for r in rules) if c is not None]
+    own = {}                 # one check per problem limit over the segments that have it
     for seg in segments:
-        for sig, (lo, hi) in seg.limits.items():
-            lo = None if lo is None or not np.isfinite(lo) else lo
-            hi = None if hi is None or not np.isfinite(hi) else hi
-            if lo is None and hi is None:
-                continue
-            if lo is not None and lo == hi:
-                rules.append(Rule(f"{sig} = {lo:g} at the nodes (the problem's condition)", sig, lo, hi, kind="node",
-                                  active=("__segment__", seg.label)))
-                continue
-            rules.append(Rule(f"{sig} within the problem's limit", sig, lo, hi, kind="limit",
-                              active=("__segment__", seg.label)))
-    checks = []
-    for rule in rules:
-        check = _check(rule, segments, node_tolerance, between_tolerance)
-        if check is not None:
-            checks.append(check)
-    _merge_problem_limits(checks)
-    return Audit(checks, int(sum(len(s.t) for s in segments)), time.perf_counter() - t0,
+        for rule in _segment_rules(seg):
+            c = _check(rule, [seg], node_tolerance, between_tolerance)
+            if c is not None:
+                own[rule.name] = c if rule.name not in own else _worse(own[rule.name], c)
+    return Audit(checks + list(own.values()), int(sum(len(s.t) for s in segments)), time.perf_counter() - t0,
                  int(sum((~np.asarray(s.node, bool)).sum() for s in segments)))
-
-
-def _merge_problem_limits(checks):
-    """One check per problem limit name and bound (the segments' rules are added one a segment)."""
-    seen = {}
-    for c in list(checks):
-        if c.kind not in ("limit", "node") or "problem" not in c.name:
-            continue
-        key = (c.name, c.signal)
-        if key in seen:
-            keep = seen[key]
-            worse = c if (c.excess > keep.excess) else keep
-            worse.passed = keep.passed and c.passed
-            worse.samples = keep.samples + c.samples
-            checks.remove(keep if worse is c else c)
-            seen[key] = worse
-        else:
-            seen[key] = c
 
 
 def _check(rule, segments, node_tol, between_tol):
@@ -187,8 +178,6 @@ def _check(rule, segments, node_tol, between_tol):
     unit, samples, failed = "-", 0, False
     last = None            # the last sample of the previous segment, for monotone rules
     for seg in segments:
-        if rule.active and rule.active[0] == "__segment__" and rule.active[1] != seg.label:
-            continue
         if rule.kind == "margin" and rule.signal in seg.fixed:
             continue
         v, sig = seg.signal(rule.signal)
@@ -197,7 +186,7 @@ def _check(rule, segments, node_tol, between_tol):
         unit = sig.unit
         scale = float(getattr(sig, "scale", 1.0) or 1.0)
         mask = np.ones(len(v), bool)
-        if rule.active and rule.active[0] != "__segment__":
+        if rule.active:
             a, _ = seg.signal(rule.active[0])
             if a is None:
                 continue
