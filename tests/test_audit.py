@@ -94,11 +94,20 @@ def _ghv():
     return [sys.executable, "-m", "ghv_casadi"]
 
 
-def test_strict_makes_a_failed_audit_exit_4():
-    """The m5 elevon doublet departs open loop (the vehicle is statically unstable in pitch): its
-    flight leaves the aero data's alpha range and the 3 g limit.  Without --strict: exit 0 and a
-    warning; with it: exit 4; --json has the audit with the failed checks."""
-    p = subprocess.run(_ghv() + ["simulate", "m5_elevon_doublet.toml", "--quiet", "--json"], capture_output=True,
+def test_strict_makes_a_failed_audit_exit_4(tmp_path):
+    """The m5 elevon doublet departs open loop (the vehicle is statically unstable in pitch).  As
+    shipped it stops where the load factor reaches the vehicle's 3 g and passes its audit; without
+    that stop (``vehicle_limits = false``) it flies on to 5.7 g, where alpha leaves the data, and
+    fails it.  Without --strict: exit 0 and a warning; with it: exit 4; --json has the audit."""
+    from ghv_casadi.interface import scenario_file
+    shipped = subprocess.run(_ghv() + ["simulate", "m5_elevon_doublet.toml", "--quiet", "--strict"],
+                             capture_output=True, text=True, timeout=300)
+    assert shipped.returncode == 0, shipped.stderr
+    text = scenario_file.resolve("m5_elevon_doublet.toml").read_text()
+    assert "[events]" not in text
+    path = tmp_path / "free.toml"
+    path.write_text(text + "\n[events]\nvehicle_limits = false\n")
+    p = subprocess.run(_ghv() + ["simulate", str(path), "--quiet", "--json"], capture_output=True,
                        text=True, timeout=300)
     assert p.returncode == 0, p.stderr
     out = json.loads(p.stdout)
@@ -106,8 +115,9 @@ def test_strict_makes_a_failed_audit_exit_4():
     assert "load_factor within the vehicle's limit" in out["audit"]["failed"]
     alpha = next(c for c in out["audit"]["checks"] if c["name"] == "alpha inside the aerodynamic data")
     assert alpha["unit"] == "deg" and alpha["bound"] == pytest.approx(12.0)       # degrees at the edge
+    assert alpha["passed"] and alpha["worst"] == pytest.approx(12.0, abs=1e-9)    # the run ends on it
     assert "warning: the admissibility audit failed" in p.stderr
-    p = subprocess.run(_ghv() + ["simulate", "m5_elevon_doublet.toml", "--quiet", "--strict"], capture_output=True,
+    p = subprocess.run(_ghv() + ["simulate", str(path), "--quiet", "--strict"], capture_output=True,
                        text=True, timeout=300)
     assert p.returncode == 4
     assert p.stderr.strip().splitlines()[-1].startswith("ghv: the admissibility audit failed")

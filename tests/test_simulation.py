@@ -219,7 +219,8 @@ def test_lqr_rejects_a_doublet_that_diverges_open_loop(m5):
 def _scenario_alpha_error(name, window):
     sc = scenario_file.load(name)
     sim = sc.run()
-    assert sim.status == "completed"
+    # to the end, or to where the vehicle's limits end the flight (the hold descends into 2,260 psf)
+    assert sim.status == "completed" or "reached the vehicle's limit" in sim.stop_reason
     sel = (sim.t >= window[0]) & (sim.t <= window[1])
     err = np.max(np.abs(sim.output("alpha")[sel] - sim.signal("alpha_command")[sel])) / DEG
     surf = np.max(np.abs(np.c_[sim.control("right_elevon"), sim.control("left_elevon")])) / DEG
@@ -228,9 +229,12 @@ def _scenario_alpha_error(name, window):
 
 @pytest.mark.slow
 def test_ndi_alpha_hold_holds_its_command_at_60_km():
-    """reentry_pitch_hold_ndi.toml: alpha held within 0.1 deg after the first 10 s, for 100 s, from
-    32 psf to ~2,500 psf, the elevons inside +-20 deg (Wang, Liu & Li's reentry case on the GHV)."""
+    """reentry_pitch_hold_ndi.toml: alpha held within 0.1 deg after the first 10 s, from 32 psf until the
+    dynamic pressure reaches the vehicle's 2,260-psf limit at 98.4 s (of the 100 s of Wang, Liu & Li's
+    reentry case on the GHV), the elevons inside +-20 deg."""
     sim, err, surf = _scenario_alpha_error("reentry_pitch_hold_ndi.toml", (10.0, 100.0))
+    assert 95.0 < sim.final_time_s < 100.0 and "dynamic_pressure" in sim.stop_reason
+    assert sim.output("dynamic_pressure")[-1] == pytest.approx(2260.0, rel=1e-9)
     assert err < 0.1 and surf <= 20.0 + 1e-9
     assert sim.output("dynamic_pressure")[-1] > 30 * sim.output("dynamic_pressure")[0]
     assert np.max(np.abs(sim.output("beta"))) < 0.01 * DEG           # the lateral SAS keeps it symmetric
@@ -342,6 +346,8 @@ def test_simulate_cli_hold_writes_its_command(tmp_path, capsys):
     (('duration = { value = 100, unit = "s" }', 'duration = { value = 100 }'), "scenario.duration"),
     (('duration = { value = 100, unit = "s" }', 'duration = { value = 100.005, unit = "s" }'), "scenario.duration"),
     (('variable = "alpha"', 'variable = "gamma"'), "controller[0].variable"),
+    (('[integrator]', '[events]\nvehicle_limits = "yes"\n\n[integrator]'), "events.vehicle_limits"),
+    (('[integrator]', '[events]\nlimits = { nose = { upper = 1 } }\n\n[integrator]'), "events.limits.nose"),
 ])
 def test_bad_scenario_files_exit_2_naming_file_and_key(tmp_path, capsys, edit, key):
     text = scenario_file.resolve("reentry_pitch_hold_pid.toml").read_text()
@@ -458,3 +464,16 @@ def test_the_trimmed_reentry_plan_flies_most_of_the_way_with_its_elevon_margin()
     assert chk.simulation.status == "stopped" and "alpha" in chk.simulation.stop_reason
     assert chk.saturation_s < 1.0
     assert 1000.0 < chk.simulation.final_time_s < sol.final_time_s
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("path", SCENARIO_FILES, ids=[p.name for p in SCENARIO_FILES])
+def test_every_shipped_scenario_passes_its_audit(path):
+    """Flown to its end or to its stop event (the aero data's box, the vehicle's limits: the runs end
+    on the crossing), every shipped scenario stays inside the data and the vehicle's limits, its drag
+    positive, its Isp within the first law (ghv_casadi.analysis.audit)."""
+    from ghv_casadi.analysis.audit import simulation_audit
+    sc = scenario_file.load(path)
+    audit = simulation_audit(sc.run(), sc.name)
+    assert audit.passed, [(c.name, c.worst, c.bound, c.where) for c in audit.failed]
+

@@ -2,8 +2,8 @@
 
 (a) the total C_D with every surface trailing edge up at alpha 12 deg (both elevons +20 deg, canard
 -10 deg) vs Mach, the model before (the K05 subsonic elevons, no floor) against the default model,
-and the undeflected C_D at alpha 0; (b) the TM deck's Isp at Mach 6 vs phi against the first-law bound and the clipped Isp the
-model burns; (c) the pitch-trimmed (L/D)max vs Mach of the fits and with the wind-tunnel
+and the undeflected C_D at alpha 0; (b) the TM deck's Isp at Mach 6 vs phi against the first-law
+bound and the clipped Isp the model burns; (c) the pitch-trimmed (L/D)max vs Mach of the fits and with the wind-tunnel
 calibration, against the wind tunnel's 2.7.  Run: ``python tools/plot_admissibility.py [OUT.png]``.
 """
 import json

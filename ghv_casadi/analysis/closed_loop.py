@@ -225,11 +225,12 @@ class ClosedLoop:
         sig = m.states[lim.name] if lim.name in m.states else m.outputs[lim.name]
         bound = lim.lower if index % 2 == 0 else lim.upper
         k = 1 / DEG if sig.unit == "rad" else 1.0
-        unit = "deg" if sig.unit == "rad" else sig.unit
-        side = "below" if index % 2 == 0 else "above"
+        unit = "deg" if sig.unit == "rad" else "" if sig.unit == "-" else sig.unit
+        side = "lower" if index % 2 == 0 else "upper"
         what = {"validity": "left the aerodynamic data's range", "ground": "reached the ground",
-                "limit": "crossed its limit"}.get(lim.why, lim.why)
-        return (f"{edge_name(sig)} {what}: {value * k:.4g} {unit} is {side} {bound * k:.4g} {unit}"
+                "limit": "crossed its limit", "vehicle limit": "reached the vehicle's limit"}.get(lim.why, lim.why)
+        return (f"{edge_name(sig)} {what} (its {side} bound {bound * k:.4g}{' ' + unit if unit else ''}): "
+                f"{value * k:.4g}{' ' + unit if unit else ''}"
                 if lim.why != "ground" else f"altitude reached 0 ft ({what})")
 
 

@@ -49,6 +49,9 @@ refused, and an error names the file, the key and the reason.  Schema::
 
     [events]                                  # stop events (reported as the result, not an error)
     validity = true                           # leaving the aero data's alpha / Mach range (default true)
+    vehicle_limits = true                     # reaching the vehicle's flight limits (Vehicle.limits: for the
+                                              # GHV heating, load factor, q; default true), so a flight
+                                              # ends where the vehicle would be damaged
     limits = { dynamic_pressure = { upper = 3000, unit = "psf" }, load_factor = { lower = -3, upper = 3 } }
 """
 from dataclasses import dataclass, field
@@ -173,11 +176,20 @@ def load(path):
         r.fail("actuators.enabled", f"expected true or false, got {enabled!r}")
     integ = _integrator(r, r.table(doc.get("integrator", {}), "integrator"), duration)
     ev = r.table(doc.get("events", {}), "events")
-    r.check_keys(ev, {"validity", "limits"}, "events")
+    r.check_keys(ev, {"validity", "limits", "vehicle_limits"}, "events")
     validity = ev.get("validity", True)
     if not isinstance(validity, bool):
         r.fail("events.validity", f"expected true or false, got {validity!r}")
+    vehicle_limits = ev.get("vehicle_limits", True)
+    if not isinstance(vehicle_limits, bool):
+        r.fail("events.vehicle_limits", f"expected true or false, got {vehicle_limits!r}")
     limits = []
+    if vehicle_limits:
+        for name, lim in model.vehicle.limits.items():
+            if name != "corridor" and (lim["signal"] in model.outputs or lim["signal"] in model.states):
+                lo, hi = lim["lower"], lim["upper"]
+                limits.append(Limit(lim["signal"], -np.inf if lo is None else lo, np.inf if hi is None else hi,
+                                    "vehicle limit"))
     for name, entry in r.table(ev.get("limits", {}), "events.limits").items():
         key = f"events.limits.{name}"
         table = model.outputs if name in model.outputs else model.states if name in model.states else None

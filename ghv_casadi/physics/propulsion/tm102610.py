@@ -52,6 +52,8 @@ CORNER, CORNER_MACH = 0.15, 0.1
 PHI_RANGE = (0.0, 10.0)
 #: the least Isp the deck gives [s]: the smallest value read (Mach 0.3, phi 100)
 ISP_FLOOR_S = 3.0
+#: the rounding [s] of the cap at the data's highest Isp (exact more than this below it)
+ISP_CAP_ZONE_S = 5.0
 
 
 class _Panel:
@@ -128,7 +130,7 @@ class EngineDeck(Engine):
         self.controls = [Signal("throttle", "-", 1.0, 0.0, phi_max,
                                 f"fuel equivalence ratio phi of the TM-102610 engine, 0..{phi_max:g} "
                                 "(1: stoichiometric)", "longitudinal", "throttle")]
-        isp_max = max(float(np.max(pn.rows)) for pn in self.isp_panels)
+        isp_max = self._isp_max = max(float(np.max(pn.rows)) for pn in self.isp_panels)
         self.cycles = {"air-breathing": {"kind": "air-breathing", "isp_max_s": isp_max}}
         self.windows = {}
 
@@ -149,8 +151,11 @@ class EngineDeck(Engine):
         q = ca.fmax(qbar_psf, 0.0)
         thrust = q * self.thrust_coefficient(mach, q, phi)
         # the rounded corners take the Isp slightly negative at Mach 2.0-2.02, phi 3-3.3 (-2 s; the
-        # data fall from 1,657 s to 42 s between phi 1.98 and 3.05): floored at the data's least, 3 s
+        # data fall from 1,657 s to 42 s between phi 1.98 and 3.05): floored at the data's least, 3 s,
         deck = ISP_FLOOR_S + rounded_ramp(self.isp(mach, q, phi) - ISP_FLOOR_S, 1.0)
+        # and capped at the data's highest (3,725 s): the corner corrections overshoot it by up to
+        # 3.4 s between the Mach panels near Mach 2 (a trajectory found it)
+        deck = deck - rounded_ramp(deck - self._isp_max, ISP_CAP_ZONE_S)
         limit = self.isp_limit(self._speed(mach, altitude_ft, speed_ft_s), phi)
         isp = clip_isp(deck, limit)
         return {"thrust_lbf": thrust, "fuel_flow_lbf_s": thrust / isp, "oxidiser_flow_lbf_s": 0.0 * thrust,
