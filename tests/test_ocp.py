@@ -405,3 +405,17 @@ def test_cli_reports_the_rate_penalty_apart_from_the_objective(tmp_path, capsys)
     assert main(["optimize", str(path), "--quiet", "--json"]) == 0
     summary = json.loads(capsys.readouterr().out)
     assert 0 < summary["rate_penalty"] < 1e-3 and summary["objective_spec"]["rate_penalty"] == {"bank": 1e-6}
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("name", ["shuttle_reentry.toml", "shuttle_reentry_heating.toml",
+                                  "reentry_crossrange_untrimmed.toml"])
+def test_the_other_shipped_problems_pass_their_audits(name):
+    """Every shipped problem passes its admissibility audit: these here; reentry_untrimmed above; the
+    GHV ascents, glides and top-speed problems in test_ghv_ocp.py; ascent_flyable in test_simulation.py."""
+    from ghv_casadi.optimal_control.driver import run
+    s = run(problem_file.load(ocp_dir() / name)).solution
+    audit = s.audit()
+    assert s.converged and audit.passed, [(c.name, c.worst, c.bound) for c in audit.failed]
+    assert audit.between > 0                       # the samples between the nodes were checked
+
