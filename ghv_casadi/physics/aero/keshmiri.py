@@ -68,7 +68,7 @@ Modelling choices (each recorded in :meth:`AeroOptions.as_dict`, and so in every
 * **Hypersonic drag calibration** (``hypersonic_drag_calibration``).  ``'none'`` (default): the fits.
   ``'wind_tunnel'``: the hypersonic set's C_D (every part) times a factor k(Mach) of
   ``models/ghv/aero_calibration_wind_tunnel.json`` (smooth piecewise-linear in Mach, held outside
-  Mach 4-24.2), which brings the pitch-trimmed (L/D)max of the fits (2.2-4.7 at Mach 4-24) down to
+  Mach 4-24.2), which brings the pitch-trimmed (L/D)max of the fits (2.0-4.7 at Mach 4-24) down to
   2.7, the wind tunnel's bound (K05: (L/D)max < 2.7 at supersonic and hypersonic speeds); k = 1 where
   the fits are already below it (Mach 19.5-24.2), at most 1.73 (Mach 7).  Computed by
   ``tools/trimmed_lift_to_drag.py``.
@@ -291,7 +291,7 @@ class AeroModel:
     def floor_drag(self, mach, cd):
         """``cd`` (the total C_D of the vehicle, its canard included) floored as the ``drag_floor``
         option says (see the module docstring); ``mach`` as given to :meth:`symbolic`."""
-        if getattr(self.options, "drag_floor", "none") != "zero_alpha":
+        if self.options.drag_floor != "zero_alpha":
             return cd
         floor = self.symbolic(mach, 0.0, 0.0, 0.0, 0.0, 0.0)["CD"]
         return floor + rounded_ramp(cd - floor, DRAG_FLOOR_ZONE)
