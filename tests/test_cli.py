@@ -210,3 +210,18 @@ def test_trim_on_the_spherical_earth():
     assert b["options"]["earth"] == "spherical"
     r = run("trim", "--mach", "5", "--alt", "65000", "--earth", "spherical", "--mode", "turn", "--bank", "20")
     assert r.returncode == 2 and "is not one of level, climb" in r.stderr
+
+
+def test_a_control_named_like_a_flag_takes_that_flag(capsys):
+    """The point-mass GHV's control ``alpha`` is the command's ``--alpha`` (the flags clashed and
+    argparse died with a traceback): ``ghv model`` flies it, ``ghv aero`` evaluates at it."""
+    assert main(["model", "--vehicle", "ghv_point_mass", "--mach", "5", "--alt", "65000", "--alpha", "3",
+                 "--json"]) == 0
+    doc = json.loads(capsys.readouterr().out)
+    assert doc["inputs"]["alpha_deg"] == 3.0
+    assert main(["model", "--vehicle", "ghv_point_mass", "--mach", "5", "--alt", "65000", "--alpha", "6",
+                 "--json"]) == 0
+    assert json.loads(capsys.readouterr().out)["outputs"]["CL"] > doc["outputs"]["CL"] + 0.02   # the control moved
+    assert main(["aero", "--vehicle", "ghv_point_mass", "--mach", "5", "--alpha", "2", "--json"]) == 0
+    assert json.loads(capsys.readouterr().out)["inputs"]["alpha_deg"] == 2.0
+

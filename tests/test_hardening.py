@@ -123,6 +123,8 @@ CLI_CASES = [
     (["optimize", "ok.toml", "-o", "afile/s.csv"], "'afile' is a file, not a folder"),
     (["optimize", "ok.toml", "--transcription", "euler"], "invalid choice"),
     (["optimize", "ok.toml", "--aero-calibration", "cfd"], "invalid choice"),
+    (["model", "--vehicle", "shuttle", "--mach", "5", "--alt", "65000"], "does not build states from a flight"),
+    (["aero", "--vehicle", "shuttle", "--mach", "5", "--alpha", "2"], "has no aerodynamic database"),
     (["optimize", "ok.toml", "--strict=yes"], "ignored explicit argument"),
     (["simulate", "nosuch.toml", "--strict"], "nosuch.toml"),
 ]

@@ -117,9 +117,13 @@ def _edge_units(signal):
 
 
 def _control_args(p, controls):
-    """One flag a control (deg for an angle); not given: surfaces at 0, throttles at mid-range."""
+    """One flag a control (deg for an angle); not given: surfaces at 0, throttles at mid-range.  A
+    control named like a flag the command already has (a point-mass model's ``alpha``: ``--alpha``)
+    takes that flag's value (:func:`_controls_from_args`)."""
     g = p.add_argument_group("controls of the vehicle (not given: surfaces 0, throttles at mid-range)")
     for s in controls:
+        if _flag(s) in p._option_string_actions:
+            continue
         unit, _, lo, hi = _edge_units(s)
         g.add_argument(_flag(s), dest=f"control_{s.name}", type=_finite(s.name.replace("_", "-")), default=None,
                        metavar=unit.upper() if unit != "-" else "VALUE",
@@ -130,7 +134,7 @@ def _controls_from_args(args, signals):
     """``{control: value in library units}`` from the control flags, each checked against its bounds."""
     values = {}
     for s in signals:
-        v = getattr(args, f"control_{s.name}")
+        v = getattr(args, f"control_{s.name}", getattr(args, s.name, None))
         if v is None:
             values[s.name] = 0.5 * (s.lower + s.upper) if s.role == "throttle" else 0.0
             continue
