@@ -19,6 +19,7 @@ from dataclasses import dataclass
 
 from ...core.data import load_json, models_dir, require
 from ...errors import GHVInputError
+from ...units import G0_FT_S2  # noqa: F401 (standard gravity, the weight unit of Isp; re-exported)
 
 MODELS = ("keshmiri", "tm102610")
 #: lower heating value of hydrogen, the fuel of every engine here [BTU/lbm]: 119.96 MJ/kg (US DOE
@@ -32,8 +33,6 @@ ROCKET_ISP_LIMIT_S = 480.0
 HYDROGEN_STOICHIOMETRIC_FAR = 0.02916
 #: 1 BTU/lbm in ft^2/s^2 (778.169 ft lbf/BTU x 32.174 lbm ft/(lbf s^2))
 BTU_PER_LBM_FT2_S2 = 25037.0
-#: standard gravity [ft/s^2], the weight unit of Isp
-G0_FT_S2 = 32.174
 #: the smoothing half-width [s] of the Isp limits (the clipped Isp is <= the limit everywhere)
 ISP_CLIP_ZONE_S = 20.0
 

@@ -43,6 +43,7 @@ from ...core.signals import Signal
 from ...core.smooth import rounded_ramp
 from ...errors import DataFileError, GHVInputError
 from . import Engine, clip_isp
+from . import _min as smooth_min
 
 DEFAULT_FILE = "ghv/engine_tm102610.json"
 #: the corner half-width of the interpolation, as a fraction of the shorter neighbouring spacing
@@ -155,7 +156,7 @@ class EngineDeck(Engine):
         deck = ISP_FLOOR_S + rounded_ramp(self.isp(mach, q, phi) - ISP_FLOOR_S, 1.0)
         # and capped at the data's highest (3,725 s): the corner corrections overshoot it by up to
         # 3.4 s between the Mach panels near Mach 2 (a trajectory found it)
-        deck = deck - rounded_ramp(deck - self._isp_max, ISP_CAP_ZONE_S)
+        deck = smooth_min(deck, self._isp_max, ISP_CAP_ZONE_S)
         limit = self.isp_limit(self._speed(mach, altitude_ft, speed_ft_s), phi)
         isp = clip_isp(deck, limit)
         return {"thrust_lbf": thrust, "fuel_flow_lbf_s": thrust / isp, "oxidiser_flow_lbf_s": 0.0 * thrust,
