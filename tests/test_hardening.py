@@ -36,6 +36,113 @@ def _setup(tmp):
     (tmp / "utf16.toml").write_bytes(BASE.encode("utf-16"))
     (tmp / "latin1.toml").write_bytes(BASE.replace("Shuttle", "Shuttle é").encode("latin-1"))
     (tmp / "ok.toml").write_text(BASE)
+    _setup_newer(tmp)
+
+
+MC_TRIM = (Path(__file__).resolve().parent.parent / "scenarios" / "montecarlo_m6_trim.toml").read_text()
+HEADER = "# angles: deg\nregime,coefficient,part,mach,alpha_deg,deflection_deg,value,source\n"
+
+
+def _setup_newer(tmp):
+    """The files of the cases of the commands added after the first fuzz table (fit, montecarlo,
+    simulate, plugins, scale-out)."""
+    import re
+    (tmp / "mc50.toml").write_text(re.sub(r"(?m)^mach = .*$", "mach = 50", MC_TRIM))
+    (tmp / "mcalt.toml").write_text(re.sub(r"(?m)^altitude = .*$", 'altitude = { value = -9000, unit = "ft" }',
+                                           MC_TRIM))
+    (tmp / "mcmode.toml").write_text(re.sub(r"(?m)^mode = .*$", 'mode = "loop"', MC_TRIM))
+    (tmp / "mcbig.toml").write_text(re.sub(r"(?m)^samples = .*$", "samples = 500000", MC_TRIM))
+    rows = {"extra.csv": ("regime,coefficient,part,mach,alpha_deg,deflection_deg,value,source,extra\n"
+                          "hypersonic,CL,basic,6,2,,0.02,wt,1\n"),
+            "negmach.csv": HEADER + "hypersonic,CL,basic,-6,2,,0.02,wt\n",
+            "wrongregime.csv": HEADER + "hypersonic,CL,basic,0.5,2,,0.02,wt\n",
+            "alpha90.csv": HEADER + "hypersonic,CL,basic,6,90,,0.02,wt\n",
+            "basicdefl.csv": HEADER + "hypersonic,CL,basic,6,2,5,0.02,wt\n",
+            "cells.csv": HEADER + "hypersonic,CL,basic,6,2,,0.02,wt,zz\n",
+            "good.csv": HEADER + "hypersonic,CL,basic,6,2,,0.02,wt\n"}
+    for name, text in rows.items():
+        (tmp / name).write_text(("# angles: deg\n" if name == "extra.csv" else "") + text)
+    bp = json.loads((Path(__file__).resolve().parent.parent / "models" / "ghv" /
+                     "aero_tables_nasa_breakpoints.json").read_text())
+    bp["tables"]["CL"]["basic"][0] = bp["tables"]["CL"]["basic"][0][:-1]
+    (tmp / "ragged.json").write_text(json.dumps(bp))
+    (tmp / "deep.json").write_text("[" * 3000 + "]" * 3000)
+    (tmp / "notcoef.json").write_text('{"regimes": 5}')
+    (tmp / "deep.toml").write_text("x = " + "[" * 3000 + "]" * 3000 + "\n")
+    (tmp / "deeptables.toml").write_text("[" + ".".join(f"t{i}" for i in range(200)) + "]\nx = 1\n")
+    (tmp / "plug.py").write_text("def boom():\n    raise ValueError('the plugin broke\\nsecond line')\n\n"
+                                 "def notmodel():\n    return 42\n\n"
+                                 "def deep():\n    return deep()\n")
+
+
+NEWER_CASES = [
+    # scale-out: addresses and sizes, before any work
+    *[(["sweep", "--mach", "4,5", "--qbar", "1500", "--scheduler", addr], why)
+      for addr, why in (("garbage", "a HOST:PORT is required"), ("tcp://host:port", "the port 'port'"),
+                        ("http://host:8786", "protocol 'http'"), ("inproc://x", "protocol 'inproc'"),
+                        ("::::", "a HOST:PORT is required"), ("tcp://:8786", "a HOST:PORT is required"),
+                        ("tcp://h:99999", "not an integer in 1..65535"), ("tcp://bad host:1", "not a host name"))],
+    (["sweep", "--mach", "4,5", "--qbar", "1500", "--workers", "100000"], "more than the limit of"),
+    (["sweep", "--mach", "4,5", "--qbar", "1500", "--workers", "0"], "a positive integer is required"),
+    (["montecarlo", "montecarlo_m6_trim.toml", "--workers", "100000"], "more than the limit of"),
+    (["montecarlo", "montecarlo_m6_trim.toml", "--scheduler", "http://x:1"], "protocol 'http'"),
+    (["montecarlo", "montecarlo_m6_trim.toml", "--samples", "1000000"], "more than the limit of 100,000"),
+    (["montecarlo", "montecarlo_m6_trim.toml", "--samples", "0"], "--samples: must be >= 1"),
+    (["montecarlo", "mcbig.toml"], "montecarlo.samples: 500,000 samples"),
+    # a Monte Carlo outside the data is bad input, found before any work
+    (["montecarlo", "mc50.toml"], "condition.mach': 50 is outside the vehicle's valid range"),
+    (["montecarlo", "mcalt.toml"], "condition.altitude': -9000 ft is outside"),
+    (["montecarlo", "mcmode.toml"], "condition.mode"),
+    (["montecarlo", "montecarlo_m6_trim.toml", "--resume"], "--resume: needs -o FILE.parquet"),
+    # tables
+    (["fit", "extra.csv", "-o", "f.json"], "unknown or repeated column(s) extra"),
+    (["fit", "negmach.csv", "-o", "f.json"], "-6 is outside the hypersonic range"),
+    (["fit", "wrongregime.csv", "-o", "f.json"], "0.5 is outside the hypersonic range"),
+    (["fit", "alpha90.csv", "-o", "f.json"], "90 deg is outside [-45, 45] deg"),
+    (["fit", "basicdefl.csv", "-o", "f.json"], "the part 'basic' has no deflection"),
+    (["fit", "cells.csv", "-o", "f.json"], "beyond the 8 columns"),
+    (["fit", "ragged.json", "-o", "f.json"], "not a rectangular array"),
+    (["fit", "deep.json", "-o", "f.json"], "nested more than 64 levels"),
+    (["fit", "good.csv", "-o", "f.json", "--template", "notcoef.json"], "not a coefficient file"),
+    (["fit", "good.csv", "-o", "f.json", "--template", "deep.json"], "nested more than 64 levels"),
+    (["fit", "good.csv", "-o", "good.csv"], "must end in .json"),
+    (["fit", "good.csv", "-o", "notcoef.json", "--template", "notcoef.json"], "is an input of the fit"),
+    (["fit", "ragged.json", "-o", "ragged.json"], "is an input of the fit"),
+    # files nested deeper than any real one
+    (["optimize", "deep.toml"], "nested more than 64 levels"),
+    (["optimize", "deeptables.toml"], "nested more than 64 levels"),
+    (["simulate", "deep.toml"], "nested more than 64 levels"),
+    (["montecarlo", "deep.toml"], "nested more than 64 levels"),
+    ([*TRIM, "--aero", "deep.json"], "nested more than 64 levels"),
+    # vehicle plugins that fail
+    ([*TRIM, "--vehicle", "plug.py:boom"], "plug.py:boom raised ValueError: the plugin broke"),
+    ([*TRIM, "--vehicle", "plug.py:notmodel"], "returned int, not a ghv_casadi Model"),
+    ([*TRIM, "--vehicle", "plug.py:deep"], "raised RecursionError"),
+    (["signals", "--vehicle", "plug.py:boom"], "raised ValueError"),
+    # every output path and file of the newer commands
+    (["simulate", "reentry_open_loop.toml", "-o", "d.csv"], "'d.csv' is a folder"),
+    (["simulate", "reentry_open_loop.toml", "-o", "afile/x.csv"], "'afile' is a file, not a folder"),
+    (["simulate", "reentry_open_loop.toml", "--plot", "x.gif"], "must end in .png or .pdf or .svg"),
+    (["simulate", "binary.toml"], "not UTF-8 text"),
+    (["montecarlo", "montecarlo_m6_trim.toml", "-o", "x.txt"], "must end in .csv or .json or .parquet"),
+    (["montecarlo", "montecarlo_m6_trim.toml", "--plot", "d.png"], "'d.png' is a folder"),
+    (["montecarlo", "montecarlo_m6_trim.toml", "--workers", "-3"], "a positive integer is required"),
+    (["montecarlo", "nosuch.toml"], "file not found"),
+    (["montecarlo", "binary.toml"], "not UTF-8 text"),
+    (["fit", "good.csv", "-o", "afile/f.json"], "'afile' is a file, not a folder"),
+    (["fit", "good.csv", "-o", "f.json", "--plot", "afile"], "is not an existing folder"),
+    (["fit", "good.csv", "-o", "f.json", "--max-order", "9"], "--max-order: must be in 1..7"),
+    (["fit", "good.csv", "-o", "f.json", "--priority", "nosuch"], "has no rank"),
+    (["fit", "nosuch.csv", "-o", "f.json"], "file not found"),
+    (["fit", "binary.toml", "-o", "f.json"], "must be a .csv (long format) or .json"),
+    (["earth-effects", "-o", "nodir/e.csv"], "folder 'nodir' does not exist"),
+    (["earth-effects", "--latitude", "95"], "--latitude = 95 deg is outside"),
+    (["earth-effects", "--mach", "50"], "Mach numbers must lie in 0..40"),
+    (["sweep", "--mach", "4,5", "--qbar", "1500", "--linear-models", "x.txt"], "must end in .mat"),
+    (["sweep", "--mach", "4,5", "--qbar", "1500", "--modes-plot", "d.png"], "'d.png' is a folder"),
+    (["sweep", "--mach", "4,5", "--qbar", "1500", "--chunk", "0", "--workers", "1"], "--chunk: must be >= 1"),
+    (["sweep", "--mach", "4,5", "--qbar", "1500", "--resume", "-o", "x.csv"], "--resume: needs -o FILE.parquet"),
+]
 
 
 def _edit(old, new, count=1):
@@ -212,8 +319,29 @@ def test_bad_problem_file_exits_2_naming_file_and_key(capsys, tmp_path, monkeypa
     assert sorted(p.name for p in tmp_path.iterdir()) == ["p.toml"]
 
 
+@pytest.mark.parametrize("argv,needle", NEWER_CASES, ids=[" ".join(a) for a, _ in NEWER_CASES])
+def test_bad_input_to_the_newer_commands_exits_2_naming_it(capsys, tmp_path, monkeypatch, argv, needle):
+    """fit, montecarlo, scale-out, plugins and nested files: exit 2, one line, nothing left (fast: none
+    of these may start the work)."""
+    monkeypatch.chdir(tmp_path)
+    _setup(tmp_path)
+    _check_exit_2(capsys, tmp_path, argv, needle)
+
+
+ENV_CASES = ["garbage", "tcp://h:port", "http://h:1", "inproc://x", "::::"]
+
+
+@pytest.mark.parametrize("address", ENV_CASES)
+def test_a_malformed_dask_scheduler_address_in_the_environment_is_refused(capsys, tmp_path, monkeypatch, address):
+    monkeypatch.chdir(tmp_path)
+    monkeypatch.setenv("DASK_SCHEDULER_ADDRESS", address)
+    for argv in (["sweep", "--mach", "4,5", "--qbar", "1500", "--workers", "1"],
+                 ["montecarlo", "montecarlo_m6_trim.toml", "--samples", "2"]):
+        _check_exit_2(capsys, tmp_path, argv, "DASK_SCHEDULER_ADDRESS: ")
+
+
 def test_the_fuzz_table_is_large():
-    assert len(CLI_CASES) + len(FILE_CASES) >= 60
+    assert len(CLI_CASES) + len(FILE_CASES) + len(NEWER_CASES) >= 120
 
 
 @pytest.mark.slow
@@ -334,8 +462,9 @@ def _ghv():
     return [str(exe)] if exe.exists() else [sys.executable, "-m", "ghv_casadi"]
 
 
-def _interrupt(tmp_path, args, sig, after_s=2.0):
-    p = subprocess.Popen(_ghv() + args, cwd=tmp_path, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+def _interrupt(tmp_path, args, sig, after_s=2.0, env=None):
+    p = subprocess.Popen(_ghv() + args, cwd=tmp_path, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+                         env=None if env is None else {**os.environ, **env})
     time.sleep(after_s)
     assert p.poll() is None, "finished before the signal"
     p.send_signal(sig)
@@ -353,6 +482,38 @@ def test_ctrl_c_stops_within_a_second_and_writes_nothing(tmp_path, args):
     assert code == 130 and wall < 1.0, (code, wall, err)
     assert "ghv: interrupted" in err and "Traceback" not in err and "infeasible" not in out
     assert not list(tmp_path.iterdir())
+
+
+LONG_RUNS = {
+    "simulate": ["simulate", "reentry_pitch_hold_ndi.toml", "-o", "out.csv", "--plot", "out.png"],
+    "montecarlo": ["montecarlo", "montecarlo_m6_trim.toml", "--workers", "1", "-o", "out.parquet"],
+    "fit": ["fit", "aero_tables_nasa_breakpoints.json", "-o", "out.json"],
+    "sweep": ["sweep", "--mach", "2:24:0.5", "--alt", "40000:140000:10000", "-o", "out.csv"],
+}
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("sig", [signal.SIGINT, signal.SIGTERM], ids=["SIGINT", "SIGTERM"])
+@pytest.mark.parametrize("command", list(LONG_RUNS))
+def test_every_long_command_stops_on_a_signal_every_time(tmp_path, command, sig):
+    """Three runs a command and signal, the signal at a different moment each (building the model,
+    trimming, integrating, fitting): exit 130 or 143 within a second and a half, no traceback, no
+    output file (a Monte Carlo keeps its finished parts, for --resume).  The simulation builds its
+    model cold (an empty cache), where a signal raised inside CasADi's operator overloads was lost."""
+    for k, after in enumerate((0.8, 1.6, 2.6)):
+        run = tmp_path / f"run{k}"
+        run.mkdir()
+        env = {"GHV_CASADI_CACHE": str(run / ".cache")} if command == "simulate" else None
+        code, wall, out, err = _interrupt(run, LONG_RUNS[command], sig, after, env)
+        assert code == (130 if sig == signal.SIGINT else 143), (command, after, code, err[-500:])
+        assert wall < 1.5 and "Traceback" not in err and "Exception" not in err, (command, after, wall, err[-500:])
+        if sig == signal.SIGINT:
+            assert "ghv: interrupted" in err.splitlines()[-1], err[-300:]
+        left = sorted(p.name for p in run.iterdir() if p.name != ".cache")
+        assert left in ([], ["out.parquet.parts"]), left
+        if left:                                 # only finished parts, with their run's record
+            names = sorted(p.name for p in (run / "out.parquet.parts").iterdir())
+            assert names[-1] == "run.json" and all(n.startswith("part_") for n in names[:-1]), names
 
 
 @pytest.mark.slow
@@ -417,6 +578,59 @@ def test_solution_figure_draws_every_path_constraint_and_its_limit(heating_solut
     ax = _axes(fig, "heating_rate [BTU/(ft^2 s)]")
     limits = [line for line in ax.get_lines() if np.allclose(line.get_ydata(), 70.0)]
     assert limits and limits[0].get_linestyle() == "--"
+    # the controls' travel, where a plan saturates (the bank at its bound), and a title that says so
+    m = heating_solution.phases[0].model
+    for sg in m.controls:
+        ax = _axes(fig, f"{sg.name} [")
+        f = np.degrees(1.0) if sg.unit == "rad" else 1.0
+        for bound in (sg.lower, sg.upper):
+            assert any(line.get_linestyle() == ":" and np.allclose(line.get_ydata(), bound * f)
+                       for line in ax.get_lines()), (sg.name, bound)
+    title = fig._suptitle.get_text()
+    assert "red dashed: path limits" in title and "grey dotted: control bounds" in title
+
+
+@pytest.mark.slow
+def test_figures_draw_the_limits_that_matter(tmp_path):
+    """A simulation shows q̄ with the vehicle's limit and the surfaces' travel; a level corridor shows
+    a trim deflection rather than theta (= alpha) twice; a figure without path limits says none."""
+    import matplotlib
+    matplotlib.use("Agg")
+    import ghv_casadi as ghv
+    from ghv_casadi.analysis.sweep import sweep
+    from ghv_casadi.interface import plots, scenario_file
+    sim = scenario_file.load("reentry_pitch_hold_ndi.toml").run()
+    fig = plots.simulation(sim, "t")
+    q_ax = next(ax for ax in fig.axes if ax.get_ylabel().startswith("q̄"))
+    assert any(np.allclose(line.get_ydata(), 2260.0) and line.get_linestyle() == "--" for line in q_ax.get_lines())
+    s_ax = next(ax for ax in fig.axes if ax.get_ylabel() == "surfaces [deg]")
+    assert any(np.allclose(line.get_ydata(), -20.0) and line.get_linestyle() == ":" for line in s_ax.get_lines())
+    model = ghv.vehicles.build("ghv")
+    res = sweep(model, [5.0, 6.0, 7.0], qbars_psf=[1500.0])
+    titles = [ax.get_title() for ax in plots.sweep_trim_lines(res).axes]
+    assert "pitch angle θ [deg]" not in titles and any(t.startswith("trim right elevon") for t in titles)
+    shuttle = ghv.run(ghv.load_problem("shuttle_reentry.toml", {"intervals": 30})).solution
+    assert "path limits" not in plots.solution(shuttle)._suptitle.get_text()
+
+
+def test_montecarlo_figure_has_readable_ticks():
+    import matplotlib
+    matplotlib.use("Agg")
+    from ghv_casadi.interface import plots
+    rng = np.random.default_rng(0)
+    rows = [{"sample": k, "drawn_Cm_offset": float(rng.uniform(-1e-3, 1e-3)),
+             "drawn_weight": float(rng.normal(25e4, 5e3)), "status": "trimmed",
+             "alpha_deg": float(rng.normal(2.3, 0.3)), "throttle": float(rng.uniform(0.2, 0.3))}
+            for k in range(50)]
+    fig = plots.montecarlo(rows, "t")
+    fig.canvas.draw()
+    for ax in fig.axes:
+        if ax.get_visible():
+            lo, hi = ax.get_xlim()
+            labels = [t for t in ax.get_xticklabels() if t.get_text() and lo <= t.get_position()[0] <= hi]
+            assert len(labels) <= 6, (ax.get_xlabel(), [t.get_text() for t in labels])
+            boxes = [t.get_window_extent() for t in labels]
+            assert not any(a.overlaps(b) for i, a in enumerate(boxes) for b in boxes[i + 1:]), ax.get_xlabel()
 
 
 @pytest.mark.slow
@@ -454,3 +668,240 @@ def test_linearize_prints_all_four_matrices(capsys):
     out = capsys.readouterr().out
     for name in ("A =", "B =", "C =", "D ="):
         assert f"\n{name}\n" in out, name
+
+
+# ------------------------------------------------------------------------------------ resume
+
+FP = {"command": "sweep", "package": "0", "grid": {"mach": [4.0, 5.0], "altitude_ft": [70000.0]}, "chunk": 1}
+
+
+def _left(tmp_path, fingerprint=FP, done=(0,), tasks=2):
+    """The parts an interrupted run of ``fingerprint`` left: tasks ``done`` written."""
+    from ghv_casadi.scale.results import Parts
+    out = tmp_path / "out.parquet"
+    parts = Parts(out, fingerprint=fingerprint, tasks=tasks)
+    for i in done:
+        parts.write(i, [{"mach": 4.0 + i, "alpha_deg": 2.0}], ["mach", "alpha_deg"])
+    return out, Path(f"{out}.parts")
+
+
+def _foreign_grid(tmp_path, d):
+    grid = {"mach": [8.0, 10.0], "altitude_ft": [70000.0]}
+    return {**FP, "grid": grid}, "grid.mach (parts: [4.0, 5.0], now: [8.0, 10.0])"
+
+
+def _foreign_chunk(tmp_path, d):
+    return {**FP, "chunk": 2}, "chunk (parts: 1, now: 2)"
+
+
+def _foreign_command(tmp_path, d):
+    return {**FP, "command": "montecarlo"}, "command (parts: \"sweep\", now: \"montecarlo\")"
+
+
+def _no_record(tmp_path, d):
+    (d / "run.json").unlink()
+    return FP, "has parts but no record of the run"
+
+
+def _bad_record(tmp_path, d):
+    (d / "run.json").write_text("{not json")
+    return FP, "unreadable record"
+
+
+def _corrupt_part(tmp_path, d):
+    (d / "part_00000.parquet").write_bytes(b"PAR1 garbage, not a table")
+    return FP, "a part that cannot be read (part_00000.parquet"
+
+
+def _empty_part(tmp_path, d):
+    (d / "part_00000.parquet").write_bytes(b"")
+    return FP, "a part that cannot be read"
+
+
+def _part_beyond(tmp_path, d):
+    import shutil
+    shutil.copy(d / "part_00000.parquet", d / "part_00007.parquet")
+    return FP, "part 7, beyond this run's 2 tasks"
+
+
+def _part_of_another_run(tmp_path, d):
+    other = tmp_path / "other"
+    other.mkdir()
+    _, od = _left(other, {**FP, "package": "other"}, done=(1,))
+    import shutil
+    shutil.copy(od / "part_00001.parquet", d / "part_00001.parquet")
+    return FP, "a part written by another run (part_00001.parquet)"
+
+
+def _not_a_part_name(tmp_path, d):
+    (d / "part_x.parquet").write_bytes(b"")
+    return FP, "not a part of a run (part_x.parquet)"
+
+
+FOREIGN = [_foreign_grid, _foreign_chunk, _foreign_command, _no_record, _bad_record, _corrupt_part, _empty_part,
+           _part_beyond, _part_of_another_run, _not_a_part_name]
+
+
+@pytest.mark.parametrize("case", FOREIGN, ids=[f.__name__.strip("_") for f in FOREIGN])
+def test_resume_refuses_parts_it_did_not_write(tmp_path, case):
+    """A resume takes only the parts of the same run: every foreign case is refused with exit-2 error
+    naming the folder and what differs, and the parts are left as they were."""
+    from ghv_casadi.scale.results import Parts
+    out, d = _left(tmp_path)
+    fingerprint, needle = case(tmp_path, d)
+    before = sorted((p.name, p.stat().st_size) for p in d.iterdir())
+    with pytest.raises(GHVInputError) as e:
+        Parts(out, resume=True, fingerprint=fingerprint, tasks=2)
+    msg = str(e.value)
+    assert msg.startswith(f"--resume: {d}") and needle in msg and "remove the folder" in msg, msg
+    assert "\n" not in msg
+    assert sorted((p.name, p.stat().st_size) for p in d.iterdir()) == before
+
+
+def test_resume_takes_the_parts_of_the_same_run_and_a_failed_start_blocks_nothing(tmp_path):
+    from ghv_casadi.scale.results import Parts, read_parquet
+    out, d = _left(tmp_path)
+    with pytest.raises(GHVInputError, match="holds the parts of an unfinished run"):
+        Parts(out, fingerprint=FP, tasks=2)                            # not without --resume
+    parts = Parts(out, resume=True, fingerprint=FP, tasks=2)
+    assert sorted(parts.done) == [0]
+    parts.write(1, [{"mach": 5.0, "alpha_deg": 2.5}], ["mach", "alpha_deg"])
+    parts.finish({"kind": "grid"})
+    rows, _, meta = read_parquet(out)
+    assert [r["mach"] for r in rows] == [4.0, 5.0] and meta["fingerprint"] == FP and not d.exists()
+    # a start that failed before its first part leaves no folder; one left with no part does not block
+    d.mkdir()
+    (d / "run.json").write_text(json.dumps({"fingerprint": {"other": 1}, "hash": "x"}))
+    fresh = Parts(out, fingerprint=FP, tasks=2)
+    fresh.write(0, [{"mach": 4.0}], ["mach"])
+    assert json.loads((d / "run.json").read_text())["fingerprint"] == FP      # its own record, not the stale one
+
+
+def _interrupt_after_first(monkeypatch, module):
+    """``run_tasks`` of ``module`` yielding one result, then a Ctrl-C (an interrupted run, in-process)."""
+    from ghv_casadi.core.interrupt import Interrupted
+    real = module.run_tasks
+
+    def one_then_stop(fn, tasks, *a, **k):
+        for n, item in enumerate(real(fn, tasks, *a, **k)):
+            if n == 1:
+                raise Interrupted("test")
+            yield item
+    monkeypatch.setattr(module, "run_tasks", one_then_stop)
+
+
+@pytest.mark.slow
+def test_resume_at_the_command_line_refuses_another_grid_chunking_or_command(tmp_path, monkeypatch, capsys):
+    """The holes of the first scale-out: a "Mach 8-10" resume merged Mach 4-5 rows; a sweep's parts
+    were taken by a Monte Carlo.  Now each is exit 2 naming the difference, and the matching resume
+    finishes the run."""
+    import ghv_casadi.scale.sweep as sweep_module
+    monkeypatch.chdir(tmp_path)
+    out = tmp_path / "s.parquet"
+    sweep = ["sweep", "--mach", "4,5,6", "--qbar", "1500", "--chunk", "1", "--workers", "1", "-o", str(out)]
+    with monkeypatch.context() as mp:
+        _interrupt_after_first(mp, sweep_module)
+        assert main(sweep) == 130
+    err = capsys.readouterr().err
+    assert "after 1 of 3 tasks" in err and "--resume" in err
+    for argv, needle in ((["sweep", "--mach", "8,9,10", "--qbar", "1500", "--chunk", "1", "--workers", "1"],
+                          "grid.mach"),
+                         (["sweep", "--mach", "4,5,6", "--qbar", "1500", "--chunk", "2", "--workers", "1"], "chunk"),
+                         (["sweep", "--mach", "4,5,6", "--qbar", "2000", "--chunk", "1", "--workers", "1"],
+                          "grid.dynamic_pressure_psf"),
+                         (["montecarlo", "montecarlo_m6_trim.toml", "--samples", "3", "--workers", "1"], "command")):
+        assert main([*argv, "-o", str(out), "--resume"]) == 2
+        lines = capsys.readouterr().err.strip().splitlines()
+        assert len(lines) == 1 and "holds the parts of another run" in lines[0] and needle in lines[0], lines
+    assert main([*sweep, "--resume", "--json"]) == 0
+    doc = json.loads(capsys.readouterr().out)
+    assert doc["run"]["run_chunks"] == 2 and doc["points"] == 3 and not Path(f"{out}.parts").exists()
+
+
+# ------------------------------------------------------------------------------------ output hygiene
+
+class _Tty:
+    """A terminal-like stream that records what is written."""
+
+    def __init__(self):
+        self.text = ""
+
+    def write(self, s):
+        self.text += s
+
+    def flush(self):
+        pass
+
+    def isatty(self):
+        return True
+
+
+def test_a_progress_line_is_ended_before_any_message(monkeypatch):
+    """``... ETA 5 sghv: error:`` no more: the line rewritten in place on a terminal is ended before the
+    error (and every other message of the command line)."""
+    from ghv_casadi.core.progress import ProgressLine
+    from ghv_casadi.interface import cli
+    from ghv_casadi.scale.results import Progress
+    tty = _Tty()
+    monkeypatch.setattr(sys, "stderr", tty)
+    bar = Progress(10, "trims", stream=tty)
+    bar.add(3)
+    assert tty.text.startswith("\r  3/10 trims") and not tty.text.endswith("\n")
+    cli._fail(False, 2, "error", "--x: bad")
+    assert tty.text.endswith("\nghv: error: --x: bad\n") and "sghv" not in tty.text
+    line = ProgressLine(tty)
+    line.show("step 1")
+    cli._say("ghv: warning: something")
+    assert tty.text.endswith("step 1\x1b[K\nghv: warning: something\n")
+    line.close()                       # already ended: no blank line
+    assert tty.text.endswith("something\n")
+
+
+def test_a_progress_line_in_a_log_is_one_line_an_update_at_most_every_two_seconds():
+    import io
+
+    from ghv_casadi.core.progress import ProgressLine
+    log = io.StringIO()
+    line = ProgressLine(log)
+    for k in range(100):
+        line.show(f"item {k}", final=k == 99)
+    assert log.getvalue().splitlines() == ["item 0", "item 99"] and "\r" not in log.getvalue()
+
+
+@pytest.mark.slow
+def test_model_speaks_degrees_like_the_rest_of_the_command_line(capsys):
+    assert main(["model", "--mach", "5", "--alt", "65000", "--alpha", "3", "--json"]) == 0
+    doc = json.loads(capsys.readouterr().out)
+    assert doc["outputs"]["alpha"] == pytest.approx(3.0) and doc["units"]["alpha"] == "deg"
+    assert doc["units"]["theta_dot"] == "deg/s" and doc["units"]["lift"] == "lbf"
+    assert main(["model", "--mach", "5", "--alt", "65000", "--alpha", "3"]) == 0
+    text = capsys.readouterr().out
+    assert " rad " not in text and "rad/s" not in text
+    row = next(ln for ln in text.splitlines() if ln.split()[:1] == ["alpha"])
+    assert row.split()[1:3] == ["3", "deg"]
+
+
+def test_a_full_disk_names_the_path(tmp_path, monkeypatch, capsys):
+    """``cannot write: No space left on device`` named no path: the writer now always does."""
+    import errno
+
+    from ghv_casadi.core import files
+
+    def full(fh_writer):
+        def writer(fh):
+            raise OSError(errno.ENOSPC, "No space left on device")
+        return writer
+
+    with pytest.raises(OSError) as e:
+        files.atomic_write(tmp_path / "x.json", full(None))
+    assert e.value.filename == str(tmp_path / "x.json") and e.value.errno == errno.ENOSPC
+    assert not list(tmp_path.iterdir())
+
+    def no_space(src, dst):
+        raise OSError(errno.ENOSPC, "No space left on device")
+
+    monkeypatch.setattr(files.os, "replace", no_space)
+    out = tmp_path / "e.json"
+    assert main(["earth-effects", "--mach", "1,2", "-o", str(out)]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert err == [f"ghv: error: cannot write {out}: No space left on device"] and not list(tmp_path.iterdir())

@@ -101,8 +101,11 @@ def test_modes_named(m5):
     _, lin = m5
     ms = modes(lin)
     names = [m.name for m in ms]
-    for expected in ("short period (real)", "phugoid", "height mode", "roll", "Dutch roll", "spiral"):
-        assert expected in names
+    # at Mach 5 the GHV is directionally unstable (a divergent Dutch-roll root) and its roll mode is
+    # coupled with the stable Dutch-roll branch into one oscillation: named by participation
+    for expected in ("short period (real)", "phugoid", "height mode", "Dutch roll (real)", "roll-Dutch roll (coupled)",
+                     "spiral"):
+        assert expected in names, names
     sp = [m for m in ms if m.name.startswith("short period")]
     assert any(not m.stable for m in sp)           # statically unstable short period
     assert sum(2 if m.eigenvalue.imag else 1 for m in ms) == lin.A.shape[0]
@@ -156,3 +159,42 @@ def test_custom_selection(m5):
     from ghv_casadi.errors import GHVInputError
     with pytest.raises(GHVInputError, match="unknown state 'speed'"):
         linearize(r, states=["speed"])
+
+
+def _share(m, states):
+    return sum(v for n, v in m.participation if n in states)
+
+
+@pytest.mark.slow
+def test_lateral_modes_are_named_by_their_eigenvector_continuously_along_a_sweep(flat):
+    """A lateral root is named by its participation factors (beta and r: Dutch roll; p: roll; phi:
+    spiral), so along a Mach sweep a name stays on one root: each name's root at the next Mach is
+    the lateral root nearest to its root at this Mach (the roots move little between neighbours),
+    and the participation that names it holds at every Mach."""
+    machs = [5.5, 6.0, 6.5, 7.0, 8.0, 9.0, 10.0]
+    tracks = []
+    for mach in machs:
+        lin = linearize(trim.solve_trim(flat, trim.level(flat, mach, 80000.0)))
+        lat = [m for m in modes(lin) if m.group == "lateral"]
+        for m in lat:
+            total = sum(v for _, v in m.participation)
+            assert 0.85 <= total <= 1.0 + 1e-9                      # the shares above 0.05 hold most of it
+            if m.name.startswith("Dutch roll"):
+                assert _share(m, ("beta", "r")) >= 0.5, (mach, m)
+            elif m.name == "roll":
+                assert _share(m, ("p",)) > _share(m, ("phi", "psi")), (mach, m)
+            elif m.name == "spiral":
+                assert _share(m, ("phi", "psi")) >= _share(m, ("p",)), (mach, m)
+        by_name = {}
+        for m in lat:
+            branch = "unstable" if m.eigenvalue.real > 0 else "stable"
+            key = m.name if m.name != "Dutch roll (real)" else f"Dutch roll (real, {branch})"
+            assert key not in by_name, (mach, key)
+            by_name[key] = m
+        tracks.append((lat, by_name))
+    assert set(tracks[0][1]) == {"roll", "spiral", "Dutch roll (real, stable)", "Dutch roll (real, unstable)"}
+    for (lat0, named0), (lat1, named1) in zip(tracks, tracks[1:]):
+        assert set(named0) == set(named1)
+        for key, m0 in named0.items():
+            nearest = min(lat1, key=lambda m: abs(m.eigenvalue - m0.eigenvalue))
+            assert nearest is named1[key], (key, m0.eigenvalue, [m.eigenvalue for m in lat1])

@@ -10,7 +10,7 @@ from ghv_casadi.interface import montecarlo_file
 from ghv_casadi.interface.cli import main
 from ghv_casadi.interface.problem_file import resolve as resolve_problem
 from ghv_casadi.scale.montecarlo import run_montecarlo
-from ghv_casadi.scale.results import read_parquet, write_parquet
+from ghv_casadi.scale.results import Parts, read_parquet
 
 pytest.importorskip("dask.distributed")
 
@@ -88,10 +88,10 @@ def test_trim_montecarlo_resumes_only_the_missing_tasks(tmp_path):
     full, _ = run_montecarlo(mc, workers=1, per_task=2, progress=False)
     out = tmp_path / "mc.parquet"
     parts = tmp_path / "mc.parquet.parts"
-    parts.mkdir()
+    left = Parts(out, fingerprint=mc.fingerprint(2), tasks=4)
     for i in (0, 2):
         rows = full[2 * i:2 * i + 2]
-        write_parquet(rows, list(rows[0]), parts / f"part_{i:05d}.parquet")
+        left.write(i, rows, list(rows[0]))
     with pytest.raises(Exception, match="--resume"):
         run_montecarlo(mc, workers=1, per_task=2, progress=False, out=out)
     rows, stats = run_montecarlo(mc, workers=1, per_task=2, progress=False, out=out, resume=True)

@@ -166,7 +166,8 @@ def test_cli_optimize_json_csv_plot(tmp_path):
     out = json.loads(r.stdout)
     for key in ("status", "objective", "final_time_s", "final_state", "iterations", "nodes", "solve_wall_s"):
         assert key in out
-    assert out["status"] == "converged" and np.degrees(out["objective"]) == pytest.approx(THETA_DEG, abs=1e-3)
+    assert out["status"] == "converged" and out["objective"] == pytest.approx(THETA_DEG, abs=1e-3)
+    assert out["objective_unit"] == "deg"                # the command line speaks degrees
     assert "IPOPT iteration" in r.stderr          # progress while IPOPT iterates
     header = (tmp_path / "s.csv").read_text().splitlines()[0].split(",")
     for col in ("time_s", "altitude_ft", "velocity_ft_s", "dynamic_pressure_psf"):

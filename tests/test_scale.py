@@ -11,8 +11,8 @@ import pyarrow.parquet as pq
 import pytest
 
 from ghv_casadi.interface.cli import main
-from ghv_casadi.scale.results import write_parquet
-from ghv_casadi.scale.sweep import chunks, distributed_sweep
+from ghv_casadi.scale.results import Parts
+from ghv_casadi.scale.sweep import chunks, distributed_sweep, fingerprint
 
 MACHS = [4.0, 5.0, 6.0, 7.0, 8.0]
 ALTS = [70000.0, 90000.0]
@@ -43,11 +43,11 @@ def test_resume_runs_only_the_missing_chunks(serial, tmp_path):
     cols, rows, _ = serial
     out = tmp_path / "sweep.parquet"
     parts = Path(f"{out}.parts")
-    parts.mkdir()
     done, start = [0, 3], 0
+    left = Parts(out, fingerprint=fingerprint("ghv", {}, MACHS, {"altitude_ft": ALTS}, "level", None, 2))
     for i, ms, _ in chunks(MACHS, ALTS, 2):           # an interrupted run left chunks 0 and 3
         if i in done:
-            write_parquet(rows[start:start + len(ms)], cols, parts / f"part_{i:05d}.parquet")
+            left.write(i, rows[start:start + len(ms)], cols)
         start += len(ms)
     with pytest.raises(Exception, match="--resume"):
         distributed_sweep("ghv", {}, MACHS, ALTS, workers=1, chunk_size=2, out=out, progress=False)

@@ -20,6 +20,7 @@ from dataclasses import dataclass, field
 import casadi as ca
 import numpy as np
 
+from ..core.interrupt import check
 from ..core.model import Model
 from ..errors import GHVInputError
 from .closed_loop import ClosedLoop
@@ -321,7 +322,8 @@ def _run_rk4(sim, z0, p, n, progress, t_final):
     """RK4 in chunks of whole output samples -> (t, Z, outputs at the samples, reason, steps)."""
     dt, every, step, G = sim.dt_s, sim.every, sim.step, sim.G
     loop = sim.loop
-    chunk = max(every, min(n, (2000 // every) * every or every))   # whole outputs per chunk (~20 s at 10 ms)
+    # whole outputs per chunk (~5 s at 10 ms): a signal is seen after a chunk, so a chunk stays short
+    chunk = max(every, min(n, (500 // every) * every or every))
     za = np.append(z0, 0.0)
     samples, times, outputs = [z0[:, None]], [np.array([0.0])], []
     done, reason = 0, None
@@ -331,6 +333,7 @@ def _run_rk4(sim, z0, p, n, progress, t_final):
         if k not in fns:
             fns[k] = step.mapaccum("rk4_chain", k, [0], [0])
         res = fns[k](za, p, dt)
+        check(f"at t = {done * dt:.2f} s of the simulation")
         out, o = np.asarray(res[0]), np.asarray(res[1])
         sel = out[:, every - 1::every]
         samples.append(sel[:-1])
@@ -368,8 +371,10 @@ def _run_cvodes(sim, z0, p, n, progress, t_final):
         try:
             res = fns[k](x0=zk, p=np.append(p, t0))
         except RuntimeError as exc:
+            check(f"at t = {t0:.2f} s of the simulation")     # a signal, not an integrator failure
             reason = f"the integrator failed after t = {t0:.4g} s ({str(exc).splitlines()[-1][:120]})"
             break
+        check(f"at t = {t0:.2f} s of the simulation")
         Xk = np.asarray(res["xf"])
         stats += int(fns[k].stats().get("nsteps", 0) or 0)
         samples.append(Xk)

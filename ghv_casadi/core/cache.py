@@ -23,6 +23,8 @@ from pathlib import Path
 
 import casadi as ca
 
+from .interrupt import check
+
 _WARNED = False
 
 
@@ -61,6 +63,7 @@ def cached_function(name, key_parts, make):
         except RuntimeError:
             pass   # a damaged cache file: rebuild it
     f = make()
+    check("while building the model")   # a signal swallowed while the graph was built: no cache file of it
     try:
         path.parent.mkdir(parents=True, exist_ok=True)
         tmp = path.with_suffix(f".{os.getpid()}.tmp")
@@ -116,6 +119,7 @@ def compile_function(f, flags=("-O2",), with_jacobian=False):
             tmp_lib = Path(tmp, lib.name)
             cmd = [cc, "-shared", "-fPIC", *flags, "-o", str(tmp_lib), str(Path(tmp, cname)), "-lm"]
             res = subprocess.run(cmd, capture_output=True, text=True)
+            check("while compiling")
             if res.returncode != 0:
                 warnings.warn(f"compiling {f.name()} failed ({res.stderr.strip()[:200]}); using the VM", stacklevel=2)
                 return f

@@ -49,14 +49,25 @@ def resolve_in(path, folder):
 
 def load_json(path):
     """Read a data file; a syntax error becomes a :class:`DataFileError` naming the file."""
+    from .files import MAX_DEPTH, _bracket_depth, check_depth
     path = Path(path)
     try:
         with open(path, encoding="utf-8") as fh:
-            return json.load(fh)
+            text = fh.read()
     except FileNotFoundError:
         raise DataFileError(path, "<file>", "file not found") from None
+    except IsADirectoryError:
+        raise DataFileError(path, "<file>", "a folder, not a file") from None
+    except UnicodeDecodeError as exc:
+        raise DataFileError(path, "<file>", f"not UTF-8 text (byte {exc.start})") from None
+    if _bracket_depth(text) > MAX_DEPTH:
+        raise DataFileError(path, "<file>", f"nested more than {MAX_DEPTH} levels deep (objects or arrays)")
+    try:
+        return check_depth(json.loads(text), str(path))
     except json.JSONDecodeError as exc:
         raise DataFileError(path, f"<line {exc.lineno}>", f"invalid JSON: {exc.msg}") from None
+    except RecursionError:
+        raise DataFileError(path, "<file>", f"nested more than {MAX_DEPTH} levels deep (objects or arrays)") from None
 
 
 def require(doc, key, path, kind=None):

@@ -31,6 +31,7 @@ where the data are.
 import numpy as np
 
 from ..errors import GHVInputError
+from .interrupt import check
 from .smooth import rounded_ramp
 
 
@@ -147,6 +148,7 @@ class SmoothTable:
         if len(x) != len(self.axes):
             raise GHVInputError(f"table: {len(x)} coordinates for {len(self.axes)} axes")
         # contract the last axis first: one 1-D interpolation per row, then the next axis
+        check("while building the model")      # building a graph of tables is long: see core.interrupt
         out = None
         for axis, xi in zip(reversed(self.axes), reversed(x)):
             w = axis.weights(xi)
@@ -156,4 +158,5 @@ class SmoothTable:
             else:
                 n = len(axis.grid)
                 out = [sum(w[j] * out[k * n + j] for j in range(n)) for k in range(len(out) // n)]
+        check("while building the model")
         return out[0]

@@ -7,6 +7,13 @@ solver returns, :func:`check` re-raises it as :class:`Interrupted` (SIGINT) or `
 (SIGTERM).  A Python callback run by the solver (the progress line) asks IPOPT to stop when
 :func:`pending` is true, rather than letting the exception escape into CasADi, which would print
 its traceback.  It only installs handlers in the main thread and restores the previous ones.
+
+The exception the handler raises can also be lost without a trace: raised inside a Python call made
+from CasADi's SWIG wrapper (an operator on a numpy scalar and a symbol asks the symbol's shape), it
+is cleared while SWIG tries the next overload.  The flag survives, so the long steps of the package
+(building a graph of tables, each chunk of a simulation, a compile) call :func:`check`, and the
+command line calls it once more when a command returns: a signal is never lost, only delayed to the
+next of these points.
 """
 import signal
 import threading

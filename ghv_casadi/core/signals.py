@@ -61,6 +61,18 @@ class Signal:
             raise ValueError(f"signal {self.name}: role {self.role!r} is not one of {ROLES}")
 
 
+#: units shown in degrees at the edge (files, JSON, the command line): unit -> (edge unit, factor)
+_EDGE_UNITS = {"rad": ("deg", 180.0 / 3.141592653589793), "rad/s": ("deg/s", 180.0 / 3.141592653589793),
+               "rad/s^2": ("deg/s^2", 180.0 / 3.141592653589793)}
+
+
+def edge_unit(signal_or_unit):
+    """(unit at the edge, factor from the library unit): angles and their rates in degrees, every
+    other unit as it is (factor 1)."""
+    unit = getattr(signal_or_unit, "unit", signal_or_unit)
+    return _EDGE_UNITS.get(unit, (unit, 1.0))
+
+
 def edge_name(signal):
     """The signal's name with its unit, as files and JSON keys carry it: angles in deg
     (``gamma_deg``), ``altitude_ft``, ``fuel_flow_lbf_s``; a dimensionless signal bare (``mach``)."""

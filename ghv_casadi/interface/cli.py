@@ -16,6 +16,7 @@ import sys
 from pathlib import Path
 
 from .. import __version__
+from ..core.signals import edge_unit
 from ..errors import GHVInputError
 from ..units import DEG, RAD2DEG, parse_length_ft
 
@@ -184,16 +185,18 @@ def cmd_model(args, model):
     shown = {control_key(s): controls[s.name] * _edge_units(s)[1] for s in model.controls}
     inputs = {"mach": args.mach, "altitude_ft": alt, "alpha_deg": args.alpha, "beta_deg": args.beta,
               "weight_lbf": weight, **shown}
+    edge = {s.name: edge_unit(s) for s in model.outputs}          # angles and rates in degrees
+    shown_y = {k: val * edge[k][1] for k, val in y.items()}
     if args.json:
-        units = {s.name: s.unit for s in model.outputs}
-        print(json.dumps({"inputs": inputs, "outputs": y, "units": units, "options": model.info}, indent=2))
+        units = {k: edge[k][0] for k in y}
+        print(json.dumps({"inputs": inputs, "outputs": shown_y, "units": units, "options": model.info}, indent=2))
         return
     w = f", weight {weight:,.0f} lbf" if weight is not None else ""
     print(f"{v.name} ({model.name}) at Mach {args.mach:g}, {alt:,.0f} ft, alpha {args.alpha:g} deg, "
           f"beta {args.beta:g} deg{w} (wings level, gamma = 0)")
     print("  controls: " + ", ".join(f"{k} = {val:g}" for k, val in shown.items()))
     for s in model.outputs:
-        print(f"  {s.name:<18} {y[s.name]:>16.6g}  {s.unit:<14} {s.description}")
+        print(f"  {s.name:<18} {shown_y[s.name]:>16.6g}  {edge[s.name][0]:<14} {s.description}")
 
 
 def cmd_signals(args):
@@ -260,7 +263,7 @@ def _no_trim(args, exc):
         print(json.dumps(exc.result.to_dict(), indent=2, default=str))
     else:
         print(trim_report(exc.result))
-    print(f"ghv: no trim: {'; '.join(exc.result.reasons)}", file=sys.stderr)
+    _say(f"ghv: no trim: {'; '.join(exc.result.reasons)}")
     return 3
 
 
@@ -334,6 +337,8 @@ def cmd_linearize(args):
 COARSE_MESH_ERROR = 1e-3
 #: the largest sweep run unless told otherwise (--allow-large): points of the grid
 MAX_SWEEP_POINTS = 100_000
+#: the largest Monte Carlo run unless told otherwise (--allow-large): samples
+MAX_SAMPLES = 100_000
 
 
 def _range(text, name, limit=MAX_SWEEP_POINTS):
@@ -375,6 +380,14 @@ def cmd_sweep(args):
     alts = None if args.alt is None else [parse_length_ft(a, "--alt") for a in args.alt.split(",")] \
         if ":" not in args.alt else _range(args.alt, "alt", limit)
     qbars = None if args.qbar is None else _range(args.qbar, "qbar", limit)
+    parquet = out is not None and out.suffix.lower() == ".parquet"
+    if args.resume and not parquet:
+        raise GHVInputError("--resume: needs -o FILE.parquet (the parts of the run sit beside it)")
+    scaled = args.workers is not None or args.scheduler is not None or parquet or args.linear_models or args.modes_plot
+    if scaled:
+        from ..scale.runner import check_workers, scheduler_from
+        check_workers(args.workers, args.allow_large, "--workers")
+        scheduler_from(args.scheduler)
     points = len(machs) * len(alts or qbars)
     if points > limit:
         raise GHVInputError(f"sweep: {points:,} points, more than the limit of {MAX_SWEEP_POINTS:,} "
@@ -388,19 +401,14 @@ def cmd_sweep(args):
         _in_range("qbar", q, 10.0, 10000.0, " psf")
     total = len(machs) * len(alts or qbars)
 
-    tty = sys.stderr.isatty()
+    from ..core.progress import ProgressLine
+    line = ProgressLine(sys.stderr)
 
     def progress(done, n):
-        if tty:
-            print(f"\rtrim {done}/{n}", end="" if done < n else "\n", file=sys.stderr, flush=True)
-        elif done == n or done % 50 == 0:
-            print(f"trim {done}/{n}", file=sys.stderr, flush=True)
+        line.show(f"trim {done}/{n}", final=done == n)
 
-    parquet = out is not None and out.suffix.lower() == ".parquet"
-    if args.workers is not None or args.scheduler is not None or parquet or args.linear_models or args.modes_plot:
+    if scaled:
         return _sweep_scaled(args, model, machs, alts, qbars, out, plot, total)
-    if args.resume:
-        raise GHVInputError("--resume: resumes a Parquet sweep (-o FILE.parquet, --workers N)")
     res = sweep(model, machs, altitudes_ft=alts, qbars_psf=qbars, mode=args.mode, progress=progress,
                 **_spec_options(args))
     if out is not None:
@@ -424,8 +432,6 @@ def _sweep_scaled(args, model, machs, alts, qbars, out, plot, total):
     if args.chunk < 1:
         raise GHVInputError(f"--chunk: must be >= 1, got {args.chunk}")
     parquet = out is not None and out.suffix.lower() == ".parquet"
-    if args.resume and not parquet:
-        raise GHVInputError("--resume: needs -o FILE.parquet (the parts of the run sit beside it)")
     family = _output_path(args.linear_models, (".mat",), "--linear-models")
     spread = _output_path(args.modes_plot, plots.FIGURE_SUFFIXES, "--modes-plot")
     cols, rows, stats = distributed_sweep(args.vehicle, _vehicle_options(args), machs, alts, qbars, args.mode,
@@ -503,14 +509,14 @@ def cmd_optimize(args):
             print(ocp_failure_report(exc.report))
         if args.keep_last_iterate:
             _write_solution(exc.solution, out, plot)
-            print("ghv: kept the last iterate, marked as not converged", file=sys.stderr)
-        print(f"ghv: no solution: IPOPT {exc.report['status']}", file=sys.stderr)
+            _say("ghv: kept the last iterate, marked as not converged")
+        _say(f"ghv: no solution: IPOPT {exc.report['status']}")
         return 3
     except Interrupted as exc:
         if args.keep_last_iterate and exc.partial is not None:
             _write_solution(exc.partial, out, plot)
             _WRITTEN.clear()          # kept on purpose
-            print("ghv: kept the last iterate, marked as not converged", file=sys.stderr)
+            _say("ghv: kept the last iterate, marked as not converged")
         raise
     _write_solution(sol, out, plot)
     audit = sol.audit()
@@ -520,8 +526,8 @@ def cmd_optimize(args):
                "audit": audit_dict(audit)}
     limit = args.mesh_tolerance or problem.mesh_tolerance or COARSE_MESH_ERROR
     if result.max_error > limit:
-        print(f"ghv: warning: the mesh is coarse: the largest interval error is {result.max_error:.2g} (scaled), above "
-              f"{limit:g}; refine it with --mesh-tolerance or more --intervals", file=sys.stderr)
+        _say(f"ghv: warning: the mesh is coarse: the largest interval error is {result.max_error:.2g} (scaled), above "
+              f"{limit:g}; refine it with --mesh-tolerance or more --intervals")
     if args.json:
         print(json.dumps(summary, indent=2, default=str))
         return _audit_exit(audit, args)
@@ -539,9 +545,9 @@ def _audit_exit(audit, args):
         return 0
     names = "; ".join(c.name for c in audit.failed)
     if args.strict:
-        print(f"ghv: the admissibility audit failed ({names}); exit 4 (--strict)", file=sys.stderr)
+        _say(f"ghv: the admissibility audit failed ({names}); exit 4 (--strict)")
         return 4
-    print(f"ghv: warning: the admissibility audit failed: {names} (--strict makes this exit 4)", file=sys.stderr)
+    _say(f"ghv: warning: the admissibility audit failed: {names} (--strict makes this exit 4)")
     return 0
 
 
@@ -567,9 +573,14 @@ def cmd_simulate(args):
         print(f"simulating {scenario.name} ({scenario.path}): {scenario.duration_s:g} s, {scenario.method}",
               file=sys.stderr)
 
+        from ..core.progress import ProgressLine
+        line = ProgressLine(sys.stderr)
+
         def progress(t, tf):
-            print(f"  t = {t:8.2f} / {tf:g} s", file=sys.stderr)
+            line.show(f"  t = {t:8.2f} / {tf:g} s", final=t >= tf - 1e-9)
     sim = scenario.run(progress=progress)
+    if progress is not None:
+        line.close()                   # a run stopped early by an event leaves its line open
     if out is not None:
         _written(write_simulation(sim, out, scenario))
     if plot is not None:
@@ -651,14 +662,17 @@ def cmd_fit(args):
             raise GHVInputError(f"--plot: {args.plot!r} is not an existing folder")
     if args.template is not None and not Path(args.template).is_file():
         raise GHVInputError(f"--template: no file {args.template!r}")
+    inputs = [Path(t) for t in args.tables] + ([Path(args.template)] if args.template else [])
+    for given in inputs:
+        if given.exists() and out.exists() and given.resolve() == out.resolve():
+            raise GHVInputError(f"-o/--output: {str(out)!r} is an input of the fit; write the coefficients elsewhere")
     vehicle = _model(args).vehicle
     if not hasattr(vehicle, "fit_aero"):
         raise GHVInputError(f"--vehicle: {args.vehicle!r} has no aerodynamic-table fitting (Vehicle.fit_aero)")
-    if not args.quiet:
-        print(f"fitting {', '.join(args.tables)} by {args.select} (max order {args.max_order})", file=sys.stderr)
     fit = vehicle.fit_aero(args.tables, select=args.select, max_order=args.max_order,
                            priority=_names(args.priority) if args.priority else None, template=args.template,
-                           keep_residuals=args.keep_residuals, name=Path(out).stem)
+                           keep_residuals=args.keep_residuals, name=Path(out).stem,
+                           progress=None if args.quiet else lambda line: print(line, file=sys.stderr, flush=True))
     _written(write_json(fit.doc, out))
     reports = [r.as_dict() for r in fit.reports]
     if plot_dir is not None:
@@ -693,11 +707,20 @@ def cmd_montecarlo(args):
     plot = _output_path(args.plot, plots.FIGURE_SUFFIXES, "--plot")
     if args.resume and (out is None or out.suffix.lower() != ".parquet"):
         raise GHVInputError("--resume: needs -o FILE.parquet (the file whose parts an interrupted run left)")
+    from ..scale.runner import check_workers, scheduler_from
+    check_workers(args.workers, args.allow_large, "--workers")
+    scheduler_from(args.scheduler)
+    if args.samples is not None and args.samples < 1:
+        raise GHVInputError(f"--samples: must be >= 1, got {args.samples}")
+    if args.samples is not None and args.samples > MAX_SAMPLES and not args.allow_large:
+        raise GHVInputError(f"--samples: {args.samples:,} samples, more than the limit of {MAX_SAMPLES:,} "
+                            "(--allow-large to lift it)")
     mc = montecarlo_file.load(args.file)
     if args.samples is not None:
-        if args.samples < 1:
-            raise GHVInputError(f"--samples: must be >= 1, got {args.samples}")
         mc.samples = args.samples
+    if mc.samples > MAX_SAMPLES and not args.allow_large:
+        raise GHVInputError(f"montecarlo.samples: {mc.samples:,} samples in {args.file}, more than the limit of "
+                            f"{MAX_SAMPLES:,} (--allow-large to lift it)")
     parquet = out if out is not None and out.suffix.lower() == ".parquet" else None
     rows, stats = run_montecarlo(mc, args.workers, args.scheduler, progress=not args.quiet, out=parquet,
                                  resume=args.resume)
@@ -790,7 +813,8 @@ def make_parser(model=None):
     _condition_args(sw, sweep=True)
     sw.add_argument("-o", "--output", help="write the table: .csv or .json")
     sw.add_argument("--plot", help="write a figure (.png): feasibility map (grid) or trim vs Mach (corridor)")
-    sw.add_argument("--allow-large", action="store_true", help="sweep more than 100,000 points")
+    sw.add_argument("--allow-large", action="store_true",
+                    help="sweep more than 100,000 points, or on more worker processes than 4 a core")
     sw.add_argument("--workers", type=int, default=None,
                     help="trim in parallel on a Dask LocalCluster of N worker processes (1: serially, in chunks; "
                          "needs the 'scale' extra otherwise)")
@@ -878,6 +902,8 @@ def make_parser(model=None):
     mc.add_argument("-o", "--output", help="the samples: .parquet (parts written as they finish), .csv or .json")
     mc.add_argument("--resume", action="store_true", help="finish an interrupted run of -o FILE.parquet: only the "
                                                           "samples with no part are run")
+    mc.add_argument("--allow-large", action="store_true",
+                    help="more than 100,000 samples, or more worker processes than 4 a core")
     mc.add_argument("--plot", help="histograms and scatter of the dispersions (.png, .pdf, .svg)")
     mc.add_argument("--quiet", action="store_true", help="no progress on stderr")
     mc.add_argument("--json", action="store_true", help="machine-readable summary on stdout")
@@ -933,12 +959,19 @@ def _print_files(out, plot):
             print(f"  {label}: {f}")
 
 
+def _say(message):
+    """A message on stderr, on a line of its own (a progress line left open is ended first)."""
+    from ..core.progress import end_line
+    end_line()
+    print(message, file=sys.stderr)
+
+
 def _fail(json_mode, code, status, message, prefix="error: "):
     """The one-line error on stderr (and, with --json, one JSON object on stdout); the exit code."""
     _undo_writes()
     if json_mode:
         print(json.dumps({"status": status, "reason": message}, indent=2, default=str))
-    print(f"ghv: {prefix}{message}", file=sys.stderr)
+    _say(f"ghv: {prefix}{message}")
     return code
 
 
@@ -946,14 +979,20 @@ def main(argv=None):
     """Run the command line; returns the exit code (0, 2 bad input, 3 no solution, 130 interrupted).
 
     SIGTERM exits with 143; neither signal leaves a file behind."""
-    from ..core.interrupt import Interrupted, watch
+    from ..core.interrupt import Interrupted, check, pending, watch
     argv = list(sys.argv[1:] if argv is None else argv)
     json_mode = "--json" in argv
     _WRITTEN.clear()
     try:
         with watch():
-            args, extra = _parse(argv)
-            code = args.func(args, *extra) or 0
+            try:
+                args, extra = _parse(argv)
+                code = args.func(args, *extra) or 0
+            except Exception:
+                if pending():          # a signal swallowed by a library and turned into its own error
+                    check()
+                raise
+            check()                    # a signal a library swallowed without a trace: still an interrupt
         _WRITTEN.clear()
         return code
     except Interrupted as exc:

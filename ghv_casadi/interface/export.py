@@ -21,42 +21,15 @@ import csv
 import datetime as _dt
 import io
 import json
-import os
-import tempfile
 from pathlib import Path
 
 import numpy as np
 
 from .._version import __version__
+from ..core.files import atomic_write
 from ..core.signals import edge_name
 from ..errors import GHVInputError
 from ..units import RAD2DEG
-
-
-def _umask():
-    mask = os.umask(0)
-    os.umask(mask)
-    return mask
-
-
-def atomic_write(path, writer, mode="wb"):
-    """Write ``path`` by ``writer(file)`` via a temporary file in the same folder, renamed into place:
-    no partial file is ever seen, and none is left when ``writer`` fails.  The file gets the mode a
-    new file would get (0666 less the umask)."""
-    path = Path(path)
-    if not path.parent.exists():
-        raise GHVInputError(f"output: folder {str(path.parent)!r} does not exist")
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
-    try:
-        with os.fdopen(fd, mode) as fh:
-            writer(fh)
-        os.chmod(tmp, 0o666 & ~_umask())
-        os.replace(tmp, path)
-    except BaseException:
-        if os.path.exists(tmp):
-            os.unlink(tmp)
-        raise
-    return path
 
 
 def write_text(text, path):

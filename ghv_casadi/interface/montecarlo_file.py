@@ -76,6 +76,18 @@ def load(path):
     alt = r.bound(cond["altitude"], "ft", "condition.altitude")[0]
     weight = r.bound(cond["weight"], "lbf", "condition.weight")[0]
     condition = {"mode": cond.get("mode", "level"), "mach": mach, "altitude_ft": alt, "weight_lbf": weight}
+    ranges = model.vehicle.ranges        # outside the data is bad input, found before any work
+    for key, value, name, unit in (("mach", mach, "condition.mach", ""),
+                                   ("altitude_ft", alt, "condition.altitude", " ft"),
+                                   ("weight_lbf", weight, "condition.weight", " lbf")):
+        if key in ranges and not ranges[key][0] <= value <= ranges[key][1]:
+            lo, hi = ranges[key]
+            r.fail(name, f"{value:g}{unit} is outside the vehicle's valid range [{lo:g}, {hi:g}]{unit}")
+    try:
+        from ..analysis.trim import make_spec
+        make_spec(model, condition["mode"], mach, alt, weight_lbf=weight)
+    except GHVInputError as exc:
+        r.fail("condition.mode", str(exc))
     disp = _dispersions(r, doc, model, lambda name: name in model.params)
     return MonteCarlo(dispersions=disp, vehicle=mc["vehicle"], options=options, condition=condition, **common)
 

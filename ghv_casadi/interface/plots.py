@@ -333,6 +333,14 @@ def sweep_trim_lines(result):
     fig, axes = plt.subplots(2, 2, figsize=(10, 6.5), sharex=True)
     key = "dynamic_pressure_psf" if result.kind == "corridor" else "altitude_ft"
     lines = sorted({round(r[key], 3) for r in result.rows})
+    trimmed = [r for r in result.rows if r["status"] == "trimmed"]
+    second, second_title = "theta_deg", "pitch angle θ [deg]"
+    if all(r.get("theta_deg") is not None and abs(r["theta_deg"] - r["alpha_deg"]) < 1e-6 for r in trimmed):
+        # level flight: theta is alpha; show the trim deflection of the first surface that moves instead
+        moving = [c for c in result.columns if c.endswith("_deg") and c not in ("alpha_deg", "theta_deg")
+                  and len({round(r[c], 9) for r in trimmed if r.get(c) is not None}) > 1]
+        if moving:
+            second, second_title = moving[0], f"trim {moving[0][:-4].replace('_', ' ')} [deg] (θ = α: level)"
     for v in lines:
         pts = sorted([r for r in result.rows if round(r[key], 3) == v and r["status"] == "trimmed"],
                      key=lambda r: r["mach"])
@@ -340,9 +348,9 @@ def sweep_trim_lines(result):
             continue
         m = [r["mach"] for r in pts]
         label = f"q̄ = {v:g} psf" if key == "dynamic_pressure_psf" else f"{v / 1e3:g} kft"
-        for ax, col, scale in zip(axes.flat, ("alpha_deg", "theta_deg", "CD", "thrust_lbf"), (1, 1, 1, 1e-3)):
-            ax.plot(m, [np.nan if r[col] is None else r[col] * scale for r in pts], ".-", label=label)
-    for ax, title in zip(axes.flat, ("trim α [deg]", "pitch angle θ [deg]", "C_D", "thrust required [1000 lbf]")):
+        for ax, col, scale in zip(axes.flat, ("alpha_deg", second, "CD", "thrust_lbf"), (1, 1, 1, 1e-3)):
+            ax.plot(m, [np.nan if r.get(col) is None else r[col] * scale for r in pts], ".-", label=label)
+    for ax, title in zip(axes.flat, ("trim α [deg]", second_title, "C_D", "thrust required [1000 lbf]")):
         ax.set_title(title, fontsize=10)
         ax.grid(alpha=0.3)
     for ax in axes[1]:
@@ -389,16 +397,23 @@ def solution(sol, corridor_psf=None):
     fig, axes = plt.subplots(rows, cols, figsize=(14, 2.8 * rows))
     axes = np.atleast_1d(axes).ravel()
     env = (0.0, 0.0)
+    drawn_bounds = set()
     colours = plt.rcParams["axes.prop_cycle"].by_key()["color"]
     for j, ps in enumerate(sol.phases):
         c = colours[j % len(colours)]
         t, x, u, y = ps.dense()
         k = 0
+        c_lo, c_hi = ps.phase.bounds("controls")
         for table, data in ((ps.model.states, x), (ps.model.controls, u)):
             for i, sg in enumerate(table):
                 f = RAD2DEG if sg.unit == "rad" else 1.0
                 axes[k].plot(t, _flat(data[i] * f), color=c, label=ps.phase.name)
                 axes[k].set_title(f"{sg.name} [{'deg' if sg.unit == 'rad' else sg.unit}]", fontsize=9)
+                if table is ps.model.controls:          # the control's travel in this phase: where it saturates
+                    for bound in (c_lo[i], c_hi[i]):
+                        if np.isfinite(bound):
+                            axes[k].plot([t[0], t[-1]], [bound * f] * 2, color="0.35", ls=":", lw=1.0)
+                            drawn_bounds.add("control")
                 k += 1
         for name in outputs:
             sg = ps.model.outputs[name]
@@ -410,6 +425,7 @@ def solution(sol, corridor_psf=None):
             for bound in (lo, hi):
                 if np.isfinite(bound):          # this phase's limit, over this phase
                     axes[k].plot(t_span, [bound * f] * 2, "r--", lw=0.9)
+                    drawn_bounds.add("path")
             if name == "dynamic_pressure":
                 for q in corridor_psf or ():
                     axes[k].axhline(q, color="r", ls=":", lw=0.8)
@@ -429,13 +445,15 @@ def solution(sol, corridor_psf=None):
         ax.set_visible(False)
     if len(sol.phases) > 1:
         axes[0].legend(fontsize=7, title="phase", title_fontsize=7)
-    value, unit = sol.objective, sol.summary()["objective_unit"]
-    if unit == "rad":
-        value, unit = value * RAD2DEG, "deg"
+    value, unit = sol.objective_at_edge()
     for ax in axes[:panels - has_mach]:
         ax.set_xlabel("t [s]", fontsize=8)
+    legend = [text for key, text in (("path", "red dashed: path limits"), ("control", "grey dotted: control bounds"))
+              if key in drawn_bounds]
+    if corridor_psf and "dynamic_pressure" in outputs:
+        legend.append("red dotted: the q̄ corridor")
     fig.suptitle(f"{sol.problem.name}: objective {value:.6g} {unit}, t_f = {sol.final_time_s:.2f} s"
-                 f"{'' if sol.converged else ' (NOT CONVERGED)'}; red dashed: path limits", fontsize=10)
+                 f"{'' if sol.converged else ' (NOT CONVERGED)'}" + "".join(f"; {t}" for t in legend), fontsize=10)
     fig.tight_layout()
     return fig
 
@@ -449,6 +467,9 @@ def simulation(sim, title=None):
               ("theta", "theta [deg]", RAD2DEG), ("q", "q [deg/s]", RAD2DEG), ("beta", "beta [deg]", RAD2DEG),
               ("phi", "phi [deg]", RAD2DEG), ("p", "p [deg/s]", RAD2DEG), ("r", "r [deg/s]", RAD2DEG)]
     panels = [pn for pn in panels if pn[0] in m.outputs or pn[0] in m.states]
+    if "dynamic_pressure" in m.outputs:
+        panels.insert(2, ("dynamic_pressure", "q̄ [lbf/ft²]", 1.0))
+    limits = dict(getattr(m.vehicle, "limits", None) or {})
     surfaces = [s.name for s in m.controls if s.role == "surface"]
     throttles = [s.name for s in m.controls if s.role == "throttle"]
     n = len(panels) + 2
@@ -458,6 +479,11 @@ def simulation(sim, title=None):
     axes = axes.ravel()
     for ax, (name, label, f) in zip(axes, panels):
         ax.plot(sim.t, _flat(sim.signal(name) * f), lw=1.2)
+        for lim in limits.values():           # the vehicle's own limits on this signal (q̄ <= 2,260 psf)
+            if lim.get("signal") == name and lim.get("upper") is not None:
+                ax.axhline(lim["upper"] * f, color="r", ls="--", lw=0.9, label=f"limit {lim['upper'] * f:g}")
+                ax.legend(fontsize=7)
+                break
         cmd = f"{name}_command"
         if cmd in sim.reported_names:
             ax.plot(sim.t, sim.signal(cmd) * RAD2DEG, "k--", lw=1, label="command")
@@ -467,11 +493,15 @@ def simulation(sim, title=None):
     ax = axes[len(panels)]
     for s in surfaces:
         ax.plot(sim.t, sim.control(s) * RAD2DEG, lw=1.1, label=s)
+    for bound in sorted({b for s in surfaces for b in (m.controls[s].lower, m.controls[s].upper) if np.isfinite(b)}):
+        ax.axhline(bound * RAD2DEG, color="0.35", ls=":", lw=1.0)       # the surfaces' travel
     ax.set_ylabel("surfaces [deg]")
     ax.legend(fontsize=7)
     ax = axes[len(panels) + 1]
     for s in throttles:
         ax.plot(sim.t, _flat(sim.control(s)), lw=1.1, label=s)
+    for bound in sorted({b for s in throttles for b in (m.controls[s].lower, m.controls[s].upper) if np.isfinite(b)}):
+        ax.axhline(bound, color="0.35", ls=":", lw=1.0)
     ax.set_ylabel("throttle [-]")
     if throttles:
         ax.legend(fontsize=7)
@@ -481,7 +511,7 @@ def simulation(sim, title=None):
         ax.set_xlabel("time [s]")
     head = title or m.name
     why = "completed" if sim.stop_reason is None else f"stopped: {sim.stop_reason}"
-    fig.suptitle(f"{head}\n{why}", fontsize=10)
+    fig.suptitle(f"{head}\n{why}\nred dashed: the vehicle's limits; grey dotted: the controls' travel", fontsize=10)
     fig.tight_layout()
     return fig
 
@@ -631,14 +661,18 @@ def montecarlo(rows, title=""):
     cols = 4
     fig, axes = plt.subplots(max(1, -(-n // cols)), cols, figsize=(14, 2.9 * max(1, -(-n // cols))), squeeze=False)
     axes = axes.ravel()
+    from matplotlib.ticker import MaxNLocator
     for ax, k in zip(axes, outs):
         ax.hist([r[k] for r in ok if r[k] is not None], bins=30)
         ax.set_xlabel(k)
         ax.set_ylabel("samples")
     for ax, k in zip(axes[len(outs):], drawn):
         ax.plot([r[k] for r in ok], [r.get(main) for r in ok], ".", ms=3)
-        ax.set_xlabel(k)
+        ax.set_xlabel(k + (" [lbf]" if k == "drawn_weight" else ""))
         ax.set_ylabel(main)
+    for ax in axes[:n]:                    # at most 5 ticks, no offset: every tick label readable
+        ax.xaxis.set_major_locator(MaxNLocator(5))
+        ax.ticklabel_format(axis="x", useOffset=False, style="sci", scilimits=(-3, 5))
     for ax in axes[n:]:
         ax.set_visible(False)
     fig.suptitle(f"{title}: {len(ok)} of {len(rows)} samples {good}", fontsize=10)

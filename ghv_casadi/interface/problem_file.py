@@ -68,6 +68,7 @@ from pathlib import Path
 
 import numpy as np
 
+from ..core.files import load_toml_text
 from ..errors import DataFileError, GHVInputError, VehicleOptionError
 from ..optimal_control.nlp import check_ipopt_options
 from ..optimal_control.problem import Objective, Phase, Problem
@@ -145,9 +146,11 @@ class _Reader:
         if "\x00" in text:
             self.fail("<file>", "binary data (a NUL byte); TOML files are text")
         try:
-            return tomllib.loads(text)
+            return load_toml_text(text, str(self.path))
         except tomllib.TOMLDecodeError as exc:
             self.fail("<syntax>", str(exc))
+        except GHVInputError as exc:
+            self.fail("<file>", str(exc).partition(": ")[2])
 
     def build(self, keys, cls, *args, **kw):
         """``cls(*args, **kw)``: the class validates its arguments itself, and its error ``"field:

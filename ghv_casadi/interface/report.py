@@ -81,9 +81,7 @@ def ocp_failure_report(report):
 def solution_report(sol, summary=None):
     """The text summary of a trajectory solution (objective, final time and state, fuel, phases)."""
     summary = summary or sol.summary()
-    value, unit = sol.objective, summary["objective_unit"]
-    if unit == "rad":
-        value, unit = value * RAD2DEG, "deg"
+    value, unit = summary["objective"], summary["objective_unit"]
     o = sol.problem.objective
     lines = [f"{sol.problem.name}: {sol.status}, objective {value:.8g} {unit} ({o.sense} {o.name or o.kind})",
              f"  final time {sol.final_time_s:.4f} s, {sol.nodes} nodes; the last solve: {sol.iterations} IPOPT "

@@ -13,6 +13,7 @@ import casadi as ca
 import numpy as np
 
 from ..core.interrupt import check, pending, watch
+from ..core.progress import ProgressLine
 from ..errors import GHVInputError
 from .layout import constraint_violation, layouts
 from .solution import Solution
@@ -34,6 +35,7 @@ class _Progress(ca.Callback):
         ca.Callback.__init__(self)
         self.nx, self.ng, self.lbg, self.ubg, self.stream = nx, ng, lbg, ubg, stream
         self.k, self.t0 = 0, time.perf_counter()
+        self.line = ProgressLine(stream, every_s=0.0)       # a line every 5 iterations, in place on a terminal
         self.construct("progress", {})
 
     def get_n_in(self):
@@ -74,10 +76,8 @@ class _Progress(ca.Callback):
         viol = float(constraint_violation(g, self.lbg, self.ubg).max()) if g.size else 0.0
         f = float(arg[ca.nlpsol_out().index("f")])
         if self.k % 5 == 0:
-            tty = getattr(self.stream, "isatty", lambda: False)()
-            print(f"{chr(13) if tty else ''}  IPOPT iteration {self.k:4d}  objective {f: .6e}  max violation "
-                  f"{viol:.2e}  ({time.perf_counter() - self.t0:.1f} s)", end="" if tty else "\n",
-                  file=self.stream, flush=True)
+            self.line.show(f"  IPOPT iteration {self.k:4d}  objective {f: .6e}  max violation "
+                           f"{viol:.2e}  ({time.perf_counter() - self.t0:.1f} s)")
         self.k += 1
         return [0]
 
@@ -414,8 +414,8 @@ class CollocationNLP:
         with watch():
             sol = solver(**args)
         wall = time.perf_counter() - t1
-        if cb is not None and getattr(cb.stream, "isatty", lambda: False)():
-            print(file=cb.stream)
+        if cb is not None:
+            cb.line.close()
         stats = solver.stats()
         w = np.asarray(sol["x"]).ravel()
         g = np.asarray(sol["g"]).ravel()

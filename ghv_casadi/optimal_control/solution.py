@@ -114,14 +114,22 @@ class Solution:
     def final_state(self):
         return self.phases[-1].final_state()
 
-    def summary(self):
-        """The JSON summary (the CLI's ``--json``)."""
+    def objective_at_edge(self):
+        """(value, unit) of the objective as files and the command line show it: an angle in deg
+        (``self.objective`` is in library units: rad)."""
         o = self.problem.objective
         m = self.phases[o.phase if o.kind == "final" else -1].model
         unit = {"final": lambda: m.states[o.name].unit, "final_time": lambda: "s",
                 "integral": lambda: m.outputs[o.name].unit + " s"}[o.kind]()
+        if unit.split(" ")[0] == "rad":
+            return float(np.degrees(self.objective)), unit.replace("rad", "deg", 1)
+        return float(self.objective), unit
+
+    def summary(self):
+        """The JSON summary (the CLI's ``--json``), at the edge: angles in deg, names with units."""
+        value, unit = self.objective_at_edge()
         return {"problem": self.problem.name, "status": "converged" if self.converged else "not converged",
-                "solver_status": self.status, "objective": self.objective, "objective_unit": unit,
+                "solver_status": self.status, "objective": value, "objective_unit": unit,
                 "objective_spec": vars(self.problem.objective), "final_time_s": self.final_time_s,
                 "final_state": with_units(self.phases[-1].model.states, self.final_state()),
                 "iterations": self.iterations, "nodes": self.nodes,

@@ -67,6 +67,7 @@ import json
 import sys
 import time
 from dataclasses import replace
+from pathlib import Path
 
 import numpy as np
 
@@ -345,6 +346,8 @@ def run_montecarlo(mc, workers=None, scheduler=None, per_task=None, progress=Tru
     trajectory = mc.kind == "trajectory"
     per_task = per_task or (1 if trajectory else 10)
     stats = {}
+    tasks_total = -(-mc.samples // per_task)
+    parts = Parts(out, resume, mc.fingerprint(per_task), tasks_total)    # refused before any work
     if trajectory:
         from ..optimal_control.driver import run
         problem = mc.loader(mc.problem)
@@ -369,7 +372,6 @@ def run_montecarlo(mc, workers=None, scheduler=None, per_task=None, progress=Tru
         base = {"vehicle": mc.vehicle, "options": json.dumps(mc.options, sort_keys=True), "condition": mc.condition}
         fn = _trim_samples
     drawn = draw(mc.dispersions, nominal, mc.samples, mc.seed)
-    parts = Parts(out, resume)
     tasks = []
     for i, k0 in enumerate(range(0, mc.samples, per_task)):
         if i not in parts.done:
@@ -383,13 +385,13 @@ def run_montecarlo(mc, workers=None, scheduler=None, per_task=None, progress=Tru
             bar.add(len(rows))
     except Interrupted as exc:
         bar.close()
-        raise parts.interrupted(exc, -(-mc.samples // per_task)) from None
+        raise parts.interrupted(exc, tasks_total) from None
     bar.close()
     rows = parts.rows()
     wall = time.perf_counter() - t0
     ran = sum(len(t["samples"]) for _, t in tasks)
     ok = "converged" if trajectory else "trimmed"
-    stats.update(samples=mc.samples, tasks=-(-mc.samples // per_task), run_tasks=len(tasks), wall_s=wall,
+    stats.update(samples=mc.samples, tasks=tasks_total, run_tasks=len(tasks), wall_s=wall,
                  samples_per_s=ran / wall if wall > 0 else 0.0, succeeded=sum(r["status"] == ok for r in rows),
                  invalid=sum(r["status"] == "invalid" for r in rows))
     parts.finish(mc.metadata())
@@ -415,6 +417,22 @@ class MonteCarlo:
     @property
     def kind(self):
         return "trim" if self.condition is not None else "trajectory"
+
+    def fingerprint(self, per_task):
+        """What produced a run's rows (:mod:`.results`): the study's file (its hash), the samples,
+        seed and dispersions, the grouping into tasks, the vehicle or the problem (its hash), the
+        package version.  A resume whose fingerprint differs is refused."""
+        from .._version import __version__
+        from .results import file_hash
+        fp = {"command": "montecarlo", "package": __version__, "kind": self.kind, "montecarlo": self.name,
+              "file_hash": file_hash(self.path) if self.path and Path(self.path).is_file() else None,
+              "samples": self.samples, "seed": self.seed, "dispersions": self.dispersions, "per_task": per_task}
+        if self.kind == "trim":
+            fp.update(vehicle=self.vehicle, vehicle_options=self.options, condition=self.condition)
+        else:
+            fp.update(problem_hash=file_hash(self.problem) if Path(self.problem).is_file() else self.problem,
+                      max_iter=self.max_iter, continuation=self.continuation)
+        return fp
 
     def metadata(self):
         """What a result file records of the study."""

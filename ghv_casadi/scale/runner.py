@@ -10,15 +10,80 @@
   ``as_completed``; a result never depends on the worker count or the order of completion as long
   as ``fn(task)`` depends only on its task (the sweep's chunks start cold: see :mod:`.sweep`).
 
-An unreachable scheduler raises :class:`~ghv_casadi.errors.GHVInputError` naming its address
-within ``connect_timeout_s`` (default 10 s).
+A malformed address (:func:`check_scheduler`), a worker count outside 1..:func:`max_workers`
+(:func:`check_workers`) and an unreachable scheduler (within ``connect_timeout_s``, default 10 s)
+raise :class:`~ghv_casadi.errors.GHVInputError` naming the address or the count, before any work.
 """
+import ipaddress
 import os
+import re
 import uuid
 
 from ..errors import GHVInputError
 
 CONNECT_TIMEOUT_S = 10.0
+#: local worker processes a core, at most, unless told otherwise (``allow_large``)
+MAX_WORKERS_PER_CORE = 4
+PROTOCOLS = ("tcp", "tls", "ucx")
+_HOST = re.compile(r"^(?=.{1,253}$)[A-Za-z0-9]([A-Za-z0-9-]{0,61}[A-Za-z0-9])?(\.[A-Za-z0-9]([A-Za-z0-9-]{0,61}"
+                   r"[A-Za-z0-9])?)*$")
+
+
+def max_workers():
+    """The largest local cluster started unless told otherwise: 4 processes a core (at least 8)."""
+    return max(8, MAX_WORKERS_PER_CORE * (os.cpu_count() or 1))
+
+
+def check_workers(workers, allow_large=False, name="workers"):
+    """``workers`` (None: one a core) as a positive integer within :func:`max_workers`, or the error."""
+    if workers is None:
+        return None
+    if isinstance(workers, bool) or not isinstance(workers, int) or workers < 1:
+        raise GHVInputError(f"{name}: a positive integer is required, got {workers!r}")
+    if workers > max_workers() and not allow_large:
+        raise GHVInputError(f"{name}: {workers:,} worker processes, more than the limit of {max_workers():,} "
+                            f"({MAX_WORKERS_PER_CORE} a core; --allow-large to lift it)")
+    return workers
+
+
+def check_scheduler(address, name="scheduler"):
+    """``address`` (``tcp://HOST:PORT``, ``tls://``, ``ucx://`` or ``HOST:PORT``; None: none) unchanged,
+    or :class:`GHVInputError` saying what is wrong with it, before Dask sees it."""
+    if address is None:
+        return None
+    text = str(address).strip()
+    bad = f"{name}: {str(address)!r} is not a scheduler address tcp://HOST:PORT"
+    proto, sep, rest = text.partition("://")
+    if not sep:
+        proto, rest = "tcp", text
+    if proto not in PROTOCOLS:
+        raise GHVInputError(f"{bad}: protocol {proto!r} is not one of {', '.join(PROTOCOLS)}")
+    if rest.startswith("["):                       # [IPv6]:PORT
+        host, close, port = rest[1:].partition("]")
+        if not close or not port.startswith(":"):
+            raise GHVInputError(bad)
+        port = port[1:]
+        try:
+            ipaddress.IPv6Address(host)
+        except ValueError:
+            raise GHVInputError(f"{bad}: {host!r} is not an IPv6 address") from None
+    else:
+        host, colon, port = rest.rpartition(":")
+        if not colon or not host or ":" in host:
+            raise GHVInputError(f"{bad}: a HOST:PORT is required")
+        if not _HOST.match(host):
+            raise GHVInputError(f"{bad}: {host!r} is not a host name or address")
+    if not (port.isdigit() and 1 <= int(port) <= 65535):
+        raise GHVInputError(f"{bad}: the port {port!r} is not an integer in 1..65535")
+    return text if sep else f"tcp://{text}"
+
+
+def scheduler_from(scheduler):
+    """The scheduler to use: ``scheduler``, else ``$DASK_SCHEDULER_ADDRESS`` (checked), else None."""
+    if scheduler:
+        return check_scheduler(scheduler, "--scheduler")
+    env = os.environ.get("DASK_SCHEDULER_ADDRESS")
+    return check_scheduler(env, "DASK_SCHEDULER_ADDRESS") if env else None
 
 
 def _dask():
@@ -31,9 +96,8 @@ def _dask():
 
 def run_tasks(fn, tasks, workers=None, scheduler=None, connect_timeout_s=CONNECT_TIMEOUT_S):
     """Yield ``(key, fn(task))`` for each ``(key, task)`` of ``tasks``, as the results arrive."""
-    scheduler = scheduler or os.environ.get("DASK_SCHEDULER_ADDRESS") or None
-    if workers is not None and (not isinstance(workers, int) or workers < 1):
-        raise GHVInputError(f"workers: a positive integer is required, got {workers!r}")
+    scheduler = scheduler_from(scheduler)
+    check_workers(workers, allow_large=True)
     if workers == 1 and scheduler is None:
         for key, task in tasks:
             yield key, fn(task)

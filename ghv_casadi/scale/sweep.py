@@ -10,12 +10,14 @@ any order of completion (tested bit for bit).
 Results (:class:`.results.Parts`): each finished chunk is written at once as
 ``OUT.parquet.parts/part_NNNNN.parquet``; at the end the parts are joined, in grid order, into
 ``OUT.parquet`` (written atomically) and removed.  With ``resume`` the chunks whose parts exist are
-not run again.  The table's metadata (``ghv_casadi``) holds the grid axes, the units of the columns
-(in their names) and every modelling option.
+not run again, when the run's fingerprint (command, grid, chunking, vehicle and options, trim mode,
+package version) matches theirs (:mod:`.results`).  The table's metadata (``ghv_casadi``) holds the
+grid axes, the units of the columns (in their names), every modelling option and the fingerprint.
 """
 import json
 import time
 
+from .._version import __version__
 from ..core.interrupt import Interrupted
 from ..errors import GHVInputError
 from .results import Parts, Progress
@@ -55,6 +57,16 @@ def chunks(machs, lines, chunk_size):
     return out
 
 
+def fingerprint(vehicle, options, machs, line, mode, spec_options, chunk_size):
+    """What produces a sweep's rows (:mod:`.results`): a resume of another grid, chunking, vehicle,
+    option, trim mode or package version is refused.  ``line``: ``{"altitude_ft": [...]}`` or
+    ``{"dynamic_pressure_psf": [...]}``."""
+    return {"command": "sweep", "package": __version__, "vehicle": vehicle,
+            "vehicle_options": json.loads(json.dumps(options or {}, sort_keys=True)),
+            "grid": {"mach": [float(m) for m in machs], **{k: [float(v) for v in vs] for k, vs in line.items()}},
+            "mode": mode, "trim": dict(spec_options or {}), "chunk": chunk_size}
+
+
 def distributed_sweep(vehicle, options, machs, altitudes_ft=None, qbars_psf=None, mode="level", spec_options=None,
                       workers=None, scheduler=None, chunk_size=25, out=None, resume=False, progress=True,
                       linearize=False):
@@ -76,7 +88,9 @@ def distributed_sweep(vehicle, options, machs, altitudes_ft=None, qbars_psf=None
     machs = [float(m) for m in machs]
     opts_json = json.dumps(options or {}, sort_keys=True)
     all_chunks = chunks(machs, lines, chunk_size)
-    parts = Parts(out, resume)
+    line_key = "altitude_ft" if kind == "grid" else "dynamic_pressure_psf"
+    parts = Parts(out, resume, fingerprint(vehicle, options, machs, {line_key: lines}, mode, spec_options, chunk_size),
+                  len(all_chunks))
     tasks = [(i, {"index": i, "vehicle": vehicle, "options": opts_json, "machs": ms, "line": line, "kind": kind,
                   "mode": mode, "spec": spec_options or {}, "linearize": bool(linearize)})
              for i, ms, line in all_chunks if i not in parts.done]
@@ -99,7 +113,7 @@ def distributed_sweep(vehicle, options, machs, altitudes_ft=None, qbars_psf=None
              "trims_per_s": len(tasks) and sum(len(t[1]["machs"]) for t in tasks) / max(wall, 1e-9)}
     if linearize:
         stats["linear_models"] = [m for i in sorted(lin_parts) for m in lin_parts[i]]
-    parts.finish({"grid": {"mach": machs, ("altitude_ft" if kind == "grid" else "dynamic_pressure_psf"): lines},
+    parts.finish({"grid": {"mach": machs, line_key: lines},
                   "kind": kind, "mode": mode, "vehicle": vehicle, "vehicle_options": options or {},
                   "model_info": _model(vehicle, opts_json).info, "units": "in the column names"})
     return columns, rows, stats

@@ -88,7 +88,8 @@ def builder(name):
         try:
             spec.loader.exec_module(module)
         except Exception as exc:        # a user's file: say which and why, in one line
-            raise GHVInputError(f"vehicle: {where} failed to load: {type(exc).__name__}: {exc}") from None
+            first = (str(exc).splitlines() or [""])[0][:200]
+            raise GHVInputError(f"vehicle: {where} failed to load: {type(exc).__name__}: {first}") from None
     else:
         try:
             module = importlib.import_module(where)
@@ -109,4 +110,19 @@ def build(name=DEFAULT_VEHICLE, **options):
         if key not in params and not takes_any:
             valid = ", ".join(params) or "none"
             raise VehicleOptionError(key, f"vehicle {name!r} takes no such option (its options: {valid})")
-    return fn(**options)
+    if name in BUILTIN:
+        return fn(**options)
+    try:                                # a user's function: its failure is named in one line
+        model = fn(**options)
+    except GHVInputError:
+        raise
+    except RecursionError:
+        raise GHVInputError(f"vehicle: {name} raised RecursionError (nested too deeply)") from None
+    except Exception as exc:
+        first = (str(exc).splitlines() or [""])[0][:200]
+        raise GHVInputError(f"vehicle: {name} raised {type(exc).__name__}: {first}") from None
+    from ..core.model import Model
+    if not isinstance(model, Model):
+        raise GHVInputError(f"vehicle: {name} returned {type(model).__name__}, not a ghv_casadi Model "
+                            "(docs/library.md#adding-a-vehicle)")
+    return model

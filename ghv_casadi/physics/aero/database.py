@@ -47,6 +47,10 @@ COLUMNS = ("regime", "coefficient", "part", "mach", "alpha_deg", "deflection_deg
 #: the Mach range each regime is fitted over when a table carries no regime (the K05 regimes)
 REGIME_MACH = {"subsonic": (0.0, 1.25), "supersonic": (1.25, 4.0), "hypersonic": (4.0, 30.0)}
 MAX_TABLE_BYTES = 50_000_000
+#: the angles a table may hold [deg]: the build-up (body-axis coefficients, linear beta and rate
+#: derivatives, one surface at a time) is a small-to-moderate-angle model; beyond these it is not one
+ALPHA_RANGE_DEG = (-45.0, 45.0)
+DEFLECTION_RANGE_DEG = (-45.0, 45.0)
 
 
 @dataclass
@@ -109,6 +113,10 @@ def read_csv(path):
     missing = [c for c in COLUMNS if c not in reader.fieldnames]
     if missing:
         raise DataFileError(path, "<header>", f"missing column(s) {', '.join(missing)}; need {', '.join(COLUMNS)}")
+    extra = [c for c in reader.fieldnames if c not in COLUMNS]
+    if extra or len(set(reader.fieldnames)) != len(reader.fieldnames):
+        raise DataFileError(path, "<header>", f"unknown or repeated column(s) {', '.join(extra) or 'repeated'}; "
+                            f"the columns are {', '.join(COLUMNS)}")
     line_of = [i + 1 for i, ln in enumerate(text.splitlines()) if not ln.startswith("#")][1:]
     acc = {}
     seen = {}
@@ -138,6 +146,11 @@ def read_csv(path):
             if not math.isfinite(v):
                 bad(col, f"{raw!r} is not finite")
             nums[col] = v
+        if None in row:                  # more cells than columns
+            bad("value", f"{len(row[None])} cell(s) beyond the {len(COLUMNS)} columns")
+        why = check_point(regime, part, nums["mach"], nums["alpha_deg"], nums["deflection_deg"])
+        if why:
+            bad(why[0], why[1])
         source = (row["source"] or "").strip()
         if not source:
             bad("source", "empty: every point names its source")
@@ -151,6 +164,23 @@ def read_csv(path):
     if not acc:
         raise DataFileError(path, "<file>", "no data rows")
     return AeroTables({k: _points(v) for k, v in acc.items()}, str(path))
+
+
+def check_point(regime, part, mach, alpha_deg, deflection_deg):
+    """None, or (column, why) when a table point is not one the model can hold: its Mach outside its
+    regime's range (:data:`REGIME_MACH`), an angle outside :data:`ALPHA_RANGE_DEG` /
+    :data:`DEFLECTION_RANGE_DEG`, or a deflection on a part that is not a surface's."""
+    lo, hi = REGIME_MACH[regime]
+    if not lo <= mach <= hi:
+        return "mach", f"{mach:g} is outside the {regime} range [{lo:g}, {hi:g}]"
+    if not ALPHA_RANGE_DEG[0] <= alpha_deg <= ALPHA_RANGE_DEG[1]:
+        return "alpha_deg", f"{alpha_deg:g} deg is outside [{ALPHA_RANGE_DEG[0]:g}, {ALPHA_RANGE_DEG[1]:g}] deg"
+    if part not in CONTROL_PARTS and deflection_deg != 0.0:
+        return "deflection_deg", f"{deflection_deg:g}: the part {part!r} has no deflection (leave it empty)"
+    if not DEFLECTION_RANGE_DEG[0] <= deflection_deg <= DEFLECTION_RANGE_DEG[1]:
+        return "deflection_deg", (f"{deflection_deg:g} deg is outside [{DEFLECTION_RANGE_DEG[0]:g}, "
+                                  f"{DEFLECTION_RANGE_DEG[1]:g}] deg")
+    return None
 
 
 def _points(rows):
@@ -188,15 +218,30 @@ def read_breakpoint_json(path):
         defl = np.asarray(bp["deflection_deg"], float)
     except (KeyError, TypeError, ValueError):
         raise DataFileError(path, "breakpoints", "need mach, alpha_deg and deflection_deg lists") from None
+    for name, axis, (lo, hi) in (("mach", machs, (0.0, REGIME_MACH["hypersonic"][1])),
+                                 ("alpha_deg", alphas, ALPHA_RANGE_DEG),
+                                 ("deflection_deg", defl, DEFLECTION_RANGE_DEG)):
+        if axis.ndim != 1 or not axis.size or not np.all(np.isfinite(axis)) or np.any(np.diff(axis) <= 0):
+            raise DataFileError(path, f"breakpoints.{name}",
+                                "a non-empty list of finite, increasing numbers is required")
+        if axis[0] < lo or axis[-1] > hi:
+            raise DataFileError(path, f"breakpoints.{name}", f"{axis[0]:g}..{axis[-1]:g} is outside [{lo:g}, {hi:g}]")
     source = str(doc.get("name", path.stem))
     acc = {}
-    for coeff, parts in (doc.get("tables") or {}).items():
+    tables = doc.get("tables") or {}
+    if not isinstance(tables, dict) or not all(isinstance(v, dict) for v in tables.values()):
+        raise DataFileError(path, "tables", "an object {coefficient: {part: values}} is required")
+    for coeff, parts in tables.items():
         if coeff not in COEFFICIENTS:
             raise DataFileError(path, f"tables.{coeff}", f"not one of {', '.join(COEFFICIENTS)}")
         for part, values in parts.items():
             if part not in PARTS:
                 raise DataFileError(path, f"tables.{coeff}.{part}", f"not one of {', '.join(PARTS)}")
-            v = np.asarray(values, float)
+            try:
+                v = np.asarray(values, float)
+            except (TypeError, ValueError):
+                raise DataFileError(path, f"tables.{coeff}.{part}", "not a rectangular array of numbers "
+                                    "(ragged rows or a value that is not a number)") from None
             surface = part in CONTROL_PARTS
             want = (len(machs), len(alphas), len(defl)) if surface else (len(machs), len(alphas))
             if v.shape != want:

@@ -34,7 +34,7 @@ from itertools import product
 import numpy as np
 
 from ...core.data import load_json, models_dir, resolve_in
-from ...errors import GHVInputError
+from ...errors import DataFileError, GHVInputError
 from .keshmiri import COEFFICIENTS, CONTROL_PARTS, DEFAULT_FILE, REGIMES
 from .polynomial import Polynomial
 
@@ -191,14 +191,21 @@ def fit_points(points, key, select="cv", max_order=7, template_terms=None, cla=N
 
 
 def _template(path):
+    """(document, {(regime, coefficient, part): terms or ("mirror", of, sign)}) of a coefficient file;
+    a file that is not one is a :class:`DataFileError` naming it."""
     doc = load_json(path)
+    regimes = doc.get("regimes") if isinstance(doc, dict) else None
+    if not isinstance(regimes, dict) or not regimes:
+        raise DataFileError(path, "regimes", "missing: not a coefficient file (regimes.REGIME.COEFFICIENT.PART)")
     out = {}
-    for regime, coeffs in doc.get("regimes", {}).items():
-        for coeff, parts in coeffs.items():
-            for part, entry in parts.items():
+    for regime, coeffs in regimes.items():
+        for coeff, parts in (coeffs.items() if isinstance(coeffs, dict) else [(None, None)]):
+            for part, entry in (parts.items() if isinstance(parts, dict) else [(None, None)]):
+                key = f"regimes.{regime}.{coeff}.{part}"
+                if not isinstance(entry, dict) or not ("terms" in entry or "mirror_of" in entry):
+                    raise DataFileError(path, key, "an object with 'terms' (or 'mirror_of') is required")
                 if "terms" in entry:
-                    out[(regime, coeff, part)] = Polynomial.from_data(entry["terms"], path,
-                                                                      f"regimes.{regime}.{coeff}.{part}").terms
+                    out[(regime, coeff, part)] = Polynomial.from_data(entry["terms"], path, key).terms
                 else:
                     out[(regime, coeff, part)] = ("mirror", entry["mirror_of"], entry.get("sign", 1))
     return doc, out
@@ -312,9 +319,11 @@ class AeroFit:
         return coverage(self.tables)
 
 
-def fit_files(paths, select="cv", max_order=7, priority=None, template=None, keep_residuals=False, name="fitted"):
+def fit_files(paths, select="cv", max_order=7, priority=None, template=None, keep_residuals=False, name="fitted",
+              progress=None):
     """Read tables (``.csv`` long format, ``.json`` breakpoint tables), merge them by ``priority`` and fit
-    them -> :class:`AeroFit`.  A bare name of a shipped table (``models/ghv/``) works."""
+    them -> :class:`AeroFit`.  A bare name of a shipped table (``models/ghv/``) works.  ``progress``:
+    called with one line once every input is read and checked, before the fitting starts."""
 
     from .database import merge, read_breakpoint_json, read_csv
     tabs = []
@@ -327,6 +336,10 @@ def fit_files(paths, select="cv", max_order=7, priority=None, template=None, kee
         else:
             raise GHVInputError(f"tables: {f!r} must be a .csv (long format) or .json (breakpoint tables)")
     merged = merge(tabs, priority) if len(tabs) > 1 or priority else tabs[0]
+    _template(template or (models_dir() / DEFAULT_FILE))          # checked before the work
+    if progress is not None:
+        progress(f"fitting {len(merged.keys())} tables ({len(merged):,} points) of {', '.join(map(str, paths))} "
+                 f"by {select} (max order {max_order})")
     doc, reports = fit_tables(merged, select, max_order, template, zero_at_zero_deflection=not keep_residuals,
                               name=name)
     return AeroFit(doc, reports, merged)
