@@ -98,6 +98,76 @@ def test_layers_import_only_downwards():
     assert not bad, bad
 
 
+def _import_graph(modules=None):
+    """{module: the package's modules it imports} (function-level imports included; an imported name
+    of a module is that module; the package's lazy API, module "", left out)."""
+    mods = {m: p for p, m in (modules or _modules())}
+    graph = {}
+    for m, p in mods.items():
+        if m == "":
+            continue
+        targets = set()
+        for t in _imports(p, m):
+            while t and t not in mods:
+                t = t.rpartition(".")[0]
+            if t and t != m:
+                targets.add(t)
+        graph[m] = targets
+    return graph
+
+
+def import_cycles(graph):
+    """The strongly connected components of more than one module (Tarjan, iteratively)."""
+    index, low, stack, on, cycles, counter = {}, {}, [], set(), [], [0]
+    for root in graph:
+        if root in index:
+            continue
+        work = [(root, iter(sorted(graph.get(root, ()))))]
+        index[root] = low[root] = counter[0]
+        counter[0] += 1
+        stack.append(root)
+        on.add(root)
+        while work:
+            v, children = work[-1]
+            for w in children:
+                if w not in index:
+                    index[w] = low[w] = counter[0]
+                    counter[0] += 1
+                    stack.append(w)
+                    on.add(w)
+                    work.append((w, iter(sorted(graph.get(w, ())))))
+                    break
+                if w in on:
+                    low[v] = min(low[v], index[w])
+            else:
+                work.pop()
+                if work:
+                    low[work[-1][0]] = min(low[work[-1][0]], low[v])
+                if low[v] == index[v]:
+                    comp = []
+                    while True:
+                        w = stack.pop()
+                        on.discard(w)
+                        comp.append(w)
+                        if w == v:
+                            break
+                    if len(comp) > 1:
+                        cycles.append(sorted(comp))
+    return cycles
+
+
+def test_no_import_cycles():
+    """No two modules import each other, directly or round a ring (the review of 3dda1b7 found
+    ``optimal_control.nlp <-> derivatives`` again, and the propulsion package's ``__init__`` <->
+    its engines): both are opened (``optimal_control.assembly``, ``physics.propulsion.base``)."""
+    assert import_cycles(_import_graph()) == []
+
+
+def test_the_cycle_check_finds_a_ring():
+    assert import_cycles({"a": {"b"}, "b": {"c"}, "c": {"a"}, "d": {"a"}}) == [["a", "b", "c"]]
+    assert import_cycles({"a": {"b"}, "b": set()}) == []
+
+
 def test_the_layer_test_catches_an_upward_import(tmp_path):
     """The walker sees a function-level relative import of a higher layer."""
     fake = tmp_path / "fake.py"

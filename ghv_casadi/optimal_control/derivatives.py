@@ -19,7 +19,7 @@ import casadi as ca
 import numpy as np
 
 from ..core.cache import compile_function
-from .nlp import assemble
+from .assembly import assemble
 
 #: per-point Hessians at least this large (SX instructions) get their point functions (the atoms
 #: with their Jacobian, and the Hessian) compiled natively (C compiler, -O1, cached on disk by their

@@ -42,8 +42,8 @@ from ...core.interpolation import SmoothLinear
 from ...core.signals import Signal
 from ...core.smooth import rounded_ramp
 from ...errors import DataFileError, GHVInputError
-from . import Engine, clip_isp
-from . import _min as smooth_min
+from .base import Engine, clip_isp
+from .base import _min as smooth_min
 
 DEFAULT_FILE = "ghv/engine_tm102610.json"
 #: the corner half-width of the interpolation, as a fraction of the shorter neighbouring spacing
