@@ -370,3 +370,17 @@ def test_toy_vehicles_through_the_cli(tmp_path):
                        capture_output=True, text=True, cwd=tmp_path)
     assert r.returncode == 0, r.stderr
     assert json.loads(r.stdout)["status"] == "converged"
+
+
+def test_named_conventions_not_probes():
+    """The model's cache is written through ``Model.cached`` only, and a rigid body is recognised by
+    ``physics.eom.rigid_body.is_rigid_body``, not by probing for a state named ``q0``."""
+    probe = re.compile(r"""["']q0["']\s+(not\s+)?in\b""")
+    bad = []
+    for path, module in _modules():
+        text = path.read_text()
+        if module != "core.model" and "._cache" in text:
+            bad.append(f"{module} touches model._cache")
+        if probe.search(text):
+            bad.append(f"{module} probes for a state 'q0'")
+    assert not bad, bad

@@ -13,8 +13,9 @@ import casadi as ca
 import numpy as np
 
 from ..errors import GHVInputError
+from ..physics.eom.rigid_body import is_rigid_body
 from .closed_loop import axis_map
-from .linearize import FlightCoordinates
+from .linearize import flight_coordinates
 
 RATE = {"pitch": "q", "roll": "p", "yaw": "r"}
 
@@ -23,13 +24,12 @@ def flight_state(model, mach, altitude_ft, alpha_rad=0.0, gamma_rad=0.0, heading
                  bank_rad=0.0, weight_lbf=None, latitude_rad=0.0, longitude_rad=0.0, rates_rad_s=(0.0, 0.0, 0.0)):
     """The model's state vector at a flight condition (speed = Mach x the atmosphere's speed of sound,
     relative to the Earth and the air; pitch = gamma + alpha, wings level when bank = 0)."""
-    if "q0" not in model.states:
+    if not is_rigid_body(model):
         raise GHVInputError(f"{model.name}: flight_state needs a quaternion 6-DOF model")
     for name, v in (("mach", mach), ("altitude_ft", altitude_ft)):
         if not np.isfinite(v) or v < 0:
             raise GHVInputError(f"{name}: a finite number >= 0 is required, got {v!r}")
-    fc = model._cache.get("flight_coordinates") or FlightCoordinates(model)
-    model._cache["flight_coordinates"] = fc
+    fc = flight_coordinates(model)
     speed = mach * model.speed_of_sound(altitude_ft)
     base = model.state_at(mach, altitude_ft, alpha_rad, beta_rad, weight_lbf)
     xe = np.asarray(fc.from_model(base)).ravel()

@@ -19,6 +19,7 @@ import numpy as np
 
 from ..core.signals import Signal
 from ..errors import GHVInputError
+from ..physics.eom.rigid_body import is_rigid_body
 from ..physics.frames import (
     body_velocity,
     euler_from_quaternion,
@@ -155,17 +156,20 @@ class LinearModel:
         return np.linalg.eigvals(self.A)
 
 
-def _coordinates(model):
-    if "q0" in model.states.names:
-        if "flight_coordinates" not in model._cache:
-            model._cache["flight_coordinates"] = FlightCoordinates(model)
-        return model._cache["flight_coordinates"]
-    return None
+def flight_coordinates(model):
+    """The model's :class:`FlightCoordinates` (built once, kept on the model), or None for a model
+    that is not a rigid body (:func:`~ghv_casadi.physics.eom.rigid_body.is_rigid_body`)."""
+    if not is_rigid_body(model):
+        return None
+    return model.cached("flight_coordinates", lambda: FlightCoordinates(model))
+
+
+_coordinates = flight_coordinates
 
 
 def _jacobian_function(model, coords, states, inputs, outputs):
     key = (tuple(states), tuple(inputs), tuple(outputs))
-    store = model._cache.setdefault("lin_functions", {})
+    store = model.cached("lin_functions", dict)
     if key in store:
         return store[key]
     if coords is None:

@@ -94,8 +94,7 @@ def rk4_step(model):
     the one integrator of the library: simulation, the mesh-refinement error estimate and the
     forward check of trajectory solutions.
     """
-    cache = model._cache
-    if "rk4_step" not in cache:
+    def build():
         nx, nu, npar = len(model.states), len(model.controls), len(model.params)
         x, p, h = ca.SX.sym("x", nx), ca.SX.sym("p", npar), ca.SX.sym("h")
         u0, um, u1 = ca.SX.sym("u0", nu), ca.SX.sym("um", nu), ca.SX.sym("u1", nu)
@@ -104,9 +103,9 @@ def rk4_step(model):
         k2 = f(x + h / 2 * k1, um, p)[0]
         k3 = f(x + h / 2 * k2, um, p)[0]
         k4 = f(x + h * k3, u1, p)[0]
-        cache["rk4_step"] = ca.Function("rk4", [x, u0, um, u1, p, h], [x + h / 6 * (k1 + 2 * k2 + 2 * k3 + k4)],
-                                        ["x", "u0", "um", "u1", "p", "h"], ["xnext"])
-    return cache["rk4_step"]
+        return ca.Function("rk4", [x, u0, um, u1, p, h], [x + h / 6 * (k1 + 2 * k2 + 2 * k3 + k4)],
+                           ["x", "u0", "um", "u1", "p", "h"], ["xnext"])
+    return model.cached("rk4_step", build)
 
 
 def rk4_chain(model, x0, U0, Um, U1, p, h, chains=1):

@@ -469,7 +469,7 @@ def solve_trim(model, spec, warm=None, raise_on_failure=True, params=None, **kw)
     """Solve ``spec`` on ``model`` (``params``: the model parameters, default the model's), reusing the
     NLP of an earlier call with the same structure (kept on the model, so it lives exactly as long as
     the model)."""
-    cache = model._cache.setdefault("trim_problems", {})
+    cache = model.cached("trim_problems", dict)
     key = (spec.structure(), tuple(sorted(kw.get("ipopt_options", {}).items())))
     if key not in cache:
         cache[key] = TrimProblem(model, spec, **kw)

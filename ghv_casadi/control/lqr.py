@@ -17,7 +17,7 @@ import numpy as np
 import scipy.linalg
 
 from ..analysis.closed_loop import Controller, reported_signal
-from ..analysis.linearize import FlightCoordinates
+from ..analysis.linearize import flight_coordinates
 from ..errors import GHVInputError
 from .axes import axis_map
 
@@ -105,8 +105,9 @@ class _Local:
 
 
 def _coordinates(model):
-    fc = model._cache.get("flight_coordinates") or FlightCoordinates(model)
-    model._cache["flight_coordinates"] = fc
+    fc = flight_coordinates(model)
+    if fc is None:
+        raise GHVInputError(f"{model.name}: flight coordinates need a rigid-body (6-DOF) model")
     return fc
 
 

@@ -35,10 +35,18 @@ class Model:
         self.info = dict(info)
         self.vehicle = vehicle if vehicle is not None else GenericVehicle()
         self._jac = None
-        self._cache = {}      # derived objects kept as long as the model (trim NLPs, linearization graphs)
+        self._cache = {}      # derived objects kept as long as the model: see cached()
         sizes = (f.size1_in(0), f.size1_in(1), f.size1_in(2), f.size1_out(1))
         if sizes != (len(self.states), len(self.controls), len(self.params), len(self.outputs)):
             raise ValueError(f"{name}: function sizes {sizes} do not match the signal tables")
+
+    def cached(self, key, factory):
+        """The object derived from the model under ``key`` (trim NLPs, linearization graphs, the RK4
+        step, the flight coordinates), built by ``factory()`` on first use and kept as long as the
+        model: the one place the model's cache is written."""
+        if key not in self._cache:
+            self._cache[key] = factory()
+        return self._cache[key]
 
     def __repr__(self):
         return (f"Model({self.name!r}: {len(self.states)} states, {len(self.controls)} controls, "

@@ -1,20 +1,19 @@
 """Monte Carlo files (TOML), read into a :class:`~ghv_casadi.scale.montecarlo.MonteCarlo`: the schema
 is in :mod:`ghv_casadi.scale.montecarlo`; the conventions (units, unknown keys, errors naming the file
 and the key) are the problem files'."""
-import json
 
 from ..errors import GHVInputError
 from ..scale.montecarlo import CONTINUATION, DISTRIBUTIONS, MAX_ITER, MonteCarlo, trajectory_nominal
-from ..scale.sweep import _model
+from ..vehicles import build_cached
 from . import problem_file
-from .problem_file import _Reader
 from .scenario_file import resolve  # the shipped Monte Carlo files sit in scenarios/ too
+from .toml_reader import TomlReader
 
 
 def load(path):
     """Read a Monte Carlo file -> :class:`MonteCarlo` (errors name the file and the key)."""
     path = resolve(path)
-    r = _Reader(path)
+    r = TomlReader(path)
     doc = r.read()
     r.check_keys(doc, {"montecarlo", "condition", "dispersions"}, "")
     mc = r.table(doc.get("montecarlo") or r.fail("montecarlo", "missing"), "montecarlo")
@@ -63,7 +62,7 @@ def load(path):
         r.fail("montecarlo.vehicle", "missing (a string; or montecarlo.problem for a trajectory)")
     options = r.table(mc.get("options", {}), "montecarlo.options")
     try:
-        model = _model(mc["vehicle"], json.dumps(options, sort_keys=True))
+        model = build_cached(mc["vehicle"], options)
     except GHVInputError as exc:
         r.fail("montecarlo.vehicle", str(exc))
     cond = r.table(doc.get("condition") or r.fail("condition", "missing (or montecarlo.problem for a trajectory)"),

@@ -61,7 +61,8 @@ import numpy as np
 from ..analysis import inputs as sig
 from ..analysis.closed_loop import Limit, axis_map
 from ..errors import GHVInputError, VehicleOptionError
-from .problem_file import ProblemFileError, _Reader
+from ..physics.eom.rigid_body import is_rigid_body
+from .toml_reader import ProblemFileError, TomlReader
 
 SECTIONS = {"scenario", "initial", "inputs", "controller", "actuators", "integrator", "events"}
 SCENARIO_KEYS = {"name", "description", "model", "options", "duration", "parameters"}
@@ -130,7 +131,7 @@ def load(path):
     """Read a scenario file (a path or the name of a built-in one) -> :class:`Scenario`."""
     from ..vehicles import build
     path = resolve(path)
-    r = _Reader(path)
+    r = TomlReader(path)
     doc = r.read()
     r.check_keys(doc, SECTIONS, "")
     if "scenario" not in doc:
@@ -147,7 +148,7 @@ def load(path):
         r.fail(f"scenario.options.{exc.option}", exc.reason)
     except GHVInputError as exc:
         r.fail("scenario.model", str(exc))
-    if "q0" not in model.states:
+    if not is_rigid_body(model):
         r.fail("scenario.model", f"{model.name} is not a 6-DOF model (simulation scenarios fly the rigid body)")
     if "duration" not in sc:
         r.fail("scenario.duration", "missing (e.g. { value = 100, unit = \"s\" })")

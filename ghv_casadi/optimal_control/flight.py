@@ -26,6 +26,7 @@ from ..analysis.inputs import Table
 from ..analysis.simulate import Simulator
 from ..control import LateralSAS, PitchNDI
 from ..errors import GHVInputError
+from ..physics.eom.rigid_body import is_rigid_body
 
 
 @dataclass
@@ -95,7 +96,7 @@ def fly_solution(solution, model, dt_s=0.01, per_interval=10, k_outer=0.5, k_i=0
     for name in ("alpha", "bank"):
         if name not in pm.controls:
             raise GHVInputError(f"fly_solution: the solution's model has no control {name!r}")
-    if "q0" not in model.states:
+    if not is_rigid_body(model):
         raise GHVInputError(f"fly_solution: {model.name} is not a quaternion 6-DOF model")
 
     def xs(name):

@@ -73,6 +73,7 @@ import numpy as np
 
 from ..core.interrupt import Interrupted
 from ..errors import GHVInputError
+from ..physics.eom.rigid_body import is_rigid_body
 from .results import Parts, Progress
 from .runner import run_tasks
 
@@ -123,10 +124,10 @@ def invalid_draw(model, values):
 # ------------------------------------------------------------------------------------------ trims
 def _nominal_trim(task):
     from ..analysis.trim import make_spec, solve_trim
-    from .sweep import _model
+    from ..vehicles import build_cached
     key = (task["vehicle"], task["options"], json.dumps(task["condition"], sort_keys=True))
     if key not in _NOMINAL:
-        model = _model(task["vehicle"], task["options"])
+        model = build_cached(task["vehicle"], task["options"])
         c = task["condition"]
         spec = make_spec(model, c["mode"], mach=c["mach"], altitude_ft=c["altitude_ft"], weight_lbf=c["weight_lbf"])
         _NOMINAL[key] = (model, solve_trim(model, spec))
@@ -160,7 +161,7 @@ def _trim_samples(task):
         d = r.to_dict()
         for s in model.controls:
             row[control_key(s)] = d.get(control_key(s)) if r.success else None
-        if r.success and "q0" in model.states:
+        if r.success and is_rigid_body(model):
             ms = modes(linearize(r))
             for fam, prefix in MODE_FAMILIES.items():
                 sel = [m for m in ms if m.name.startswith(prefix)]
@@ -365,8 +366,8 @@ def run_montecarlo(mc, workers=None, scheduler=None, per_task=None, progress=Tru
                 "meshes": [np.asarray(ps.transcription.mesh, float).tolist() for ps in sol.phases]}
         fn = _trajectory_samples
     else:
-        from .sweep import _model
-        model = _model(mc.vehicle, json.dumps(mc.options, sort_keys=True))
+        from ..vehicles import build_cached
+        model = build_cached(mc.vehicle, mc.options)
         nominal = {n: (mc.condition["weight_lbf"] if n == "weight" else
                        float(model.default_params[model.params.index(n)])) for n in mc.dispersions}
         base = {"vehicle": mc.vehicle, "options": json.dumps(mc.options, sort_keys=True), "condition": mc.condition}

@@ -3,7 +3,7 @@
 The grid Mach x altitude (or Mach x dynamic pressure) is cut into chunks of ``chunk_size``
 neighbouring points along Mach at one altitude (line); each chunk is trimmed by
 :func:`ghv_casadi.analysis.sweep.sweep` from a cold start, warm-starting point to point inside it,
-on a model built once per worker process (:func:`_model`, cached by vehicle and options).  Because
+on a model built once per worker process (:func:`ghv_casadi.vehicles.build_cached`).  Because
 every chunk starts cold, a result depends only on its chunk: the same with 1, 2 or 3 workers and in
 any order of completion (tested bit for bit).
 
@@ -23,16 +23,11 @@ from ..errors import GHVInputError
 from .results import Parts, Progress
 from .runner import run_tasks
 
-_MODELS = {}
-
 
 def _model(vehicle, options_json):
     """The vehicle's model, built once per process (a worker keeps it between its tasks)."""
-    key = (vehicle, options_json)
-    if key not in _MODELS:
-        from ..vehicles import build
-        _MODELS[key] = build(vehicle, **json.loads(options_json))
-    return _MODELS[key]
+    from ..vehicles import build_cached
+    return build_cached(vehicle, options_json)
 
 
 def _trim_chunk(task):

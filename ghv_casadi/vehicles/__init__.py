@@ -101,6 +101,20 @@ def builder(name):
     return fn
 
 
+_BUILT = {}
+
+
+def build_cached(name=DEFAULT_VEHICLE, options=None):
+    """:func:`build` once per process for each (vehicle, options): a worker keeps its model between
+    tasks, a file reader and the run it starts share one.  ``options``: a dict (or its JSON)."""
+    import json
+    opts = json.loads(options) if isinstance(options, str) else dict(options or {})
+    key = (name, json.dumps(opts, sort_keys=True, default=str))
+    if key not in _BUILT:
+        _BUILT[key] = build(name, **opts)
+    return _BUILT[key]
+
+
 def build(name=DEFAULT_VEHICLE, **options):
     """The model of vehicle ``name`` built with ``options`` (those it does not take are refused)."""
     fn = builder(name)

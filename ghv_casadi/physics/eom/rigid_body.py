@@ -15,6 +15,15 @@ from ..frames import cross, dcm_body_to_ned, quaternion_rates
 #: The rigid-body state layouts.
 FLAT_STATES = ("u", "v", "w", "q0", "q1", "q2", "q3", "p", "q", "r", "north", "east", "altitude")
 SPHERICAL_STATES = ("u", "v", "w", "q0", "q1", "q2", "q3", "p", "q", "r", "latitude", "longitude", "altitude")
+#: what makes a model a rigid body: body velocities, the attitude quaternion and body rates
+RIGID_BODY_STATES = FLAT_STATES[:10]
+
+
+def is_rigid_body(model):
+    """True for a 6-DOF model whose states include :data:`RIGID_BODY_STATES` (body velocities u, v, w
+    [ft/s], the quaternion q0..q3, body rates p, q, r [rad/s]): the convention the analysis, control
+    and simulation code asks by, instead of probing for a state named ``q0``."""
+    return set(RIGID_BODY_STATES) <= set(model.states.names)
 
 
 def angular_acceleration(omega, J, M):
