@@ -7,14 +7,16 @@ The public API is flat and loaded lazily (a name's module is imported on first u
 ghv_casadi`` and the CLI start fast)::
 
     import ghv_casadi as ghv
-    model = ghv.ghv_model("flat")                      # also "spherical", "point_mass"; ghv.vehicle(name)
-    r = ghv.solve_trim(model, ghv.trim(model, "level", mach=5.0, altitude_ft=65000.0))
+    model = ghv.ghv_model("flat")                      # also "spherical", "point_mass"; ghv.model(name)
+    r = ghv.solve_trim(model, ghv.trim_spec(model, "level", mach=5.0, altitude_ft=65000.0))
     lin = ghv.linearize(r)
     ghv.save_mat(lin, "ghv_m5.mat")
     sol = ghv.run(ghv.load_problem("ascent.toml")).solution
 
-The layers below it (``core`` -> ``physics`` -> ``vehicles`` -> ``analysis`` -> ``optimal_control`` ->
-``interface``) import only downwards; see ``docs/library.md``.
+The layers below it (``core`` -> ``physics`` -> ``vehicles`` -> ``analysis`` -> ``control`` ->
+``optimal_control`` -> ``scale`` -> ``interface``) import only downwards; see ``docs/library.md``.
+Every name a user needs is here (simulation, control, scale-out, aerodynamic fitting, the units):
+docs, notebooks and the README import nothing from a deeper module (tested).
 """
 import importlib
 
@@ -28,7 +30,8 @@ _API = {
     "Signal": ("core.signals", "Signal"),
     "Vehicle": ("core.vehicle", "Vehicle"),
     "compiled": ("core.model", "compiled"),
-    "vehicle": ("vehicles", "build"),
+    "model": ("vehicles", "build"),
+    "vehicle": ("vehicles", "build"),            # the former name of model()
     "RigidBodyTemplates": ("vehicles.templates", "RigidBodyTemplates"),
     "AeroOptions": ("physics.aero.keshmiri", "AeroOptions"),
     "PropulsionOptions": ("physics.propulsion", "PropulsionOptions"),
@@ -38,7 +41,8 @@ _API = {
     "SphericalEarth": ("physics.earth", "SphericalEarth"),
     # analysis
     "simulate": ("analysis.simulate", "simulate"),
-    "trim": ("analysis.trim", "make_spec"),
+    "trim_spec": ("analysis.trim", "make_spec"),
+    "trim": ("analysis.trim", "make_spec"),       # the former name of trim_spec()
     "TrimSpec": ("analysis.trim", "TrimSpec"),
     "TrimProblem": ("analysis.trim", "TrimProblem"),
     "TrimError": ("analysis.trim", "TrimError"),
@@ -50,6 +54,23 @@ _API = {
     "sweep": ("analysis.sweep", "sweep"),
     "excess_thrust": ("analysis.performance", "excess_thrust"),
     "excess_power_map": ("analysis.performance", "excess_power_map"),
+    "SweepResult": ("analysis.sweep", "SweepResult"),
+    "earth_effects": ("analysis.earth_effects", "earth_effects"),
+    "trajectory_budget": ("analysis.budget", "trajectory_budget"),
+    # simulation and its inputs
+    "Simulator": ("analysis.simulate", "Simulator"),
+    "Simulation": ("analysis.simulate", "Simulation"),
+    "Step": ("analysis.inputs", "Step"),
+    "Doublet": ("analysis.inputs", "Doublet"),
+    "Multistep3211": ("analysis.inputs", "Multistep3211"),
+    # control
+    "PitchPID": ("control.pid", "PitchPID"),
+    "PitchNDI": ("control.ndi", "PitchNDI"),
+    "LQR": ("control.lqr", "LQR"),
+    "design_lqr": ("control.lqr", "design_lqr"),
+    "GainSchedule": ("control.schedule", "GainSchedule"),
+    "lqr_schedule": ("control.schedule", "lqr_schedule"),
+    "LateralSAS": ("control.lateral", "LateralSAS"),
     # optimal control
     "Problem": ("optimal_control.problem", "Problem"),
     "Phase": ("optimal_control.problem", "Phase"),
@@ -58,8 +79,30 @@ _API = {
     "OCPError": ("optimal_control.nlp", "OCPError"),
     "run": ("optimal_control.driver", "run"),
     "refine_mesh": ("optimal_control.mesh", "refine"),
+    "fly_solution": ("optimal_control.flight", "fly_solution"),
+    # scale-out
+    "distributed_sweep": ("scale.sweep", "distributed_sweep"),
+    "run_montecarlo": ("scale.montecarlo", "run_montecarlo"),
+    # aerodynamic tables and fits
+    "AeroTables": ("physics.aero.database", "AeroTables"),
+    "Points": ("physics.aero.database", "Points"),
+    "read_aero_csv": ("physics.aero.database", "read_csv"),
+    "read_breakpoint_json": ("physics.aero.database", "read_breakpoint_json"),
+    "merge": ("physics.aero.database", "merge"),
+    "coverage": ("physics.aero.database", "coverage"),
+    "tables_from_polynomials": ("physics.aero.database", "tables_from_polynomials"),
+    "fit_tables": ("physics.aero.fitting", "fit_tables"),
+    "fit_files": ("physics.aero.fitting", "fit_files"),
+    "AeroFit": ("physics.aero.fitting", "AeroFit"),
+    # constants and units
+    "units": ("units", None),
+    "DEG": ("units", "DEG"),
+    "RAD2DEG": ("units", "RAD2DEG"),
+    "HYDROGEN_LHV_BTU_PER_LBM": ("physics.propulsion", "HYDROGEN_LHV_BTU_PER_LBM"),
     # interface
     "load_problem": ("interface.problem_file", "load_problem"),
+    "load_scenario": ("interface.scenario_file", "load"),
+    "load_montecarlo": ("interface.montecarlo_file", "load"),
     "save_mat": ("interface.export", "save_mat"),
     "save_grid_mat": ("interface.export", "save_grid_mat"),
     "write_json": ("interface.export", "write_json"),

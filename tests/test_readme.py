@@ -76,3 +76,31 @@ def test_python_example_runs(where, code, tmp_path, monkeypatch):
     monkeypatch.chdir(tmp_path)
     namespace = {}
     exec(compile(code, where, "exec"), namespace)  # noqa: S102 - our own docs
+
+
+def _user_code():
+    """(where, text) of what users read and run: the docs, the README, the notebooks' code cells and
+    the tool that writes them."""
+    import json
+    for path in [*sorted((ROOT / "docs").glob("*.md")), ROOT / "README.md", ROOT / "tools" / "make_notebooks.py"]:
+        yield path.name, path.read_text()
+    for nb in sorted((ROOT / "notebooks").glob("*.ipynb")):
+        cells = json.loads(nb.read_text())["cells"]
+        yield nb.name, "\n".join("".join(c["source"]) for c in cells if c["cell_type"] == "code")
+
+
+def test_users_reach_everything_through_the_flat_api():
+    """Docs, README and notebooks import nothing from a deep module, and every ``ghv.NAME`` they use
+    is a name of the flat API: a user is shielded from where the package keeps things."""
+    import re
+
+    import ghv_casadi as ghv
+    deep = re.compile(r"^\s*(from ghv_casadi\.[\w.]+ import|import ghv_casadi\.)", re.M)
+    used = re.compile(r"\bghv\.([A-Za-z_]\w*)")
+    flat = set(dir(ghv)) | {"__version__", "__all__"}
+    bad = []
+    for where, text in _user_code():
+        bad += [f"{where}: {m.group(0).strip()}" for m in deep.finditer(text)]
+        bad += [f"{where}: ghv.{n} is not in the flat API" for n in set(used.findall(text)) - flat
+                if n not in ("toml", "py", "md", "ipynb", "mat", "csv", "json", "png")]
+    assert not bad, bad

@@ -12,7 +12,7 @@ NOTEBOOKS = {
                      "specific impulse vs Mach, mass properties vs weight. Everything here is evaluated from "
                      "the same CasADi graphs the trim and trajectory tools use."),
         ("code", "import numpy as np\nimport matplotlib.pyplot as plt\nimport ghv_casadi as ghv\n"
-                 "from ghv_casadi.units import DEG\nprint(ghv.__version__)\n"
+                 "from ghv_casadi import DEG\nprint(ghv.__version__)\n"
                  "model = ghv.ghv_model('flat')\nvehicle = model.vehicle     # the GHV's aero, engine and mass models"),
         ("markdown", "## Aerodynamic coefficients\n\nThe three Keshmiri regimes are blended over the grey Mach "
                      "windows (C2). The control-increment residuals are removed by default; the second "
@@ -51,7 +51,7 @@ NOTEBOOKS = {
         ("code", "import numpy as np\nimport matplotlib.pyplot as plt\nimport ghv_casadi as ghv\n"
                  "model = ghv.ghv_model('flat')"),
         ("markdown", "## One trim and its report"),
-        ("code", "r = ghv.solve_trim(model, ghv.trim(model, 'level', mach=5.0, altitude_ft=65000.0))\n"
+        ("code", "r = ghv.solve_trim(model, ghv.trim_spec(model, 'level', mach=5.0, altitude_ft=65000.0))\n"
                  "print(ghv.trim_report(r))"),
         ("markdown", "## Trims along the dynamic-pressure corridor (Keshmiri et al., AIAA 2006-8087, Figs. 4-8)\n\n"
                      "Along constant q-bar "
@@ -177,7 +177,7 @@ NOTEBOOKS = {
                      "- D < 0 up to 50,000 ft): the energy height can only fall there (the turbojet polynomial loses "
                      "thrust with altitude faster than the drag falls). (With the K05 fits alone no elevon setting "
                      "trimmed the vehicle at Mach 1.05-1.1 either; the TM canard, elevons and drag rise now do.)"),
-        ("code", "m = ghv.vehicle('ghv_point_mass')\nmachs = np.linspace(0.7, 3.0, 24); alts = np.arange(0, 70001, 5000.0)\n"
+        ("code", "m = ghv.model('ghv_point_mass')\nmachs = np.linspace(0.7, 3.0, 24); alts = np.arange(0, 70001, 5000.0)\n"
                  "ps = ghv.excess_power_map(m, machs, alts, 290000)\nfig, ax = plt.subplots(figsize=(7, 4))\n"
                  "c = ax.contourf(machs, alts / 1e3, ps, levels=np.arange(-1000, 501, 100), cmap='RdBu', extend='both')\n"
                  "ax.contour(machs, alts / 1e3, ps, levels=[0], colors='k')\nfig.colorbar(c, label='P_s [ft/s]')\n"
@@ -191,10 +191,10 @@ NOTEBOOKS = {
                      "and the energy and rocket-equation checks of every fuel figure (`ghv_casadi.analysis.budget`). "
                      "See `docs/mission.md`."),
         ("code", "import numpy as np\nimport matplotlib.pyplot as plt\nimport ghv_casadi as ghv\n"
-                 "from ghv_casadi.analysis.budget import trajectory_budget\n"
-                 "from ghv_casadi.physics.propulsion import HYDROGEN_LHV_BTU_PER_LBM\n"
-                 "kesh = ghv.vehicle('ghv_point_mass').vehicle.engine\n"
-                 "tm = ghv.vehicle('ghv_point_mass', propulsion={'model': 'tm102610'}).vehicle.engine\n"
+                 "from ghv_casadi import trajectory_budget\n"
+                 "from ghv_casadi import HYDROGEN_LHV_BTU_PER_LBM\n"
+                 "kesh = ghv.model('ghv_point_mass').vehicle.engine\n"
+                 "tm = ghv.model('ghv_point_mass', propulsion={'model': 'tm102610'}).vehicle.engine\n"
                  "for eng in (kesh, tm):\n"
                  "    fig = ghv.plots.propulsion_curves(eng, qbar_psf=(500, 1000, 2260), mach_max=24)"),
         ("markdown", "Thrust and Isp along the corridor's lines. From Mach 4 the Keshmiri rocket burns at "
@@ -243,8 +243,8 @@ NOTEBOOKS = {
                      "built-in set (`ghv_casadi.physics.aero.database`, `.fitting`). See `docs/aero_fitting.md`."),
         ("code", "import json, tempfile, pathlib\nimport numpy as np\nimport matplotlib.pyplot as plt\n"
                  "import ghv_casadi as ghv\n"
-                 "from ghv_casadi.physics.aero.database import AeroTables, Points, merge, coverage, tables_from_polynomials\n"
-                 "from ghv_casadi.physics.aero.fitting import fit_tables\n"
+                 "from ghv_casadi import AeroTables, Points, merge, coverage, tables_from_polynomials\n"
+                 "from ghv_casadi import fit_tables\n"
                  "tabs = tables_from_polynomials()\n"
                  "print(len(tabs.points), 'tables,', len(tabs), 'points')"),
         ("markdown", "## Merging: a wind tunnel over a CFD table\n\nThe wind tunnel (best) covers alpha 0-6 deg "
@@ -260,14 +260,14 @@ NOTEBOOKS = {
         ("code", "for select in ('published', 'cv'):\n"
                  "    doc, reps = fit_tables(tabs, select)\n"
                  "    print(select, 'max rms', max(r.rms for r in reps), 'orders', sorted({r.order for r in reps}))\n"
-                 "from ghv_casadi.physics.aero.fitting import AeroFit\n"
+                 "from ghv_casadi import AeroFit\n"
                  "fig = ghv.plots.fit_residuals(AeroFit(doc, reps, tabs).residuals('CL'), 'CL')"),
         ("markdown", "## The fitted file flies\n\nThe published-structure refit, trimmed at Mach 6, 80,000 ft "
                      "against the built-in set."),
         ("code", "doc, reps = fit_tables(tabs, 'published')\n"
                  "path = pathlib.Path(tempfile.mkdtemp()) / 'refit.json'\npath.write_text(json.dumps(doc))\n"
-                 "for m in (ghv.ghv_model('flat'), ghv.vehicle('ghv', aero=f'file:{path}')):\n"
-                 "    r = ghv.solve_trim(m, ghv.trim(m, 'level', mach=6.0, altitude_ft=80000.0))\n"
+                 "for m in (ghv.ghv_model('flat'), ghv.model('ghv', aero=f'file:{path}')):\n"
+                 "    r = ghv.solve_trim(m, ghv.trim_spec(m, 'level', mach=6.0, altitude_ft=80000.0))\n"
                  "    print(m.info['aero_kind'], f\"alpha = {np.degrees(r.output('alpha')):.8f} deg\")"),
     ],
     "simulation_and_control.ipynb": [
@@ -277,12 +277,12 @@ NOTEBOOKS = {
                      "nonlinear vehicle at Mach 5, 65,000 ft (Keshmiri et al., AIAA 2006-6694), the Earth-effect "
                      "ratios, and an optimal ascent flown in 6-DOF. See `docs/simulation.md`."),
         ("code", "import numpy as np\nimport matplotlib.pyplot as plt\nimport ghv_casadi as ghv\n"
-                 "from ghv_casadi.interface import scenario_file\n"
-                 "from ghv_casadi.analysis.inputs import Doublet\n"
-                 "from ghv_casadi.analysis.earth_effects import earth_effects\n"
-                 "from ghv_casadi.control import LQR, design_lqr\n"
-                 "from ghv_casadi.units import DEG\n"
-                 "runs = {n: scenario_file.load(n + '.toml').run() for n in\n"
+                 "from ghv_casadi import load_scenario\n"
+                 "from ghv_casadi import Doublet\n"
+                 "from ghv_casadi import earth_effects\n"
+                 "from ghv_casadi import LQR, design_lqr\n"
+                 "from ghv_casadi import DEG\n"
+                 "runs = {n: load_scenario(n + '.toml').run() for n in\n"
                  "        ('reentry_open_loop', 'reentry_pitch_hold_pid', 'reentry_pitch_hold_ndi')}\n"
                  "for n, s in runs.items():\n"
                  "    print(f'{n:24s} {s.status:9s} t = {s.final_time_s:6.2f} s  {s.stop_reason or \"\"}')"),
@@ -299,7 +299,7 @@ NOTEBOOKS = {
                      "with the pitch axis and the throttle; the closed loop absorbs a 1-deg elevon doublet that "
                      "drives the open loop out of the aerodynamic data."),
         ("code", "m = ghv.ghv_model('flat')\n"
-                 "r = ghv.solve_trim(m, ghv.trim(m, 'level', mach=5.0, altitude_ft=65000.0))\n"
+                 "r = ghv.solve_trim(m, ghv.trim_spec(m, 'level', mach=5.0, altitude_ft=65000.0))\n"
                  "lin = ghv.linearize(r)\n"
                  "d = design_lqr(lin, ['airspeed', 'alpha', 'theta', 'q', 'altitude'], ['pitch', 'throttle'],\n"
                  "               [1e-4, 100, 100, 10, 1e-6], [10, 1], m)\n"
@@ -316,9 +316,9 @@ NOTEBOOKS = {
         ("markdown", "## An optimal ascent flown in 6-DOF\n\n`ocp/ascent_flyable.toml` (the corridor ascent with "
                      "its planned elevons within +-14 deg) flown by the rotating-Earth 6-DOF with a dynamic-inversion "
                      "alpha hold and the lateral SAS."),
-        ("code", "from ghv_casadi.optimal_control.flight import fly_solution\n"
+        ("code", "from ghv_casadi import fly_solution\n"
                  "sol = ghv.run(ghv.load_problem('ascent_flyable.toml')).solution\n"
-                 "chk = fly_solution(sol, ghv.vehicle('ghv', eom='spherical'))\n"
+                 "chk = fly_solution(sol, ghv.model('ghv', eom='spherical'))\n"
                  "print(chk.summary()['status'], chk.summary()['max_deviation'])\n"
                  "fig = ghv.plots.flight_check(chk, 'ascent_flyable.toml')"),
     ],
@@ -328,10 +328,10 @@ NOTEBOOKS = {
                      "(`workers=2`) or on a cluster (`scheduler='tcp://HOST:8786'`). See `docs/scale.md`. "
                      "Needs the `scale` extra: `pip install \".[scale]\"`."),
         ("code", "import numpy as np\nimport ghv_casadi as ghv\n"
-                 "from ghv_casadi.analysis.sweep import SweepResult\n"
-                 "from ghv_casadi.interface import montecarlo_file\n"
-                 "from ghv_casadi.scale.montecarlo import run_montecarlo\n"
-                 "from ghv_casadi.scale.sweep import distributed_sweep"),
+                 "from ghv_casadi import SweepResult\n"
+                 "from ghv_casadi import load_montecarlo\n"
+                 "from ghv_casadi import run_montecarlo\n"
+                 "from ghv_casadi import distributed_sweep"),
         ("markdown", "## A Mach x altitude grid on two workers, linearized on the workers"),
         ("code", "machs, alts = np.arange(2.0, 12.01, 0.5), np.arange(50000.0, 110001.0, 10000.0)\n"
                  "cols, rows, stats = distributed_sweep('ghv', {}, machs, alts, workers=2, chunk_size=7,\n"
@@ -350,7 +350,7 @@ NOTEBOOKS = {
                      "controller would:"),
         ("code", "import tempfile\nfrom pathlib import Path\nimport scipy.io as sio\n"
                  "from scipy.interpolate import RegularGridInterpolator\n"
-                 "from ghv_casadi.interface.export import save_grid_mat\n"
+                 "from ghv_casadi import save_grid_mat\n"
                  "keep = [k for k, r in enumerate(rows) if r['status'] == 'trimmed']\n"
                  "grid = {'mach': [rows[k]['mach'] for k in keep], 'altitude_ft': [rows[k]['altitude_ft'] for k in keep]}\n"
                  "cells = [(k % len(machs), k // len(machs)) for k in keep]\n"
@@ -369,7 +369,7 @@ NOTEBOOKS = {
         ("markdown", "## Monte Carlo of a trim and its modes\n\n`scenarios/montecarlo_m6_trim.toml`: the aero "
                      "data within the twenty percent of Keshmiri et al. (AIAA 2006-8087), density, c.g., inertia "
                      "and weight, at Mach 6 and 80,000 ft."),
-        ("code", "mc = montecarlo_file.load('montecarlo_m6_trim.toml')\nmc.samples = 100\n"
+        ("code", "mc = load_montecarlo('montecarlo_m6_trim.toml')\nmc.samples = 100\n"
                  "trims, st = run_montecarlo(mc, workers=2, progress=False)\nprint(st)\n"
                  "fig = ghv.plots.montecarlo(trims, mc.name)"),
         ("markdown", "## Monte Carlo of an optimal trajectory\n\n`scenarios/montecarlo_reentry.toml`: the "
@@ -377,7 +377,7 @@ NOTEBOOKS = {
                      "mesh, started from the nominal's point; a sample that fails from there is solved again from "
                      "the nominal's point and multipliers, then by continuation (the `start` column says which "
                      "converged). A few samples here; the benchmark runs 200 (`bench/bench_montecarlo.py`)."),
-        ("code", "mc = montecarlo_file.load('montecarlo_reentry.toml')\nmc.samples = 4\n"
+        ("code", "mc = load_montecarlo('montecarlo_reentry.toml')\nmc.samples = 4\n"
                  "glides, st = run_montecarlo(mc, workers=1, progress=False)\n"
                  "print('nominal downrange %.2f deg' % st['nominal']['objective_longitude_deg'])\n"
                  "for r in glides:\n"
