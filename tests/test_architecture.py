@@ -384,3 +384,14 @@ def test_named_conventions_not_probes():
         if probe.search(text):
             bad.append(f"{module} probes for a state 'q0'")
     assert not bad, bad
+
+
+def test_the_command_line_is_one_module_a_command():
+    """``interface/cli/``: no module above 250 lines, every command registered by its own module."""
+    folder = PKG / "interface" / "cli"
+    sizes = {p.name: len(p.read_text().splitlines()) for p in folder.glob("*.py")}
+    assert sizes and max(sizes.values()) <= 250, sizes
+    from ghv_casadi.interface.cli import make_parser
+    sub = next(a for a in make_parser()._actions if a.dest == "command")
+    assert set(sub.choices) == {"aero", "model", "signals", "trim", "linearize", "sweep", "optimize", "simulate",
+                                "earth-effects", "fit", "montecarlo"}

@@ -462,15 +462,33 @@ def _ghv():
     return [str(exe)] if exe.exists() else [sys.executable, "-m", "ghv_casadi"]
 
 
-def _interrupt(tmp_path, args, sig, after_s=2.0, env=None):
+def _interrupt(tmp_path, args, sig, after_s=2.0, env=None, wait_for=None):
+    """Run ``ghv args``, send ``sig`` ``after_s`` after the start (or after stderr first shows
+    ``wait_for``: a cold model cache can make the build outlast a fixed delay) -> (exit code, seconds
+    from the signal to the exit, stdout, stderr)."""
+    import threading
     p = subprocess.Popen(_ghv() + args, cwd=tmp_path, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
                          env=None if env is None else {**os.environ, **env})
+    lines, seen = [], threading.Event()
+
+    def read():
+        for line in p.stderr:
+            lines.append(line)
+            if wait_for is None or wait_for in line:
+                seen.set()
+    reader = threading.Thread(target=read, daemon=True)
+    reader.start()
+    if wait_for is not None:
+        assert seen.wait(300), "never reached: " + wait_for
     time.sleep(after_s)
     assert p.poll() is None, "finished before the signal"
     p.send_signal(sig)
     t0 = time.perf_counter()
-    out, err = p.communicate(timeout=30)
-    return p.returncode, time.perf_counter() - t0, out, err
+    out = p.stdout.read()
+    p.wait(timeout=30)
+    wall = time.perf_counter() - t0
+    reader.join(10)
+    return p.returncode, wall, out, "".join(lines)
 
 
 @pytest.mark.slow
@@ -551,7 +569,7 @@ def test_a_signal_inside_the_progress_callback_stops_ipopt_instead_of_escaping_i
 @pytest.mark.slow
 def test_ctrl_c_with_keep_last_iterate_keeps_it(tmp_path):
     code, _, _, err = _interrupt(tmp_path, ["optimize", "reentry.toml", "-o", "out.csv", "--keep-last-iterate"],
-                                 signal.SIGINT)
+                                 signal.SIGINT, after_s=0.5, wait_for="IPOPT iteration")
     assert code == 130 and "kept the last iterate" in err and (tmp_path / "out.csv").exists()
 
 

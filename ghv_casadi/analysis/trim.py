@@ -24,7 +24,7 @@ from dataclasses import dataclass, field, replace
 import casadi as ca
 import numpy as np
 
-from ..core.interrupt import check, watch
+from ..core.interrupt import check, in_solver, watch
 from ..core.model import Model
 from ..errors import GHVInputError
 from ..units import DEG, RAD2DEG
@@ -381,7 +381,7 @@ class TrimProblem:
         if warm is not None and warm.lam_x is not None:
             args.update(lam_x0=warm.lam_x, lam_g0=warm.lam_g)
         t0 = time.perf_counter()
-        with watch():
+        with watch(), in_solver():        # a signal waits for the solve (at most 150 iterations, ms each)
             sol = self.solver(**args)
         check("during a trim")
         wall = time.perf_counter() - t0

@@ -19,7 +19,7 @@ import signal
 import threading
 from contextlib import contextmanager
 
-_state = {"signal": None, "depth": 0}
+_state = {"signal": None, "depth": 0, "solver": 0}
 
 
 class Interrupted(KeyboardInterrupt):
@@ -33,9 +33,24 @@ class Interrupted(KeyboardInterrupt):
 
 def _handler(signum, frame):
     _state["signal"] = signum
+    if _state["solver"]:          # inside a solver: record only; its callback stops it (see in_solver)
+        return
     if signum == signal.SIGTERM:
         raise SystemExit(143)
     raise Interrupted()
+
+
+@contextmanager
+def in_solver():
+    """While a solver runs: a signal is recorded, not raised.  Raised there, CasADi catches it in its
+    own signal check and prints ``WARNING("KeyboardInterruptException")``; recorded, the solver's
+    :class:`~ghv_casadi.core.stop.StopCallback` (every IPOPT iteration) asks IPOPT to stop, and
+    :func:`check` re-raises it once the solver returns."""
+    _state["solver"] += 1
+    try:
+        yield
+    finally:
+        _state["solver"] -= 1
 
 
 @contextmanager

@@ -137,3 +137,72 @@ def audit_report(audit):
         where = "at a node" if c.at_node else "between nodes"
         lines.append(f"    {c.name}: {worst:.6g} against {bound:.6g} {unit} (beyond by {excess:.3g}), {at}, {where}")
     return lines
+
+
+def montecarlo_report(mc, stats, summary):
+    """The text summary of a Monte Carlo run (``ghv montecarlo``): the count that trimmed or converged,
+    the rate, the nominal of a trajectory study, and each column's mean, std and 5-95 % range."""
+    verb = "trimmed" if mc.kind == "trim" else "converged"
+    invalid = f", {stats['invalid']} invalid (drawn outside the model)" if stats["invalid"] else ""
+    lines = [f"{mc.name}: {stats['succeeded']} of {stats['samples']} samples {verb}{invalid} in "
+             f"{stats['wall_s']:.2f} s ({stats['samples_per_s']:.2f} samples/s)"]
+    if mc.kind == "trajectory":
+        nominal = ", ".join(f"{k} {v:.6g}" for k, v in stats["nominal"].items() if k.startswith(("objective", "fuel")))
+        lines.append(f"  nominal ({stats['nominal_s']:.1f} s, intervals {stats['nominal_intervals']}): {nominal}")
+    for c, d in summary.items():
+        lines.append(f"  {c:28s} mean {d['mean']:12.5g}  std {d['std']:10.3g}  5-95 % [{d['p05']:.5g}, {d['p95']:.5g}]")
+    return lines
+
+
+def aero_report(title, inputs, coefficients, options):
+    """The text of ``ghv aero``: the database's name, the inputs, the six coefficients, the options."""
+    return [title, "  " + ", ".join(f"{k} = {val:g}" for k, val in inputs.items()),
+            *[f"  {k:<3} {val: .6f}" for k, val in coefficients.items()],
+            "  options: " + ", ".join(f"{k}={val}" for k, val in options.items()
+                                      if isinstance(val, (str, int, float, bool, tuple, list)) and len(str(val)) <= 40)]
+
+
+def model_report(model, inputs, controls, outputs, units):
+    """The text of ``ghv model``: the condition, the controls and every output with its unit (angles
+    and rates already in degrees, as ``outputs`` and ``units`` give them)."""
+    w = inputs.get("weight_lbf")
+    weight = f", weight {w:,.0f} lbf" if w is not None else ""
+    lines = [f"{model.vehicle.name} ({model.name}) at Mach {inputs['mach']:g}, {inputs['altitude_ft']:,.0f} ft, alpha "
+             f"{inputs['alpha_deg']:g} deg, beta {inputs['beta_deg']:g} deg{weight} (wings level, gamma = 0)",
+             "  controls: " + ", ".join(f"{k} = {val:g}" for k, val in controls.items())]
+    lines += [f"  {s.name:<18} {outputs[s.name]:>16.6g}  {units[s.name]:<14} {s.description}" for s in model.outputs]
+    return lines
+
+
+def simulation_report(name, sim, summary):
+    """The text of ``ghv simulate``: status and stop reason, the final state (edge units), the run."""
+    lines = [f"{name}: {sim.status} at t = {sim.final_time_s:.2f} s" + (f" ({sim.stop_reason})" if sim.stop_reason
+                                                                       else "")]
+    lines += [f"  {k:24s} {v:14.6g}" for k, v in summary["final_state"].items()]
+    run = summary["run"]
+    lines.append(f"  {run['method']}: {run['steps']} steps in {run['wall_s']:.3f} s "
+                 f"(+ {run['build_s']:.2f} s building, {run['compile_s']:.2f} s compiling)")
+    return lines
+
+
+def earth_effects_report(rows, latitude_deg, heading_deg):
+    """The table of ``ghv earth-effects``: the three accelerations as % of gravity by Mach and altitude."""
+    lines = [f"Earth effects as % of gravity (latitude {latitude_deg:g} deg, heading {heading_deg:g} deg)",
+             f"  {'Mach':>6s} {'altitude_ft':>12s} {'V^2/r':>10s} {'Coriolis':>10s} {'rotation':>10s}"]
+    lines += [f"  {r['mach']:6.2f} {r['altitude_ft']:12,.0f} {r['centrifugal_radius_pct']:10.4f} "
+              f"{r['coriolis_pct']:10.4f} {r['centrifugal_rotation_pct']:10.4f}" for r in rows]
+    return lines
+
+
+def fit_report(reports, select, max_order, points, missing, out):
+    """The table of ``ghv fit``: per fitted table its terms, order, RMS and largest error, condition."""
+    lines = [f"{len(reports)} tables fitted ({select}, max order {max_order}) from {points:,} points",
+             f"  {'regime':11s} {'coef':4s} {'part':13s} {'terms':>5s} {'order':>5s} {'rms':>10s} {'max err':>10s} "
+             f"{'cond':>9s}"]
+    lines += [f"  {r['regime']:11s} {r['coefficient']:4s} {r['part']:13s} {len(r['terms']):5d} {r['order']:5d} "
+              f"{r['rms']:10.3g} {r['max_error']:10.3g} {r['condition']:9.2g}" for r in reports]
+    if missing:
+        lines.append(f"  not a complete model (no {', '.join(missing)}): the vehicle cannot load it")
+    lines.append(f"  written: {out}")
+    return lines
+

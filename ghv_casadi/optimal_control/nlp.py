@@ -12,8 +12,9 @@ import time
 import casadi as ca
 import numpy as np
 
-from ..core.interrupt import check, pending, watch
+from ..core.interrupt import check, in_solver, watch
 from ..core.progress import ProgressLine
+from ..core.stop import StopCallback
 from ..errors import GHVInputError
 from .assembly import ModelValues, assemble, rate_penalty
 from .layout import constraint_violation, layouts
@@ -29,54 +30,21 @@ class OCPError(GHVInputError):
         super().__init__(f"optimisation failed ({report['status']}): " + "; ".join(report["violations"][:3]))
 
 
-class _Progress(ca.Callback):
-    """IPOPT iteration callback: a progress line on stderr."""
+class _Progress(StopCallback):
+    """IPOPT iteration callback: a progress line on ``stream`` every 5 iterations (None: silent), and
+    the stop when a signal is pending (:class:`~ghv_casadi.core.stop.StopCallback`)."""
 
     def __init__(self, nx, ng, lbg, ubg, stream):
-        ca.Callback.__init__(self)
-        self.nx, self.ng, self.lbg, self.ubg, self.stream = nx, ng, lbg, ubg, stream
+        self.lbg, self.ubg, self.stream = lbg, ubg, stream
         self.k, self.t0 = 0, time.perf_counter()
-        self.line = ProgressLine(stream, every_s=0.0)       # a line every 5 iterations, in place on a terminal
-        self.construct("progress", {})
+        self.line = ProgressLine(stream, every_s=0.0) if stream is not None else None
+        StopCallback.__init__(self, nx, ng, "progress")
 
-    def get_n_in(self):
-        return ca.nlpsol_n_out()
-
-    def get_n_out(self):
-        return 1
-
-    def get_name_in(self, i):
-        return ca.nlpsol_out(i)
-
-    def get_name_out(self, i):
-        return "ret"
-
-    def get_sparsity_in(self, i):
-        n = ca.nlpsol_out(i)
-        if n == "f":
-            return ca.Sparsity.scalar()
-        if n in ("x", "lam_x"):
-            return ca.Sparsity.dense(self.nx)
-        if n in ("g", "lam_g"):
-            return ca.Sparsity.dense(self.ng)
-        return ca.Sparsity(0, 0)
-
-    def eval(self, arg):
-        # A signal handled in here raises inside CasADi's call of this method, and CasADi would print
-        # the exception with its traceback: ask IPOPT to stop instead (a non-zero return), and the
-        # solve's check() re-raises the signal once IPOPT has returned.
-        try:
-            return [1] if pending() else self._report(arg)
-        except (KeyboardInterrupt, SystemExit, SystemError):
-            if pending():
-                return [1]
-            raise
-
-    def _report(self, arg):
-        g = np.asarray(arg[ca.nlpsol_out().index("g")]).ravel()
-        viol = float(constraint_violation(g, self.lbg, self.ubg).max()) if g.size else 0.0
-        f = float(arg[ca.nlpsol_out().index("f")])
-        if self.k % 5 == 0:
+    def report(self, arg):
+        if self.line is not None and self.k % 5 == 0:
+            g = np.asarray(arg[ca.nlpsol_out().index("g")]).ravel()
+            viol = float(constraint_violation(g, self.lbg, self.ubg).max()) if g.size else 0.0
+            f = float(arg[ca.nlpsol_out().index("f")])
             self.line.show(f"  IPOPT iteration {self.k:4d}  objective {f: .6e}  max violation "
                            f"{viol:.2e}  ({time.perf_counter() - self.t0:.1f} s)")
         self.k += 1
@@ -315,10 +283,10 @@ class CollocationNLP:
                 "ipopt.tol": tol, "ipopt.mu_strategy": "adaptive", "ipopt.nlp_scaling_method": "gradient-based",
                 **(WARM_START_OPTIONS if lam is not None else {}),
                 **{f"ipopt.{k}": v for k, v in self.problem.ipopt_options.items()}}
-        cb = None
-        if progress:
-            cb = _Progress(self.nvar, self.g.shape[0], self.lbg, self.ubg, sys.stderr if progress is True else progress)
-            opts["iteration_callback"] = cb
+        # always a callback: it stops IPOPT at the next iteration once Ctrl-C or SIGTERM is pending
+        cb = _Progress(self.nvar, self.g.shape[0], self.lbg, self.ubg,
+                       (sys.stderr if progress is True else progress) if progress else None)
+        opts["iteration_callback"] = cb
         t0 = time.perf_counter()
         solver = ca.nlpsol("ocp", "ipopt", self.nlp, {**opts, **self.derivative_options})
         build = time.perf_counter() - t0
@@ -326,10 +294,10 @@ class CollocationNLP:
         if lam is not None:
             args.update(lam_x0=lam[0], lam_g0=lam[1])
         t1 = time.perf_counter()
-        with watch():
+        with watch(), in_solver():
             sol = solver(**args)
         wall = time.perf_counter() - t1
-        if cb is not None:
+        if cb.line is not None:
             cb.line.close()
         stats = solver.stats()
         w = np.asarray(sol["x"]).ravel()

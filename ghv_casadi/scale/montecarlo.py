@@ -399,6 +399,21 @@ def run_montecarlo(mc, workers=None, scheduler=None, per_task=None, progress=Tru
     return rows, stats
 
 
+def summarize(rows, columns=None):
+    """``{column: {mean, std, min, p05, p95, max, n}}`` of every numeric column of ``rows`` but
+    ``sample`` (the samples where the column has a number; ``std`` with ddof 1)."""
+    columns = columns or list(dict.fromkeys(k for r in rows for k in r))
+    out = {}
+    for c in columns:
+        v = np.array([r[c] for r in rows if isinstance(r.get(c), (int, float)) and not isinstance(r.get(c), bool)],
+                     float)
+        if c != "sample" and v.size:
+            out[c] = {"mean": float(v.mean()), "std": float(v.std(ddof=1)) if v.size > 1 else 0.0,
+                      "min": float(v.min()), "p05": float(np.percentile(v, 5)),
+                      "p95": float(np.percentile(v, 95)), "max": float(v.max()), "n": int(v.size)}
+    return out
+
+
 class MonteCarlo:
     """A Monte Carlo study (read from a file by :func:`ghv_casadi.interface.montecarlo_file.load`).
 

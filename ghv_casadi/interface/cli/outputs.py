@@ -1,0 +1,85 @@
+"""What a command writes and says: output paths checked before any work, the files of a run (removed again
+when a later step fails: no partial output), messages on a line of their own, the one-line error and its
+exit code, the audit's exit code."""
+import json
+import os
+import sys
+from pathlib import Path
+
+from ...errors import GHVInputError
+
+
+def _output_path(value, suffixes, flag="-o/--output"):
+    """Check an output path before any work: a known suffix, an existing folder, not a folder itself."""
+    if value is None:
+        return None
+    path = Path(value)
+    if path.suffix.lower() not in suffixes:
+        raise GHVInputError(f"{flag}: {value!r} must end in {' or '.join(suffixes)}")
+    if path.is_dir():
+        raise GHVInputError(f"{flag}: {value!r} is a folder")
+    parent = path.parent
+    for above in [parent, *parent.parents]:
+        if above.exists() and not above.is_dir():
+            raise GHVInputError(f"{flag}: {str(above)!r} is a file, not a folder")
+    if not parent.is_dir():
+        raise GHVInputError(f"{flag}: folder {str(parent)!r} does not exist")
+    if not os.access(parent, os.W_OK | os.X_OK):
+        raise GHVInputError(f"{flag}: folder {str(parent)!r} is not writable")
+    if path.exists() and not path.is_file():
+        raise GHVInputError(f"{flag}: {value!r} exists and is not a regular file")
+    return path
+
+
+#: the files this run wrote (removed again when a later step fails: no partial output)
+_WRITTEN = []
+
+
+def _written(path):
+    _WRITTEN.append(Path(path))
+    return path
+
+
+def _undo_writes():
+    for path in _WRITTEN:
+        try:
+            path.unlink()
+        except OSError:
+            pass
+    _WRITTEN.clear()
+
+
+def _print_files(out, plot):
+    """The footer of a command's report: the files it wrote."""
+    for label, f in (("written", out), ("plot", plot)):
+        if f:
+            print(f"  {label}: {f}")
+
+
+def _say(message):
+    """A message on stderr, on a line of its own (a progress line left open is ended first)."""
+    from ...core.progress import end_line
+    end_line()
+    print(message, file=sys.stderr)
+
+
+def _fail(json_mode, code, status, message, prefix="error: "):
+    """The one-line error on stderr (and, with --json, one JSON object on stdout); the exit code."""
+    _undo_writes()
+    if json_mode:
+        print(json.dumps({"status": status, "reason": message}, indent=2, default=str))
+    _say(f"ghv: {prefix}{message}")
+    return code
+
+
+def _audit_exit(audit, args):
+    """0, or 4 (with one line on stderr) when ``--strict`` and the audit failed."""
+    if audit.passed:
+        return 0
+    names = "; ".join(c.name for c in audit.failed)
+    if args.strict:
+        _say(f"ghv: the admissibility audit failed ({names}); exit 4 (--strict)")
+        return 4
+    _say(f"ghv: warning: the admissibility audit failed: {names} (--strict makes this exit 4)")
+    return 0
+
