@@ -923,3 +923,21 @@ def test_a_full_disk_names_the_path(tmp_path, monkeypatch, capsys):
     assert main(["earth-effects", "--mach", "1,2", "-o", str(out)]) == 2
     err = capsys.readouterr().err.strip().splitlines()
     assert err == [f"ghv: error: cannot write {out}: No space left on device"] and not list(tmp_path.iterdir())
+
+
+def test_progress_is_events_any_caller_can_take():
+    """The library never prints progress: it calls ``progress(ProgressEvent)`` (issue 22's one progress
+    protocol), which the command line renders as the line above and a caller can collect."""
+    import ghv_casadi as ghv
+    from ghv_casadi.core.progress import ProgressEvent
+    events = []
+    problem = ghv.load_problem("shuttle_reentry.toml", {"intervals": 20})
+    ghv.CollocationNLP(problem).solve(progress=events.append)
+    its = [e for e in events if e.kind == "iteration"]
+    assert its and all(isinstance(e, ProgressEvent) for e in events)
+    assert [e.done for e in its] == list(range(0, 5 * len(its), 5)) and "objective" in its[0].data
+    events.clear()
+    ghv.distributed_sweep("ghv", {}, [4.0, 5.0, 6.0], qbars_psf=[1500.0], workers=1, chunk_size=1,
+                          progress=events.append)
+    items = [e for e in events if e.kind == "items"]
+    assert [(e.done, e.total) for e in items] == [(1, 3), (2, 3), (3, 3)] and items[-1].final

@@ -13,10 +13,10 @@
 
 A failure at any stage raises :class:`~.nlp.OCPError` with that stage's report.
 """
-import sys
 import time
 from dataclasses import dataclass, field, replace
 
+from ..core.progress import ProgressEvent, reporter
 from .mesh import interval_errors, refine, solve_record
 from .nlp import CollocationNLP
 
@@ -109,4 +109,4 @@ def run(problem, mesh_tolerance=None, progress=None, allow_large=False, **solve_
 
 
 def _say(progress, text):
-    print(text, file=sys.stderr if progress is True else progress)
+    reporter(progress)(ProgressEvent("stage", text))

@@ -6,14 +6,13 @@ constraints and phase links are constraints, built by :func:`assemble` from the 
 dynamics at all points of a phase are evaluated by one ``Function.map`` call, and by default IPOPT
 gets exact derivatives assembled from per-point blocks (:mod:`.derivatives`).
 """
-import sys
 import time
 
 import casadi as ca
 import numpy as np
 
 from ..core.interrupt import check, in_solver, watch
-from ..core.progress import ProgressLine
+from ..core.progress import ProgressEvent, close, reporter
 from ..core.stop import StopCallback
 from ..errors import GHVInputError
 from .assembly import ModelValues, assemble, rate_penalty
@@ -31,24 +30,31 @@ class OCPError(GHVInputError):
 
 
 class _Progress(StopCallback):
-    """IPOPT iteration callback: a progress line on ``stream`` every 5 iterations (None: silent), and
-    the stop when a signal is pending (:class:`~ghv_casadi.core.stop.StopCallback`)."""
+    """IPOPT iteration callback: an ``'iteration'`` :class:`~ghv_casadi.core.progress.ProgressEvent`
+    every 5 iterations to ``progress`` (anything :func:`~ghv_casadi.core.progress.reporter` takes;
+    None: none), and the stop when a signal is pending (:class:`~ghv_casadi.core.stop.StopCallback`)."""
 
-    def __init__(self, nx, ng, lbg, ubg, stream):
-        self.lbg, self.ubg, self.stream = lbg, ubg, stream
+    def __init__(self, nx, ng, lbg, ubg, progress):
+        self.lbg, self.ubg = lbg, ubg
         self.k, self.t0 = 0, time.perf_counter()
-        self.line = ProgressLine(stream, every_s=0.0) if stream is not None else None
+        self.emit = None if progress in (None, False) else reporter(progress, every_s=0.0)
         StopCallback.__init__(self, nx, ng, "progress")
 
     def report(self, arg):
-        if self.line is not None and self.k % 5 == 0:
+        if self.emit is not None and self.k % 5 == 0:
             g = np.asarray(arg[ca.nlpsol_out().index("g")]).ravel()
             viol = float(constraint_violation(g, self.lbg, self.ubg).max()) if g.size else 0.0
             f = float(arg[ca.nlpsol_out().index("f")])
-            self.line.show(f"  IPOPT iteration {self.k:4d}  objective {f: .6e}  max violation "
-                           f"{viol:.2e}  ({time.perf_counter() - self.t0:.1f} s)")
+            wall = time.perf_counter() - self.t0
+            self.emit(ProgressEvent("iteration", f"  IPOPT iteration {self.k:4d}  objective {f: .6e}  max violation "
+                                    f"{viol:.2e}  ({wall:.1f} s)", self.k, None,
+                                    data={"objective": f, "max_violation": viol, "wall_s": wall}))
         self.k += 1
         return [0]
+
+    def close(self):
+        if self.emit is not None:
+            close(self.emit)
 
 
 #: the largest NLP built unless told otherwise (``allow_large``): variables (states and controls at
@@ -284,8 +290,7 @@ class CollocationNLP:
                 **(WARM_START_OPTIONS if lam is not None else {}),
                 **{f"ipopt.{k}": v for k, v in self.problem.ipopt_options.items()}}
         # always a callback: it stops IPOPT at the next iteration once Ctrl-C or SIGTERM is pending
-        cb = _Progress(self.nvar, self.g.shape[0], self.lbg, self.ubg,
-                       (sys.stderr if progress is True else progress) if progress else None)
+        cb = _Progress(self.nvar, self.g.shape[0], self.lbg, self.ubg, progress)
         opts["iteration_callback"] = cb
         t0 = time.perf_counter()
         solver = ca.nlpsol("ocp", "ipopt", self.nlp, {**opts, **self.derivative_options})
@@ -297,8 +302,7 @@ class CollocationNLP:
         with watch(), in_solver():
             sol = solver(**args)
         wall = time.perf_counter() - t1
-        if cb.line is not None:
-            cb.line.close()
+        cb.close()
         stats = solver.stats()
         w = np.asarray(sol["x"]).ravel()
         g = np.asarray(sol["g"]).ravel()

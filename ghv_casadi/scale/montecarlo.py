@@ -64,7 +64,6 @@ in the dispersions' sorted order: a sample's values depend on the seed and its i
 A result never depends on the worker count or the order of completion (tested bit for bit).
 """
 import json
-import sys
 import time
 from dataclasses import replace
 from pathlib import Path
@@ -72,6 +71,7 @@ from pathlib import Path
 import numpy as np
 
 from ..core.interrupt import Interrupted
+from ..core.progress import ProgressEvent, reporter
 from ..errors import GHVInputError
 from ..physics.eom.rigid_body import is_rigid_body
 from .results import Parts, Progress
@@ -355,8 +355,7 @@ def run_montecarlo(mc, workers=None, scheduler=None, per_task=None, progress=Tru
         nominal = trajectory_nominal(problem, mc.dispersions)
         t0 = time.perf_counter()
         if nominal_solution is None:
-            if progress:
-                print(f"  nominal: solving {mc.problem} with its mesh refinement", file=sys.stderr)
+            reporter(progress)(ProgressEvent("stage", f"  nominal: solving {mc.problem} with its mesh refinement"))
             nominal_solution = run(problem)
         sol = nominal_solution.solution
         stats.update(nominal_s=time.perf_counter() - t0, nominal=trajectory_row(sol),

@@ -21,7 +21,7 @@ import time
 from pathlib import Path
 
 from ..core.files import atomic_write, write_json
-from ..core.progress import ProgressLine
+from ..core.progress import ProgressEvent, close, reporter
 from ..errors import GHVInputError
 
 META_KEY = "ghv_casadi"
@@ -193,13 +193,14 @@ class Parts:
 
 
 class Progress:
-    """``done/total what, rate/s, ETA`` on one stderr line (:class:`~ghv_casadi.core.progress.ProgressLine`);
-    the rate counts this run's items only."""
+    """``done/total what, rate/s, ETA`` as ``'items'`` events (:class:`~ghv_casadi.core.progress.ProgressEvent`)
+    to ``enabled`` (True: the line on stderr; a stream, a callable; False: none); the rate counts this
+    run's items only."""
 
     def __init__(self, total, what, already=0, enabled=True, stream=None):
         self.total, self.what, self.already, self.done = total, what, already, already
-        self.enabled = enabled
-        self.line = ProgressLine(stream) if enabled else None
+        self.enabled = bool(enabled)
+        self.emit = reporter(stream if stream is not None and enabled else enabled)
         self.t0 = time.perf_counter()
 
     def add(self, n):
@@ -210,9 +211,9 @@ class Progress:
         rate = (self.done - self.already) / dt if dt > 0 else 0.0
         eta = (self.total - self.done) / rate if rate > 0 else float("nan")
         fmt = ",.0f" if rate >= 100 else ",.2f"
-        self.line.show(f"  {self.done:,}/{self.total:,} {self.what}, {rate:{fmt}}/s, ETA {eta:,.0f} s",
-                       final=self.done >= self.total)
+        text = f"  {self.done:,}/{self.total:,} {self.what}, {rate:{fmt}}/s, ETA {eta:,.0f} s"
+        self.emit(ProgressEvent("items", text, self.done, self.total, final=self.done >= self.total,
+                                data={"rate_per_s": rate}))
 
     def close(self):
-        if self.enabled:
-            self.line.close()
+        close(self.emit)
