@@ -41,6 +41,7 @@ def _total_drag_function(comp):
     return ca.Function("cd", [m, a, d1, d2, dr, dc], [cd, cd0])
 
 
+@pytest.mark.slow
 def test_total_drag_positive_and_above_zero_alpha_drag_over_the_whole_box():
     """Total C_D > 0 and >= the basic C_D at alpha = 0, over a dense grid of every Mach, alpha and
     surface combination (before: -0.0068 at Mach 0.9, alpha 12 deg, both elevons +20 deg, canard
@@ -57,6 +58,7 @@ def test_total_drag_positive_and_above_zero_alpha_drag_over_the_whole_box():
     assert np.all(cd >= cd0 - 1e-12), grid[:, np.argmin(cd - cd0)]
 
 
+@pytest.mark.slow
 def test_drag_floor_is_off_the_data_where_they_are_physical():
     """The floor changes nothing where the drag is above the zero-alpha drag by more than its rounded
     corner: the undeflected vehicle at alpha 2-12 deg and Mach 0.5-12 flies the data (exactly, or
@@ -74,6 +76,7 @@ def test_drag_floor_is_off_the_data_where_they_are_physical():
                 assert raw <= cd <= raw + 0.16 * DRAG_FLOOR_ZONE, (mach, alpha)
 
 
+@pytest.mark.slow
 def test_hypersonic_basic_drag_is_even_in_alpha():
     """TM-102610's hypersonic drag is even about alpha = 0; the fit was not (Mach 8: 0.0006 at -1 deg
     against 0.0056 at +1 deg).  With the default the basic C_D at -1 deg equals that at +1 deg."""
@@ -85,6 +88,7 @@ def test_hypersonic_basic_drag_is_even_in_alpha():
     assert fit(8.0, -1 * D)["CD"] < 0.2 * fit(8.0, 1 * D)["CD"]             # the published fit's unevenness
 
 
+@pytest.mark.slow
 def test_subsonic_elevon_increments_are_the_tm_data():
     """Both elevons at the TM panels Mach 0.3, 0.7, 0.9 reproduce TM-102610 Figs. 3, 8, 22 (the
     right-elevon readings, both surfaces together; the table is the mean of the right and left
@@ -109,6 +113,7 @@ def test_subsonic_elevon_increments_are_the_tm_data():
     assert np.sign(tm_inc) != np.sign(k05_inc)
 
 
+@pytest.mark.slow
 def test_transonic_drag_at_fixed_lift_has_no_trough():
     """At a fixed C_L the drag through Mach 0.9-1.25 stays at or above its Mach 0.9 value (within
     0.5 %); with the regime blend of C_L it fell 12 % below it at Mach 1.03-1.05."""
@@ -155,6 +160,7 @@ def test_first_law_bound_is_an_energy_balance():
     assert lim * G0_FT_S2 * v / (HYDROGEN_LHV_BTU_PER_LBM * BTU_PER_LBM_FT2_S2) <= 0.5 + 1e-12
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("model", ["tm102610", "keshmiri"])
 def test_isp_within_the_first_law_over_the_deck_and_at_random_points(model):
     """Isp <= the bound at the TM deck's every breakpoint and at 4,000 random (Mach, q, phi,

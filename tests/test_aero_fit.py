@@ -23,6 +23,7 @@ def published():
     return tabs, doc, reports
 
 
+@pytest.mark.slow
 def test_round_trip_with_the_published_structure(published):
     """Tables of the K05 polynomials (each regime at the NASA alpha and deflection breakpoints and 12 +
     the NASA Machs of its range), refitted with the published term structure, reproduce the tables to
@@ -54,6 +55,7 @@ def test_round_trip_with_the_published_structure(published):
             assert abs(fitted[k] - printed[k]) * scale[k] <= 1e-8 * ymax, (key, k, fitted[k], printed[k])
 
 
+@pytest.mark.slow
 def test_the_refitted_file_flies(published, tmp_path):
     """Trim at Mach 6, 80,000 ft with the refitted coefficient file: alpha within 1e-6 deg of the built-in set."""
     _, doc, _ = published
@@ -173,6 +175,7 @@ def test_bad_tables_exit_2_naming_file_row_and_column(tmp_path, capsys, name, ed
     assert not out.exists()
 
 
+@pytest.mark.slow
 def test_fit_cli_on_the_shipped_tables_and_aero_flag(tmp_path, capsys):
     out = tmp_path / "fit.json"
     assert main(["fit", str(models_dir() / "ghv" / "aero_tables_nasa_breakpoints.json"), "-o", str(out),
@@ -191,6 +194,7 @@ def test_fit_cli_on_the_shipped_tables_and_aero_flag(tmp_path, capsys):
     assert main(["aero", "--aero", str(tmp_path / "nope.json"), "--mach", "6", "--alpha", "4"]) == 2
 
 
+@pytest.mark.slow
 def test_problem_files_take_a_fitted_aero_file(published, tmp_path):
     from ghv_casadi.core.data import ocp_dir
     from ghv_casadi.interface import problem_file

@@ -21,6 +21,7 @@ def _sym_fn(aero):
     return ca.Function("c", s, [vec, ca.jacobian(vec, s[0])])
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("edge", [0.90, 1.10, 3.60, 4.00])
 def test_blend_is_c1_in_mach(aero, edge):
     f = _sym_fn(aero)
@@ -32,6 +33,7 @@ def test_blend_is_c1_in_mach(aero, edge):
         np.testing.assert_allclose(np.array(hi[1]), np.array(lo[1]), atol=1e-4)
 
 
+@pytest.mark.slow
 def test_blend_has_no_jumps_over_the_mach_range(aero):
     mach = np.linspace(0.3, 24.2, 20001)
     F = aero.function.map(len(mach))
@@ -49,6 +51,7 @@ def test_regime_weights(aero):
         assert float(sum(aero.regime_weights(m))) == pytest.approx(1.0)
 
 
+@pytest.mark.slow
 def test_residuals_removed_means_zero_increments_at_zero_deflection(aero, aero_keep):
     parts = aero.parts_function()
     keep = aero_keep.parts_function()
@@ -92,6 +95,7 @@ def test_sideslip_and_rates_enter_linearly(aero):
     assert (q["Cm"] - base["Cm"]) / 0.001 < -0.1                           # pitch damping
 
 
+@pytest.mark.slow
 def test_validity_policy():
     clip = KeshmiriAero(AeroOptions(out_of_range="clip"))
     extra = KeshmiriAero(AeroOptions(out_of_range="extrapolate"))

@@ -40,6 +40,7 @@ def _segment(model, n=41, limits=None, **plant):
     return Segment("glide", model, t, x, u, y, node, limits or {})
 
 
+@pytest.mark.slow
 def test_a_clean_trajectory_passes(model):
     a = audit([_segment(model)])
     assert a.passed, [(c.name, c.worst, c.bound) for c in a.failed]
@@ -94,6 +95,7 @@ def _ghv():
     return [sys.executable, "-m", "ghv_casadi"]
 
 
+@pytest.mark.slow
 def test_strict_makes_a_failed_audit_exit_4(tmp_path):
     """The m5 elevon doublet departs open loop (the vehicle is statically unstable in pitch).  As
     shipped it stops where the load factor reaches the vehicle's 3 g and passes its audit; without

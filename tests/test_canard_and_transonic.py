@@ -61,6 +61,7 @@ def test_subsonic_and_transonic_trims_that_need_the_canard(flat):
         assert with_canard.control("canard") > 2 * D                 # trailing edge down: nose up
 
 
+@pytest.mark.slow
 def test_transonic_trims():
     """With the drag rise, the TM elevons and the canard's fade, the vehicle trims in pitch through
     Mach 1.05-1.1 (no pitch trim existed there with the K05 fits alone); on the TM engine, which has
@@ -72,6 +73,7 @@ def test_transonic_trims():
         assert r.success, (mach, r.reasons)
 
 
+@pytest.mark.slow
 def test_transonic_drag_rise_has_no_trough():
     """C_D(M) at fixed alpha between Mach 0.9 and 1.25: no interior local minimum, and within the
     values at the two ends (the subsonic set held at its end of validity, the supersonic at its)."""
@@ -90,6 +92,7 @@ def test_transonic_drag_rise_has_no_trough():
     assert old(1.085, 0.0)["CD"] < old(0.98, 0.0)["CD"] - 0.01
 
 
+@pytest.mark.slow
 def test_te_up_elevon_reduces_lift_at_every_supersonic_mach():
     """TM Figs. 8-9: trailing-edge-up elevon lowers the lift (odd in deflection), per elevon at alpha 4
     deg Mach 1.5 -0.040 / +0.054, Mach 2.5 -0.0136 / +0.0136; the K05 supersonic fit adds lift."""

@@ -24,6 +24,7 @@ def run_here(capsys, *args):
     return code, out.out, out.err
 
 
+@pytest.mark.slow
 def test_aero_json_keys_and_values(aero):
     r = run("aero", "--mach", "15", "--alpha", "2", "--right-elevon", "-5", "--left-elevon", "-5", "--json")
     assert r.returncode == 0, r.stderr
@@ -86,6 +87,7 @@ def test_bad_input_in_a_real_process_has_no_traceback():
     assert r.stderr.strip().splitlines() == ["ghv: error: --alpha = 15 deg is outside the valid range [-1, 12] deg"]
 
 
+@pytest.mark.slow
 def test_signals_lists_units():
     r = run("signals", "--eom", "point_mass")
     assert r.returncode == 0
@@ -94,6 +96,7 @@ def test_signals_lists_units():
     assert r.returncode == 0 and "engine_setting" in r.stdout
 
 
+@pytest.mark.slow
 def test_main_returns_codes(capsys):
     assert main(["aero", "--mach", "5", "--alpha", "1"]) == 0
     assert main(["aero", "--mach", "5", "--alpha", "-3"]) == 2
@@ -135,6 +138,7 @@ def test_trim_json(tmp_path):
     assert json.loads((tmp_path / "t.json").read_text())["alpha_deg"] == pytest.approx(out["alpha_deg"])
 
 
+@pytest.mark.slow
 def test_trim_units_on_altitude():
     a = json.loads(run("trim", "--mach", "6", "--alt", "24km", "--json").stdout)
     b = json.loads(run("trim", "--mach", "6", "--alt", "78740.157ft", "--json").stdout)
@@ -212,6 +216,7 @@ def test_trim_on_the_spherical_earth():
     assert r.returncode == 2 and "is not one of level, climb" in r.stderr
 
 
+@pytest.mark.slow
 def test_a_control_named_like_a_flag_takes_that_flag(capsys):
     """The point-mass GHV's control ``alpha`` is the command's ``--alpha`` (the flags clashed and
     argparse died with a traceback): ``ghv model`` flies it, ``ghv aero`` evaluates at it."""

@@ -140,6 +140,7 @@ def test_wang_stengel_linear_model_and_engine_mode():
     assert lin.A[i.index("altitude"), i.index("velocity")] == pytest.approx(0.0, abs=1e-15)
 
 
+@pytest.mark.slow
 def test_engine_lag_state_in_linear_model():
     m = build("flat", propulsion_options=PropulsionOptions(engine_lag_s=0.5))
     r = trim.solve_trim(m, trim.level(m, 5.0, 65000.0))

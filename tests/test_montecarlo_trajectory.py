@@ -38,6 +38,7 @@ DISP = ('CL_scale_hypersonic = { distribution = "normal", sigma = 0.05 }\n'
         'weight = { distribution = "normal", sigma = { value = 3000, unit = "lbf" } }\n')
 
 
+@pytest.mark.slow
 def test_trajectory_samples_are_bit_identical_on_1_and_2_workers(tmp_path, small_problem):
     mc = montecarlo_file.load(_file(tmp_path, small_problem, DISP))
     assert mc.kind == "trajectory"
@@ -54,6 +55,7 @@ def test_trajectory_samples_are_bit_identical_on_1_and_2_workers(tmp_path, small
         assert "peak_Cm_cg" not in r            # an equality path constraint has no peak
 
 
+@pytest.mark.slow
 def test_a_sample_at_the_nominal_is_the_nominal_optimum(tmp_path, small_problem):
     """Zero spread: every sample solves the nominal problem from the nominal solution, so it returns
     the nominal's objective (to IPOPT's tolerance), in fewer iterations than the nominal's cold start
@@ -65,6 +67,7 @@ def test_a_sample_at_the_nominal_is_the_nominal_optimum(tmp_path, small_problem)
     assert rows[0]["objective_longitude_deg"] == pytest.approx(stats["nominal"]["objective_longitude_deg"], rel=1e-7)
 
 
+@pytest.mark.slow
 def test_more_lift_glides_farther(tmp_path, small_problem):
     """Only the lift of the hypersonic and supersonic fits dispersed: a higher lift factor at the same
     drag is a higher L/D, and a glider with a higher L/D goes farther (Breguet's glide range grows
@@ -100,6 +103,7 @@ def test_trim_montecarlo_resumes_only_the_missing_tasks(tmp_path):
     assert got == full and meta["kind"] == "trim" and meta["seed"] == 20261215
 
 
+@pytest.mark.slow
 def test_trajectory_cli(tmp_path, small_problem, capsys):
     out = tmp_path / "r.parquet"
     path = _file(tmp_path, small_problem, DISP, samples=2)
@@ -147,6 +151,7 @@ def test_every_shipped_montecarlo_file_loads(name):
     assert mc.kind == ("trim" if "trim" in name else "trajectory")
 
 
+@pytest.mark.slow
 def test_a_draw_outside_the_model_is_invalid_not_solved(tmp_path, small_problem):
     """A drawn entry weight below the empty weight (140,000 lb: the weight state's lower bound) is
     physically impossible: the sample is recorded as invalid, with the reason, and the run goes on."""
@@ -192,6 +197,7 @@ def small_nominal(small_problem):
     return run(load_problem(str(small_problem))).solution
 
 
+@pytest.mark.slow
 def test_the_nominal_multipliers_are_the_second_start(small_nominal):
     """At the nominal values, the nominal's point and multipliers are the optimum itself: the warm
     start converges in a few iterations (about 6), the primal start restarts the barrier (10-18).
@@ -208,6 +214,7 @@ def test_the_nominal_multipliers_are_the_second_start(small_nominal):
     assert sol.objective == pytest.approx(nom.objective, abs=1e-9)
 
 
+@pytest.mark.slow
 def test_a_sample_that_fails_from_the_nominal_is_reached_by_continuation(small_nominal):
     """Hypersonic lift 0.7 and drag 1.3 of nominal: with one IPOPT iteration fewer than the quicker
     of the two direct starts needs (point alone; point and multipliers), both fail; two

@@ -194,6 +194,7 @@ def test_cli_optimize_bad_file_exit_2(tmp_path):
     assert str(path) in line and "problem.flavour" in line and "Traceback" not in r.stderr
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("path", sorted(ocp_dir().glob("*.toml")), ids=lambda p: p.name)
 def test_every_shipped_problem_file_is_valid(path):
     """Every shipped file loads and its NLP builds: units, names and bounds all resolve, and the NLP

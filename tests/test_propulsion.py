@@ -189,6 +189,7 @@ def test_tm_deck_reproduces_the_digitised_points(deck):
     assert set(worst) == {"breakpoints_read_CT", "breakpoints_read_isp"}
 
 
+@pytest.mark.slow
 def test_tm_deck_physics(deck):
     """Thrust is zero at q = 0 and at phi = 0, rises with phi where the data do (monotone), and the
     Isp never exceeds the largest of the TM data (an air-breather's, 3,725 s at Mach 2)."""

@@ -28,6 +28,7 @@ def serial():
     return distributed_sweep("ghv", {}, MACHS, ALTS, workers=1, chunk_size=2, progress=False)
 
 
+@pytest.mark.slow
 def test_local_cluster_gives_bit_identical_results_to_serial(serial):
     """Every chunk starts cold, so a point's trim depends only on its chunk: the rows of 2 and 3
     worker processes equal the serial rows exactly (every float to the bit), in grid order."""
@@ -62,6 +63,7 @@ def test_resume_runs_only_the_missing_chunks(serial, tmp_path):
     assert meta["model_info"]["vehicle"] == "ghv" and "propulsion_model" in meta["model_info"]
 
 
+@pytest.mark.slow
 def test_sweep_cli_on_workers_writes_parquet(tmp_path, capsys):
     out = tmp_path / "grid.parquet"
     assert main(["sweep", "--mach", "4,5,6", "--alt", "70000,90000", "--workers", "2", "--chunk", "2", "-o", str(out),
@@ -79,6 +81,7 @@ def _ghv():
     return [str(exe)] if exe.exists() else [sys.executable, "-m", "ghv_casadi"]
 
 
+@pytest.mark.slow
 def test_unreachable_scheduler_exits_2_within_10_s():
     t0 = time.perf_counter()
     r = subprocess.run(_ghv() + ["sweep", "--mach", "5", "--alt", "70000", "--scheduler", "tcp://127.0.0.1:9"],
@@ -95,6 +98,7 @@ def test_rows_are_plain_values(serial):
             assert v is None or isinstance(v, (str, int, float)) and (not isinstance(v, float) or np.isfinite(v))
 
 
+@pytest.mark.slow
 def test_linear_model_family_over_the_grid(tmp_path, capsys):
     """--linear-models: the exact linear model of every trimmed point, stacked over the grid in one .mat
     with its axes; the model at a point equals the serial linearization there; Octave loads it."""
@@ -132,6 +136,7 @@ def test_linear_model_family_over_the_grid(tmp_path, capsys):
     assert r.stdout.split()[:4] == [str(n), str(n), "2", str(n)], r.stdout + r.stderr
 
 
+@pytest.mark.slow
 def test_a_worker_killed_mid_run_loses_nothing(tmp_path):
     """A worker process killed (SIGKILL) once the first results are in: its nanny restarts it, Dask
     re-runs the lost tasks (retries), and every chunk arrives exactly once with the serial result."""
@@ -182,6 +187,7 @@ def _mc(tmp_path, samples=24, extra=""):
     return montecarlo_file.load(path), path
 
 
+@pytest.mark.slow
 def test_montecarlo_is_deterministic_across_workers_and_sample_counts(tmp_path):
     """The same seed gives bit-identical samples and results serially and on 2 workers; a sample's draw
     depends on the seed and its index only (the first 8 of 24 samples = an 8-sample run's)."""
@@ -233,6 +239,7 @@ def test_bad_montecarlo_files_exit_2(tmp_path, capsys, edit, key):
     assert "bad_mc.toml" in err and key in err and "Traceback" not in err
 
 
+@pytest.mark.slow
 def test_montecarlo_cli(tmp_path, capsys):
     out, png = tmp_path / "mc.parquet", tmp_path / "mc.png"
     assert main(["montecarlo", "montecarlo_m6_trim.toml", "--samples", "12", "--workers", "1", "--quiet", "--json",
@@ -244,6 +251,7 @@ def test_montecarlo_cli(tmp_path, capsys):
     assert png.stat().st_size > 1000
 
 
+@pytest.mark.slow
 def test_ctrl_c_then_resume_runs_only_the_missing_samples(tmp_path):
     """A real Ctrl-C: ``ghv montecarlo -o FILE.parquet`` on 2 workers, interrupted once a few tasks
     are in, exits 130 with no output file and says how many tasks it kept; ``--resume`` (serially)

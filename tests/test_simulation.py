@@ -150,6 +150,7 @@ def _linear_response(lin, inputs, t_final, dt=0.01):
     return np.array(out)
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("kind", ["doublet", "throttle"])
 def test_linear_and_nonlinear_agree_for_small_inputs_and_part_for_large(m5, kind):
     """Open loop at Mach 5, 65,000 ft.  The airframe is unstable (a real pole near +1.9 1/s), so 3 s.
@@ -251,6 +252,7 @@ def test_pid_alpha_hold_and_the_open_loop_divergence():
     assert open_loop.output("alpha")[-2] < 12 * DEG
 
 
+@pytest.mark.slow
 def test_cvodes_agrees_with_rk4_in_closed_loop():
     sc = scenario_file.load("reentry_pitch_hold_ndi.toml")
     kw = {"inputs": sc.inputs, "controllers": sc.controllers, "actuators": None, "validity": True,
@@ -309,6 +311,7 @@ def test_earth_effects_cli(tmp_path, capsys):
     assert "--alt" in capsys.readouterr().err
 
 
+@pytest.mark.slow
 def test_simulate_cli_open_loop_is_a_result(tmp_path, capsys):
     out = tmp_path / "ol.csv"
     assert main(["simulate", "reentry_open_loop.toml", "--json", "--quiet", "-o", str(out)]) == 0

@@ -102,6 +102,7 @@ def test_failure_names_the_cause(flat):
     assert "why: thrust" in trim_report(res)
 
 
+@pytest.mark.slow
 def test_residuals_kept_cannot_trim_at_high_mach():
     """A property of the [K05] fits: with the residuals kept, trim needs more than 20 deg of elevon near Mach 20+."""
     keep = build("flat", aero_options=AeroOptions(control_residuals="keep"))

@@ -225,6 +225,7 @@ def test_malformed_mass_and_propulsion_files_name_file_and_key(tmp_path, kind, k
     assert str(path) in str(info.value)
 
 
+@pytest.mark.slow
 def test_model_cache_is_used_and_harmless(tmp_path, monkeypatch):
     """The serialized model Function is reused; an unwritable or damaged cache only costs speed."""
     from ghv_casadi.vehicles.ghv import build
