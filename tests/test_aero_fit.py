@@ -133,6 +133,7 @@ def test_merge_priority_gap_filling_and_provenance():
         merge([cfd, wt], ["wind_tunnel"])
 
 
+@pytest.mark.slow
 def test_csv_round_trip_and_the_shipped_breakpoint_tables(tmp_path):
     tabs = tables_from_polynomials(regimes=("hypersonic",))
     path = tmp_path / "t.csv"
@@ -162,6 +163,7 @@ def _small_csv():
             "hypersonic,CL,basic,6,4,,0.4,wt\n")
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("name,edit,where,why", BAD, ids=[b[0] for b in BAD])
 def test_bad_tables_exit_2_naming_file_row_and_column(tmp_path, capsys, name, edit, where, why):
     text = _small_csv()

@@ -66,6 +66,7 @@ def test_residuals_removed_means_zero_increments_at_zero_deflection(aero, aero_k
     assert float(k["Cm.rudder"]) > 0.04
 
 
+@pytest.mark.slow
 def test_removed_and_kept_agree_on_deflection_effects(aero, aero_keep):
     """Removal subtracts a constant in the deflection: differences between two deflections agree."""
     for name in ("right_elevon_rad", "rudder_rad"):

@@ -82,6 +82,7 @@ def test_regime_boundary_coefficient_table(aero_keep, regime, mach):
         assert total["Cm"] == pytest.approx(cm, abs=6e-5)
 
 
+@pytest.mark.slow
 def test_derived_cross_checks_against_nasa_figures(aero):
     """The hypersonic fits at M 15 against NASA TM-102610 figure read-offs ([K05] transcription check)."""
     parts = aero.parts_function()

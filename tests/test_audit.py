@@ -126,6 +126,7 @@ def test_strict_makes_a_failed_audit_exit_4(tmp_path):
     assert "Traceback" not in p.stderr
 
 
+@pytest.mark.slow
 def test_an_optimum_reports_its_audit():
     """The shuttle with its heating limit: the audit checks the limit between nodes too and passes."""
     p = subprocess.run(_ghv() + ["optimize", "shuttle_reentry_heating.toml", "--quiet", "--json", "--strict"],

@@ -45,6 +45,7 @@ def test_aero_human_output_and_options():
     assert "CL" in r.stdout and "control_residuals=keep" in r.stdout and "keshmiri2005_tables" in r.stdout
 
 
+@pytest.mark.slow
 def test_model_command_reports_forces_and_mass_properties():
     r = run("model", "--mach", "5", "--alt", "65000", "--json")
     assert r.returncode == 0, r.stderr
@@ -154,6 +155,7 @@ def test_trim_human_table_and_modes():
     assert r.returncode == 0 and json.loads(r.stdout)["throttle"] == pytest.approx(0.1762, abs=2e-4)
 
 
+@pytest.mark.slow
 def test_no_trim_exits_3_and_writes_nothing(tmp_path):
     out = tmp_path / "t.json"
     r = run("trim", "--mach", "10", "--alt", "50000", "-o", str(out))

@@ -319,7 +319,9 @@ def test_bad_problem_file_exits_2_naming_file_and_key(capsys, tmp_path, monkeypa
     assert sorted(p.name for p in tmp_path.iterdir()) == ["p.toml"]
 
 
-@pytest.mark.parametrize("argv,needle", NEWER_CASES, ids=[" ".join(a) for a, _ in NEWER_CASES])
+@pytest.mark.parametrize("argv,needle", [pytest.param(a, n, id=" ".join(a),
+                                                       marks=[pytest.mark.slow] if a[0] == "fit" else [])
+                                          for a, n in NEWER_CASES])      # ghv fit builds the vehicle first: ~1 s
 def test_bad_input_to_the_newer_commands_exits_2_naming_it(capsys, tmp_path, monkeypatch, argv, needle):
     """fit, montecarlo, scale-out, plugins and nested files: exit 2, one line, nothing left (fast: none
     of these may start the work)."""
@@ -631,6 +633,7 @@ def test_figures_draw_the_limits_that_matter(tmp_path):
     assert "path limits" not in plots.solution(shuttle)._suptitle.get_text()
 
 
+@pytest.mark.slow
 def test_montecarlo_figure_has_readable_ticks():
     import matplotlib
     matplotlib.use("Agg")

@@ -66,6 +66,7 @@ def test_maximum_thrust_matches_k05(engine):
     assert T.max() == pytest.approx(335000, rel=0.02)
 
 
+@pytest.mark.slow
 def test_non_negative_everywhere(engine, deck):
     rng = np.random.default_rng(0)
     for eng, top in ((engine, 1.0), (deck, 10.0)):
@@ -164,6 +165,7 @@ def _digitised():
     return json.loads((models_dir() / "ghv/engine_tm102610.json").read_text())
 
 
+@pytest.mark.slow
 def test_tm_deck_reproduces_the_digitised_points(deck):
     """Every C_T and Isp breakpoint as read off TM Figs. 34-35, on its q curve (legend value), within
     the stated reading uncertainty.  C_T at phi ~ 0 reads 0-80 ft^2 (1-2 px above zero, within the
@@ -237,6 +239,7 @@ def test_tm_deck_sanity_at_take_off(deck):
     assert o["fuel_flow_lbf_s"] == pytest.approx(146.0, rel=0.03)
 
 
+@pytest.mark.slow
 def test_build_engine_by_name():
     assert isinstance(build_engine(PropulsionOptions(model="tm102610")), EngineDeck)
     assert isinstance(build_engine(), CombinedCycleEngine)
@@ -246,6 +249,7 @@ def test_build_engine_by_name():
         PropulsionOptions(max_equivalence_ratio=2.0)
 
 
+@pytest.mark.slow
 def test_engine_curves_along_the_corridor(deck, engine):
     """The figure of both engines at constant dynamic pressure: the TM Isp stays within its data and
     the Keshmiri Isp drops to a rocket's above Mach 4.25 (the pressure where q = 0.7 p M^2)."""

@@ -199,6 +199,7 @@ def test_lqr_closed_loop_has_the_designed_eigenvalues(m5):
         assert np.min(np.abs(eig - lam)) < 1e-6 * max(1.0, abs(lam))
 
 
+@pytest.mark.slow
 def test_lqr_rejects_a_doublet_that_diverges_open_loop(m5):
     """The LQR on the exact linear model stabilises the unstable airframe: a 1 deg doublet dies out (the
     run with it ends within 0.001 deg of alpha of the run without, which drifts slowly with the fuel burn),
@@ -324,6 +325,7 @@ def test_simulate_cli_open_loop_is_a_result(tmp_path, capsys):
         assert col in header
 
 
+@pytest.mark.slow
 def test_simulate_cli_hold_writes_its_command(tmp_path, capsys):
     text = (scenario_file.resolve("reentry_pitch_hold_ndi.toml").read_text()
             .replace('value = 100, unit = "s"', 'value = 2, unit = "s"'))
@@ -392,6 +394,7 @@ def test_ndi_inverts_through_the_model():
     assert B == pytest.approx((qdot(h) - qdot(-h)) / (2 * h), rel=1e-6)
 
 
+@pytest.mark.slow
 def test_gain_schedule_interpolates_the_designs_and_flies():
     """LQR designs at Mach 4.5, 5, 5.5 (level trims at 65,000 ft): the schedule's gains at each grid
     Mach are that design's (exact: linear interpolation through the breakpoints) and halfway between

@@ -119,6 +119,7 @@ def test_level_flight_outputs(flat):
     assert out["lift"] == pytest.approx(out["CL"] * out["dynamic_pressure"] * 3603.0)
 
 
+@pytest.mark.slow
 def test_engine_lag_state():
     model = ghv_model("flat", propulsion_options=PropulsionOptions(engine_lag_s=0.5))
     assert "thrust_state" in model.states.names
@@ -135,6 +136,7 @@ def test_engine_lag_state():
     assert T[i] / target == pytest.approx(1 - np.exp(-1), rel=0.02)
 
 
+@pytest.mark.slow
 def test_compiled_model_equals_vm(flat):
     fast = compiled(flat)
     x, u = level_state(flat, beta=0.01), flat.control(U0)
