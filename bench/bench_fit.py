@@ -33,8 +33,8 @@ def main():
     ap.add_argument("--out", default=str(Path(__file__).resolve().parent / "results"))
     args = ap.parse_args()
     from ghv_casadi.core.data import models_dir
-    from ghv_casadi.physics.aero.database import read_breakpoint_json, tables_from_polynomials
-    from ghv_casadi.physics.aero.fitting import fit_tables
+    from ghv_casadi.vehicles.ghv.aero_database import read_breakpoint_json, tables_from_polynomials
+    from ghv_casadi.vehicles.ghv.aero_fitting import fit_tables
 
     t0 = time.perf_counter()
     tabs = tables_from_polynomials()

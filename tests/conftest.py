@@ -26,13 +26,13 @@ def point_mass():
 
 @pytest.fixture(scope="session")
 def aero():
-    from ghv_casadi.physics.aero.keshmiri import KeshmiriAero
+    from ghv_casadi.vehicles.ghv.aero import KeshmiriAero
     return KeshmiriAero()
 
 
 @pytest.fixture(scope="session")
 def aero_keep():
-    from ghv_casadi.physics.aero.keshmiri import AeroOptions, KeshmiriAero
+    from ghv_casadi.vehicles.ghv.aero import AeroOptions, KeshmiriAero
     return KeshmiriAero(AeroOptions.as_published())
 
 

@@ -15,8 +15,10 @@ import numpy as np
 import pytest
 
 from ghv_casadi.core.data import models_dir
-from ghv_casadi.physics.aero.keshmiri import AeroOptions, KeshmiriAero
-from ghv_casadi.physics.propulsion import (
+from ghv_casadi.vehicles.ghv import GHVComponents
+from ghv_casadi.vehicles.ghv.aero import AeroOptions, KeshmiriAero
+from ghv_casadi.vehicles.ghv.engine_deck import first_law_flags
+from ghv_casadi.vehicles.ghv.propulsion import (
     BTU_PER_LBM_FT2_S2,
     G0_FT_S2,
     HYDROGEN_LHV_BTU_PER_LBM,
@@ -25,8 +27,6 @@ from ghv_casadi.physics.propulsion import (
     air_breathing_isp_limit,
     build_engine,
 )
-from ghv_casadi.physics.propulsion.tm102610 import first_law_flags
-from ghv_casadi.vehicles.ghv import GHVComponents
 
 D = np.pi / 180
 
@@ -65,7 +65,7 @@ def test_drag_floor_is_off_the_data_where_they_are_physical():
     within the corner's 3e-5)."""
     comp = GHVComponents()
     f = _total_drag_function(comp)
-    from ghv_casadi.physics.aero.keshmiri import DRAG_FLOOR_ZONE
+    from ghv_casadi.vehicles.ghv.aero import DRAG_FLOOR_ZONE
     for mach in (0.5, 0.8, 1.5, 3.0, 6.0, 12.0):
         for alpha in (2.0, 6.0, 12.0):
             cd, cd0 = (float(v) for v in f(mach, alpha * D, 0, 0, 0, 0))

@@ -9,9 +9,9 @@ from ghv_casadi.core.data import models_dir
 from ghv_casadi.errors import DataFileError
 from ghv_casadi.interface.cli import main
 from ghv_casadi.physics.aero import database
-from ghv_casadi.physics.aero.database import AeroTables, Points, merge, read_csv, tables_from_polynomials
-from ghv_casadi.physics.aero.fitting import _columns, _template, fit_points, fit_tables
 from ghv_casadi.physics.aero.polynomial import Polynomial
+from ghv_casadi.vehicles.ghv.aero_database import AeroTables, Points, merge, read_csv, tables_from_polynomials
+from ghv_casadi.vehicles.ghv.aero_fitting import _columns, _template, fit_points, fit_tables
 
 K05 = models_dir() / "ghv" / "aero_keshmiri2005.json"
 

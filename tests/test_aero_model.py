@@ -8,8 +8,8 @@ import numpy as np
 import pytest
 
 from ghv_casadi.errors import DataFileError, GHVInputError
-from ghv_casadi.physics.aero.keshmiri import COEFFICIENTS, AeroOptions, KeshmiriAero
-from ghv_casadi.physics.aero.tables import TabulatedAero
+from ghv_casadi.vehicles.ghv.aero import COEFFICIENTS, AeroOptions, KeshmiriAero
+from ghv_casadi.vehicles.ghv.aero_tables import TabulatedAero
 
 D = np.pi / 180
 

@@ -25,17 +25,15 @@ LAYERS = ["base", "core", "physics", "vehicles", "analysis", "control", "optimal
 BASE = {"errors", "units", "_version"}
 ENTRY = {"__main__"}             # ``python -m ghv_casadi``: the top
 #: generic modules: no vehicle may be named in them
-GENERIC = ["core", "physics/frames.py", "physics/earth.py", "physics/eom", "physics/heating.py",
-           "physics/atmosphere.py", "physics/actuators.py", "vehicles/templates.py", "analysis", "control",
-           "optimal_control", "scale", "interface"]
+GENERIC = ["core", "physics", "vehicles/templates.py", "analysis", "control", "optimal_control", "scale",
+           "interface"]
 #: what names a vehicle in code: a built-in vehicle's name as a string, or a word of one of their
 #: own signal or module names (in a string or an identifier); docstrings and comments may cite
 #: sources and give examples
 VEHICLE_NAMES = {"ghv", "ghv_point_mass", "wang-stengel", "shuttle"}
 VEHICLE_WORDS = re.compile(r"wang|stengel|shuttle|keshmiri|winged|elevon|elevator|throttle_command|thrust_out",
                            re.IGNORECASE)
-VEHICLE_MODULES = ("vehicles.ghv", "vehicles.wang_stengel", "vehicles.shuttle", "physics.aero",
-                   "physics.propulsion", "physics.mass")
+VEHICLE_MODULES = ("vehicles.ghv", "vehicles.wang_stengel", "vehicles.shuttle")
 
 
 def _layer(module):
@@ -159,7 +157,7 @@ def import_cycles(graph):
 def test_no_import_cycles():
     """No two modules import each other, directly or round a ring (the review of 3dda1b7 found
     ``optimal_control.nlp <-> derivatives`` again, and the propulsion package's ``__init__`` <->
-    its engines): both are opened (``optimal_control.assembly``, ``physics.propulsion.base``)."""
+    its engines): both are opened (``optimal_control.assembly``, ``vehicles.ghv.propulsion_base``)."""
     assert import_cycles(_import_graph()) == []
 
 

@@ -8,8 +8,8 @@ import pytest
 
 from ghv_casadi.analysis import trim
 from ghv_casadi.core.data import load_json, models_dir
-from ghv_casadi.physics.aero.canard import Canard
-from ghv_casadi.physics.aero.keshmiri import AeroOptions, KeshmiriAero
+from ghv_casadi.vehicles.ghv.aero import AeroOptions, KeshmiriAero
+from ghv_casadi.vehicles.ghv.canard import Canard
 
 D = np.pi / 180
 

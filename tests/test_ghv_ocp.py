@@ -10,9 +10,9 @@ from ghv_casadi.core.data import ocp_dir
 from ghv_casadi.interface import problem_file
 from ghv_casadi.optimal_control.driver import relaxed_problem, run
 from ghv_casadi.physics.earth import SphericalEarth
-from ghv_casadi.physics.propulsion import CombinedCycleEngine, PropulsionOptions
 from ghv_casadi.units import DEG
 from ghv_casadi.vehicles import ghv
+from ghv_casadi.vehicles.ghv.propulsion import CombinedCycleEngine, PropulsionOptions
 
 TOL = 1e-6
 pytestmark = pytest.mark.slow          # each problem solves in seconds; the module takes about a minute
@@ -81,7 +81,7 @@ def _check_budget(solution, rocket_phases=()):
     most of the propellant oxidiser), the ideal velocity gain obeys the rocket equation for that Isp,
     and the vehicle's energy gain is below the heat of the hydrogen burned (first law: efficiency < 1)."""
     from ghv_casadi.analysis.budget import trajectory_budget
-    from ghv_casadi.physics.propulsion import HYDROGEN_LHV_BTU_PER_LBM, ROCKET_ISP_LIMIT_S
+    from ghv_casadi.vehicles.ghv.propulsion import HYDROGEN_LHV_BTU_PER_LBM, ROCKET_ISP_LIMIT_S
     engine = solution.phases[0].model.vehicle.engine
     limit = max(c["isp_max_s"] for c in engine.cycles.values())
     budget = trajectory_budget(solution, HYDROGEN_LHV_BTU_PER_LBM)
@@ -213,7 +213,7 @@ def test_no_pitch_trim_exists_at_mach_1_05_to_1_1():
     box and every weight, with the TM Fig. 33 c.g. and with it 4 ft forward: the K05 fits alone (as published:
     their supersonic elevons and the regime blend of the drag; no canard, the canard control at 0).
     The default model trims there (tests/test_canard_and_transonic.py)."""
-    from ghv_casadi.physics.aero.keshmiri import AeroOptions
+    from ghv_casadi.vehicles.ghv.aero import AeroOptions
     m = ghv.build("point_mass", aero_options=AeroOptions(supersonic_elevons="k05", subsonic_elevons="k05",
                                                           transonic_drag="blend", transonic_lift="blend"))
     iy = m.outputs.index("Cm_cg")

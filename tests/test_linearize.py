@@ -6,8 +6,8 @@ from ghv_casadi import wang_stengel_model
 from ghv_casadi.analysis import trim
 from ghv_casadi.analysis.linearize import FlightCoordinates, linearize, linearize_fd
 from ghv_casadi.analysis.modes import modes
-from ghv_casadi.physics.propulsion import PropulsionOptions
 from ghv_casadi.vehicles.ghv import build
+from ghv_casadi.vehicles.ghv.propulsion import PropulsionOptions
 
 D = np.pi / 180
 

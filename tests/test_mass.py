@@ -3,7 +3,7 @@ import casadi as ca
 import numpy as np
 import pytest
 
-from ghv_casadi.physics.mass import MassModel
+from ghv_casadi.vehicles.ghv.mass import MassModel
 
 
 @pytest.fixture(scope="module")

@@ -9,14 +9,14 @@ import pytest
 from ghv_casadi.core.data import models_dir
 from ghv_casadi.errors import GHVInputError
 from ghv_casadi.physics.atmosphere import US76
-from ghv_casadi.physics.propulsion import (
+from ghv_casadi.vehicles.ghv.propulsion import (
     ROCKET_ISP_LIMIT_S,
     CombinedCycleEngine,
     EngineDeck,
     PropulsionOptions,
     build_engine,
 )
-from ghv_casadi.physics.propulsion.rocket import SEA_LEVEL_PRESSURE_PSF
+from ghv_casadi.vehicles.ghv.rocket import SEA_LEVEL_PRESSURE_PSF
 
 ATM = US76()
 

@@ -9,8 +9,8 @@ from ghv_casadi.errors import GHVInputError
 from ghv_casadi.interface import plots
 from ghv_casadi.interface.export import sweep_csv, write_sweep
 from ghv_casadi.interface.report import trim_report
-from ghv_casadi.physics.aero.keshmiri import AeroOptions
 from ghv_casadi.vehicles.ghv import build
+from ghv_casadi.vehicles.ghv.aero import AeroOptions
 
 D = np.pi / 180
 G0 = 32.174

@@ -7,7 +7,7 @@ from ghv_casadi.analysis.simulate import simulate
 from ghv_casadi.core.model import compiled
 from ghv_casadi.errors import GHVInputError
 from ghv_casadi.physics.frames import body_velocity, quaternion_from_euler
-from ghv_casadi.physics.propulsion import PropulsionOptions
+from ghv_casadi.vehicles.ghv.propulsion import PropulsionOptions
 
 D = np.pi / 180
 
@@ -130,7 +130,7 @@ def test_engine_lag_state():
     cmd = sim.output("thrust")   # thrust acting now = the lagged state
     np.testing.assert_allclose(cmd, T)
     # first-order response: 63 % of the (slowly varying) command after one time constant
-    from ghv_casadi.physics.propulsion import CombinedCycleEngine
+    from ghv_casadi.vehicles.ghv.propulsion import CombinedCycleEngine
     target = CombinedCycleEngine().evaluate({"throttle": 0.8}, 5.0, 65000.0, 0.0, 0.0)["thrust_lbf"]
     i = int(0.5 / 0.005)
     assert T[i] / target == pytest.approx(1 - np.exp(-1), rel=0.02)
@@ -211,8 +211,8 @@ def test_malformed_mass_and_propulsion_files_name_file_and_key(tmp_path, kind, k
 
     from ghv_casadi.core.data import models_dir
     from ghv_casadi.errors import DataFileError
-    from ghv_casadi.physics.mass import MassModel
-    from ghv_casadi.physics.propulsion import CombinedCycleEngine
+    from ghv_casadi.vehicles.ghv.mass import MassModel
+    from ghv_casadi.vehicles.ghv.propulsion import CombinedCycleEngine
     name = {"mass": "mass_properties.json", "propulsion": "propulsion.json"}[kind]
     doc = json.loads((models_dir() / "ghv" / name).read_text())
     if value is None:

@@ -11,14 +11,14 @@ from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
 
-from ghv_casadi.physics.aero.keshmiri import (  # noqa: E402  # noqa: E402
+from ghv_casadi.units import DEG  # noqa: E402
+from ghv_casadi.vehicles.ghv.aero import (  # noqa: E402  # noqa: E402
     COEFFICIENTS,
     CONTROL_PARTS,
     AeroOptions,
     KeshmiriAero,
 )
-from ghv_casadi.physics.aero.tables import TABLE_PARTS_2D  # noqa: E402
-from ghv_casadi.units import DEG  # noqa: E402
+from ghv_casadi.vehicles.ghv.aero_tables import TABLE_PARTS_2D  # noqa: E402
 
 MACH = [0.3, 0.7, 0.9, 1.5, 2.5, 4.0, 6.0, 10.0, 15.0, 20.0, 24.2]
 ALPHA = [-1.0, 0.0, 1.0, 2.0, 4.0, 6.0, 8.0, 10.0, 12.0]

@@ -240,7 +240,7 @@ NOTEBOOKS = {
         ("markdown", "# Aerodynamic tables to a model: merge, fit, fly\n\n"
                      "Two hand-made sources merged by priority, the whole K05 database refitted by least squares "
                      "(published structure and automatic order selection), and the fitted file trimmed like the "
-                     "built-in set (`ghv_casadi.physics.aero.database`, `.fitting`). See `docs/aero_fitting.md`."),
+                     "built-in set (`ghv_casadi.vehicles.ghv.aero_database`, `.fitting`). See `docs/aero_fitting.md`."),
         ("code", "import json, tempfile, pathlib\nimport numpy as np\nimport matplotlib.pyplot as plt\n"
                  "import ghv_casadi as ghv\n"
                  "from ghv_casadi import AeroTables, Points, merge, coverage, tables_from_polynomials\n"

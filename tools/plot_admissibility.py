@@ -13,9 +13,9 @@ import casadi as ca
 import numpy as np
 
 from ghv_casadi.core.data import models_dir
-from ghv_casadi.physics.aero.keshmiri import AeroOptions
-from ghv_casadi.physics.propulsion import PropulsionOptions, air_breathing_isp_limit, build_engine
 from ghv_casadi.vehicles.ghv import GHVComponents
+from ghv_casadi.vehicles.ghv.aero import AeroOptions
+from ghv_casadi.vehicles.ghv.propulsion import PropulsionOptions, air_breathing_isp_limit, build_engine
 
 D = np.pi / 180
 

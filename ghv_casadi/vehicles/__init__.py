@@ -3,7 +3,7 @@
 * ``ghv``: the winged-cone Generic Hypersonic Vehicle (:mod:`.ghv`), options ``eom`` ('flat',
   'spherical' or 'point_mass'), ``aero`` ('polynomial', 'tables' or 'file:PATH', a coefficient
   file), ``residuals`` ('remove' or 'keep'), ``propulsion`` (a dict of
-  :class:`~ghv_casadi.physics.propulsion.PropulsionOptions` fields, ``model`` naming the engine:
+  :class:`~ghv_casadi.vehicles.ghv.propulsion.PropulsionOptions` fields, ``model`` naming the engine:
   'keshmiri' or 'tm102610'), ``elevons`` (the subsonic and supersonic elevon sets:
   'tm102610', the default, or 'k05' as published), ``calibration`` (the hypersonic drag: 'none', the
   fits, or 'wind_tunnel', scaled to the wind tunnel's (L/D)max of 2.7);
@@ -29,9 +29,9 @@ DEFAULT_VEHICLE = "ghv"
 def _ghv(eom="flat", aero="polynomial", residuals="remove", propulsion=None, elevons="tm102610", calibration="none"):
     from dataclasses import fields
 
-    from ..physics.aero.keshmiri import AeroOptions
-    from ..physics.propulsion import PropulsionOptions, build_engine
-    from .ghv import build
+    from .ghv.aero import AeroOptions
+    from .ghv.model import build
+    from .ghv.propulsion import PropulsionOptions, build_engine
     known = [f.name for f in fields(PropulsionOptions)]
     for key in propulsion or {}:
         if key not in known:

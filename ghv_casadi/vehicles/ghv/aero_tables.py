@@ -21,7 +21,7 @@ import numpy as np
 
 from ...core.data import numbers, require
 from ...errors import DataFileError
-from .keshmiri import COEFFICIENTS, CONTROL_PARTS, AeroModel
+from .aero import COEFFICIENTS, CONTROL_PARTS, AeroModel
 
 DEFAULT_FILE = "ghv/aero_tables_nasa_breakpoints.json"
 #: the two-dimensional (Mach x alpha) tables of each coefficient; the others are three-dimensional

@@ -14,9 +14,9 @@ from dataclasses import dataclass
 import casadi as ca
 import numpy as np
 
-from ..core.data import load_json, models_dir, number, numbers, require
-from ..errors import DataFileError
-from ..units import G0_FT_S2
+from ...core.data import load_json, models_dir, number, numbers, require
+from ...errors import DataFileError
+from ...units import G0_FT_S2
 
 DEFAULT_FILE = "ghv/mass_properties.json"
 

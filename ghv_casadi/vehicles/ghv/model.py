@@ -2,7 +2,7 @@
 
 Composition (all CasADi SX graphs): US76 atmosphere (smooth form), the Keshmiri polynomial
 aerodynamics (or their NASA-breakpoint tables) with the NASA TM-102610 canard (a control, deployed
-below Mach 0.9), one of the engine models of :mod:`ghv_casadi.physics.propulsion` (``keshmiri``, the
+below Mach 0.9), one of the engine models of :mod:`ghv_casadi.vehicles.ghv.propulsion` (``keshmiri``, the
 default, or the ``tm102610`` deck; the engine's controls join the model's), the TM Fig. 33 mass
 properties, and one of three equation sets:
 
@@ -33,17 +33,23 @@ from pathlib import Path
 import casadi as ca
 import numpy as np
 
-from ..core.admissibility import Rule
-from ..core.cache import cached_function
-from ..core.data import load_json, models_dir, number, require
-from ..core.model import Model
-from ..core.signals import Signal
-from ..core.vehicle import DEFAULT_RANGES, Vehicle
-from ..errors import GHVInputError
-from ..physics.actuators import Actuator
-from ..physics.aero.canard import DEFLECTION_RANGE_DEG as CANARD_RANGE_DEG
-from ..physics.aero.canard import Canard
-from ..physics.aero.keshmiri import (
+from ...core.admissibility import Rule
+from ...core.cache import cached_function
+from ...core.data import load_json, models_dir, number, require
+from ...core.model import Model
+from ...core.signals import Signal
+from ...core.vehicle import DEFAULT_RANGES, Vehicle
+from ...errors import GHVInputError
+from ...physics.actuators import Actuator
+from ...physics.atmosphere import ALT_MAX_FT, US76
+from ...physics.earth import FlatEarth, SphericalEarth
+from ...physics.eom import point_mass as pm
+from ...physics.eom import rigid_body as rb
+from ...physics.frames import euler_from_quaternion, euler_rates, wind_angles
+from ...physics.heating import stagnation_heating_rate
+from ...units import DEG
+from ..templates import RigidBodyTemplates
+from .aero import (
     ALPHA_RANGE_DEG,
     COEFFICIENTS,
     MACH_RANGE,
@@ -51,17 +57,11 @@ from ..physics.aero.keshmiri import (
     AeroOptions,
     KeshmiriAero,
 )
-from ..physics.aero.tables import TabulatedAero
-from ..physics.atmosphere import ALT_MAX_FT, US76
-from ..physics.earth import FlatEarth, SphericalEarth
-from ..physics.eom import point_mass as pm
-from ..physics.eom import rigid_body as rb
-from ..physics.frames import euler_from_quaternion, euler_rates, wind_angles
-from ..physics.heating import stagnation_heating_rate
-from ..physics.mass import MassModel
-from ..physics.propulsion import PropulsionOptions, build_engine
-from ..units import DEG
-from .templates import RigidBodyTemplates
+from .aero_tables import TabulatedAero
+from .canard import DEFLECTION_RANGE_DEG as CANARD_RANGE_DEG
+from .canard import Canard
+from .mass import MassModel
+from .propulsion import PropulsionOptions, build_engine
 
 INF = np.inf
 EOMS = ("flat", "spherical", "point_mass")
@@ -270,7 +270,7 @@ def build(eom="flat", aero="polynomial", aero_options=None, propulsion_options=N
         Equation set (see the module docstring).
     aero : {'polynomial', 'tables'} or 'file:PATH'
         The polynomial database, its tabulated form at the NASA breakpoints, or a coefficient file in
-        the same schema (e.g. fitted by ``ghv fit``: :mod:`ghv_casadi.physics.aero.fitting`).
+        the same schema (e.g. fitted by ``ghv fit``: :mod:`ghv_casadi.vehicles.ghv.aero_fitting`).
     aero_options : AeroOptions, optional
     propulsion_options : PropulsionOptions, optional
         ``engine_lag_s`` adds a ``thrust`` state (6-DOF and point mass alike).
@@ -401,17 +401,17 @@ class GHVVehicle(Vehicle):
 
     @property
     def aero(self):
-        """The aerodynamic database (:class:`~ghv_casadi.physics.aero.keshmiri.KeshmiriAero` or its tables)."""
+        """The aerodynamic database (:class:`~ghv_casadi.vehicles.ghv.aero.KeshmiriAero` or its tables)."""
         return self.comp.aero
 
     @property
     def engine(self):
-        """The combined-cycle engine (:class:`~ghv_casadi.physics.propulsion.CombinedCycleEngine`)."""
+        """The combined-cycle engine (:class:`~ghv_casadi.vehicles.ghv.propulsion.CombinedCycleEngine`)."""
         return self.comp.engine
 
     @property
     def mass(self):
-        """The mass properties vs weight (:class:`~ghv_casadi.physics.mass.MassModel`)."""
+        """The mass properties vs weight (:class:`~ghv_casadi.vehicles.ghv.mass.MassModel`)."""
         return self.comp.mass
 
     def state_at(self, model, mach, altitude_ft, alpha_rad=0.0, beta_rad=0.0, weight_lbf=None):
@@ -441,8 +441,8 @@ class GHVVehicle(Vehicle):
 
     def fit_aero(self, paths, **options):
         """Aerodynamic tables fitted into a coefficient file of this database's schema
-        (:func:`ghv_casadi.physics.aero.fitting.fit_files`; ``ghv fit``)."""
-        from ..physics.aero.fitting import fit_files
+        (:func:`ghv_casadi.vehicles.ghv.aero_fitting.fit_files`; ``ghv fit``)."""
+        from .aero_fitting import fit_files
         return fit_files(paths, **options)
 
 

@@ -35,8 +35,8 @@ import numpy as np
 
 from ...core.data import load_json, models_dir, resolve_in
 from ...errors import DataFileError, GHVInputError
-from .keshmiri import COEFFICIENTS, CONTROL_PARTS, DEFAULT_FILE, REGIMES
-from .polynomial import Polynomial
+from ...physics.aero.polynomial import Polynomial
+from .aero import COEFFICIENTS, CONTROL_PARTS, DEFAULT_FILE, REGIMES
 
 SELECTIONS = ("cv", "aic", "published")
 SCHEMA = "ghv_casadi.aero_polynomials/1"
@@ -315,7 +315,7 @@ class AeroFit:
         return out
 
     def coverage(self):
-        from .database import coverage
+        from .aero_database import coverage
         return coverage(self.tables)
 
 
@@ -325,7 +325,7 @@ def fit_files(paths, select="cv", max_order=7, priority=None, template=None, kee
     them -> :class:`AeroFit`.  A bare name of a shipped table (``models/ghv/``) works.  ``progress``:
     called with one line once every input is read and checked, before the fitting starts."""
 
-    from .database import merge, read_breakpoint_json, read_csv
+    from .aero_database import merge, read_breakpoint_json, read_csv
     tabs = []
     for f in paths:
         path = resolve_in(f, models_dir() / "ghv")

@@ -32,7 +32,7 @@ from ...core.data import number, numbers, require
 from ...core.signals import Signal
 from ...core.smooth import smooth_max0, smootherstep
 from ...errors import DataFileError, GHVInputError
-from .base import ROCKET_ISP_LIMIT_S, Engine, clip_isp
+from .propulsion_base import ROCKET_ISP_LIMIT_S, Engine, clip_isp
 from .rocket import Rocket
 
 DEFAULT_FILE = "ghv/propulsion.json"

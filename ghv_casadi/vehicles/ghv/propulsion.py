@@ -16,7 +16,7 @@ oxidiser weight flow [lbf/s] and the effective Isp [s], the physical class of ea
 Isp checks) and ``describe()``, the options record kept in every result.
 """
 from ...units import G0_FT_S2  # noqa: F401 (standard gravity, the weight unit of Isp; re-exported)
-from .base import (  # noqa: F401 (the package's interface)
+from .propulsion_base import (  # noqa: F401 (the package's interface)
     BTU_PER_LBM_FT2_S2,
     HYDROGEN_LHV_BTU_PER_LBM,
     HYDROGEN_STOICHIOMETRIC_FAR,
@@ -35,17 +35,17 @@ def build_engine(options=None):
     """The engine model that ``options`` (:class:`PropulsionOptions`) names."""
     options = options or PropulsionOptions()
     if options.model == "tm102610":
-        from .tm102610 import EngineDeck
+        from .engine_deck import EngineDeck
         return EngineDeck(options)
-    from .keshmiri import CombinedCycleEngine
+    from .combined_cycle import CombinedCycleEngine
     return CombinedCycleEngine(options)
 
 
 def __getattr__(name):          # the engine classes, imported on first use
     if name == "CombinedCycleEngine":
-        from .keshmiri import CombinedCycleEngine
+        from .combined_cycle import CombinedCycleEngine
         return CombinedCycleEngine
     if name == "EngineDeck":
-        from .tm102610 import EngineDeck
+        from .engine_deck import EngineDeck
         return EngineDeck
     raise AttributeError(name)

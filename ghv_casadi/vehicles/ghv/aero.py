@@ -89,8 +89,8 @@ import casadi as ca
 from ...core.data import load_json, models_dir, require
 from ...core.smooth import rounded_ramp, smooth_abs, smootherstep
 from ...errors import DataFileError, GHVInputError
+from ...physics.aero.polynomial import Polynomial, Powers
 from ...units import RAD2DEG
-from .polynomial import Polynomial, Powers
 
 COEFFICIENTS = ("CL", "CD", "CY", "Cl", "Cm", "Cn")
 REGIMES = ("subsonic", "supersonic", "hypersonic")

@@ -10,7 +10,7 @@ from dataclasses import dataclass
 
 from ...core.data import number, require
 from ...errors import DataFileError, GHVInputError
-from .base import ROCKET_ISP_LIMIT_S
+from .propulsion_base import ROCKET_ISP_LIMIT_S
 
 #: US76 sea-level pressure [lbf/ft^2]
 SEA_LEVEL_PRESSURE_PSF = 2116.22

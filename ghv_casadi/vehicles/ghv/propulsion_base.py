@@ -199,7 +199,7 @@ class Engine:
     def _speed(mach, altitude_ft, speed_ft_s):
         if speed_ft_s is not None:
             return speed_ft_s
-        from ..atmosphere import US76
+        from ...physics.atmosphere import US76
         return mach * US76(smooth=True).symbolic(altitude_ft)["speed_of_sound"]
 
     def isp_limit(self, speed_ft_s, phi):

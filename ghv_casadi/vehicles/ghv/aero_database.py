@@ -41,7 +41,7 @@ import numpy as np
 
 from ...core.data import load_json, models_dir
 from ...errors import DataFileError
-from .keshmiri import COEFFICIENTS, CONTROL_PARTS, PARTS, REGIMES
+from .aero import COEFFICIENTS, CONTROL_PARTS, PARTS, REGIMES
 
 COLUMNS = ("regime", "coefficient", "part", "mach", "alpha_deg", "deflection_deg", "value", "source")
 #: the Mach range each regime is fitted over when a table carries no regime (the K05 regimes)
@@ -272,7 +272,7 @@ def tables_from_polynomials(path=None, machs=None, alphas_deg=None, deflections_
     breakpoints inside the regime's range (:data:`REGIME_MACH`, within the data's 0.3-24.2) together
     with ``machs_per_regime`` evenly spaced ones: the NASA grid alone has 3 Machs in each of the
     subsonic and supersonic ranges, too few to identify their 5th-power Mach terms."""
-    from .keshmiri import MACH_RANGE, AeroOptions, KeshmiriAero
+    from .aero import MACH_RANGE, AeroOptions, KeshmiriAero
     aero = KeshmiriAero(AeroOptions.as_published(transonic_drag="rise"), path)
     bp = load_json(models_dir() / "ghv" / "aero_tables_nasa_breakpoints.json")["breakpoints"]
     alphas = np.asarray(alphas_deg if alphas_deg is not None else bp["alpha_deg"], float)

@@ -28,9 +28,9 @@ rounding); all three are tested, against the stated reading uncertainty.
 Outside the data (Mach > 25, q > 5,000 psf, phi > 10 or 100) the tables are held flat.
 
 **The first law.**  Fuel-rich, at Mach 5-7.75 and phi >~ 2, the deck's Isp exceeds what the fuel
-that can burn allows (:func:`~ghv_casadi.physics.propulsion.air_breathing_isp_limit`: Mach 6, phi 2:
+that can burn allows (:func:`~ghv_casadi.vehicles.ghv.propulsion.air_breathing_isp_limit`: Mach 6, phi 2:
 2,780 s against 2,617 s; phi 3: 2,713 s against 1,797 s).  The Isp is clipped smoothly at that bound
-(:func:`~ghv_casadi.physics.propulsion.clip_isp`), so the propellant flow is never below what the
+(:func:`~ghv_casadi.vehicles.ghv.propulsion.clip_isp`), so the propellant flow is never below what the
 thrust costs in energy; the data points above the bound are listed, with the reason, in the data
 file's ``flagged_points`` (:func:`first_law_flags`).  ``max_overall_efficiency`` adds a knock-down.
 """
@@ -42,8 +42,8 @@ from ...core.interpolation import SmoothLinear
 from ...core.signals import Signal
 from ...core.smooth import rounded_ramp
 from ...errors import DataFileError, GHVInputError
-from .base import Engine, clip_isp
-from .base import _min as smooth_min
+from .propulsion_base import Engine, clip_isp
+from .propulsion_base import _min as smooth_min
 
 DEFAULT_FILE = "ghv/engine_tm102610.json"
 #: the corner half-width of the interpolation, as a fraction of the shorter neighbouring spacing
@@ -175,7 +175,7 @@ FLAG_SPEED_OF_SOUND_FT_S = 968.08
 
 def first_law_flags(deck, speed_of_sound_ft_s=FLAG_SPEED_OF_SOUND_FT_S):
     """The Isp data points read off TM Fig. 35 that exceed the first-law bound
-    (:func:`~ghv_casadi.physics.propulsion.air_breathing_isp_limit` at Mach x ``speed_of_sound_ft_s``):
+    (:func:`~ghv_casadi.vehicles.ghv.propulsion.air_breathing_isp_limit` at Mach x ``speed_of_sound_ft_s``):
     ``[{mach, phi, qbar_psf, isp_s, limit_s, reason}]``, phi = 0 (no fuel) skipped."""
     flags = []
     qbar = dict(zip(deck.data["mach"], deck.data["qbar_psf"]))
