@@ -393,3 +393,12 @@ def test_the_command_line_is_one_module_a_command():
     sub = next(a for a in make_parser()._actions if a.dest == "command")
     assert set(sub.choices) == {"aero", "model", "signals", "trim", "linearize", "sweep", "optimize", "simulate",
                                 "earth-effects", "fit", "montecarlo"}
+
+
+def test_every_package_is_installed():
+    """pyproject.toml lists its packages: a new sub-package left out would be missing from a
+    non-editable install (the way the README installs), though every test of a checkout passes."""
+    import tomllib
+    listed = set(tomllib.loads((PKG.parent / "pyproject.toml").read_text())["tool"]["setuptools"]["packages"])
+    found = {".".join(["ghv_casadi", *p.parent.relative_to(PKG).parts]) for p in PKG.rglob("__init__.py")}
+    assert found <= listed, sorted(found - listed)

@@ -96,7 +96,7 @@ def test_users_reach_everything_through_the_flat_api():
 
     import ghv_casadi as ghv
     deep = re.compile(r"^\s*(from ghv_casadi\.[\w.]+ import|import ghv_casadi\.)", re.M)
-    used = re.compile(r"\bghv\.([A-Za-z_]\w*)")
+    used = re.compile(r"(?<![\w./])ghv\.([A-Za-z_]\w*)")
     flat = set(dir(ghv)) | {"__version__", "__all__"}
     bad = []
     for where, text in _user_code():
