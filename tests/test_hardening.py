@@ -698,6 +698,7 @@ FP = {"command": "sweep", "package": "0", "grid": {"mach": [4.0, 5.0], "altitude
 
 def _left(tmp_path, fingerprint=FP, done=(0,), tasks=2):
     """The parts an interrupted run of ``fingerprint`` left: tasks ``done`` written."""
+    pytest.importorskip("pyarrow")                   # the 'scale' extra
     from ghv_casadi.scale.results import Parts
     out = tmp_path / "out.parquet"
     parts = Parts(out, fingerprint=fingerprint, tasks=tasks)

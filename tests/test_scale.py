@@ -7,12 +7,14 @@ import time
 from pathlib import Path
 
 import numpy as np
-import pyarrow.parquet as pq
 import pytest
 
 from ghv_casadi.interface.cli import main
 from ghv_casadi.scale.results import Parts
 from ghv_casadi.scale.sweep import chunks, distributed_sweep, fingerprint
+
+pq = pytest.importorskip("pyarrow.parquet")        # the 'scale' extra: Parquet and Dask
+pytest.importorskip("dask.distributed")
 
 MACHS = [4.0, 5.0, 6.0, 7.0, 8.0]
 ALTS = [70000.0, 90000.0]
