@@ -797,6 +797,9 @@ def test_resume_takes_the_parts_of_the_same_run_and_a_failed_start_blocks_nothin
     fresh = Parts(out, fingerprint=FP, tasks=2)
     fresh.write(0, [{"mach": 4.0}], ["mach"])
     assert json.loads((d / "run.json").read_text())["fingerprint"] == FP      # its own record, not the stale one
+    (d / "part_00000.parquet").unlink()
+    (d / "run.json").write_text(json.dumps({"fingerprint": {"other": 1}, "hash": "x"}))
+    assert Parts(out, resume=True, fingerprint=FP, tasks=2).done == {}        # a resume of nothing: no refusal
 
 
 def _interrupt_after_first(monkeypatch, module):

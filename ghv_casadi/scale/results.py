@@ -119,10 +119,10 @@ class Parts:
 
     def _check_record(self, has_parts):
         record = self.dir / RUN_FILE
-        if not record.is_file():
-            if has_parts:
-                self._refuse(f"has parts but no record of the run that wrote them ({RUN_FILE})")
+        if not has_parts:               # nothing to keep: a stale record is replaced by this run's
             return
+        if not record.is_file():
+            self._refuse(f"has parts but no record of the run that wrote them ({RUN_FILE})")
         try:
             old = json.loads(record.read_text(encoding="utf-8"))
             old_fp = old["fingerprint"]
