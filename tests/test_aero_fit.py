@@ -8,8 +8,8 @@ import ghv_casadi as ghv
 from ghv_casadi.core.data import models_dir
 from ghv_casadi.errors import DataFileError
 from ghv_casadi.interface.cli import main
-from ghv_casadi.physics.aero import database
 from ghv_casadi.physics.aero.polynomial import Polynomial
+from ghv_casadi.vehicles.ghv import aero_database as database
 from ghv_casadi.vehicles.ghv.aero_database import AeroTables, Points, merge, read_csv, tables_from_polynomials
 from ghv_casadi.vehicles.ghv.aero_fitting import _columns, _template, fit_points, fit_tables
 
