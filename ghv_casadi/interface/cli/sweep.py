@@ -17,7 +17,6 @@ from .outputs import _output_path, _written
 
 
 def cmd_sweep(args):
-    from ...analysis.sweep import sweep
     from .. import plots
     from ..export import sweep_csv, sweep_dict, write_sweep
     out = _output_path(args.output, (".csv", ".json", ".parquet"))
@@ -58,6 +57,7 @@ def cmd_sweep(args):
 
     if scaled:
         return _sweep_scaled(args, model, machs, alts, qbars, out, plot, total)
+    from ...analysis.sweep import sweep  # (scipy: imported only once the input is checked)
     res = sweep(model, machs, altitudes_ft=alts, qbars_psf=qbars, mode=args.mode, progress=progress,
                 **_spec_options(args))
     if out is not None:
