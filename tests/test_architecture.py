@@ -399,6 +399,9 @@ def test_every_package_is_installed():
     """pyproject.toml lists its packages: a new sub-package left out would be missing from a
     non-editable install (the way the README installs), though every test of a checkout passes."""
     import tomllib
-    listed = set(tomllib.loads((PKG.parent / "pyproject.toml").read_text())["tool"]["setuptools"]["packages"])
-    found = {".".join(["ghv_casadi", *p.parent.relative_to(PKG).parts]) for p in PKG.rglob("__init__.py")}
-    assert found <= listed, sorted(found - listed)
+    source = HERE.parent / "ghv_casadi"          # the checkout's source, not the installed package
+    listed = set(tomllib.loads((HERE.parent / "pyproject.toml").read_text())["tool"]["setuptools"]["packages"])
+    found = {".".join(["ghv_casadi", *p.parent.relative_to(source).parts]) for p in source.rglob("__init__.py")}
+    assert found and found <= listed, sorted(found - listed)
+    installed = {".".join(["ghv_casadi", *p.parent.relative_to(PKG).parts]) for p in PKG.rglob("__init__.py")}
+    assert found <= installed, sorted(found - installed)        # and they are there
