@@ -49,7 +49,7 @@ def resolve_in(path, folder):
 
 def load_json(path):
     """Read a data file; a syntax error becomes a :class:`DataFileError` naming the file."""
-    from .files import MAX_DEPTH, _bracket_depth, check_depth
+    from .files import MAX_DEPTH, _bracket_depth
     path = Path(path)
     try:
         with open(path, encoding="utf-8") as fh:
@@ -60,14 +60,12 @@ def load_json(path):
         raise DataFileError(path, "<file>", "a folder, not a file") from None
     except UnicodeDecodeError as exc:
         raise DataFileError(path, "<file>", f"not UTF-8 text (byte {exc.start})") from None
-    if _bracket_depth(text) > MAX_DEPTH:
+    if _bracket_depth(text) > MAX_DEPTH:     # JSON nests only by brackets: this bounds its depth
         raise DataFileError(path, "<file>", f"nested more than {MAX_DEPTH} levels deep (objects or arrays)")
     try:
-        return check_depth(json.loads(text), str(path))
+        return json.loads(text)
     except json.JSONDecodeError as exc:
         raise DataFileError(path, f"<line {exc.lineno}>", f"invalid JSON: {exc.msg}") from None
-    except RecursionError:
-        raise DataFileError(path, "<file>", f"nested more than {MAX_DEPTH} levels deep (objects or arrays)") from None
 
 
 def require(doc, key, path, kind=None):

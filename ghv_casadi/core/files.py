@@ -83,18 +83,6 @@ def check_depth(obj, where, limit=MAX_DEPTH):
     return obj
 
 
-def load_json_text(text, where, limit=MAX_DEPTH):
-    """``json.loads(text)`` with the nesting limit; errors name ``where`` (a file)."""
-    if _bracket_depth(text) > limit:
-        raise GHVInputError(f"{where}: nested more than {limit} levels deep (objects or arrays)")
-    try:
-        return json.loads(text)
-    except RecursionError:
-        raise GHVInputError(f"{where}: nested more than {limit} levels deep (objects or arrays)") from None
-    except ValueError as exc:
-        raise GHVInputError(f"{where}: not valid JSON ({exc})") from None
-
-
 def _bracket_depth(text):
     """An upper bound of the nesting of a JSON or TOML text: brackets and braces outside strings are
     counted roughly (string contents may overcount; only a deep text is refused on it)."""
