@@ -96,7 +96,7 @@ class Parts:
     def __init__(self, out, resume=False, fingerprint=None, tasks=None):
         self.out = None if out is None else Path(out)
         self.dir = None if out is None else Path(f"{out}.parts")
-        self.fingerprint = dict(fingerprint or {})
+        self.fingerprint = json.loads(json.dumps(dict(fingerprint or {}), default=str))   # as a record reads back
         self.hash = fingerprint_hash(self.fingerprint)
         self.done, self._recorded = {}, False
         if self.dir is None:
@@ -128,8 +128,8 @@ class Parts:
             old_fp = old["fingerprint"]
         except (OSError, ValueError, KeyError, TypeError, RecursionError):
             self._refuse(f"has an unreadable record of its run ({RUN_FILE})")
-        if old.get("hash") != self.hash or old_fp != json.loads(json.dumps(self.fingerprint, default=str)):
-            diff = differences(old_fp, json.loads(json.dumps(self.fingerprint, default=str)))
+        if old.get("hash") != self.hash or old_fp != self.fingerprint:
+            diff = differences(old_fp, self.fingerprint)
             self._refuse("holds the parts of another run: " + "; ".join(diff or ["its fingerprint"]))
 
     def _read_part(self, p, tasks):
