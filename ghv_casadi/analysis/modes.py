@@ -87,7 +87,7 @@ def modes(lin):
         pf = pf / (pf.sum() or 1.0)
         part = tuple((names[i], float(pf[i])) for i in np.argsort(-pf) if pf[i] > 0.05)
         out.append(_characterise(lam[k], dominant, "engine" if engine else group, part))
-    named = _name(out)
+    named = _name(out, names)
     order = {"longitudinal": 0, "lateral": 1, "engine": 2}
     return sorted(named, key=lambda m: (order[m.group], -m.natural_frequency_rad_s))
 
@@ -108,10 +108,9 @@ def _share(m, states):
     return sum(v for n, v in m.participation if n in states)
 
 
-def _lateral_names(lat):
+def _lateral_names(lat, state_names):
     """{id: name} of the lateral roots by their participation (None: the model lacks the states)."""
-    seen = {n for m in lat for n, _ in m.participation}
-    if not (set(DUTCH_ROLL_STATES) <= seen or not lat) or not ({"p"} & seen):
+    if not {*DUTCH_ROLL_STATES, *ROLL_STATES} <= set(state_names):
         return None
     names = {}
     real = [m for m in lat if not m.eigenvalue.imag]
@@ -132,7 +131,7 @@ def _lateral_names(lat):
     return names
 
 
-def _name(ms):
+def _name(ms, state_names=()):
     from dataclasses import replace
     names = {}
 
@@ -151,7 +150,7 @@ def _name(ms):
         names[id(m)] = base if (m.eigenvalue.imag or base == "height mode") else f"{base} (real)"
         count += roots(m)
     lat = [m for m in ms if m.group == "lateral"]
-    physical = _lateral_names(lat)
+    physical = _lateral_names(lat, state_names)
     if physical is not None:
         names.update(physical)
         lat = []
