@@ -24,3 +24,8 @@ class VehicleOptionError(GHVInputError):
     def __init__(self, option, reason):
         self.option, self.reason = option, reason
         super().__init__(f"{option}: {reason}")
+
+
+class GHVDeprecationWarning(FutureWarning):
+    """A former spelling (a file key, an option) that still works and will be removed: the message
+    names its new spelling.  A ``FutureWarning``, so users see it by default."""

@@ -211,6 +211,30 @@ def test_no_generic_module_names_a_vehicle():
     assert not hits, "\n".join(hits)
 
 
+def test_the_file_readers_speak_no_vehicle_builders_options():
+    """Problem, scenario and Monte Carlo files name a vehicle by {model, options}: their readers name
+    none of a builder's options (only the former [problem] keys, kept as deprecated aliases), and the
+    command line's vehicle flags are declared shorthands of --option in one table."""
+    import inspect
+
+    from ghv_casadi.interface.cli.common import SHORTHANDS
+    from ghv_casadi.interface.problem_file import FORMER_OPTION_KEYS
+    from ghv_casadi.vehicles import BUILTIN
+    options = {p for fn in BUILTIN.values() for p in inspect.signature(fn).parameters} - {"name", "model"}
+    assert {"eom", "propulsion", "residuals", "calibration"} <= options
+    hits = []
+    for name in ("problem_file", "scenario_file", "montecarlo_file", "vehicle_spec", "toml_reader"):
+        path = PKG / "interface" / f"{name}.py"
+        lines = path.read_text().splitlines()
+        for lineno, value in _code_names(ast.parse(path.read_text())):
+            if value in options or value in FORMER_OPTION_KEYS:
+                if "FORMER_OPTION_KEYS = {" in lines[lineno - 1]:
+                    continue
+                hits.append(f"{path.name}:{lineno}: {value!r}")
+    assert not hits, "\n".join(hits)
+    assert {path[0] for path, _ in SHORTHANDS.values()} <= options
+
+
 def test_the_vehicle_check_catches_a_vehicle_name():
     tree = ast.parse('"""The GHV, Betts."""\nif model.info["vehicle"] == "ghv":\n    u = "right_elevon"\n')
     found = [v for _, v in _code_names(tree) if v in VEHICLE_NAMES or VEHICLE_WORDS.search(v)]
@@ -363,7 +387,7 @@ def test_toy_vehicles_through_the_cli(tmp_path):
     assert r.returncode == 2 and "--mach = 0.9 is outside the valid range [0.1, 0.6]" in r.stderr
     r = subprocess.run(cmd + ["trim", "--vehicle", veh, "--mach", "0.25", "--alt", "5000", "--earth", "spherical"],
                        capture_output=True, text=True)
-    assert r.returncode == 2 and "eom: vehicle" in r.stderr and "takes no such option" in r.stderr
+    assert r.returncode == 2 and "--earth: vehicle" in r.stderr and "takes no such option" in r.stderr
     r = subprocess.run(cmd + ["optimize", str(_glide_problem(tmp_path, 20)), "--quiet", "--json"],
                        capture_output=True, text=True, cwd=tmp_path)
     assert r.returncode == 0, r.stderr

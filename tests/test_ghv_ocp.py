@@ -65,7 +65,7 @@ def ascent():
 
 @pytest.fixture(scope="module")
 def ascent_tm():
-    return run(problem_file.load(ocp_dir() / "ascent.toml", propulsion_model="tm102610"))
+    return run(problem_file.load(ocp_dir() / "ascent.toml", options={"propulsion": {"model": "tm102610"}}))
 
 
 @pytest.fixture(scope="module")
@@ -427,7 +427,7 @@ def test_reentry_full_glides_from_the_top_of_the_ascent_to_the_approach(name, fi
     velocity, and the Coriolis force does no work in the rotating frame).  With the hypersonic drag
     calibrated to the wind tunnel's trimmed (L/D)max of 2.7 the downrange glide is 31 % shorter."""
     from ghv_casadi.analysis.budget import specific_energy
-    rr = run(problem_file.load(ocp_dir() / name, aero_calibration=calibration))
+    rr = run(problem_file.load(ocp_dir() / name, options={"calibration": calibration}))
     s = rr.solution
     assert s.converged and rr.max_error <= 1e-3
     _assert_admissible(s)
@@ -460,7 +460,7 @@ def test_ascent_max_mach_goes_as_far_as_the_propellant(engine, speed_ft_s):
     weight on the 140,000-lb empty bound), inside the corridor and trimmed at every node on a mesh
     refined to 1e-3, and the speed gained passes the budget checks (rocket equation per phase with
     that phase's Isp, the rocket's Isp where it burns alone, energy below the hydrogen's heat)."""
-    rr = run(problem_file.load(ocp_dir() / "ascent_max_mach.toml", propulsion_model=engine))
+    rr = run(problem_file.load(ocp_dir() / "ascent_max_mach.toml", options={"propulsion": {"model": engine}}))
     s = rr.solution
     assert s.converged and rr.max_error <= 1e-3
     audit = s.audit()                       # the heating limit (200 BTU/(ft^2 s)) between nodes too

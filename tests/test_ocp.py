@@ -306,7 +306,7 @@ def test_natively_compiled_point_functions_equal_the_vm(monkeypatch):
     the Jacobian, objective gradient and Hessian of the NLP are the same as with CasADi's VM."""
     from ghv_casadi.core.cache import find_compiler
     from ghv_casadi.optimal_control import derivatives
-    p = problem_file.load(ocp_dir() / "ascent.toml", {"intervals": 2}, propulsion_model="tm102610")
+    p = problem_file.load(ocp_dir() / "ascent.toml", {"intervals": 2}, options={"propulsion": {"model": "tm102610"}})
     fast = CollocationNLP(p)
     hphi = derivatives._atom_functions(fast.layouts[0], ["Cm_cg", "dynamic_pressure"])[2]
     assert hphi.class_name() == ("External" if find_compiler() else "SXFunction")

@@ -38,18 +38,91 @@ class Limit:
     why: str = "limit"
 
 
+@dataclass(frozen=True)
+class Parameter:
+    """One parameter of a controller as a scenario file gives it (``[[controller]]`` keys).
+
+    Attributes
+    ----------
+    name : str
+        The file's key.
+    kind : {'quantity', 'numbers', 'names', 'choice'}
+        A number with a unit (``{ value, unit }``; a bare number where ``unit`` is ``'-'``), a
+        non-empty list of numbers (weights), a non-empty list of names (states, controls, axes), or
+        one of ``choices``.
+    unit : str
+        The library unit of a quantity (the file may give any unit convertible to it); for the
+        other kinds, the unit of each element, for the documentation.
+    required : bool
+        The file must give it.
+    argument : str or None
+        The constructor's argument it fills (default: ``name``).
+    choices : tuple of str
+        The valid values of a ``'choice'``.
+    default : object
+        The value when the file does not give it, for the documentation (the constructor's default).
+    description : str
+    """
+
+    name: str
+    kind: str = "quantity"
+    unit: str = "-"
+    required: bool = False
+    argument: str | None = None
+    choices: tuple = ()
+    default: object = None
+    description: str = ""
+
+    def __post_init__(self):
+        if self.kind not in PARAMETER_KINDS:
+            raise ValueError(f"parameter {self.name}: kind {self.kind!r} is not one of {PARAMETER_KINDS}")
+
+
+PARAMETER_KINDS = ("quantity", "numbers", "names", "choice")
+
+#: the controllers a scenario file can name, by ``kind``; filled as each Controller subclass that
+#: declares a ``kind`` is defined
+CONTROLLERS = {}
+
+
 class Controller:
     """A flight controller: ``u = k(t, x, y, c, u_ff)`` with controller states ``c``.
 
     Subclasses set ``states`` (Signals of the controller states), ``outputs`` (Signals it reports,
     e.g. its command) and implement :meth:`build`; :meth:`prepare` is called once with the initial
     condition before the graph is built (e.g. to find the sign of the control effectiveness).
+
+    A subclass that sets ``kind`` (the ``type`` a scenario file gives) and ``parameters`` (a tuple
+    of :class:`Parameter`) is registered in :data:`CONTROLLERS` when it is defined: the scenario
+    reader and the documentation loop over the registry, so a new controller needs no edit
+    elsewhere.  :meth:`from_parameters` builds it from the file's values (override it when the
+    controller is designed from the model, as the LQR is).
     """
 
     name = "controller"
+    kind = None
+    parameters = ()
     states = ()
     outputs = ()
     additive = False     # True: the commands are increments added to the other controllers' commands
+
+    def __init_subclass__(cls, **kwargs):
+        super().__init_subclass__(**kwargs)
+        kind = cls.__dict__.get("kind")
+        if kind:
+            old = CONTROLLERS.get(kind)
+            if old is not None and (old.__module__, old.__qualname__) != (cls.__module__, cls.__qualname__):
+                raise ValueError(f"controller kind {kind!r} is already defined by {old.__module__}.{old.__qualname__}")
+            names = [p.name for p in cls.parameters]
+            if len(set(names)) != len(names):
+                raise ValueError(f"controller {kind!r}: duplicate parameter names")
+            CONTROLLERS[kind] = cls
+
+    @classmethod
+    def from_parameters(cls, model, x0, u0, p, **values):
+        """The controller from a file's values (``{argument: value}`` in library units), at the
+        scenario's initial state ``x0``, controls ``u0`` and parameters ``p``."""
+        return cls(**values)
 
     def prepare(self, model, x0, u0, p):
         """Called once before :meth:`build` with the initial state, feed-forward controls and parameters."""

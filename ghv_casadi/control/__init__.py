@@ -11,11 +11,17 @@
 The controllers are generic: they read the vehicle's ``control_axes`` (how pitch, roll and yaw
 commands map onto its surfaces) and find the sign of each axis' effectiveness from the model at the
 initial condition.  See :mod:`ghv_casadi.analysis.closed_loop` for how they enter the simulation.
+
+:data:`CONTROLLERS` is the registry scenario files read (``type = "<kind>"``): every
+:class:`Controller` subclass that declares a ``kind`` and its ``parameters`` joins it when it is
+defined, here or in the user's own module; importing this package registers the built-in ones.
 """
+from ..analysis.closed_loop import CONTROLLERS, Controller, Parameter
 from .lateral import LateralSAS
 from .lqr import LQR, design_lqr
 from .ndi import PitchNDI
 from .pid import PitchPID
 from .schedule import GainSchedule, lqr_schedule
 
-__all__ = ["PitchPID", "PitchNDI", "LQR", "design_lqr", "GainSchedule", "lqr_schedule", "LateralSAS"]
+__all__ = ["CONTROLLERS", "Controller", "Parameter", "PitchPID", "PitchNDI", "LQR", "design_lqr", "GainSchedule",
+           "lqr_schedule", "LateralSAS"]

@@ -18,7 +18,7 @@ with the pitch axis).
 import casadi as ca
 import numpy as np
 
-from ..analysis.closed_loop import Controller, reported_signal
+from ..analysis.closed_loop import Controller, Parameter, reported_signal
 from ..analysis.inputs import Constant, InputSignal
 from .axes import axis_command
 from .lqr import coordinates_expr, local_design
@@ -31,7 +31,14 @@ class LateralSAS(Controller):
     [1/rad^2, 1/(rad/s)^2], ``R`` on (roll, yaw) [1/rad^2]."""
 
     name = "lateral_sas"
+    kind = "lateral_sas"
     additive = True
+    parameters = (
+        Parameter("Q", "numbers", unit="1/rad^2, 1/(rad/s)^2", default=(100.0, 10.0, 1.0, 10.0),
+                  description="state weights on beta, phi, p, r"),
+        Parameter("R", "numbers", unit="1/rad^2", default=(1.0, 1.0), description="input weights on roll, yaw"),
+        Parameter("roll_command", unit="rad", default=0.0, description="the held roll angle"),
+    )
 
     def __init__(self, Q=(100.0, 10.0, 1.0, 10.0), R=(1.0, 1.0), roll_command=0.0, qbar_scaling=False,
                  design_points=None):

@@ -16,7 +16,7 @@ import casadi as ca
 import numpy as np
 import scipy.linalg
 
-from ..analysis.closed_loop import Controller, reported_signal
+from ..analysis.closed_loop import Controller, Parameter, reported_signal
 from ..analysis.linearize import flight_coordinates
 from ..errors import GHVInputError
 from .axes import axis_map
@@ -130,7 +130,22 @@ def spread_increments(model, inputs, du, base):
 
 
 class LQR(Controller):
-    """Fly an :class:`LQRDesign` (``u = u_ff + M(-K(z - z_trim))``; u_ff should be the trim's controls)."""
+    """Fly an :class:`LQRDesign` (``u = u_ff + M(-K(z - z_trim))``; u_ff should be the trim's controls).
+
+    From a scenario file (``type = "lqr"``) it is designed at the initial condition by
+    :func:`local_design` on the given states and inputs (controls or control axes)."""
+
+    kind = "lqr"
+    parameters = (
+        Parameter("states", "names", unit="", required=True, description="the fed-back states (or coordinates)"),
+        Parameter("inputs", "names", unit="", required=True, description="the commanded controls or control axes"),
+        Parameter("Q", "numbers", unit="1/(state unit)^2", required=True, description="state weights"),
+        Parameter("R", "numbers", unit="1/(input unit)^2", required=True, description="input weights"),
+    )
+
+    @classmethod
+    def from_parameters(cls, model, x0, u0, p, states, inputs, Q, R):
+        return cls(local_design(model, x0, u0, p, states, inputs, Q, R))
 
     def __init__(self, design, name="lqr"):
         self.design, self.name = design, name

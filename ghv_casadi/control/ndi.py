@@ -21,7 +21,7 @@ instead of dividing by zero.
 import casadi as ca
 import numpy as np
 
-from ..analysis.closed_loop import Controller, reported_signal, signal_value
+from ..analysis.closed_loop import Controller, Parameter, reported_signal, signal_value
 from ..analysis.inputs import Constant, InputSignal
 from ..core.signals import Signal
 from ..errors import GHVInputError
@@ -35,6 +35,15 @@ class PitchNDI(Controller):
     ``k_outer`` [1/s], ``k_i`` [1/s^2], ``k_q`` [1/s]: the bandwidths of the attitude and rate loops;
     ``min_effectiveness`` [1/s^2].
     """
+
+    kind = "pitch_ndi"
+    parameters = (
+        Parameter("variable", "choice", choices=VARIABLES, default="theta", description="the held variable"),
+        Parameter("command", unit="rad", required=True, description="the held value"),
+        Parameter("k_outer", unit="1/s", default=0.5, description="attitude-loop bandwidth"),
+        Parameter("k_i", unit="1/s^2", default=0.05, description="attitude-loop integral gain"),
+        Parameter("k_q", unit="1/s", default=2.0, description="rate-loop bandwidth"),
+    )
 
     def __init__(self, variable="theta", command=0.0, k_outer=0.5, k_i=0.05, k_q=2.0, min_effectiveness=1e-4,
                  feedforward=True):

@@ -12,7 +12,7 @@ feed-forward, ``T_t`` the tracking time constant.  The integrator starts so that
 import casadi as ca
 import numpy as np
 
-from ..analysis.closed_loop import Controller, reported_signal, signal_value
+from ..analysis.closed_loop import Controller, Parameter, reported_signal, signal_value
 from ..analysis.inputs import Constant, InputSignal
 from ..core.signals import Signal
 from ..errors import GHVInputError
@@ -34,6 +34,17 @@ class PitchPID(Controller):
     Gains: ``kp`` [rad/rad], ``ki`` [rad/(rad s)], ``kd`` [rad/(rad/s)], on the pitch axis
     (``Vehicle.control_axes['pitch']``); ``tracking_s``: the anti-windup time constant [s].
     """
+
+    kind = "pitch_pid"
+    parameters = (
+        Parameter("variable", "choice", choices=VARIABLES, default="theta", description="the held variable"),
+        Parameter("command", unit="rad", required=True, description="the held value"),
+        Parameter("kp", unit="-", default=1.0, description="proportional gain"),
+        Parameter("ki", unit="1/s", default=0.2, description="integral gain"),
+        Parameter("kd", unit="s", default=1.0, description="derivative gain (on the pitch rate)"),
+        Parameter("tracking", unit="s", argument="tracking_s", default=1.0,
+                  description="anti-windup tracking time constant"),
+    )
 
     def __init__(self, variable="theta", command=0.0, kp=1.0, ki=0.2, kd=1.0, tracking_s=1.0):
         if variable not in VARIABLES:

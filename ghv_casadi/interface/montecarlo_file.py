@@ -4,8 +4,7 @@ and the key) are the problem files'."""
 
 from ..errors import GHVInputError
 from ..scale.montecarlo import CONTINUATION, DISTRIBUTIONS, MAX_ITER, MonteCarlo, trajectory_nominal
-from ..vehicles import build_cached
-from . import problem_file
+from . import problem_file, vehicle_spec
 from .scenario_file import resolve  # the shipped Monte Carlo files sit in scenarios/ too
 from .toml_reader import TomlReader
 
@@ -17,8 +16,8 @@ def load(path):
     doc = r.read()
     r.check_keys(doc, {"montecarlo", "condition", "dispersions"}, "")
     mc = r.table(doc.get("montecarlo") or r.fail("montecarlo", "missing"), "montecarlo")
-    r.check_keys(mc, {"name", "description", "vehicle", "options", "problem", "samples", "seed", "max_iter",
-                      "continuation"}, "montecarlo")
+    r.check_keys(mc, {"name", "description", "model", "vehicle", "options", "problem", "samples", "seed",
+                      "max_iter", "continuation"}, "montecarlo")
     if not isinstance(mc.get("name"), str):
         r.fail("montecarlo.name", "missing (a string)")
     samples, seed = mc.get("samples"), mc.get("seed", 0)
@@ -29,7 +28,7 @@ def load(path):
     common = {"name": mc["name"], "samples": samples, "seed": seed, "description": mc.get("description", ""),
               "path": str(path)}
     if "problem" in mc:
-        for key in ("vehicle", "options", "condition"):
+        for key in ("model", "vehicle", "options", "condition"):
             if key in mc or key in doc:
                 r.fail(f"montecarlo.{key}" if key != "condition" else key,
                        "not with montecarlo.problem (the problem file names its vehicle and conditions)")
@@ -58,13 +57,17 @@ def load(path):
     for key in ("max_iter", "continuation"):
         if key in mc:
             r.fail(f"montecarlo.{key}", "only for a trajectory (montecarlo.problem)")
-    if not isinstance(mc.get("vehicle"), str):
-        r.fail("montecarlo.vehicle", "missing (a string; or montecarlo.problem for a trajectory)")
-    options = r.table(mc.get("options", {}), "montecarlo.options")
-    try:
-        model = build_cached(mc["vehicle"], options)
-    except GHVInputError as exc:
-        r.fail("montecarlo.vehicle", str(exc))
+    if "vehicle" in mc:
+        if "model" in mc:
+            r.fail("montecarlo.vehicle", "the former name of montecarlo.model: give one of them")
+        found, _ = vehicle_spec.deprecated(r, mc, {"vehicle": "model"}, "montecarlo")
+        mc = {**mc, "model": found["model"]}
+    model_key = "montecarlo.model" if "vehicle" not in mc else "montecarlo.vehicle"
+    if not isinstance(mc.get("model"), str):
+        r.fail(model_key, "missing (a vehicle name; or montecarlo.problem for a trajectory)")
+    vehicle = vehicle_spec.model_name(mc["model"], r.path.parent)
+    options = vehicle_spec.read_options(r, mc.get("options", {}), "montecarlo.options", r.path.parent)
+    model = vehicle_spec.build(r, vehicle, options, model_key, options_key="montecarlo.options", cached=True)
     cond = r.table(doc.get("condition") or r.fail("condition", "missing (or montecarlo.problem for a trajectory)"),
                    "condition")
     r.check_keys(cond, {"mode", "mach", "altitude", "weight"}, "condition")
@@ -88,7 +91,7 @@ def load(path):
     except GHVInputError as exc:
         r.fail("condition.mode", str(exc))
     disp = _dispersions(r, doc, model, lambda name: name in model.params)
-    return MonteCarlo(dispersions=disp, vehicle=mc["vehicle"], options=options, condition=condition, **common)
+    return MonteCarlo(dispersions=disp, vehicle=vehicle, options=options, condition=condition, **common)
 
 
 def _dispersions(r, doc, model, known):

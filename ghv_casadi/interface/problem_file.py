@@ -14,16 +14,15 @@ Schema (every dimensioned value carries its unit; angles may be given in ``deg``
     relax_first = ["Cm_cg"]              # optional: solve first without these path constraints, then
                                          # the full problem from that solution (ghv_casadi.optimal_control.driver)
     corridor_psf = [500, 2260]           # optional: dynamic-pressure lines drawn on the plots
-    aero = "file:fit.json"               # optional: the vehicle's aero option (a coefficient file from
-                                         # 'ghv fit', relative to this file; or "tables")
-    propulsion = { model = "tm102610" }  # optional: PropulsionOptions of the GHV engine (model: keshmiri or
-                                         # tm102610; keshmiri also: rocket_augmentation = true, mode windows
-                                         # [start, end], rocket_isp_vacuum_s = {value, unit}), passed to the
-                                         # vehicle's builder as its ``propulsion`` option; ``ghv optimize
-                                         # --propulsion NAME`` replaces the model
-    aero_calibration = "wind_tunnel"     # optional: the vehicle's hypersonic drag calibration ("none", the
-                                         # fits, or "wind_tunnel": trimmed (L/D)max 2.7); ``ghv optimize
-                                         # --aero-calibration NAME`` replaces it
+
+    [problem.options]                    # optional: the vehicle builder's options, read by
+                                         # ghv_casadi.interface.vehicle_spec (numbers, strings, lists,
+                                         # {value, unit}, nested tables, "file:PATH" relative to this
+                                         # file); ``ghv optimize --option KEY=VALUE`` replaces one.
+                                         # The GHV's: docs/model.md (e.g. propulsion = { model =
+                                         # "tm102610" }, calibration = "wind_tunnel", aero = "file:fit.json").
+                                         # The former [problem] keys propulsion, aero and aero_calibration
+                                         # still work, with a deprecation message.
 
     [objective]
     maximize = "latitude"                # a state at the final time; or minimize = "...",
@@ -63,63 +62,34 @@ Schema (every dimensioned value carries its unit; angles may be given in ``deg``
 An unknown key, a missing or unknown unit, a bound with lower > upper, or a name the model does not
 have raises :class:`ProblemFileError` naming the file, the key and the reason.
 """
-from pathlib import Path
 
 import numpy as np
 
-from ..errors import GHVInputError, VehicleOptionError
 from ..optimal_control.nlp import check_ipopt_options
 from ..optimal_control.problem import Objective, Phase, Problem
-from ..units import UNITS
+from . import vehicle_spec
 from .toml_reader import MAX_FILE_BYTES, ProblemFileError, TomlReader  # noqa: F401 (re-exported)
 
+#: ``[problem]`` keys that were vehicle options before ``[problem.options]`` (still read, with a
+#: deprecation message): former key -> option
+FORMER_OPTION_KEYS = {"propulsion": "propulsion", "aero": "aero", "aero_calibration": "calibration"}
 SECTION_KEYS = {"problem", "objective", "time", "initial", "final", "bounds", "path", "guess", "parameters", "phase",
                 "limits",
                 "ipopt"}
 PHASE_SECTIONS = ("time", "initial", "final", "bounds", "path", "guess", "parameters", "limits")
 PHASE_KEYS = {"name", "model", "transcription", "intervals", "degree", *PHASE_SECTIONS}
-PROBLEM_KEYS = {"name", "description", "model", "transcription", "intervals", "degree", "mesh_tolerance",
-                "corridor_psf", "relax_first", "propulsion", "aero", "aero_calibration"}
-
-
-def build_model(name, path="<problem>", propulsion=None, key="problem.model", aero=None, calibration=None):
-    """The model a problem file names (a vehicle of :mod:`ghv_casadi.vehicles`; a ``file.py:function``
-    relative to the problem file); ``propulsion``: the builder's ``propulsion`` option; ``aero``: its
-    ``aero`` option (``"file:PATH"``: a coefficient file, relative to the problem file);
-    ``calibration``: its ``calibration`` option (``[problem] aero_calibration``)."""
-    from ..vehicles import build
-    where, sep, func = name.rpartition(":")
-    if sep and where.endswith(".py") and not Path(where).is_absolute():
-        name = f"{Path(path).parent / where}:{func}"
-    opts = {"propulsion": propulsion} if propulsion else {}
-    if aero is not None:
-        if not isinstance(aero, str):
-            raise ProblemFileError(path, "problem.aero", f"expected a string (e.g. \"file:fit.json\"), got {aero!r}")
-        if aero.startswith("file:"):
-            f = Path(aero[5:])
-            f = f if f.is_absolute() else Path(path).parent / f
-            if not f.is_file():
-                raise ProblemFileError(path, "problem.aero", f"no coefficient file {str(f)!r}")
-            aero = f"file:{f}"
-        opts["aero"] = aero
-    if calibration is not None:
-        opts["calibration"] = calibration
-    try:
-        return build(name, **opts)
-    except VehicleOptionError as exc:
-        option = "aero_calibration" if exc.option == "calibration" else exc.option
-        raise ProblemFileError(path, f"problem.{option}", exc.reason) from None
-    except GHVInputError as exc:
-        raise ProblemFileError(path, key, str(exc)) from None
+PROBLEM_KEYS = {"name", "description", "model", "options", "transcription", "intervals", "degree", "mesh_tolerance",
+                "corridor_psf", "relax_first", *FORMER_OPTION_KEYS}
 
 
 PHASE_OPTIONS = ("model", "transcription", "intervals", "degree")
 
 
-def load(path, overrides=None, propulsion_model=None, aero_calibration=None):
+def load(path, overrides=None, options=None):
     """Read a problem file.  ``overrides``: ``{'transcription': ..., 'intervals': ...}`` (CLI options);
-    ``propulsion_model``: an engine model name replacing the file's ``[problem] propulsion.model``;
-    ``aero_calibration``: the vehicle's calibration replacing the file's ``[problem] aero_calibration``.
+    ``options``: vehicle options over the file's ``[problem.options]`` (a nested table key by key:
+    ``{'propulsion': {'model': 'tm102610'}}`` replaces the engine model and keeps the file's other
+    propulsion options).
 
     The file is read section by section (:func:`_problem_section`, :func:`_phase`, :func:`_objective`);
     what the problem classes validate themselves (a transcription's name, interval counts, a bound's
@@ -128,11 +98,8 @@ def load(path, overrides=None, propulsion_model=None, aero_calibration=None):
     r = TomlReader(path)
     doc = r.read()
     r.check_keys(doc, SECTION_KEYS, "")
-    prob = _problem_section(r, doc)
-    if propulsion_model is not None:
-        prob = {**prob, "propulsion": {**prob.get("propulsion", {}), "model": propulsion_model}}
-    if aero_calibration is not None:
-        prob = {**prob, "aero_calibration": aero_calibration}
+    prob, vehicle_options, option_keys = _problem_section(r, doc)
+    vehicle_options = vehicle_spec.merged(vehicle_options, options or {})
     base = {k: prob[k] for k in PHASE_OPTIONS if k in prob}
     cli = {k: v for k, v in (overrides or {}).items() if v is not None}
     many = "phase" in doc
@@ -155,8 +122,7 @@ def load(path, overrides=None, propulsion_model=None, aero_calibration=None):
             r.fail(pre + "model", f"expected a vehicle name, got {mname!r}")
         if mname not in models:
             key = pre + "model" if "model" in pt else "problem.model"
-            models[mname] = build_model(mname, r.path, prob.get("propulsion"), key, prob.get("aero"),
-                                        prob.get("aero_calibration"))
+            models[mname] = vehicle_spec.build(r, mname, vehicle_options, key, option_keys, "problem.options")
         phases.append(_phase(r, pt, models[mname], opts, pre, pt.get("name", f"phase{i}"), first=i == 0))
     objective = _objective(r, doc, phases)
     ipopt = r.table(doc.get("ipopt", {}), "ipopt")
@@ -170,7 +136,8 @@ def load(path, overrides=None, propulsion_model=None, aero_calibration=None):
 
 
 def _problem_section(r, doc):
-    """The ``[problem]`` table, its numbers checked and its propulsion options converted."""
+    """The ``[problem]`` table with its numbers checked, its vehicle options (``[problem.options]``
+    and the former keys) and the file key of each option."""
     prob = doc.get("problem")
     if prob is None:
         r.fail("problem", "missing")
@@ -189,32 +156,20 @@ def _problem_section(r, doc):
     relax = prob.get("relax_first")
     if relax is not None and (not isinstance(relax, list) or not all(isinstance(n, str) for n in relax)):
         r.fail("problem.relax_first", "expected a list of path-constraint names, e.g. [\"Cm_cg\"]")
-    if "propulsion" in prob:
-        prob = {**prob, "propulsion": _options_table(r, prob["propulsion"], "problem.propulsion")}
-    return prob
-
-
-def _options_table(r, table, where):
-    """A table of builder options: numbers, lists of numbers (as tuples), strings, and ``{value,
-    unit}`` tables converted to the library unit of their unit (e.g. ``{ value = 450, unit = "s" }``)."""
-    r.table(table, where)
-    out = {}
-    for k, v in table.items():
-        key = f"{where}.{k}"
-        if isinstance(v, dict):
-            r.check_keys(v, {"value", "unit"}, key)
-            lib = next((lib for lib, units in UNITS.items() if v.get("unit") in units), None)
-            if lib is None:
-                known = ", ".join(u for t in UNITS.values() for u in t if u)
-                r.fail(key, f"unit {v.get('unit')!r} is not known; give value and a unit ({known})")
-            out[k] = r.convert(v.get("value"), v.get("unit"), lib, key, allow_list=True)
-        elif isinstance(v, list):
-            out[k] = tuple(r.number(x, f"{key}[{i}]") for i, x in enumerate(v))
-        elif isinstance(v, (str, bool)):
-            out[k] = v
-        else:
-            out[k] = r.number(v, key)
-    return out
+    base = r.path.parent
+    options = vehicle_spec.read_options(r, prob.get("options", {}), "problem.options", base)
+    former, option_keys = vehicle_spec.deprecated(r, prob, FORMER_OPTION_KEYS, "problem")
+    for option, value in former.items():
+        key = option_keys[option]
+        if option in options:
+            r.fail(key, f"also given as problem.options.{option}: give it once, in [problem.options]")
+        if key == "problem.propulsion":
+            r.table(value, key)                    # as it was read before [problem.options]
+        if key == "problem.aero" and not isinstance(value, str):
+            r.fail(key, f"expected a string (e.g. \"file:fit.json\"), got {value!r}")
+        old = key.removeprefix("problem.")
+        options[option] = vehicle_spec.read_options(r, {old: value}, "problem", base)[old]
+    return prob, options, option_keys
 
 
 def _objective(r, doc, phases):
@@ -378,6 +333,6 @@ def resolve(path):
     return resolve_in(path, ocp_dir())
 
 
-def load_problem(path, overrides=None, propulsion_model=None, aero_calibration=None):
+def load_problem(path, overrides=None, options=None):
     """Read a problem file (a path, or the name of a built-in one, e.g. ``'ascent.toml'``); see :func:`load`."""
-    return load(resolve(path), overrides, propulsion_model, aero_calibration)
+    return load(resolve(path), overrides, options)

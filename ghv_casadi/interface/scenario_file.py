@@ -28,13 +28,10 @@ refused, and an error names the file, the key and the reason.  Schema::
     # a name "pitch" / "roll" / "yaw" drives the vehicle's control axis (e.g. both elevons)
 
     [[controller]]                            # none, one or several
-    type = "pitch_pid"                        # pitch_pid | pitch_ndi | lqr | lateral_sas
-    variable = "alpha"                        # pitch_pid, pitch_ndi: theta or alpha
-    command = { value = 3, unit = "deg" }
-    kp = { value = 17, unit = "-" }           # pitch_pid: kp [-], ki [1/s], kd [s], tracking [s]
-    # pitch_ndi: k_outer [1/s], k_i [1/s^2], k_q [1/s]
-    # lqr: states = [...], inputs = [...] (controls or axes), Q = [...], R = [...] (designed at the start)
-    # lateral_sas: Q = [4 weights], R = [2 weights], roll_command = { value, unit }
+    type = "pitch_pid"                        # a kind in closed_loop.CONTROLLERS: pitch_pid | pitch_ndi | lqr |
+    variable = "alpha"                        #   lateral_sas built in; each declares its parameters
+    command = { value = 3, unit = "deg" }     #   (Controller.parameters: name, unit, required), listed
+    kp = { value = 17, unit = "-" }           #   in docs/simulation.md
 
     [actuators]
     enabled = true                            # the vehicle's actuators in the loop (default true)
@@ -59,9 +56,10 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ..analysis import inputs as sig
-from ..analysis.closed_loop import Limit, axis_map
-from ..errors import GHVInputError, VehicleOptionError
+from ..analysis.closed_loop import CONTROLLERS, Limit, axis_map
+from ..errors import GHVInputError
 from ..physics.eom.rigid_body import is_rigid_body
+from . import vehicle_spec
 from .toml_reader import ProblemFileError, TomlReader
 
 SECTIONS = {"scenario", "initial", "inputs", "controller", "actuators", "integrator", "events"}
@@ -72,14 +70,6 @@ ANGLES = ("alpha", "gamma", "heading", "beta", "bank", "latitude", "longitude")
 INTEGRATOR_KEYS = {"method", "step", "output_step", "rtol", "atol", "lmm", "compile"}
 SIGNAL_KEYS = {"constant": {"value"}, "step": {"amplitude", "start"}, "doublet": {"amplitude", "pulse", "start"},
                "3211": {"amplitude", "pulse", "start"}, "table": {"times", "values"}}
-CONTROLLER_KEYS = {
-    "pitch_pid": {"variable", "command", "kp", "ki", "kd", "tracking"},
-    "pitch_ndi": {"variable", "command", "k_outer", "k_i", "k_q"},
-    "lqr": {"states", "inputs", "Q", "R"},
-    "lateral_sas": {"Q", "R", "roll_command"},
-}
-GAIN_UNITS = {"kp": "-", "ki": "1/s", "kd": "s", "tracking": "s", "k_outer": "1/s", "k_i": "1/s^2", "k_q": "1/s"}
-GAIN_NAMES = {"tracking": "tracking_s"}
 
 
 @dataclass
@@ -129,7 +119,6 @@ def resolve(path):
 
 def load(path):
     """Read a scenario file (a path or the name of a built-in one) -> :class:`Scenario`."""
-    from ..vehicles import build
     path = resolve(path)
     r = TomlReader(path)
     doc = r.read()
@@ -141,13 +130,8 @@ def load(path):
     for key in ("name", "model"):
         if not isinstance(sc.get(key), str):
             r.fail(f"scenario.{key}", "missing (a string)" if key not in sc else f"expected a string, got {sc[key]!r}")
-    options = r.table(sc.get("options", {}), "scenario.options")
-    try:
-        model = build(sc["model"], **options)
-    except VehicleOptionError as exc:
-        r.fail(f"scenario.options.{exc.option}", exc.reason)
-    except GHVInputError as exc:
-        r.fail("scenario.model", str(exc))
+    options = vehicle_spec.read_options(r, sc.get("options", {}), "scenario.options", r.path.parent)
+    model = vehicle_spec.build(r, sc["model"], options, "scenario.model", options_key="scenario.options")
     if not is_rigid_body(model):
         r.fail("scenario.model", f"{model.name} is not a 6-DOF model (simulation scenarios fly the rigid body)")
     if "duration" not in sc:
@@ -342,41 +326,47 @@ class _Scaled(sig.InputSignal):
 
 
 def _controller(r, model, ct, key, x0, u0, params):
-    from ..control import LQR, LateralSAS, PitchNDI, PitchPID
-    from ..control.lqr import local_design
+    """A ``[[controller]]`` table: its ``type`` looked up in the registry, each parameter read as
+    the controller declares it (kind, library unit, required), the controller built by the class."""
+    from .. import control  # noqa: F401  (the built-in controllers register themselves)
     kind = ct.get("type")
-    if kind not in CONTROLLER_KEYS:
-        r.fail(f"{key}.type", f"{kind!r} is not one of {', '.join(CONTROLLER_KEYS)}")
-    r.check_keys(ct, CONTROLLER_KEYS[kind] | {"type"}, key)
-    kw = {}
-    for g in CONTROLLER_KEYS[kind] & set(GAIN_UNITS):
-        if g in ct:
-            kw[GAIN_NAMES.get(g, g)] = _quantity(r, ct[g], GAIN_UNITS[g], f"{key}.{g}")
+    if kind not in CONTROLLERS:
+        r.fail(f"{key}.type", f"{kind!r} is not one of {', '.join(CONTROLLERS)}")
+    cls = CONTROLLERS[kind]
+    r.check_keys(ct, {p.name for p in cls.parameters} | {"type"}, key)
+    values, file_key = {}, {}
+    for prm in cls.parameters:
+        k = f"{key}.{prm.name}"
+        arg = prm.argument or prm.name
+        file_key[arg] = prm.name
+        if prm.name not in ct:
+            if prm.required:
+                example = ' (e.g. { value = 3, unit = "deg" })' if prm.kind == "quantity" and prm.unit == "rad" else ""
+                r.fail(k, "missing" + example)
+            continue
+        v = ct[prm.name]
+        if prm.kind == "quantity":
+            values[arg] = _quantity(r, v, prm.unit, k)
+        elif prm.kind == "numbers":
+            values[arg] = [r.number(e, k) for e in _list(r, v, k)]
+        elif prm.kind == "names":
+            names = _list(r, v, k)
+            bad = [e for e in names if not isinstance(e, str)]
+            if bad:
+                r.fail(k, f"expected names (strings), got {bad[0]!r}")
+            values[arg] = names
+        else:
+            if v not in prm.choices:
+                r.fail(k, f"{v!r} is not one of {', '.join(prm.choices)}")
+            values[arg] = v
     try:
-        if kind in ("pitch_pid", "pitch_ndi"):
-            variable = ct.get("variable", "theta")
-            if "command" not in ct:
-                r.fail(f"{key}.command", "missing (e.g. { value = 3, unit = \"deg\" })")
-            cmd = _quantity(r, ct["command"], "rad", f"{key}.command")
-            cls = PitchPID if kind == "pitch_pid" else PitchNDI
-            return r.build(lambda f: f"{key}.{f}" if f else key, cls, variable, cmd, **kw)
-        if kind == "lateral_sas":
-            if "roll_command" in ct:
-                kw["roll_command"] = _quantity(r, ct["roll_command"], "rad", f"{key}.roll_command")
-            for w in ("Q", "R"):
-                if w in ct:
-                    kw[w] = [r.number(v, f"{key}.{w}") for v in _list(r, ct[w], f"{key}.{w}")]
-            return LateralSAS(**kw)
-        for k in ("states", "inputs", "Q", "R"):
-            if k not in ct:
-                r.fail(f"{key}.{k}", "missing")
-        states, inputs = _list(r, ct["states"], f"{key}.states"), _list(r, ct["inputs"], f"{key}.inputs")
-        Q = [r.number(v, f"{key}.Q") for v in _list(r, ct["Q"], f"{key}.Q")]
-        R = [r.number(v, f"{key}.R") for v in _list(r, ct["R"], f"{key}.R")]
-        return LQR(local_design(model, x0, u0, params, states, inputs, Q, R))
+        return cls.from_parameters(model, x0, u0, params, **values)
     except ProblemFileError:
         raise
     except GHVInputError as exc:
+        field, sep, reason = str(exc).partition(": ")     # "kp: ..." is reported at controller[i].kp
+        if sep and field in file_key:
+            r.fail(f"{key}.{file_key[field]}", reason)
         r.fail(key, str(exc))
 
 

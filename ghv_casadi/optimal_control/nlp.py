@@ -18,6 +18,7 @@ from ..errors import GHVInputError
 from .assembly import ModelValues, assemble, rate_penalty
 from .layout import constraint_violation, layouts
 from .solution import Solution
+from .transcription import TRANSCRIPTIONS
 
 
 class OCPError(GHVInputError):
@@ -66,8 +67,7 @@ def variable_count(problem):
     """The number of NLP variables ``problem`` will have, computed without building anything."""
     n = 0
     for ph in problem.phases:
-        k = int(ph.intervals)
-        points = {"trapezoidal": k + 1, "hermite_simpson": 2 * k + 1}.get(ph.transcription, k * int(ph.degree) + 1)
+        points = TRANSCRIPTIONS[ph.transcription].point_count(int(ph.intervals), ph.degree)
         n += (len(ph.model.states) + len(ph.model.controls)) * points + 2
     return n
 

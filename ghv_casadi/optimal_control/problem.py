@@ -26,9 +26,11 @@ class Phase:
         Its states and controls (with their units, scales and bounds) are the phase's.
     intervals : int
         Number of mesh intervals.
-    transcription : {'trapezoidal', 'hermite_simpson', 'radau'}
+    transcription : str
+        A name in :data:`~.transcription.TRANSCRIPTIONS` (built in: 'trapezoidal',
+        'hermite_simpson', 'radau').
     degree : int
-        Collocation points per interval (Radau only).
+        Collocation points per interval (for the transcriptions that have a degree: Radau).
     initial_time_s, final_time_s : (float, float)
         Bounds of the phase's start and end times; equal bounds fix them.
     initial, final : dict

@@ -3,8 +3,10 @@
 Each transcription is one class that owns everything specific to it: its state and control points
 on the phase's mesh (in normalised time tau in [0, 1]), the defect constraints and quadrature
 weights for symbolic point values, its order of accuracy (for mesh refinement), which points
-belong to a mesh interval, and how the solution is interpolated between them.  A new transcription
-is one subclass, registered in :data:`TRANSCRIPTIONS`.
+belong to a mesh interval, how many variable points a mesh gives it, and how the solution is
+interpolated between them.  A new transcription is one subclass with a ``name``: defining it
+registers it in :data:`TRANSCRIPTIONS`, which the problem check, the NLP size check, the problem
+file and the command line's ``--transcription`` read (no other file names a transcription).
 
 References: Betts, *Practical Methods* (2010) sec. 4.5 (trapezoidal, separated
 Hermite-Simpson); Garg et al., Automatica 46 (2010) and the CasADi direct-collocation example
@@ -26,21 +28,47 @@ def lagrange(tnodes, values, t):
     return out
 
 
+#: the transcriptions by name, filled as each subclass with a ``name`` is defined
+TRANSCRIPTIONS = {}
+
+
 class Transcription:
     """Base: ``tau_x`` (the state points in normalised time) and ``with_u`` (the indices of the
     state points that carry the controls, in control order).
 
-    Subclasses set ``name`` and ``order`` (the order of accuracy of the state between nodes) and
-    implement :meth:`defects`, :meth:`quadrature` and :meth:`interval_points`.
+    Subclasses set ``name`` (which registers them in :data:`TRANSCRIPTIONS`) and ``order`` (the
+    order of accuracy of the state between nodes), and implement :meth:`defects`,
+    :meth:`quadrature`, :meth:`interval_points` and :meth:`point_count`; one that takes more than
+    the mesh from its phase (e.g. a degree) overrides :meth:`from_phase`.
     """
 
     name = ""
     order = 1
 
+    def __init_subclass__(cls, **kwargs):
+        super().__init_subclass__(**kwargs)
+        name = cls.__dict__.get("name")
+        if name:
+            old = TRANSCRIPTIONS.get(name)
+            if old is not None and (old.__module__, old.__qualname__) != (cls.__module__, cls.__qualname__):
+                raise ValueError(f"transcription {name!r} is already defined by {old.__module__}.{old.__qualname__}")
+            TRANSCRIPTIONS[name] = cls
+
     def __init__(self, mesh):
         self.mesh = np.asarray(mesh, float)
         self.N = len(self.mesh) - 1
         self.h = np.diff(self.mesh)
+
+    @classmethod
+    def from_phase(cls, phase):
+        """The transcription of a :class:`~.problem.Phase` (its mesh; a subclass may read more)."""
+        return cls(phase.mesh)
+
+    @staticmethod
+    def point_count(intervals, degree):
+        """The number of state points on ``intervals`` mesh intervals (``degree``: the phase's
+        collocation degree, for the transcriptions that have one), without building anything."""
+        raise NotImplementedError
 
     def interval_points(self, k):
         """(state point indices, control point indices) of mesh interval ``k``."""
@@ -84,6 +112,10 @@ class Trapezoidal(Transcription):
     def interval_points(self, k):
         return [k, k + 1], [k, k + 1]
 
+    @staticmethod
+    def point_count(intervals, degree):
+        return intervals + 1
+
     def defects(self, X, F, T):
         """X, F: nx x points (states and their time derivatives at the control-carrying points); T = duration."""
         h = ca.DM(self.h).T * T
@@ -106,6 +138,10 @@ class HermiteSimpson(Transcription):
     def interval_points(self, k):
         ix = [2 * k, 2 * k + 1, 2 * k + 2]
         return ix, ix
+
+    @staticmethod
+    def point_count(intervals, degree):
+        return 2 * intervals + 1
 
     def __init__(self, mesh):
         super().__init__(mesh)
@@ -152,6 +188,14 @@ class Radau(Transcription):
     def interval_points(self, k):
         d = self.d
         return list(range(k * d, (k + 1) * d + 1)), list(range(k * d, (k + 1) * d))
+
+    @classmethod
+    def from_phase(cls, phase):
+        return cls(phase.mesh, phase.degree)
+
+    @staticmethod
+    def point_count(intervals, degree):
+        return intervals * int(degree) + 1
 
     def __init__(self, mesh, degree=3):
         super().__init__(mesh)
@@ -203,11 +247,7 @@ class Radau(Transcription):
         return w
 
 
-#: the transcriptions by name
-TRANSCRIPTIONS = {cls.name: cls for cls in (Trapezoidal, HermiteSimpson, Radau)}
-
-
 def make(phase):
-    """The transcription object of a :class:`~.problem.Phase` (its name, mesh and Radau degree)."""
-    cls = TRANSCRIPTIONS[phase.transcription]
-    return cls(phase.mesh, phase.degree) if cls is Radau else cls(phase.mesh)
+    """The transcription object of a :class:`~.problem.Phase` (its name, mesh and, where the
+    transcription has one, degree)."""
+    return TRANSCRIPTIONS[phase.transcription].from_phase(phase)

@@ -5,7 +5,7 @@ with its unit, unknown keys refused, errors naming file and key) studies either 
 
     [montecarlo]
     name = "montecarlo_m6_trim"
-    vehicle = "ghv"
+    model = "ghv"                        # the vehicle ('vehicle', its former name, still works)
     options = { eom = "flat" }           # the vehicle builder's options
     samples = 200
     seed = 20261215
@@ -25,7 +25,7 @@ with its unit, unknown keys refused, errors naming file and key) studies either 
     weight = { distribution = "normal", sigma = { value = 5000, unit = "lbf" } }
 
 or an optimal trajectory: ``problem = "reentry.toml"`` (a problem file) in ``[montecarlo]`` instead
-of ``vehicle``, ``options`` and ``[condition]``.
+of ``model``, ``options`` and ``[condition]``.
 
 The names are the model's parameters (the GHV's: ``xcg_offset``; the multiplicative factors
 ``CL_scale`` ... ``Cn_scale`` and the additive offsets ``CL_offset`` ... ``Cn_offset`` on the totals in

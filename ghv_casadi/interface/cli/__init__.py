@@ -12,7 +12,9 @@ One module a command (:mod:`.aero_model`, :mod:`.trim`, :mod:`.sweep`, :mod:`.op
 :mod:`.simulate`, :mod:`.earth_effects`, :mod:`.fit`, :mod:`.montecarlo`), each with ``register(sub)``;
 the shared helpers in :mod:`.common`, :mod:`.outputs` and :mod:`.conditions`.
 """
+import contextlib
 import sys
+import warnings
 
 from ... import __version__
 from ...errors import GHVInputError
@@ -54,6 +56,23 @@ def _parse(argv):
     return make_parser().parse_args(argv), ()
 
 
+@contextlib.contextmanager
+def _one_line_deprecations():
+    """A former spelling is reported once as ``ghv: warning: ...`` on stderr (no source line)."""
+    from ...errors import GHVDeprecationWarning
+    with warnings.catch_warnings():
+        warnings.simplefilter("default", GHVDeprecationWarning)
+        shown = warnings.showwarning
+
+        def show(message, category, filename, lineno, file=None, line=None):
+            if issubclass(category, GHVDeprecationWarning):
+                print(f"ghv: warning: {message}", file=sys.stderr)
+            else:
+                shown(message, category, filename, lineno, file, line)
+        warnings.showwarning = show
+        yield
+
+
 def main(argv=None):
     """Run the command line; returns the exit code (0, 2 bad input, 3 no solution, 130 interrupted).
 
@@ -63,7 +82,7 @@ def main(argv=None):
     json_mode = "--json" in argv
     _WRITTEN.clear()
     try:
-        with watch():
+        with watch(), _one_line_deprecations():
             try:
                 args, extra = _parse(argv)
                 code = args.func(args, *extra) or 0

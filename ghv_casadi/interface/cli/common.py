@@ -44,47 +44,88 @@ def _vehicle_args(p, earth=True):
     if earth:
         p.add_argument("--earth", choices=("flat", "spherical"), default=None,
                        help="equations of motion: flat Earth (the default) or spherical rotating Earth "
-                            "(level/climb, heading east at the equator: includes the centrifugal relief)")
+                            "(level/climb, heading east at the equator: includes the centrifugal relief); "
+                            "shorthand for --option eom=NAME")
     p.add_argument("--residuals", choices=("remove", "keep"), default=None,
-                   help="zero-deflection residuals of the control fits (the vehicle's 'residuals' option, where it "
-                        "has one; default remove)")
+                   help="zero-deflection residuals of the control fits (default remove); shorthand for "
+                        "--option residuals=NAME")
     p.add_argument("--aero", metavar="FILE", default=None,
-                   help="a coefficient file (e.g. written by 'ghv fit') as the aerodynamic database (the vehicle's "
-                        "'aero' option file:FILE, where it has one)")
+                   help="a coefficient file (e.g. written by 'ghv fit') as the aerodynamic database; shorthand "
+                        "for --option aero=file:FILE")
     _propulsion_arg(p)
+    _option_arg(p)
 
 
 def _propulsion_arg(p):
     p.add_argument("--propulsion", metavar="NAME", default=None,
-                   help="engine model by name (the vehicle's 'propulsion' option, where it has one; the vehicle "
-                        "lists its models when the name is not one of them)")
+                   help="engine model by name (the vehicle lists its models when the name is not one of them); "
+                        "shorthand for --option propulsion.model=NAME")
+
+
+def _option_arg(p):
+    p.add_argument("--option", metavar="KEY=VALUE", action="append", default=[], dest="vehicle_option",
+                   help="an option of the vehicle's builder (repeatable; a dotted KEY sets a nested option, "
+                        "e.g. propulsion.model=tm102610; VALUE is TOML or a bare word; docs/cli.md#vehicle-options)")
+
+
+#: the documented shorthands of ``--option``: flag attribute -> (option path, value from the flag)
+SHORTHANDS = {
+    "earth": (("eom",), str),
+    "eom": (("eom",), str),
+    "residuals": (("residuals",), str),
+    "tables": (("aero",), lambda on: "tables"),
+    "aero": (("aero",), lambda f: f"file:{f}"),
+    "propulsion": (("propulsion", "model"), str),
+    "aero_calibration": (("calibration",), str),
+}
 
 
 def _vehicle_options(args):
-    """The builder options the user set (only those: a vehicle refuses options it does not take)."""
-    opts = {}
-    if getattr(args, "earth", None):
-        opts["eom"] = args.earth
-    if getattr(args, "eom", None):
-        opts["eom"] = args.eom
-    if getattr(args, "residuals", None):
-        opts["residuals"] = args.residuals
-    if getattr(args, "tables", False):
-        opts["aero"] = "tables"
+    """The builder options the user set (only those: a vehicle refuses options it does not take):
+    the shorthand flags (:data:`SHORTHANDS`) expanded, then each ``--option`` (the same option given
+    twice with different values is refused)."""
+    from ..vehicle_spec import parse_cli_option
     if getattr(args, "aero", None):
         if getattr(args, "tables", False):
             raise GHVInputError("--aero: give a coefficient file or --tables, not both")
         if not Path(args.aero).is_file():
             raise GHVInputError(f"--aero: no file {args.aero!r}")
-        opts["aero"] = f"file:{args.aero}"
-    if getattr(args, "propulsion", None):
-        opts["propulsion"] = {"model": args.propulsion}
+    opts = {}
+    for attr, (path, value) in SHORTHANDS.items():
+        v = getattr(args, attr, None)
+        if v:
+            node = opts
+            for part in path[:-1]:
+                node = node.setdefault(part, {})
+            node[path[-1]] = value(v)
+    for text in getattr(args, "vehicle_option", None) or ():
+        parse_cli_option(text, opts)
     return opts
 
 
 def _model(args):
+    """The vehicle the flags name; an option it refuses is reported at the flag that set it."""
+    from ...errors import VehicleOptionError
     from ...vehicles import build
-    return build(args.vehicle, **_vehicle_options(args))
+    options = _vehicle_options(args)
+    try:
+        return build(args.vehicle, **options)
+    except VehicleOptionError as exc:
+        raise GHVInputError(f"{_option_flag(args, exc.option)}: {exc.reason}") from None
+    except GHVInputError as exc:       # the builder's own "option: reason" for an option given
+        option, _, reason = str(exc).partition(": ")
+        if reason and option.partition(".")[0] in options:
+            raise GHVInputError(f"{_option_flag(args, option)}: {reason}") from None
+        raise
+
+
+def _option_flag(args, option):
+    """The flag that set vehicle option ``option``: its shorthand if one was given, else ``--option``."""
+    top = option.partition(".")[0]
+    for attr, (path, _) in SHORTHANDS.items():
+        if path[0] == top and getattr(args, attr, None):
+            return "--" + attr.replace("_", "-")
+    return f"--option {option}"
 
 
 def _flag(signal):

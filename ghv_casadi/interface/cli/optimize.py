@@ -4,9 +4,7 @@ import math
 import sys
 
 from ...errors import GHVInputError
-from .common import (
-    _propulsion_arg,
-)
+from .common import _option_arg, _propulsion_arg, _vehicle_options
 from .outputs import _WRITTEN, _audit_exit, _output_path, _print_files, _say, _written
 
 #: the largest interval error (scaled) of a solution not reported as coarse, without a mesh tolerance
@@ -17,9 +15,12 @@ def cmd_optimize(args):
     from ...core.interrupt import Interrupted
     from ...optimal_control.driver import run
     from ...optimal_control.nlp import OCPError, check_size
+    from ...optimal_control.transcription import TRANSCRIPTIONS
     from .. import plots, problem_file
     from ..report import audit_dict, audit_report, ocp_failure_report, solution_report
     path = problem_file.resolve(args.file)      # a built-in problem by name also works
+    if args.transcription is not None and args.transcription not in TRANSCRIPTIONS:
+        raise GHVInputError(f"--transcription: {args.transcription!r} is not one of {', '.join(TRANSCRIPTIONS)}")
     out = _output_path(args.output, (".csv", ".json", ".mat"))
     plot = _output_path(args.plot, plots.FIGURE_SUFFIXES, "--plot")
     if args.intervals is not None and args.intervals < 1:
@@ -27,7 +28,7 @@ def cmd_optimize(args):
     if args.mesh_tolerance is not None and not (math.isfinite(args.mesh_tolerance) and args.mesh_tolerance > 0):
         raise GHVInputError(f"--mesh-tolerance: must be a positive number, got {args.mesh_tolerance}")
     problem = problem_file.load(path, {"transcription": args.transcription, "intervals": args.intervals},
-                                propulsion_model=args.propulsion, aero_calibration=args.aero_calibration)
+                                options=_vehicle_options(args))
     check_size(problem, args.allow_large, "--allow-large")     # before any work and any output
     progress = not args.quiet
     if progress:
@@ -91,7 +92,8 @@ def register(sub, model=None):
     o.add_argument("file", help="problem file (TOML); a name in the installed ocp/ folder also works")
     o.add_argument("-o", "--output", help="write the solution: .csv (dense samples), .json or .mat")
     o.add_argument("--plot", help="write a figure of states, controls, dynamic pressure, altitude vs Mach")
-    o.add_argument("--transcription", choices=("trapezoidal", "hermite_simpson", "radau"), help="override the file's")
+    o.add_argument("--transcription", help="override the file's: a registered transcription (built in: "
+                   "trapezoidal, hermite_simpson, radau; any Transcription subclass defined before the run)")
     o.add_argument("--intervals", type=int, help="override the file's number of intervals")
     o.add_argument("--mesh-tolerance", type=float, help="refine the mesh to this scaled error")
     o.add_argument("--keep-last-iterate", action="store_true",
@@ -99,11 +101,12 @@ def register(sub, model=None):
     o.add_argument("--allow-large", action="store_true",
                    help="build NLPs above the limit of 200,000 variables (memory and time grow with them)")
     _propulsion_arg(o)
+    _option_arg(o)
     o.add_argument("--quiet", action="store_true", help="no progress on stderr")
     o.add_argument("--json", action="store_true", help="machine-readable summary on stdout")
     o.add_argument("--aero-calibration", choices=("none", "wind_tunnel"),
                    help="the vehicle's aerodynamic calibration option (its 'calibration'): 'none' or 'wind_tunnel' "
-                        "(docs/admissibility.md); replaces the file's [problem] aero_calibration")
+                        "(docs/admissibility.md); shorthand for --option calibration=NAME")
     o.add_argument("--strict", action="store_true",
                    help="exit 4 when the admissibility audit of the optimum fails (docs/cli.md#the-audit)")
     o.set_defaults(func=cmd_optimize)
