@@ -124,3 +124,10 @@ def test_scenario_options_are_read_like_the_problem_files(tmp_path):
     with pytest.raises(problem_file.ProblemFileError) as err:
         scenario_file.load(tmp_path / "s.toml")
     assert err.value.key == "scenario.options.eom"
+
+
+def test_load_problems_former_keywords_still_work_with_a_deprecation_message():
+    import ghv_casadi as ghv
+    with pytest.warns(GHVDeprecationWarning, match="options="):
+        p = ghv.load_problem("ascent.toml", {"intervals": 2}, propulsion_model="tm102610")
+    assert p.phases[0].model.info["propulsion_model"] == "tm102610"

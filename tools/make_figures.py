@@ -28,7 +28,7 @@ plots.save(plots.eigenvalues_vs_mach(ok), docs / "eigenvalues_vs_mach.png")
 # trajectory optimisation: the ascent over the corridor / mass-flow lines, the trimmed reentry, and the
 # specific-excess-power map that keeps the subsonic start out of the ascent
 asc = ghv.run(ghv.load_problem("ascent.toml")).solution
-asc_tm = ghv.run(ghv.load_problem("ascent.toml", propulsion_model="tm102610")).solution
+asc_tm = ghv.run(ghv.load_problem("ascent.toml", options={"propulsion": {"model": "tm102610"}})).solution
 plots.save(plots.ascent_envelope([asc, asc_tm], labels=["keshmiri", "tm102610"]), docs / "ascent_envelope.png")
 full = ghv.run(ghv.load_problem("ascent_full.toml")).solution
 glide = ghv.run(ghv.load_problem("reentry_full.toml")).solution

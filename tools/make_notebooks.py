@@ -207,7 +207,7 @@ NOTEBOOKS = {
                  "              f'efficiency {b.efficiency:.3f}')\n"
                  "corridor = {}\n"
                  "for name in ('keshmiri', 'tm102610'):\n"
-                 "    s = ghv.run(ghv.load_problem('ascent.toml', propulsion_model=name)).solution\n"
+                 "    s = ghv.run(ghv.load_problem('ascent.toml', options={'propulsion': {'model': name}})).solution\n"
                  "    corridor[name] = s\n"
                  "    print(name, s.status, f'{s.summary()[\"fuel_used_lbf\"]:.0f} lb in {s.final_time_s:.1f} s')\n"
                  "    budget(s)"),

@@ -333,6 +333,20 @@ def resolve(path):
     return resolve_in(path, ocp_dir())
 
 
-def load_problem(path, overrides=None, options=None):
-    """Read a problem file (a path, or the name of a built-in one, e.g. ``'ascent.toml'``); see :func:`load`."""
-    return load(resolve(path), overrides, options)
+def load_problem(path, overrides=None, options=None, propulsion_model=None, aero_calibration=None):
+    """Read a problem file (a path, or the name of a built-in one, e.g. ``'ascent.toml'``); see :func:`load`.
+
+    ``propulsion_model`` and ``aero_calibration`` are the former spellings of
+    ``options={'propulsion': {'model': ...}}`` and ``options={'calibration': ...}`` (deprecated)."""
+    import warnings
+
+    from ..errors import GHVDeprecationWarning
+    former = {}
+    if propulsion_model is not None:
+        former["propulsion"] = {"model": propulsion_model}
+    if aero_calibration is not None:
+        former["calibration"] = aero_calibration
+    if former:
+        warnings.warn("load_problem(propulsion_model=, aero_calibration=) is deprecated; give "
+                      f"options={former!r}", GHVDeprecationWarning, stacklevel=2)
+    return load(resolve(path), overrides, vehicle_spec.merged(former, options or {}))
