@@ -115,6 +115,7 @@ _API = {
     "write_solution": ("interface.export", "write_solution"),
     "write_sweep": ("interface.export", "write_sweep"),
     "trim_report": ("interface.report", "trim_report"),
+    "trim_dict": ("interface.export", "trim_dict"),
     "modes_table": ("interface.report", "modes_table"),
     "plots": ("interface.plots", None),
 }

@@ -228,7 +228,7 @@ def test_the_file_readers_speak_no_vehicle_builders_options():
         lines = path.read_text().splitlines()
         for lineno, value in _code_names(ast.parse(path.read_text())):
             if value in options or value in FORMER_OPTION_KEYS:
-                if "FORMER_OPTION_KEYS = {" in lines[lineno - 1]:
+                if re.search(r"FORMER_\w+ = \{", lines[lineno - 1]):
                     continue
                 hits.append(f"{path.name}:{lineno}: {value!r}")
     assert not hits, "\n".join(hits)

@@ -644,7 +644,7 @@ def test_montecarlo_figure_has_readable_ticks():
              "drawn_weight": float(rng.normal(25e4, 5e3)), "status": "trimmed",
              "alpha_deg": float(rng.normal(2.3, 0.3)), "throttle": float(rng.uniform(0.2, 0.3))}
             for k in range(50)]
-    fig = plots.montecarlo(rows, "t")
+    fig = plots.montecarlo(rows, "t", {"kind": "trim", "roles": {"surface": [], "throttle": ["throttle"]}})
     fig.canvas.draw()
     for ax in fig.axes:
         if ax.get_visible():

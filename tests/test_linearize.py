@@ -115,7 +115,7 @@ def test_modes_named(m5):
     # omega^2 ~ 2 (g/V)^2 + g / H_rho with H_rho the local density scale height.  At Mach 5 the gradient
     # term is 17 times Lanchester's, so the period is ~ 1/4 of pi sqrt(2) V / g.
     from ghv_casadi.physics.atmosphere import US76
-    V, h, g = lin.operating_point["velocity_ft_s"], lin.operating_point["altitude_ft"], 32.174
+    V, h, g = lin.operating_point.value("velocity"), lin.operating_point.value("altitude"), 32.174
     rho = US76(smooth=False)(np.array([h - 100.0, h + 100.0]))["density"]
     H = 200.0 / np.log(rho[0] / rho[1])
     omega = np.sqrt(2 * (g / V) ** 2 + g / H)

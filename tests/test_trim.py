@@ -7,7 +7,7 @@ from ghv_casadi.analysis import trim
 from ghv_casadi.analysis.sweep import corridor_altitude_ft, dynamic_pressure_psf, sweep
 from ghv_casadi.errors import GHVInputError
 from ghv_casadi.interface import plots
-from ghv_casadi.interface.export import sweep_csv, write_sweep
+from ghv_casadi.interface.export import sweep_csv, trim_dict, write_sweep
 from ghv_casadi.interface.report import trim_report
 from ghv_casadi.vehicles.ghv import build
 from ghv_casadi.vehicles.ghv.aero import AeroOptions
@@ -143,11 +143,16 @@ def test_bad_specs(flat):
 
 
 def test_result_dict_has_the_cli_keys(level5):
-    d = level5.to_dict()
+    d = trim_dict(level5)
     for key in ("status", "mach", "altitude_ft", "velocity_ft_s", "dynamic_pressure_psf", "alpha_deg", "theta_deg",
                 "throttle", "right_elevon_deg", "left_elevon_deg", "rudder_deg", "lift_lbf", "drag_lbf", "thrust_lbf",
                 "weight_lbf", "max_residual", "solve_wall_s"):
         assert key in d and d[key] is not None, key
+    # the edge is the summary in library units converted once: deg = rad x 180/pi, names with units
+    s = level5.summary()
+    assert d["alpha_deg"] == pytest.approx(np.degrees(s.value("alpha")), rel=1e-15)
+    assert d["right_elevon_deg"] == pytest.approx(np.degrees(level5.control("right_elevon")), rel=1e-15)
+    assert d["dynamic_pressure_psf"] == s.value("dynamic_pressure") and d["throttle"] == level5.control("throttle")
     assert d["options"]["control_residuals"] == "remove"
 
 
@@ -205,7 +210,7 @@ def test_spherical_earth_trim_includes_centrifugal_relief(spherical, flat):
 
 def test_wang_stengel_result_reports_its_weight():
     ws = wang_stengel_model()
-    d = trim.solve_trim(ws, trim.level(ws, 15.0, 110000.0)).to_dict()
+    d = trim_dict(trim.solve_trim(ws, trim.level(ws, 15.0, 110000.0)))
     assert d["weight_lbf"] == pytest.approx(9375.0 * 32.1741)
     r, V = 20903500.0 + 110000.0, d["velocity_ft_s"]
     # the gamma equation at gamma = 0: L + T sin(alpha) = m (mu / r^2 - V^2 / r), gravity less the centrifugal relief

@@ -371,7 +371,7 @@ NOTEBOOKS = {
                      "and weight, at Mach 6 and 80,000 ft."),
         ("code", "mc = load_montecarlo('montecarlo_m6_trim.toml')\nmc.samples = 100\n"
                  "trims, st = run_montecarlo(mc, workers=2, progress=False)\nprint(st)\n"
-                 "fig = ghv.plots.montecarlo(trims, mc.name)"),
+                 "fig = ghv.plots.montecarlo(trims, mc.name, mc.metadata())"),
         ("markdown", "## Monte Carlo of an optimal trajectory\n\n`scenarios/montecarlo_reentry.toml`: the "
                      "maximum-downrange glide of `ocp/reentry.toml` re-optimised for each sample on the nominal's "
                      "mesh, started from the nominal's point; a sample that fails from there is solved again from "

@@ -32,7 +32,7 @@ mc = montecarlo_file.load("montecarlo_m6_trim.toml")
 trims, st = run_montecarlo(mc, workers=1, progress=False)
 a = np.array([r["alpha_deg"] for r in trims if r["status"] == "trimmed"])
 print(f"m6 trim: {st['succeeded']} of {st['samples']} trimmed, alpha {a.mean():.3f} +- {a.std(ddof=1):.3f} deg")
-plots.save(plots.montecarlo(trims, mc.name), docs / "montecarlo_m6_trim.png")
+plots.save(plots.montecarlo(trims, mc.name, mc.metadata()), docs / "montecarlo_m6_trim.png")
 
 table = root / "bench/results/montecarlo_reentry.parquet"
 if table.exists():
@@ -44,6 +44,6 @@ if table.exists():
     for name in sorted(k for k in glides[0] if k.startswith("drawn_")):
         x = np.array([r[name] for r in ok])
         print(f"  correlation of the downrange with {name}: {np.corrcoef(x, dr)[0, 1]:+.2f}")
-    plots.save(plots.montecarlo(glides, meta["montecarlo"]), docs / "montecarlo_reentry.png")
+    plots.save(plots.montecarlo(glides, meta["montecarlo"], meta), docs / "montecarlo_reentry.png")
 else:
     print(f"no {table}: run bench/bench_montecarlo.py first for montecarlo_reentry.png")

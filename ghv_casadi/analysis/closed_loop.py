@@ -210,9 +210,13 @@ class ClosedLoop:
         for lim in self.limits:
             if lim.name not in model.outputs and lim.name not in model.states:
                 raise GHVInputError(f"limits: {model.name} has no state or output {lim.name!r}")
-        self.reported = [s for c in self.controllers for s in c.outputs]
         self.z_names = (list(model.states.names) + [f"{a.control}_position" for a in self.actuators]
                         + [s.name for c in self.controllers for s in c.states])
+
+    @property
+    def reported(self):
+        """The Signals the controllers report (their commands, increments), with their units."""
+        return [s for c in self.controllers for s in c.outputs]
 
     def u_ff_at(self, t):
         """Numeric feed-forward controls at time ``t`` [s]."""

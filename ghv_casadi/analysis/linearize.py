@@ -17,7 +17,7 @@ from dataclasses import dataclass, field
 import casadi as ca
 import numpy as np
 
-from ..core.signals import Signal
+from ..core.signals import TEXT, Record, Signal, column
 from ..errors import GHVInputError
 from ..physics.eom.rigid_body import is_rigid_body
 from ..physics.frames import (
@@ -99,6 +99,9 @@ class LinearModel:
     Units: the state, input and output units listed (rad, ft, ft/s, lbf...), time in s.  The groups
     (``'longitudinal'``, ``'lateral'``, ``'engine'`` or None) and typical sizes of the states, inputs
     and outputs come from the model's signals; :meth:`partition` and the modal analysis read them.
+    ``operating_point`` is a :class:`~ghv_casadi.core.signals.Record` of the trim in library units
+    (``lin.operating_point.value("altitude")`` [ft]); the files carry it at the edge (``altitude_ft``,
+    ``alpha_deg``, ...).
     """
 
     A: np.ndarray
@@ -115,7 +118,7 @@ class LinearModel:
     u0: np.ndarray
     y0: np.ndarray
     dx0: np.ndarray
-    operating_point: dict = field(default_factory=dict)
+    operating_point: Record = None
     metadata: dict = field(default_factory=dict)
     state_groups: list = None
     input_groups: list = None
@@ -148,7 +151,8 @@ class LinearModel:
                            self.D[np.ix_(oi, ii)], pick(self.state_names, si), pick(self.state_units, si),
                            pick(self.input_names, ii), pick(self.input_units, ii), pick(self.output_names, oi),
                            pick(self.output_units, oi), self.x0[si], self.u0[ii], self.y0[oi], self.dx0[si],
-                           {**self.operating_point, "partition": which}, self.metadata,
+                           self.operating_point.extended([column("partition", TEXT)], {"partition": which}),
+                           self.metadata,
                            pick(self.groups("state"), si), pick(self.groups("input"), ii),
                            pick(self.groups("output"), oi), pick(self.state_typical, si))
 
@@ -193,6 +197,11 @@ def _jacobian_function(model, coords, states, inputs, outputs):
                                         ca.jacobian(yv, us), xdot[si], yv, x[si]])
     store[key] = fn
     return fn
+
+
+#: the operating point's columns after the trim's flight quantities
+OPERATING_POINT = [column("status", TEXT), column("max_residual", "-"), column("mode", TEXT),
+                   column("xcg", "ft", "c.g. station"), column("trim_mode", TEXT), column("solver_status", TEXT)]
 
 
 def _operating_point(result):
@@ -247,11 +256,12 @@ def linearize(result, states=None, inputs=None, outputs=None):
     fn = _jacobian_function(model, coords, states, inputs, outputs)
     A, B, C, D, dx0, y0, x0 = (np.asarray(v, dtype=float) for v in fn(xfull, result.u, result.p))
     out_signals = [model.outputs[n] if n in model.outputs else by_name[n] for n in outputs]
-    trim_d = result.to_dict()
-    op = {k: trim_d[k] for k in ("mach", "altitude_ft", "velocity_ft_s", "dynamic_pressure_psf", "alpha_deg",
-                                 "theta_deg", "weight_lbf", "status", "max_residual", "mode") if k in trim_d}
-    op.update({"xcg_ft": result.value("xcg"), "trim_mode": result.spec.mode, "solver_status": result.solver_status})
-    op = {k: (None if isinstance(v, float) and not np.isfinite(v) else v) for k, v in op.items()}
+    summary = result.summary()
+    op = Record([summary.columns[n] for n in ("mach", "altitude", "velocity", "dynamic_pressure", "alpha", "theta",
+                                             "weight")], summary.rows[0])
+    op = op.extended(OPERATING_POINT, {"status": result.status, "max_residual": result.max_residual,
+                                       "mode": result.spec.mode, "xcg": result.value("xcg"),
+                                       "trim_mode": result.spec.mode, "solver_status": result.solver_status})
     return LinearModel(A.reshape(len(states), len(states)), B.reshape(len(states), len(inputs)),
                        C.reshape(len(outputs), len(states)), D.reshape(len(outputs), len(inputs)),
                        list(states), [by_name[n].unit for n in states], list(inputs),

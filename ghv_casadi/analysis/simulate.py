@@ -41,7 +41,8 @@ class Simulation:
     x : (n, nx) states; u : (n, nu) controls applied (actuator positions for actuated channels);
     u_command : (n, nu) controls commanded; y : (n, ny) model outputs;
     z : (n, nz) the whole simulation state (states, actuator positions, controller states);
-    reported : (n, nr) the controllers' reported signals (their commands), named in ``reported_names``.
+    reported : (n, nr) the controllers' reported signals (their commands), each a Signal (name, unit)
+        of ``reported_signals``, in library units.
     status : 'completed' or 'stopped'; stop_reason : str or None; info : dict (method, steps, wall time).
     """
 
@@ -54,10 +55,14 @@ class Simulation:
     z: np.ndarray = None
     z_names: list = field(default_factory=list)
     reported: np.ndarray = None
-    reported_names: list = field(default_factory=list)
+    reported_signals: list = field(default_factory=list)
     status: str = "completed"
     stop_reason: str = None
     info: dict = field(default_factory=dict)
+
+    @property
+    def reported_names(self):
+        return [s.name for s in self.reported_signals]
 
     def state(self, name):
         return self.x[:, self.model.states.index(name)]
@@ -296,7 +301,7 @@ class Simulator:
                 "actuators": [a.as_dict() for a in loop.actuators],
                 "controllers": [c.describe() for c in loop.controllers]}
         return Simulation(model, t, Z[:nx].T, U.T, Y.T, Uc.T, Z.T, loop.z_names, R.T.reshape(len(t), -1),
-                          [s.name for s in loop.reported], "completed" if reason is None else "stopped", reason, info)
+                          list(loop.reported), "completed" if reason is None else "stopped", reason, info)
 
 
 def _rk4_step(loop):

@@ -1,11 +1,12 @@
 """Trim sweeps over a Mach x altitude grid or along constant dynamic-pressure lines (the corridor).
 
 Points are visited in a serpentine order and each trim is warm-started from its nearest trimmed
-neighbour (continuation), so a sweep costs a few IPOPT iterations a point.  Results are rows of
-named values with units in the column names (:data:`COLUMNS`, then each control by its name, in
-deg for an angle); the CSV and JSON writers and the figures (a feasibility map with the vehicle's
-corridor, trim quantities vs Mach along a line as in Keshmiri et al., AIAA 2006-8087 Figs. 4-8)
-are in :mod:`ghv_casadi.interface`.
+neighbour (continuation), so a sweep costs a few IPOPT iterations a point.  The result is a
+:class:`~ghv_casadi.core.signals.Table` in library units (:data:`COLUMNS`, then the model's
+controls as they are); the CSV and JSON writers (which name the columns with their units, angles in
+deg: ``alpha_deg``) and the figures (a feasibility map with the vehicle's corridor, trim quantities
+vs Mach along a line as in Keshmiri et al., AIAA 2006-8087 Figs. 4-8) are in
+:mod:`ghv_casadi.interface`.
 """
 import time
 from dataclasses import dataclass
@@ -14,11 +15,21 @@ import numpy as np
 import scipy.optimize as so
 
 from ..core.interrupt import Interrupted, check, watch
+from ..core.signals import TEXT, Table, column
 from ..errors import GHVInputError
-from .trim import control_key, make_spec, solve_trim
+from .trim import make_spec, solve_trim
 
-COLUMNS = ["mach", "altitude_ft", "dynamic_pressure_psf", "status", "reason", "alpha_deg", "theta_deg",
-           "thrust_lbf", "drag_lbf", "CD", "fuel_flow_lbf_s", "iterations", "solve_wall_s"]
+#: the columns of a sweep before the model's controls (library units)
+COLUMNS = [column("mach", "-"), column("altitude", "ft"), column("dynamic_pressure", "lbf/ft^2"),
+           column("status", TEXT, "trimmed or failed"), column("reason", TEXT, "why a point has no trim"),
+           column("alpha", "rad"), column("theta", "rad"), column("thrust", "lbf"), column("drag", "lbf"),
+           column("CD", "-"), column("fuel_flow", "lbf/s"), column("iterations", "-", "IPOPT iterations"),
+           column("solve_wall", "s", "the point's solve time")]
+
+
+def sweep_columns(model):
+    """The columns of a sweep of ``model``: :data:`COLUMNS`, then its controls."""
+    return COLUMNS + list(model.controls)
 
 
 def dynamic_pressure_psf(model, mach, altitude_ft):
@@ -41,17 +52,27 @@ def corridor_altitude_ft(model, mach, qbar_psf):
 
 @dataclass
 class SweepResult:
-    """Rows of a sweep (``rows``: dicts with :attr:`columns`) and the trim results, in visiting order."""
+    """A sweep: its :class:`~ghv_casadi.core.signals.Table` (one row a point, library units) and the
+    trim results, in visiting order; ``kind`` 'grid' or 'corridor'; ``wall_s`` [s]."""
 
-    rows: list
+    table: Table
     results: list
     kind: str
     wall_s: float
-    columns: list = None
 
     @property
     def trimmed(self):
-        return sum(r["status"] == "trimmed" for r in self.rows)
+        return self.table.text("status").count("trimmed")
+
+    @property
+    def rows(self):
+        """The rows at the edge (names with units, angles in deg), as the files hold them."""
+        return self.table.edge_rows()
+
+    @property
+    def columns(self):
+        """The column names at the edge (``alpha_deg``, ``dynamic_pressure_psf``, ...)."""
+        return self.table.edge_columns()
 
     @property
     def model(self):
@@ -59,14 +80,12 @@ class SweepResult:
 
 
 def _row(result, mach, alt, qbar):
-    d = result.to_dict()
-    row = {"mach": mach, "altitude_ft": alt, "dynamic_pressure_psf": qbar, "status": d["status"],
-           "reason": "" if result.success else (result.reasons[0] if result.reasons else "failed"),
-           "alpha_deg": d["alpha_deg"], "theta_deg": d["theta_deg"], "thrust_lbf": d["thrust_lbf"],
-           "drag_lbf": d["drag_lbf"], "CD": result.value("CD"), "fuel_flow_lbf_s": d["fuel_flow_lbf_s"],
-           "iterations": result.iterations, "solve_wall_s": result.solve_wall_s,
-           **{control_key(s): d[control_key(s)] for s in result.model.controls}}
-    return {k: (None if isinstance(v, float) and not np.isfinite(v) else v) for k, v in row.items()}
+    s = result.summary()
+    return {"mach": mach, "altitude": alt, "dynamic_pressure": qbar, "status": result.status,
+            "reason": "" if result.success else (result.reasons[0] if result.reasons else "failed"),
+            **{n: s.value(n) for n in ("alpha", "theta", "thrust", "drag")}, "CD": result.value("CD"),
+            "fuel_flow": s.value("fuel_flow"), "iterations": result.iterations, "solve_wall": result.solve_wall_s,
+            **result.model.controls.as_dict(result.u)}
 
 
 def sweep(model, machs, altitudes_ft=None, qbars_psf=None, mode="level", progress=None, max_iter=40,
@@ -109,8 +128,7 @@ def sweep(model, machs, altitudes_ft=None, qbars_psf=None, mode="level", progres
             check(f"after {k + 1} of {len(points)} points")
             if progress is not None:
                 progress(k + 1, len(points))
-    columns = COLUMNS + [control_key(s) for s in model.controls]
-    return SweepResult(rows, results, kind, time.perf_counter() - t0, columns)
+    return SweepResult(Table(sweep_columns(model), rows), results, kind, time.perf_counter() - t0)
 
 
 def _point(model, m, line, kind, mode, max_iter, last_ok, spec_options):

@@ -26,6 +26,7 @@ import numpy as np
 
 from ..core.interrupt import check, in_solver, watch
 from ..core.model import Model
+from ..core.signals import Record, column
 from ..errors import GHVInputError
 from ..units import DEG, RAD2DEG
 
@@ -133,41 +134,31 @@ class TrimResult:
             return self.state(name)
         return default
 
-    def to_dict(self):
-        """The machine-readable result (angles in deg, names with units; None where the model lacks a
-        quantity).  Quantities are read by their signal names (outputs first, then states): ``airspeed``
-        (else ``velocity``), ``theta`` (else alpha + gamma), ``thrust``, ``weight``, ``fuel_flow``..."""
+    def summary(self):
+        """The trim's flight quantities as a :class:`~ghv_casadi.core.signals.Record` in library units
+        (NaN where the model lacks one): mach, altitude, velocity (``airspeed``, else ``velocity``),
+        dynamic_pressure, alpha, beta, theta (else alpha + gamma), phi, gamma, every control, lift,
+        drag, thrust, weight, fuel_flow, load_factor, max_residual, iterations, solve_wall.  The
+        files and the command line show it through :func:`ghv_casadi.interface.export.trim_dict`."""
         m = self.model
         velocity = self.value("airspeed") if "airspeed" in m.outputs else self.value("velocity")
         theta = self.value("theta") if "theta" in m.outputs else self.value("alpha") + self.value("gamma")
-        qbar = self.value("dynamic_pressure")
-        corridor = m.vehicle.corridor_psf
-        out = {
-            "status": self.status, "mode": self.spec.mode, "vehicle": m.vehicle.name, "model": m.name,
-            "mach": self.value("mach"), "altitude_ft": self.value("altitude"), "velocity_ft_s": velocity,
-            "dynamic_pressure_psf": qbar, "alpha_deg": self.value("alpha") * RAD2DEG,
-            "beta_deg": self.value("beta", 0.0) * RAD2DEG, "theta_deg": theta * RAD2DEG,
-            "phi_deg": self.value("phi", 0.0) * RAD2DEG, "gamma_deg": self.value("gamma") * RAD2DEG,
-        }
-        for s, v in zip(m.controls, self.u):
-            out[control_key(s)] = float(v * RAD2DEG if s.unit == "rad" else v)
-        out.update({"lift_lbf": self.value("lift"), "drag_lbf": self.value("drag"), "thrust_lbf": self.value("thrust"),
-                    "weight_lbf": self.value("weight"), "fuel_flow_lbf_s": self.value("fuel_flow"),
-                    "load_factor": self.value("load_factor"),
-                    "max_residual": self.max_residual, "solver_status": self.solver_status,
-                    "iterations": self.iterations, "solve_wall_s": self.solve_wall_s,
-                    "active_bounds": list(self.active_bounds), "reasons": list(self.reasons),
-                    "corridor_psf": list(corridor) if corridor else None,
-                    "in_corridor": bool(corridor[0] <= qbar <= corridor[1]) if corridor and np.isfinite(qbar) else None,
-                    "condition": self.spec.condition, "objective": self.spec.objective,
-                    "states": m.states.as_dict(self.x), "controls": m.controls.as_dict(self.u),
-                    "derivative_residuals": self.residuals(), "options": m.info})
-        return {k: (None if isinstance(v, float) and not np.isfinite(v) else v) for k, v in out.items()}
+        values = {"mach": self.value("mach"), "altitude": self.value("altitude"), "velocity": velocity,
+                  "dynamic_pressure": self.value("dynamic_pressure"), "alpha": self.value("alpha"),
+                  "beta": self.value("beta", 0.0), "theta": theta, "phi": self.value("phi", 0.0),
+                  "gamma": self.value("gamma"), **m.controls.as_dict(self.u),
+                  **{n: self.value(n) for n in ("lift", "drag", "thrust", "weight", "fuel_flow", "load_factor")},
+                  "max_residual": self.max_residual, "iterations": self.iterations, "solve_wall": self.solve_wall_s}
+        return Record(SUMMARY_BEFORE + list(m.controls) + SUMMARY_AFTER, values)
 
 
-def control_key(signal):
-    """The result key of a control: ``name_deg`` for an angle, else the name (unit ``-``)."""
-    return f"{signal.name}_deg" if signal.unit == "rad" else signal.name
+#: the columns of :meth:`TrimResult.summary` before and after the controls
+SUMMARY_BEFORE = [column("mach", "-"), column("altitude", "ft"), column("velocity", "ft/s", "airspeed"),
+                  column("dynamic_pressure", "lbf/ft^2"), column("alpha", "rad"), column("beta", "rad"),
+                  column("theta", "rad", "pitch attitude"), column("phi", "rad"), column("gamma", "rad")]
+SUMMARY_AFTER = [column("lift", "lbf"), column("drag", "lbf"), column("thrust", "lbf"), column("weight", "lbf"),
+                 column("fuel_flow", "lbf/s"), column("load_factor", "-"), column("max_residual", "-"),
+                 column("iterations", "-"), column("solve_wall", "s")]
 
 
 # ----------------------------------------------------------------------------- mode helpers

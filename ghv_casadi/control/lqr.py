@@ -152,6 +152,11 @@ class LQR(Controller):
         self.outputs = tuple(reported_signal(f"{n}_lqr", "rad" if n in ("pitch", "roll", "yaw") else "-",
                                              f"LQR increment on {n}") for n in design.inputs)
 
+    def prepare(self, model, x0, u0, p):
+        # each increment in its input's unit: a control's own, a control axis' (a deflection) rad
+        self.outputs = tuple(reported_signal(f"{n}_lqr", model.controls[n].unit if n in model.controls else "rad",
+                                             f"LQR increment on {n}") for n in self.design.inputs)
+
     def build(self, model, t, x, y, c, u_ff, p, u_now):
         d = self.design
         dz = coordinates_expr(model, x, d.states) - ca.DM(d.z_trim)

@@ -4,6 +4,12 @@ Every state, control, parameter and output of a model is a :class:`Signal` with 
 scale (used to scale NLP variables), bounds and a description.  Vectors are built from names here,
 so the NLP scaling, the LTI names and units, the exports, the CLI help and the plots all read the
 same list.
+
+Results are :class:`Table` s: rows of values in library units (angles in rad) whose columns are
+Signals.  The edge -- files, JSON, the command line, the figures -- asks a table for
+:meth:`Table.edge_columns` and :meth:`Table.edge_rows` (names with their units, angles in deg), so
+the conversion is written once, here (:meth:`Signal.edge`), and no layer below the interface
+formats a number.
 """
 from collections.abc import Mapping
 from dataclasses import dataclass
@@ -15,6 +21,8 @@ from ..errors import GHVInputError
 
 GROUPS = ("longitudinal", "lateral", "engine", None)
 ROLES = ("surface", "throttle", None)
+#: the unit of a column of text (a status, a reason): no number, no unit in its name
+TEXT = "text"
 
 
 @dataclass(frozen=True)
@@ -60,6 +68,27 @@ class Signal:
         if self.role not in ROLES:
             raise ValueError(f"signal {self.name}: role {self.role!r} is not one of {ROLES}")
 
+    def edge(self):
+        """(name at the edge, factor from the library unit): ``('gamma_deg', 57.29...)``,
+        ``('altitude_ft', 1.0)``, ``('dynamic_pressure_psf', 1.0)``, ``('mach', 1.0)``."""
+        return edge_name(self), edge_unit(self)[1]
+
+    def to_edge(self, value):
+        """``value`` (library unit) in the edge unit; None and NaN as None, text and flags as they
+        are, a count (an integer in a unit without a factor) as an integer."""
+        if value is None or isinstance(value, (str, bool, np.bool_)):
+            return value
+        f = edge_unit(self)[1]
+        if isinstance(value, (int, np.integer)) and f == 1.0:
+            return int(value)
+        v = float(value)
+        return v * f if np.isfinite(v) else None
+
+
+def column(name, unit, description="", role=None, group=None):
+    """A :class:`Signal` for a column of a result table (no bounds; scale 1)."""
+    return Signal(name, unit, 1.0, -np.inf, np.inf, description, group=group, role=role)
+
 
 #: units shown in degrees at the edge (files, JSON, the command line): unit -> (edge unit, factor)
 _EDGE_UNITS = {"rad": ("deg", 180.0 / 3.141592653589793), "rad/s": ("deg/s", 180.0 / 3.141592653589793),
@@ -73,10 +102,16 @@ def edge_unit(signal_or_unit):
     return _EDGE_UNITS.get(unit, (unit, 1.0))
 
 
+#: edge units spelt otherwise in a column name (a dimensionless or text column has none)
+_NAME_UNITS = {"lbf/ft^2": "psf", "-": "", TEXT: "", "": ""}
+
+
 def edge_name(signal):
-    """The signal's name with its unit, as files and JSON keys carry it: angles in deg
-    (``gamma_deg``), ``altitude_ft``, ``fuel_flow_lbf_s``; a dimensionless signal bare (``mach``)."""
-    unit = {"rad": "deg", "-": ""}.get(signal.unit, signal.unit)
+    """The signal's name with its unit at the edge, as files and JSON keys carry it: angles in deg
+    (``gamma_deg``, ``p_deg_s``), ``altitude_ft``, ``fuel_flow_lbf_s``, ``dynamic_pressure_psf``; a
+    dimensionless or text signal bare (``mach``, ``status``)."""
+    unit = edge_unit(signal)[0]
+    unit = _NAME_UNITS.get(unit, unit)
     unit = unit.replace("/", "_").replace("^", "").replace(" ", "_").replace("(", "").replace(")", "")
     return signal.name + (f"_{unit}" if unit else "")
 
@@ -182,3 +217,90 @@ class SignalTable:
         """A text table of the signals (name, unit, bounds, description)."""
         rows = [f"{s.name:<22} {s.unit:<14} [{s.lower:g}, {s.upper:g}]  {s.description}" for s in self]
         return "\n".join(rows)
+
+
+class Table:
+    """Rows of a result, each column a :class:`Signal`, the values in library units.
+
+    ``rows`` are dicts ``{column name: value}``: a number (library unit), None (not computed, e.g.
+    the trim values of a failed point), or a string in a :data:`TEXT` column.  A column missing
+    from a row reads as None.  The interface writes :meth:`edge_rows` under :meth:`edge_columns`.
+    """
+
+    def __init__(self, columns, rows=()):
+        self.columns = SignalTable("column", columns)
+        self.rows = [dict(r) for r in rows]
+
+    def __len__(self):
+        return len(self.rows)
+
+    @property
+    def names(self):
+        return self.columns.names
+
+    def column(self, name):
+        """The values of column ``name`` as floats in its library unit (None as NaN)."""
+        self.columns.index(name)
+        return np.array([np.nan if r.get(name) is None else float(r[name]) for r in self.rows])
+
+    def text(self, name):
+        """The values of a text column (None as '')."""
+        self.columns.index(name)
+        return [r.get(name) or "" for r in self.rows]
+
+    def where(self, name, value):
+        """The rows whose text column ``name`` equals ``value``, as a table with the same columns."""
+        return Table(self.columns, [r for r in self.rows if r.get(name) == value])
+
+    def edge_columns(self):
+        """The column names at the edge (with units, angles in deg)."""
+        return [edge_name(s) for s in self.columns]
+
+    def edge_row(self, row):
+        """One row at the edge: ``{edge name: value in the edge unit}``, NaN as None."""
+        return {edge_name(s): s.to_edge(row.get(s.name)) for s in self.columns}
+
+    def edge_rows(self):
+        return [self.edge_row(r) for r in self.rows]
+
+    def signal_at_edge(self, edge):
+        """The column whose edge name is ``edge`` (reading a file back)."""
+        for s in self.columns:
+            if edge_name(s) == edge:
+                return s
+        raise GHVInputError(f"no column named {edge!r} at the edge; valid: {', '.join(self.edge_columns())}")
+
+    def from_edge(self, edge_rows):
+        """A table of these columns from rows at the edge (a file read back): library units."""
+        cols = [(s, edge_name(s), edge_unit(s)[1]) for s in self.columns]
+        rows = []
+        for er in edge_rows:
+            row = {}
+            for s, e, f in cols:
+                v = er.get(e)
+                row[s.name] = v if v is None or isinstance(v, str) else float(v) / f
+            rows.append(row)
+        return Table(self.columns, rows)
+
+
+class Record(Table):
+    """A table of one row (a trim's summary, an operating point): ``record.value(name)``."""
+
+    def __init__(self, columns, values):
+        super().__init__(columns, [values])
+
+    def value(self, name, default=np.nan):
+        """The value of ``name`` (library unit); ``default`` where the record has no such column or no value."""
+        if name not in self.columns:
+            return default
+        v = self.rows[0].get(name)
+        return default if v is None else v
+
+    def edge(self):
+        """The record at the edge: ``{edge name: value}``."""
+        return self.edge_row(self.rows[0])
+
+    def extended(self, columns, values):
+        """This record with more columns (or new values of its own): a new record."""
+        mine = [s for s in self.columns if s.name not in {c.name for c in columns}]
+        return Record(mine + list(columns), {**self.rows[0], **values})

@@ -27,9 +27,7 @@ import numpy as np
 
 from .._version import __version__
 from ..core.files import atomic_write
-from ..core.signals import edge_name
 from ..errors import GHVInputError
-from ..units import RAD2DEG
 
 
 def write_text(text, path):
@@ -92,7 +90,7 @@ def mat_dict(lin):
             "OutputName": _cell(lin.output_names), "StateUnit": _cell(lin.state_units),
             "InputUnit": _cell(lin.input_units), "OutputUnit": _cell(lin.output_units),
             "x0": col(lin.x0), "u0": col(lin.u0), "y0": col(lin.y0), "dx0": col(lin.dx0),
-            "OperatingPoint": _matlab_struct(lin.operating_point), "Metadata": _matlab_struct(metadata(lin))}
+            "OperatingPoint": _matlab_struct(lin.operating_point.edge()), "Metadata": _matlab_struct(metadata(lin))}
 
 
 def save_mat(lin, path):
@@ -166,7 +164,7 @@ def linear_model_dict(lin, with_modes=True):
          "input_names": lin.input_names, "input_units": lin.input_units, "output_names": lin.output_names,
          "output_units": lin.output_units, "x0": list(map(float, lin.x0)), "u0": list(map(float, lin.u0)),
          "y0": list(map(float, lin.y0)), "dx0": list(map(float, lin.dx0)),
-         "operating_point": _clean(lin.operating_point), "metadata": _clean(metadata(lin))}
+         "operating_point": _clean(lin.operating_point.edge()), "metadata": _clean(metadata(lin))}
     if with_modes:
         from ..analysis.modes import modes
         d["modes"] = [m.as_dict() for m in modes(lin)]
@@ -179,9 +177,32 @@ def write_json(obj, path):
     return atomic_write(path, lambda fh: fh.write(text), mode="w")
 
 
+def trim_dict(result):
+    """The machine-readable trim (``ghv trim --json``, ``-o .json``): status, mode, vehicle, model,
+    the :meth:`~ghv_casadi.analysis.trim.TrimResult.summary` at the edge (names with units, angles in
+    deg, None where the model lacks a quantity), the solver's record, the corridor, the condition,
+    the states and controls in library units, the derivative residuals and the model's options."""
+    m = result.model
+    edge = result.summary().edge()
+    head = {k: edge.pop(k) for k in list(edge)[:list(edge).index("lift_lbf")]}
+    qbar = result.value("dynamic_pressure")
+    corridor = m.vehicle.corridor_psf
+    out = {"status": result.status, "mode": result.spec.mode, "vehicle": m.vehicle.name, "model": m.name, **head,
+           **{k: edge[k] for k in ("lift_lbf", "drag_lbf", "thrust_lbf", "weight_lbf", "fuel_flow_lbf_s",
+                                   "load_factor", "max_residual")},
+           "solver_status": result.solver_status, "iterations": result.iterations, "solve_wall_s": result.solve_wall_s,
+           "active_bounds": list(result.active_bounds), "reasons": list(result.reasons),
+           "corridor_psf": list(corridor) if corridor else None,
+           "in_corridor": bool(corridor[0] <= qbar <= corridor[1]) if corridor and np.isfinite(qbar) else None,
+           "condition": result.spec.condition, "objective": result.spec.objective,
+           "states": m.states.as_dict(result.x), "controls": m.controls.as_dict(result.u),
+           "derivative_residuals": result.residuals(), "options": m.info}
+    return {k: (None if isinstance(v, float) and not np.isfinite(v) else v) for k, v in out.items()}
+
+
 def write_trim(result, path):
-    """A trim result as JSON (its :meth:`~ghv_casadi.analysis.trim.TrimResult.to_dict`)."""
-    return write_json(result.to_dict(), path)
+    """A trim result as JSON (:func:`trim_dict`)."""
+    return write_json(trim_dict(result), path)
 
 
 def write_linear_model(lin, path):
@@ -204,14 +225,15 @@ def rows_csv(rows, columns):
 
 
 def sweep_csv(result):
-    """The rows of a :class:`~ghv_casadi.analysis.sweep.SweepResult` as CSV text."""
-    return rows_csv(result.rows, result.columns)
+    """The rows of a :class:`~ghv_casadi.analysis.sweep.SweepResult` as CSV text (columns named with
+    their units, angles in deg)."""
+    return rows_csv(result.table.edge_rows(), result.table.edge_columns())
 
 
 def sweep_dict(result):
     """A sweep as a JSON-able dictionary (kind, counts, columns, rows)."""
-    return {"kind": result.kind, "points": len(result.rows), "trimmed": result.trimmed, "wall_s": result.wall_s,
-            "columns": result.columns, "rows": result.rows}
+    return {"kind": result.kind, "points": len(result.table), "trimmed": result.trimmed, "wall_s": result.wall_s,
+            "columns": result.table.edge_columns(), "rows": result.table.edge_rows()}
 
 
 def write_sweep(result, path):
@@ -223,16 +245,6 @@ def write_sweep(result, path):
 
 # ----------------------------------------------------------------------------- trajectory solutions
 
-#: CSV columns named with units, from the signal names
-COLUMN_NAMES = {"altitude": "altitude_ft", "velocity": "velocity_ft_s", "mach": "mach",
-                "dynamic_pressure": "dynamic_pressure_psf", "weight": "weight_lbf"}
-
-
-def column_name(signal):
-    """A table column for a signal: its name with the unit (angles in deg), e.g. ``gamma_deg``."""
-    return COLUMN_NAMES.get(signal.name) or edge_name(signal)
-
-
 def solution_table(sol, per_interval=10):
     """Column names (with units) and rows of the dense samples of every phase of a solution."""
     first = sol.phases[0].model
@@ -240,10 +252,10 @@ def solution_table(sol, per_interval=10):
     cols = []
     for kind, table in (("x", first.states), ("u", first.controls), ("y", first.outputs)):
         for s in table:
-            col = column_name(s)
+            col, f = s.edge()                    # the name with its unit, angles in deg
             if col not in names:
                 names.append(col)
-                cols.append((kind, s.name, RAD2DEG if s.unit == "rad" else 1.0))
+                cols.append((kind, s.name, f))
     rows = []
     for ps in sol.phases:
         t, x, u, y = ps.dense(per_interval)
@@ -301,13 +313,6 @@ SIMULATION_COLUMNS = ("mach", "altitude", "airspeed", "dynamic_pressure", "alpha
                       "gamma", "p", "q", "r", "load_factor", "weight", "latitude", "longitude")
 
 
-def _edge(signal):
-    """(column name, factor) of a signal at the edge: rad -> deg, rad/s -> deg/s, the unit in the name."""
-    if signal.unit == "rad/s":
-        return f"{signal.name}_deg_s", RAD2DEG
-    return column_name(signal), RAD2DEG if signal.unit == "rad" else 1.0
-
-
 def simulation_table(sim):
     """Column names (with units) and the sample matrix (n x columns) of a :class:`Simulation`."""
     m = sim.model
@@ -316,16 +321,15 @@ def simulation_table(sim):
         s = m.outputs[name] if name in m.outputs else m.states[name] if name in m.states else None
         if s is None:
             continue
-        col, f = _edge(s)
+        col, f = s.edge()
         names.append(col)
         cols.append(sim.signal(name) * f)
     for s in m.controls:
-        col, f = _edge(s)
+        col, f = s.edge()
         names.append(col)
         cols.append(sim.control(s.name) * f)
-    for k, name in enumerate(sim.reported_names):
-        unit = "rad" if name.endswith("_command") or name.endswith("_increment") else ""
-        col, f = (f"{name}_deg", RAD2DEG) if unit == "rad" else (name, 1.0)
+    for k, s in enumerate(sim.reported_signals):
+        col, f = s.edge()
         names.append(col)
         cols.append(sim.reported[:, k] * f)
     return names, np.column_stack(cols)
@@ -338,7 +342,7 @@ def simulation_summary(sim, scenario=None):
     for name in SIMULATION_COLUMNS:
         s = m.outputs[name] if name in m.outputs else m.states[name] if name in m.states else None
         if s is not None:
-            col, f = _edge(s)
+            col, f = s.edge()
             final[col] = float(sim.signal(name)[-1] * f)
     out = {"status": sim.status, "stop_reason": sim.stop_reason, "final_time_s": sim.final_time_s,
            "final_state": final, "samples": len(sim.t),

@@ -7,6 +7,7 @@ from pathlib import Path
 
 import numpy as np
 
+from ..core.signals import edge_unit
 from ..errors import GHVInputError
 from ..units import DEG, RAD2DEG
 from .export import atomic_write
@@ -138,7 +139,7 @@ def eigenvalues_vs_mach(results, lins=None):
     lins = lins or [linearize(r) for r in results]
     plt = _plt()
     fig, (a1, a2) = plt.subplots(1, 2, figsize=(11, 4.2), layout="constrained")
-    machs = [lin.operating_point["mach"] for lin in lins]
+    machs = [lin.operating_point.value("mach") for lin in lins]
     cmap = plt.get_cmap("viridis")
     lo, hi = min(machs), max(machs)
     for lin, m in zip(lins, machs):
@@ -170,12 +171,12 @@ def mode_spread(lins, families=("short period", "phugoid", "height mode", "roll"
     by = defaultdict(dict)                          # family -> {(altitude, mach): max real part}
     for lin in lins:
         op = lin.operating_point
-        key = (round(op["altitude_ft"], 6), round(op["mach"], 6))     # the trims' Mach differs in its last bits
+        key = (round(op.value("altitude"), 6), round(op.value("mach"), 6))   # a Mach differs in its last bits
         for md in modes(lin):
             fam = next((f for f in families if md.name.startswith(f)), None)
             if fam is not None:
                 by[fam][key] = max(by[fam].get(key, -np.inf), md.eigenvalue.real)
-    alts = sorted({round(lin.operating_point["altitude_ft"], 6) for lin in lins})
+    alts = sorted({round(lin.operating_point.value("altitude"), 6) for lin in lins})
     cmap = plt.get_cmap("viridis")
     fig, axes = plt.subplots(2, 3, figsize=(13, 6.4), layout="constrained", squeeze=False)
     for ax, fam in zip(axes.ravel(), families):
@@ -292,7 +293,7 @@ def sweep_feasibility(result):
     first word of the reason); the vehicle's corridor drawn dashed."""
     from ..analysis.sweep import corridor_altitude_ft
     plt = _plt()
-    rows = result.rows
+    rows = result.table.rows                           # library units: altitude in ft
     fig, ax = plt.subplots(figsize=(8, 5))
     for key, color in _REASON_COLORS.items():
         if key == "trimmed":
@@ -302,7 +303,7 @@ def sweep_feasibility(result):
         else:
             pts = [r for r in rows if r["status"] != "trimmed" and r["reason"].split(":")[0] == key]
         if pts:
-            ax.scatter([r["mach"] for r in pts], [r["altitude_ft"] / 1e3 for r in pts], s=14, c=color,
+            ax.scatter([r["mach"] for r in pts], [r["altitude"] / 1e3 for r in pts], s=14, c=color,
                        label=key if key == "trimmed" else f"no trim: {key}")
     model = result.model
     if model is not None and model.vehicle.corridor_psf and rows:
@@ -331,25 +332,28 @@ def sweep_trim_lines(result):
     al., AIAA 2006-8087 Figs. 4-8)."""
     plt = _plt()
     fig, axes = plt.subplots(2, 2, figsize=(10, 6.5), sharex=True)
-    key = "dynamic_pressure_psf" if result.kind == "corridor" else "altitude_ft"
-    lines = sorted({round(r[key], 3) for r in result.rows})
-    trimmed = [r for r in result.rows if r["status"] == "trimmed"]
-    second, second_title = "theta_deg", "pitch angle θ [deg]"
-    if all(r.get("theta_deg") is not None and abs(r["theta_deg"] - r["alpha_deg"]) < 1e-6 for r in trimmed):
+    table = result.table.where("status", "trimmed")
+    key = "dynamic_pressure" if result.kind == "corridor" else "altitude"
+    lines = sorted({round(v, 3) for v in result.table.column(key)})
+    alpha, theta = table.column("alpha"), table.column("theta")
+    second, second_title = "theta", "pitch angle θ [deg]"
+    if np.all(np.isfinite(theta) & (np.abs(theta - alpha) < 1e-8)):
         # level flight: theta is alpha; show the trim deflection of the first surface that moves instead
-        moving = [c for c in result.columns if c.endswith("_deg") and c not in ("alpha_deg", "theta_deg")
-                  and len({round(r[c], 9) for r in trimmed if r.get(c) is not None}) > 1]
+        moving = [s for s in table.columns.with_role("surface")
+                  if len({round(v, 11) for v in table.column(s.name) if np.isfinite(v)}) > 1]
         if moving:
-            second, second_title = moving[0], f"trim {moving[0][:-4].replace('_', ' ')} [deg] (θ = α: level)"
+            s = moving[0]
+            second, second_title = s.name, f"trim {s.name.replace('_', ' ')} [{edge_unit(s)[0]}] (θ = α: level)"
     for v in lines:
-        pts = sorted([r for r in result.rows if round(r[key], 3) == v and r["status"] == "trimmed"],
-                     key=lambda r: r["mach"])
+        pts = sorted([r for r in table.rows if round(r[key], 3) == v], key=lambda r: r["mach"])
         if not pts:
             continue
         m = [r["mach"] for r in pts]
-        label = f"q̄ = {v:g} psf" if key == "dynamic_pressure_psf" else f"{v / 1e3:g} kft"
-        for ax, col, scale in zip(axes.flat, ("alpha_deg", second, "CD", "thrust_lbf"), (1, 1, 1, 1e-3)):
-            ax.plot(m, [np.nan if r.get(col) is None else r[col] * scale for r in pts], ".-", label=label)
+        label = f"q̄ = {v:g} psf" if key == "dynamic_pressure" else f"{v / 1e3:g} kft"
+        for ax, col, scale in zip(axes.flat, ("alpha", second, "CD", "thrust"), (None, None, 1.0, 1e-3)):
+            s = table.columns[col]
+            f = edge_unit(s)[1] if scale is None else scale
+            ax.plot(m, [np.nan if r.get(col) is None else r[col] * f for r in pts], ".-", label=label)
     for ax, title in zip(axes.flat, ("trim α [deg]", second_title, "C_D", "thrust required [1000 lbf]")):
         ax.set_title(title, fontsize=10)
         ax.grid(alpha=0.3)
@@ -627,16 +631,21 @@ def coverage(rows):
     return fig
 
 
-def montecarlo(rows, title=""):
+def montecarlo(rows, title="", study=None):
     """Histograms of a Monte Carlo's results and the main one against each drawn value.
 
-    A trim study: alpha, the first surface that varies, the throttle and the least damped
-    short-period and Dutch-roll eigenvalues; alpha is plotted against the draws.  A trajectory study:
-    the objective, the fuel, the final time and the peaks of the path constraints; the objective is
-    plotted against the draws.
+    ``study``: the study's record (:meth:`~ghv_casadi.scale.montecarlo.MonteCarlo.metadata`, also
+    the Parquet file's metadata): its ``kind`` and, for a trim, the ``roles`` of the vehicle's
+    controls (the columns of its surfaces and throttles).  A trim study: alpha, the first surface
+    that varies, the first throttle and the least damped short-period and Dutch-roll eigenvalues;
+    alpha is plotted against the draws.  A trajectory study: the objective, the fuel, the final time
+    and the peaks of the path constraints; the objective is plotted against the draws.
     """
     plt = _plt()
-    trims = any("alpha_deg" in r for r in rows)       # a trim study (a trajectory row has no alpha)
+    if not study or study.get("kind") not in ("trim", "trajectory"):
+        raise GHVInputError("study: the Monte Carlo's metadata (MonteCarlo.metadata(): kind 'trim' or 'trajectory')")
+    trims = study["kind"] == "trim"
+    roles = study.get("roles", {})
     good = "trimmed" if trims else "converged"
     ok = [r for r in rows if r.get("status") == good]
     drawn = sorted(k for k in (rows[0] if rows else {}) if k.startswith("drawn_"))
@@ -647,9 +656,8 @@ def montecarlo(rows, title=""):
 
     keys = list(ok[0]) if ok else []
     if trims:
-        surface = [k for k in keys if k.endswith("_deg") and k != "alpha_deg" and not k.startswith("drawn_")
-                   and spread(k)]
-        outs = ["alpha_deg", *surface[:1], *[k for k in keys if "throttle" in k][:1], "short_period_max_real_1_s",
+        surface = [k for k in roles.get("surface", []) if spread(k)]
+        outs = ["alpha_deg", *surface[:1], *roles.get("throttle", [])[:1], "short_period_max_real_1_s",
                 "dutch_roll_max_real_1_s"]
         main = "alpha_deg"
     else:

@@ -73,6 +73,8 @@ from .toml_reader import MAX_FILE_BYTES, ProblemFileError, TomlReader  # noqa: F
 #: ``[problem]`` keys that were vehicle options before ``[problem.options]`` (still read, with a
 #: deprecation message): former key -> option
 FORMER_OPTION_KEYS = {"propulsion": "propulsion", "aero": "aero", "aero_calibration": "calibration"}
+#: the former keywords of :func:`load_problem` -> the option each sets
+FORMER_KEYWORDS = {"propulsion_model": ("propulsion", "model"), "aero_calibration": ("calibration",)}
 SECTION_KEYS = {"problem", "objective", "time", "initial", "final", "bounds", "path", "guess", "parameters", "phase",
                 "limits",
                 "ipopt"}
@@ -333,19 +335,22 @@ def resolve(path):
     return resolve_in(path, ocp_dir())
 
 
-def load_problem(path, overrides=None, options=None, propulsion_model=None, aero_calibration=None):
+def load_problem(path, overrides=None, options=None, **former_keywords):
     """Read a problem file (a path, or the name of a built-in one, e.g. ``'ascent.toml'``); see :func:`load`.
 
-    ``propulsion_model`` and ``aero_calibration`` are the former spellings of
+    ``former_keywords``: ``propulsion_model`` and ``aero_calibration``, the former spellings of
     ``options={'propulsion': {'model': ...}}`` and ``options={'calibration': ...}`` (deprecated)."""
     import warnings
 
     from ..errors import GHVDeprecationWarning
     former = {}
-    if propulsion_model is not None:
-        former["propulsion"] = {"model": propulsion_model}
-    if aero_calibration is not None:
-        former["calibration"] = aero_calibration
+    for keyword, given in former_keywords.items():
+        if keyword not in FORMER_KEYWORDS:
+            raise TypeError(f"load_problem() got an unexpected keyword argument {keyword!r}")
+        option = FORMER_KEYWORDS[keyword]
+        if given is not None:
+            value = {option[0]: {option[1]: given}} if len(option) == 2 else {option[0]: given}
+            former = vehicle_spec.merged(former, value)
     if former:
         warnings.warn("load_problem(propulsion_model=, aero_calibration=) is deprecated; give "
                       f"options={former!r}", GHVDeprecationWarning, stacklevel=2)

@@ -6,27 +6,29 @@ every function here only formats them, with units.
 """
 import numpy as np
 
-from ..analysis.trim import control_key
 from ..units import RAD2DEG
 
 
 def trim_report(result):
     """A text table of a trim (states, controls, forces with units, residual, active bounds, reasons)."""
-    d = result.to_dict()
+    from ..core.signals import edge_unit
+    from .export import trim_dict
+    d = trim_dict(result)
     m = result.model
     lines = [f"{d['vehicle']} trim ({d['mode']}): {d['status'].upper()}  [{result.solver_status}, "
              f"{result.iterations} iterations, {1e3 * result.solve_wall_s:.1f} ms]"]
-    rows = [("Mach", d["mach"], "-"), ("altitude", d["altitude_ft"], "ft"), ("velocity", d["velocity_ft_s"], "ft/s"),
-            ("dynamic pressure", d["dynamic_pressure_psf"], "lbf/ft^2"), ("alpha", d["alpha_deg"], "deg"),
-            ("beta", d["beta_deg"], "deg"), ("theta", d["theta_deg"], "deg"), ("phi", d["phi_deg"], "deg"),
-            ("gamma", d["gamma_deg"], "deg")]
-    rows += [(s.name.replace("_", " "), d[control_key(s)], "deg" if s.unit == "rad" else s.unit) for s in m.controls]
-    rows += [("lift", d["lift_lbf"], "lbf"), ("drag", d["drag_lbf"], "lbf"), ("thrust", d["thrust_lbf"], "lbf"),
-             ("weight", d["weight_lbf"], "lbf"), ("fuel flow", d["fuel_flow_lbf_s"], "lbf/s"),
-             ("load factor", d["load_factor"], "-"), ("max residual", d["max_residual"], "(scaled)")]
-    for label, v, unit in rows:
+    labels = {"mach": "Mach", "dynamic_pressure": "dynamic pressure", "fuel_flow": "fuel flow",
+              "load_factor": "load factor", "max_residual": "max residual"}
+    units = {"dynamic_pressure": "lbf/ft^2", "max_residual": "(scaled)"}
+    summary = result.summary()
+    edge = summary.edge()
+    for s in summary.columns:
+        if s.name in ("iterations", "solve_wall"):
+            continue
+        v = edge[s.edge()[0]]
         if v is not None:
-            lines.append(f"  {label:<18} {v:>14.6g}  {unit}")
+            label = labels.get(s.name, s.name.replace("_", " "))
+            lines.append(f"  {label:<18} {v:>14.6g}  {units.get(s.name, edge_unit(s)[0])}")
     corridor = d["corridor_psf"]
     if d["in_corridor"] is False:
         lines.append(f"  note: dynamic pressure outside the {corridor[0]:g}-{corridor[1]:g} psf corridor")

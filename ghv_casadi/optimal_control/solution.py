@@ -6,15 +6,15 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..analysis.simulate import rk4_chain
-from ..core.signals import edge_name
+from ..core.signals import edge_unit
 from .layout import decode
 from .problem import Phase, Problem
 
 
 def with_units(table, values):
-    """``{name_unit: value}`` with angles in deg (``latitude_deg``, ``altitude_ft``, ``weight_lbf``)."""
-    return {edge_name(table[name]): float(np.degrees(v) if table[name].unit == "rad" else v)
-            for name, v in values.items()}
+    """``{name_unit: value}`` at the edge (:meth:`~ghv_casadi.core.signals.Signal.edge`: angles in
+    deg; ``latitude_deg``, ``altitude_ft``, ``weight_lbf``) from ``{name: value}`` in library units."""
+    return {table[name].edge()[0]: table[name].to_edge(v) for name, v in values.items()}
 
 
 @dataclass
@@ -119,11 +119,11 @@ class Solution:
         (``self.objective`` is in library units: rad)."""
         o = self.problem.objective
         m = self.phases[o.phase if o.kind == "final" else -1].model
-        unit = {"final": lambda: m.states[o.name].unit, "final_time": lambda: "s",
-                "integral": lambda: m.outputs[o.name].unit + " s"}[o.kind]()
-        if unit.split(" ")[0] == "rad":
-            return float(np.degrees(self.objective)), unit.replace("rad", "deg", 1)
-        return float(self.objective), unit
+        if o.kind == "final_time":
+            return float(self.objective), "s"
+        sig = m.states[o.name] if o.kind == "final" else m.outputs[o.name]
+        unit, factor = edge_unit(sig)
+        return float(self.objective) * factor, unit + (" s" if o.kind == "integral" else "")
 
     def summary(self):
         """The JSON summary (the CLI's ``--json``), at the edge: angles in deg, names with units."""

@@ -138,7 +138,7 @@ def _trim_samples(task):
     """Worker side: the trims of one task's samples -> (task index, rows)."""
     from ..analysis.linearize import linearize
     from ..analysis.modes import modes
-    from ..analysis.trim import control_key, make_spec, solve_trim
+    from ..analysis.trim import make_spec, solve_trim
     model, nominal = _nominal_trim(task)
     c = task["condition"]
     rows = []
@@ -155,12 +155,12 @@ def _trim_samples(task):
         weight = vals.get("weight", c["weight_lbf"])
         spec = make_spec(model, c["mode"], mach=c["mach"], altitude_ft=c["altitude_ft"], weight_lbf=weight)
         r = solve_trim(model, spec, warm=nominal, params=p, raise_on_failure=False)
+        alpha = model.outputs["alpha"]
         row = {"sample": k, **{f"drawn_{n}": v for n, v in vals.items()}, "status": "trimmed" if r.success else
-               "failed", "alpha_deg": float(np.degrees(r.output("alpha"))) if r.success else None,
+               "failed", alpha.edge()[0]: alpha.to_edge(r.output("alpha")) if r.success else None,
                "iterations": r.iterations}
-        d = r.to_dict()
-        for s in model.controls:
-            row[control_key(s)] = d.get(control_key(s)) if r.success else None
+        for s in model.controls:           # the row as the Parquet file holds it: names with units, deg
+            row[s.edge()[0]] = s.to_edge(r.control(s.name)) if r.success else None
         if r.success and is_rigid_body(model):
             ms = modes(linearize(r))
             for fam, prefix in MODE_FAMILIES.items():
@@ -227,7 +227,8 @@ def invalid_problem(problem, names):
 
 
 def trajectory_row(solution):
-    """The trajectory outputs of a sample (see the module docstring), units in the names."""
+    """The trajectory outputs of a sample (see the module docstring), as the Parquet file holds
+    them: names with units, angles in deg."""
     from ..core.signals import edge_name
     from ..optimal_control.mesh import interval_errors
     from ..optimal_control.solution import with_units
@@ -236,8 +237,7 @@ def trajectory_row(solution):
     if o.kind == "final":
         m = solution.phases[o.phase].model
         sig = m.states[o.name]
-        key = f"objective_{edge_name(sig)}"
-        value = float(np.degrees(solution.objective) if sig.unit == "rad" else solution.objective)
+        key, value = f"objective_{edge_name(sig)}", sig.to_edge(solution.objective)
     elif o.kind == "final_time":
         key, value = "objective_final_time_s", solution.objective
     else:
@@ -254,7 +254,7 @@ def trajectory_row(solution):
                 peaks[n] = max(peaks.get(n, -np.inf), v)
     for n, v in peaks.items():
         sig = solution.phases[-1].model.outputs[n]
-        row[f"peak_{edge_name(sig)}"] = float(np.degrees(v)) if sig.unit == "rad" else v
+        row[f"peak_{edge_name(sig)}"] = sig.to_edge(v)
     row["max_interval_error"] = max(float(interval_errors(ps).max()) for ps in solution.phases)
     return row
 
@@ -454,7 +454,11 @@ class MonteCarlo:
         out = {"montecarlo": self.name, "kind": self.kind, "file": self.path, "seed": self.seed,
                "samples": self.samples, "dispersions": self.dispersions, "units": "in the column names"}
         if self.kind == "trim":
-            out.update(condition=self.condition, vehicle=self.vehicle, vehicle_options=self.options)
+            from ..vehicles import build_cached
+            model = build_cached(self.vehicle, self.options)
+            out.update(condition=self.condition, vehicle=self.vehicle, vehicle_options=self.options,
+                       roles={role: [s.edge()[0] for s in model.controls.with_role(role)]
+                              for role in ("surface", "throttle")})
         else:
             out.update(problem=self.problem, max_iter=self.max_iter, continuation=self.continuation)
         return out

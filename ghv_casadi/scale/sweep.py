@@ -40,7 +40,7 @@ def _trim_chunk(task):
     if task.get("linearize"):
         from ..analysis.linearize import linearize
         lins = [linearize(r) if r.success else None for r in res.results]
-    return task["index"], res.rows, res.columns, lins
+    return task["index"], res.table.edge_rows(), res.table.edge_columns(), lins      # as the Parquet file holds them
 
 
 def chunks(machs, lines, chunk_size):

@@ -7,7 +7,6 @@ from .common import (
     _check,
     _control_args,
     _controls_from_args,
-    _edge_units,
     _finite,
     _model,
     _vehicle_args,
@@ -32,7 +31,6 @@ def cmd_aero(args, model):
 
 
 def cmd_model(args, model):
-    from ...analysis.trim import control_key
     v = model.vehicle
     alt = parse_length_ft(args.alt, "--alt")
     _check(v, "mach", "mach", args.mach)
@@ -45,7 +43,7 @@ def cmd_model(args, model):
     controls = _controls_from_args(args, model.controls)
     y = model.evaluate(x, model.control(controls))["y"]
     weight = y.get("weight", model.states.as_dict(x).get("weight"))
-    shown = {control_key(s): controls[s.name] * _edge_units(s)[1] for s in model.controls}
+    shown = {s.edge()[0]: controls[s.name] * s.edge()[1] for s in model.controls}
     inputs = {"mach": args.mach, "altitude_ft": alt, "alpha_deg": args.alpha, "beta_deg": args.beta,
               "weight_lbf": weight, **shown}
     edge = {s.name: edge_unit(s) for s in model.outputs}          # angles and rates in degrees

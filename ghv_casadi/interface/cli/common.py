@@ -4,8 +4,9 @@ import argparse
 import math
 from pathlib import Path
 
+from ...core.signals import edge_unit
 from ...errors import GHVInputError
-from ...units import RAD2DEG, parse_length_ft
+from ...units import parse_length_ft
 
 
 class _Parser(argparse.ArgumentParser):
@@ -134,8 +135,8 @@ def _flag(signal):
 
 def _edge_units(signal):
     """(unit at the command line, factor from the library unit, lower, upper): deg for an angle."""
-    f = RAD2DEG if signal.unit == "rad" else 1.0
-    return ("deg" if signal.unit == "rad" else signal.unit), f, signal.lower * f, signal.upper * f
+    unit, f = edge_unit(signal)
+    return unit, f, signal.lower * f, signal.upper * f
 
 
 def _control_args(p, controls):

@@ -63,7 +63,8 @@ def _trim(args):
 def _no_trim(args, exc):
     from ..report import trim_report
     if args.json:
-        print(json.dumps(exc.result.to_dict(), indent=2, default=str))
+        from ..export import trim_dict
+        print(json.dumps(trim_dict(exc.result), indent=2, default=str))
     else:
         print(trim_report(exc.result))
     _say(f"ghv: no trim: {'; '.join(exc.result.reasons)}")

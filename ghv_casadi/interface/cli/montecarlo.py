@@ -42,7 +42,7 @@ def cmd_montecarlo(args):
     elif out is not None:
         _written(write_text(rows_csv(rows, columns), out))
     if plot is not None:
-        _written(plots.save(plots.montecarlo(rows, mc.name), plot))
+        _written(plots.save(plots.montecarlo(rows, mc.name, mc.metadata()), plot))
     summary = summarize(rows, columns)
     doc = {"status": "done", "montecarlo": mc.name, "kind": mc.kind, "seed": mc.seed, "run": stats,
            "summary": summary}

@@ -74,7 +74,8 @@ def cmd_sweep(args):
 
 def _sweep_scaled(args, model, machs, alts, qbars, out, plot, total):
     """The sweep in chunks on Dask (or serially with --workers 1), Parquet or CSV/JSON out."""
-    from ...analysis.sweep import SweepResult
+    from ...analysis.sweep import SweepResult, sweep_columns
+    from ...core.signals import Table
     from ...scale.sweep import distributed_sweep
     from .. import plots
     from ..export import sweep_csv, sweep_dict, write_sweep
@@ -105,7 +106,8 @@ def _sweep_scaled(args, model, machs, alts, qbars, out, plot, total):
         cells = [(k % len(machs), k // len(machs)) for k in keep]      # rows: line by line, Mach ascending
         _written(save_grid_mat([lins[k] for k in keep], grid, family, axes, cells))
         stats["linear_models_written"] = len(keep)
-    res = SweepResult(rows, [], "grid" if alts else "corridor", stats["wall_s"], cols)
+    table = Table(sweep_columns(model)).from_edge(rows)      # the Parquet parts hold the rows at the edge
+    res = SweepResult(table, [], "grid" if alts else "corridor", stats["wall_s"])
     if out is not None:
         if parquet:
             _written(out)

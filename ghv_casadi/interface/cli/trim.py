@@ -10,7 +10,7 @@ from .outputs import _output_path, _written
 
 def cmd_trim(args):
     from ...analysis.trim import TrimError
-    from ..export import write_trim
+    from ..export import trim_dict, write_trim
     from ..report import trim_report
     out = _output_path(args.output, (".json",))
     try:
@@ -19,7 +19,7 @@ def cmd_trim(args):
         return _no_trim(args, exc)
     if out is not None:
         _written(write_trim(res, out))
-    print(json.dumps(res.to_dict(), indent=2, default=str) if args.json else trim_report(res))
+    print(json.dumps(trim_dict(res), indent=2, default=str) if args.json else trim_report(res))
     return 0
 
 
@@ -27,7 +27,7 @@ def cmd_linearize(args):
     from ...analysis.linearize import linearize
     from ...analysis.modes import modes
     from ...analysis.trim import TrimError
-    from ..export import linear_model_dict, write_linear_model
+    from ..export import linear_model_dict, trim_dict, write_linear_model
     from ..report import linear_model_report, trim_report
     out = _output_path(args.output, (".mat", ".json"))
     try:
@@ -38,7 +38,7 @@ def cmd_linearize(args):
     if out is not None:
         _written(write_linear_model(lin, out))
     if args.json:
-        print(json.dumps({"trim": res.to_dict(), "linear_model": linear_model_dict(lin)}, indent=2, default=str))
+        print(json.dumps({"trim": trim_dict(res), "linear_model": linear_model_dict(lin)}, indent=2, default=str))
         return 0
     print(trim_report(res))
     print()
