@@ -23,6 +23,7 @@ from dataclasses import dataclass
 import casadi as ca
 import numpy as np
 
+from ..core.registry import register
 from ..core.signals import Signal, edge_name
 from ..errors import GHVInputError
 from ..units import DEG
@@ -110,13 +111,10 @@ class Controller:
         super().__init_subclass__(**kwargs)
         kind = cls.__dict__.get("kind")
         if kind:
-            old = CONTROLLERS.get(kind)
-            if old is not None and (old.__module__, old.__qualname__) != (cls.__module__, cls.__qualname__):
-                raise ValueError(f"controller kind {kind!r} is already defined by {old.__module__}.{old.__qualname__}")
             names = [p.name for p in cls.parameters]
             if len(set(names)) != len(names):
                 raise ValueError(f"controller {kind!r}: duplicate parameter names")
-            CONTROLLERS[kind] = cls
+            register(CONTROLLERS, kind, cls, "controller kind")
 
     @classmethod
     def from_parameters(cls, model, x0, u0, p, **values):

@@ -26,7 +26,7 @@ from ..analysis.inputs import Constant, InputSignal
 from ..core.signals import Signal
 from ..errors import GHVInputError
 from .axes import axis_map, effectiveness
-from .pid import VARIABLES, _gain
+from .pid import HOLD_PARAMETERS, VARIABLES, _gain
 
 
 class PitchNDI(Controller):
@@ -37,9 +37,7 @@ class PitchNDI(Controller):
     """
 
     kind = "pitch_ndi"
-    parameters = (
-        Parameter("variable", "choice", choices=VARIABLES, default="theta", description="the held variable"),
-        Parameter("command", unit="rad", required=True, description="the held value"),
+    parameters = HOLD_PARAMETERS + (
         Parameter("k_outer", unit="1/s", default=0.5, description="attitude-loop bandwidth"),
         Parameter("k_i", unit="1/s^2", default=0.05, description="attitude-loop integral gain"),
         Parameter("k_q", unit="1/s", default=2.0, description="rate-loop bandwidth"),

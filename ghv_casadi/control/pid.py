@@ -19,6 +19,11 @@ from ..errors import GHVInputError
 from .axes import axis_command, axis_limits, effectiveness
 
 VARIABLES = ("theta", "alpha")
+#: the parameters every pitch hold shares (the PID's and the NDI's)
+HOLD_PARAMETERS = (
+    Parameter("variable", "choice", choices=VARIABLES, default="theta", description="the held variable"),
+    Parameter("command", unit="rad", required=True, description="the held value"),
+)
 
 
 def _gain(name, v, positive=False):
@@ -36,9 +41,7 @@ class PitchPID(Controller):
     """
 
     kind = "pitch_pid"
-    parameters = (
-        Parameter("variable", "choice", choices=VARIABLES, default="theta", description="the held variable"),
-        Parameter("command", unit="rad", required=True, description="the held value"),
+    parameters = HOLD_PARAMETERS + (
         Parameter("kp", unit="-", default=1.0, description="proportional gain"),
         Parameter("ki", unit="1/s", default=0.2, description="integral gain"),
         Parameter("kd", unit="s", default=1.0, description="derivative gain (on the pitch rate)"),

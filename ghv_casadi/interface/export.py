@@ -100,6 +100,22 @@ def save_mat(lin, path):
     return atomic_write(path, lambda fh: savemat(fh, data, do_compression=True, oned_as="column"))
 
 
+def save_sweep_mat(lins, table, machs, lines, line_name, path):
+    """The linear models of a sweep's grid points as one ``.mat`` (:func:`save_grid_mat`): ``lins``
+    one a row of the sweep's ``table`` (None where the point has no trim), the rows line by line
+    with Mach ascending; ``lines``: the altitudes [ft] (``line_name`` 'altitude') or dynamic
+    pressures [psf] ('dynamic_pressure') of the grid.  Returns the number of models written."""
+    keep = [k for k, lin in enumerate(lins) if lin is not None]
+    if not keep:
+        raise GHVInputError("--linear-models: no point of the grid trimmed")
+    names = {n: table.columns[n].edge()[0] for n in ("mach", "altitude", "dynamic_pressure")}
+    grid = {names[n]: [table.rows[k][n] for k in keep] for n in names}
+    axes = {names["mach"]: list(machs), names[line_name]: list(lines)}
+    cells = [(k % len(machs), k // len(machs)) for k in keep]
+    save_grid_mat([lins[k] for k in keep], grid, path, axes, cells)
+    return len(keep)
+
+
 def save_grid_mat(lins, grid, path, axes=None, cells=None):
     """Write N linear models of identical structure on a grid.
 

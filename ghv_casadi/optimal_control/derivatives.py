@@ -14,6 +14,7 @@ with sparse products in an MX graph.  Evaluation then runs at SX speed while the
 tens of milliseconds, instead of a symbolic Hessian of the whole expanded graph.
 """
 import os
+from dataclasses import dataclass
 
 import casadi as ca
 import numpy as np
@@ -186,10 +187,21 @@ def _hessian_blocks(tx, av, mu):
     return _scatter(ca.vertcat(*parts), np.concatenate(hrows), np.concatenate(hcols), (tx.nvar, tx.nvar))
 
 
-def exact_derivative_functions(tx):
+@dataclass(frozen=True)
+class _Transcribed:
+    """What the derivatives need of a transcribed problem: the problem, its phases' layouts and the
+    number of NLP variables (not the NLP object, which is built from them)."""
+
+    problem: object
+    layouts: list
+    nvar: int
+
+
+def exact_derivative_functions(problem, layouts, nvar):
     """(jac_g, hess_lag, grad_f) Functions for ``nlpsol`` (signatures nlp_jac_g, nlp_hess_l, nlp_grad_f), the MX
-    variables and expressions of g and f, and the bounds and labels of g, for a
-    :class:`~.nlp.CollocationNLP`."""
+    variables and expressions of g and f, and the bounds and labels of g, for ``problem`` transcribed
+    as ``layouts`` (:func:`~.layout.layouts`) with ``nvar`` variables."""
+    tx = _Transcribed(problem, layouts, nvar)
     av = _AtomValues(tx)
     cheap, cheap2, ng, lbg, ubg, g_info = _cheap_functions(tx, av)
     w = ca.MX.sym("w", tx.nvar)

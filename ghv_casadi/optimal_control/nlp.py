@@ -132,7 +132,8 @@ class CollocationNLP:
         self.derivative_options = {}
         if self.symbolic == "exact":
             from .derivatives import exact_derivative_functions
-            jac_g, hess, grad_f, w, g, f, self.lbg, self.ubg, self.g_info = exact_derivative_functions(self)
+            jac_g, hess, grad_f, w, g, f, self.lbg, self.ubg, self.g_info = exact_derivative_functions(
+                self.problem, self.layouts, self.nvar)
             self.g, self.f = g, f
             self.derivative_options = {"jac_g": jac_g, "hess_lag": hess, "grad_f": grad_f}
         else:

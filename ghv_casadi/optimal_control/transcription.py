@@ -15,6 +15,8 @@ Hermite-Simpson); Garg et al., Automatica 46 (2010) and the CasADi direct-colloc
 import casadi as ca
 import numpy as np
 
+from ..core.registry import register
+
 
 def lagrange(tnodes, values, t):
     """Evaluate the Lagrange polynomial through (tnodes, values[:, j]) at the times t."""
@@ -47,12 +49,8 @@ class Transcription:
 
     def __init_subclass__(cls, **kwargs):
         super().__init_subclass__(**kwargs)
-        name = cls.__dict__.get("name")
-        if name:
-            old = TRANSCRIPTIONS.get(name)
-            if old is not None and (old.__module__, old.__qualname__) != (cls.__module__, cls.__qualname__):
-                raise ValueError(f"transcription {name!r} is already defined by {old.__module__}.{old.__qualname__}")
-            TRANSCRIPTIONS[name] = cls
+        if cls.__dict__.get("name"):
+            register(TRANSCRIPTIONS, cls.name, cls, "transcription")
 
     def __init__(self, mesh):
         self.mesh = np.asarray(mesh, float)

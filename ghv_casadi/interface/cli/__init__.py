@@ -21,7 +21,7 @@ from ...errors import GHVInputError
 from . import aero_model, earth_effects, fit, montecarlo, optimize, simulate, sweep, trim
 from .common import MAX_SAMPLES, MAX_SWEEP_POINTS, _model, _Parser, _range, _vehicle_args  # noqa: F401 (re-exported)
 from .optimize import COARSE_MESH_ERROR  # noqa: F401 (re-exported)
-from .outputs import _WRITTEN, _fail, _say, _undo_writes  # noqa: F401 (re-exported)
+from .outputs import Outputs, _fail, _say  # noqa: F401 (re-exported)
 
 #: the commands whose flags include the vehicle's controls (the vehicle is built before parsing)
 VEHICLE_OPTION_COMMANDS = ("aero", "model")
@@ -80,9 +80,8 @@ def main(argv=None):
     from ...core.interrupt import Interrupted, check, pending, watch
     argv = list(sys.argv[1:] if argv is None else argv)
     json_mode = "--json" in argv
-    _WRITTEN.clear()
     try:
-        with watch(), _one_line_deprecations():
+        with watch(), _one_line_deprecations(), Outputs():     # a failure removes the files written
             try:
                 args, extra = _parse(argv)
                 code = args.func(args, *extra) or 0
@@ -91,15 +90,11 @@ def main(argv=None):
                     check()
                 raise
             check()                    # a signal a library swallowed without a trace: still an interrupt
-        _WRITTEN.clear()
         return code
     except Interrupted as exc:
         return _fail(json_mode, 130, "interrupted", "interrupted" + (f" {exc.detail}" if exc.detail else ""), "")
     except KeyboardInterrupt:
         return _fail(json_mode, 130, "interrupted", "interrupted", "")
-    except SystemExit as exc:
-        _undo_writes()
-        raise exc
     except GHVInputError as exc:
         from ...analysis.trim import TrimError
         if isinstance(exc, TrimError):     # a trim failing where a command did not expect it

@@ -5,7 +5,7 @@ import sys
 
 from ...errors import GHVInputError
 from .common import _option_arg, _propulsion_arg, _vehicle_options
-from .outputs import _WRITTEN, _audit_exit, _output_path, _print_files, _say, _written
+from .outputs import _audit_exit, _keep_written, _output_path, _print_files, _say, _written
 
 #: the largest interval error (scaled) of a solution not reported as coarse, without a mesh tolerance
 COARSE_MESH_ERROR = 1e-3
@@ -53,7 +53,7 @@ def cmd_optimize(args):
     except Interrupted as exc:
         if args.keep_last_iterate and exc.partial is not None:
             _write_solution(exc.partial, out, plot)
-            _WRITTEN.clear()          # kept on purpose
+            _keep_written()           # kept on purpose
             _say("ghv: kept the last iterate, marked as not converged")
         raise
     _write_solution(sol, out, plot)

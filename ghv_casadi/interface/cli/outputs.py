@@ -1,6 +1,7 @@
 """What a command writes and says: output paths checked before any work, the files of a run (removed again
 when a later step fails: no partial output), messages on a line of their own, the one-line error and its
 exit code, the audit's exit code."""
+import contextvars
 import json
 import os
 import sys
@@ -31,22 +32,59 @@ def _output_path(value, suffixes, flag="-o/--output"):
     return path
 
 
-#: the files this run wrote (removed again when a later step fails: no partial output)
-_WRITTEN = []
+class Outputs:
+    """The files one command writes, as a transaction: each is recorded as it is written
+    (:meth:`add`); when the command fails later, :meth:`undo` removes them all (no partial output);
+    :meth:`keep` ends the transaction with the files in place.  Used as a context manager around a
+    command (:func:`~ghv_casadi.interface.cli.main`): an exception that leaves it undoes the files,
+    a normal exit keeps them."""
+
+    def __init__(self):
+        self.paths = []
+
+    def add(self, path):
+        self.paths.append(Path(path))
+        return path
+
+    def undo(self):
+        for path in self.paths:
+            try:
+                path.unlink()
+            except OSError:
+                pass
+        self.paths.clear()
+
+    def keep(self):
+        self.paths.clear()
+
+    def __enter__(self):
+        self._token = _CURRENT.set(self)
+        return self
+
+    def __exit__(self, kind, exc, tb):
+        _CURRENT.reset(self._token)
+        if kind is None or issubclass(kind, BrokenPipeError):    # a reader that stopped: the files are whole
+            self.keep()
+        else:
+            self.undo()
+        return False
+
+
+#: the transaction of the command running now (one a thread or task: the tests call main() in-process)
+_CURRENT = contextvars.ContextVar("ghv_outputs", default=None)
 
 
 def _written(path):
-    _WRITTEN.append(Path(path))
-    return path
+    """Record ``path`` in the running command's :class:`Outputs` (none outside a command)."""
+    outputs = _CURRENT.get()
+    return outputs.add(path) if outputs is not None else path
 
 
-def _undo_writes():
-    for path in _WRITTEN:
-        try:
-            path.unlink()
-        except OSError:
-            pass
-    _WRITTEN.clear()
+def _keep_written():
+    """The files written so far stay, whatever happens next (a last iterate kept on purpose)."""
+    outputs = _CURRENT.get()
+    if outputs is not None:
+        outputs.keep()
 
 
 def _print_files(out, plot):
@@ -64,8 +102,8 @@ def _say(message):
 
 
 def _fail(json_mode, code, status, message, prefix="error: "):
-    """The one-line error on stderr (and, with --json, one JSON object on stdout); the exit code."""
-    _undo_writes()
+    """The one-line error on stderr (and, with --json, one JSON object on stdout); the exit code.
+    (The command's files are already removed: its :class:`Outputs` undid them as the error left it.)"""
     if json_mode:
         print(json.dumps({"status": status, "reason": message}, indent=2, default=str))
     _say(f"ghv: {prefix}{message}")

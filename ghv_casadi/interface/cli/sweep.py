@@ -90,23 +90,16 @@ def _sweep_scaled(args, model, machs, alts, qbars, out, plot, total):
                                           args.resume, progress=not args.json,
                                           linearize=family is not None or spread is not None)
     lins = stats.pop("linear_models", None)
+    table = Table(sweep_columns(model)).from_edge(rows)      # the Parquet parts hold the rows at the edge
     if spread is not None:
         if not any(lin is not None for lin in lins):
             raise GHVInputError("--modes-plot: no point of the grid trimmed")
         _written(plots.save(plots.mode_spread([lin for lin in lins if lin is not None]), spread))
     if family is not None:
-        from ..export import save_grid_mat
-        keep = [k for k, lin in enumerate(lins) if lin is not None]
-        if not keep:
-            raise GHVInputError("--linear-models: no point of the grid trimmed")
-        grid = {"mach": [rows[k]["mach"] for k in keep], "altitude_ft": [rows[k]["altitude_ft"] for k in keep],
-                "dynamic_pressure_psf": [rows[k]["dynamic_pressure_psf"] for k in keep]}
-        lines = ("altitude_ft", alts) if alts else ("dynamic_pressure_psf", qbars)
-        axes = {"mach": machs, lines[0]: lines[1]}
-        cells = [(k % len(machs), k // len(machs)) for k in keep]      # rows: line by line, Mach ascending
-        _written(save_grid_mat([lins[k] for k in keep], grid, family, axes, cells))
-        stats["linear_models_written"] = len(keep)
-    table = Table(sweep_columns(model)).from_edge(rows)      # the Parquet parts hold the rows at the edge
+        from ..export import save_sweep_mat
+        lines = ("altitude", alts) if alts else ("dynamic_pressure", qbars)
+        stats["linear_models_written"] = save_sweep_mat(lins, table, machs, lines[1], lines[0], family)
+        _written(family)
     res = SweepResult(table, [], "grid" if alts else "corridor", stats["wall_s"])
     if out is not None:
         if parquet:
