@@ -100,3 +100,29 @@ def test_json_of_linear_model_and_trim(lin, tmp_path):
     back = json.loads((tmp_path / "lin.json").read_text())
     np.testing.assert_array_equal(np.array(back["A"]), lin.A)
     assert back["state_names"] == lin.state_names and {m["name"] for m in back["modes"]} >= {"phugoid", "spiral"}
+
+
+def test_result_tables_convert_at_the_edge_once_and_read_back():
+    """A Table holds library units; its edge view names each column with its unit (angles and their
+    rates in deg, psf for a dynamic pressure, nothing for a dimensionless or text column) and
+    converts by the Signal's factor; a file's rows read back to the same values."""
+    import math
+
+    from ghv_casadi.core.signals import TEXT, Record, Table, column
+    cols = [column("alpha", "rad"), column("q", "rad/s"), column("dynamic_pressure", "lbf/ft^2"),
+            column("mach", "-"), column("status", TEXT), column("iterations", "-"), column("fuel_flow", "lbf/s")]
+    t = Table(cols, [{"alpha": 0.05, "q": -0.01, "dynamic_pressure": 1500.0, "mach": 6.0, "status": "trimmed",
+                      "iterations": 7, "fuel_flow": float("nan")}, {"status": "failed", "iterations": 40}])
+    assert t.edge_columns() == ["alpha_deg", "q_deg_s", "dynamic_pressure_psf", "mach", "status", "iterations",
+                                "fuel_flow_lbf_s"]
+    e = t.edge_rows()
+    assert e[0]["alpha_deg"] == pytest.approx(np.degrees(0.05), rel=1e-15)
+    assert e[0]["q_deg_s"] == pytest.approx(np.degrees(-0.01), rel=1e-15)
+    assert e[0]["iterations"] == 7 and isinstance(e[0]["iterations"], int)
+    assert e[0]["fuel_flow_lbf_s"] is None and e[1]["alpha_deg"] is None and e[1]["status"] == "failed"
+    back = t.from_edge(e)
+    assert back.rows[0]["alpha"] == pytest.approx(0.05, rel=1e-15) and back.rows[1]["alpha"] is None
+    assert len(t.where("status", "trimmed")) == 1 and np.isnan(t.column("alpha")[1])
+    r = Record(cols[:2], {"alpha": 0.1})
+    assert r.value("alpha") == 0.1 and math.isnan(r.value("q")) and math.isnan(r.value("nosuch"))
+    assert list(r.extended([column("mode", TEXT)], {"mode": "level"}).edge()) == ["alpha_deg", "q_deg_s", "mode"]

@@ -117,6 +117,12 @@ def test_a_scenario_file_flies_a_controller_defined_in_the_test_folder(tmp_path)
     assert rudder[i] == pytest.approx(np.radians(1), rel=1e-6)      # half-way up the ramp
     # the rudder yaws the toy: the held deflection is what the airframe felt
     assert abs(sim.state("r")[-1]) > 1e-4
+    # the file names the reported signal by its declared unit (rad -> deg), no guess from its name
+    from ghv_casadi.interface.export import simulation_table
+    names, data = simulation_table(sim)
+    assert "held_angle_deg" in names and "held_angle" not in names
+    assert data[-1, names.index("held_angle_deg")] == pytest.approx(2.0, rel=1e-9)
+    assert data[-1, names.index("rudder_deg")] == pytest.approx(2.0, rel=1e-9)
 
 
 @pytest.mark.parametrize("body, key, reason", [
