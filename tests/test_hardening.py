@@ -247,7 +247,7 @@ FILE_CASES = [
     (BASE + '\n[ipopt]\ntol = "tight"\n', "ipopt.tol", "IPOPT wants a number"),
     (BASE + "\n[ipopt]\nmax_iter = [1, 2]\n", "ipopt.max_iter", "expected a number or a string"),
     ('ipopt = 5\n' + BASE, "ipopt", "expected a table, got int"),
-    (_edit("[problem]", "[problem]\npropulsion = 5"), "problem.propulsion", "expected a table, got int"),
+    (_edit("[problem]", "[problem]\noptions = 5"), "problem.options", "expected a table, got int"),
     (_edit("[guess]", "[guess]\ninitial = 5"), "guess.initial", "expected a table"),
     (_edit('altitude = { value = 260000, unit = "ft" }', 'altitude = { value = [1, 2], unit = "ft" }'),
      "initial.altitude.value", "expected a number, got a list"),
@@ -272,14 +272,15 @@ FILE_CASES = [
     (BASE + '\n[parameters]\nxcg_offset = { value = 1, unit = "ft" }\n', "parameters.xcg_offset", "unknown key"),
     (_edit("[problem]", "[problem]\nmesh_tolerance = 0"), "problem.mesh_tolerance", "must be positive"),
     (_edit("[problem]", '[problem]\nrelax_first = "heating"'), "problem.relax_first", "expected a list"),
-    (_edit("[problem]", '[problem]\npropulsion = { rocket_isp_s = { value = 450, unit = "s" } }'),
-     "problem.propulsion", "takes no such option"),
+    (_edit("[problem]", '[problem]\noptions = { propulsion = { rocket_isp_s = { value = 450, unit = "s" } } }'),
+     "problem.options.propulsion", "takes no such option"),
     ('limits = ["heating_rate"]\n' + BASE, "limits", "has no limit 'heating_rate'; its limits: none"),
     ('limits = "heating_rate"\n' + BASE, "limits", "expected a list of limit names"),
     ('limits = [5]\n' + BASE, "limits", "expected a list of limit names"),
-    (_edit("[problem]", '[problem]\naero_calibration = "wind_tunnel"'), "problem.aero_calibration",
+    (_edit("[problem]", '[problem]\noptions = { calibration = "wind_tunnel" }'), "problem.options.calibration",
      "takes no such option"),
-    (_edit('model = "shuttle"', 'model = "ghv_point_mass"\naero_calibration = "cfd"'), "problem.aero_calibration",
+    (_edit('model = "shuttle"', 'model = "ghv_point_mass"\noptions = { calibration = "cfd" }'),
+     "problem.options.calibration",
      "'cfd' is not 'none' or 'wind_tunnel'"),
     ("this is not = = toml", "<syntax>", ""),
 ]
@@ -521,7 +522,8 @@ def test_every_long_command_stops_on_a_signal_every_time(tmp_path, command, sig)
     trimming, integrating, fitting): exit 130 or 143 within a second and a half, no traceback, no
     output file (a Monte Carlo keeps its finished parts, for --resume).  The simulation builds its
     model cold (an empty cache), where a signal raised inside CasADi's operator overloads was lost."""
-    for k, after in enumerate((0.8, 1.6, 2.6)):
+    # the fit is over in ~3 s on a quiet machine (4 s with the start-up): its moments come earlier
+    for k, after in enumerate((0.8, 1.4, 2.0) if command == "fit" else (0.8, 1.6, 2.6)):
         run = tmp_path / f"run{k}"
         run.mkdir()
         env = {"GHV_CASADI_CACHE": str(run / ".cache")} if command == "simulate" else None

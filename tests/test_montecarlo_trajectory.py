@@ -51,7 +51,7 @@ def test_trajectory_samples_are_bit_identical_on_1_and_2_workers(tmp_path, small
         # the glide is unpowered: the drawn entry weight is carried to the end unchanged
         assert r["final_weight_lbf"] == pytest.approx(r["drawn_weight"], rel=1e-9)
         assert r["fuel_used_lbf"] == pytest.approx(0.0, abs=1e-6)
-        assert r["peak_dynamic_pressure_lbf_ft2"] <= 2260 * 1.02 and r["final_altitude_ft"] == pytest.approx(80000)
+        assert r["peak_dynamic_pressure_psf"] <= 2260 * 1.02 and r["final_altitude_ft"] == pytest.approx(80000)
         assert "peak_Cm_cg" not in r            # an equality path constraint has no peak
 
 

@@ -162,7 +162,7 @@ def test_the_command_line_takes_a_registered_transcription(tmp_path, capsys):
     from ghv_casadi.interface.cli import main
     path = _glide_problem(tmp_path, intervals=20)
     assert main(["optimize", str(path), "--transcription", "test_backward_euler", "--json", "--quiet"]) == 0
-    assert '"converged": true' in capsys.readouterr().out
+    assert '"status": "converged"' in capsys.readouterr().out
     assert main(["optimize", str(path), "--transcription", "euler"]) == 2
     assert "--transcription: 'euler' is not one of" in capsys.readouterr().err
     shutil.rmtree(tmp_path, ignore_errors=True)

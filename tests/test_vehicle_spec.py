@@ -131,3 +131,12 @@ def test_load_problems_former_keywords_still_work_with_a_deprecation_message():
     with pytest.warns(GHVDeprecationWarning, match="options="):
         p = ghv.load_problem("ascent.toml", {"intervals": 2}, propulsion_model="tm102610")
     assert p.phases[0].model.info["propulsion_model"] == "tm102610"
+
+
+def test_the_command_line_shows_a_former_key_as_one_warning_line(tmp_path, capsys):
+    path = _problem(tmp_path, 'aero_calibration = "cfd"\n')
+    assert main(["optimize", str(path), "--quiet"]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 2 and err[0].startswith("ghv: warning: ")
+    assert "'problem.aero_calibration' is deprecated" in err[0]
+    assert err[1].startswith("ghv: error: ") and "key 'problem.aero_calibration'" in err[1] and "'cfd'" in err[1]
