@@ -508,7 +508,8 @@ def test_ctrl_c_stops_within_a_second_and_writes_nothing(tmp_path, args):
 
 LONG_RUNS = {
     "simulate": ["simulate", "reentry_pitch_hold_ndi.toml", "-o", "out.csv", "--plot", "out.png"],
-    "montecarlo": ["montecarlo", "montecarlo_m6_trim.toml", "--workers", "1", "-o", "out.parquet"],
+    "montecarlo": ["montecarlo", "montecarlo_m6_trim.toml", "--workers", "1", "--samples", "2000", "-o",
+                   "out.parquet"],        # 200 samples can be over in 2.6 s on a quiet machine
     "fit": ["fit", "aero_tables_nasa_breakpoints.json", "-o", "out.json"],
     "sweep": ["sweep", "--mach", "2:24:0.5", "--alt", "40000:140000:10000", "-o", "out.csv"],
 }

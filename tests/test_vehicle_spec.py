@@ -47,6 +47,7 @@ def test_shorthand_flags_expand_to_the_options_they_document(tmp_path):
         _vehicle_options(args)
     assert merged({"propulsion": {"model": "keshmiri", "x": 1}, "eom": "flat"}, {"propulsion": {"model": "tm"}}) == \
         {"propulsion": {"model": "tm", "x": 1}, "eom": "flat"}
+    assert merged({"eom": "flat"}, {"eom": None, "calibration": None}) == {"eom": "flat"}     # None: not given
 
 
 def test_option_and_its_shorthand_give_the_same_model(capsys):
@@ -70,9 +71,13 @@ def test_problem_options_and_the_former_keys_build_the_same_model(tmp_path):
         warnings.simplefilter("error")            # the new spelling warns of nothing
         new = problem_file.load(_problem(tmp_path, 'options = { propulsion = { model = "tm102610" }, '
                                                    'calibration = "wind_tunnel" }\n'))
-    with pytest.warns(GHVDeprecationWarning, match=r"'problem\.propulsion' is deprecated.*options\.propulsion"):
+    with pytest.warns(GHVDeprecationWarning) as record:
         old = problem_file.load(_problem(tmp_path, 'propulsion = { model = "tm102610" }\n'
                                                    'aero_calibration = "wind_tunnel"\n'))
+    said = [str(w.message) for w in record]
+    assert any("'problem.propulsion' is deprecated; write it as 'problem.options.propulsion'" in m for m in said)
+    assert any("'problem.aero_calibration' is deprecated; write it as 'problem.options.calibration'" in m
+               for m in said)
     for p in (new, old):
         info = p.phases[0].model.info
         assert info["propulsion_model"] == "tm102610" and info["hypersonic_drag_calibration"] == "wind_tunnel"

@@ -339,7 +339,8 @@ NOTEBOOKS = {
                  "lins = [lin for lin in stats.pop('linear_models') if lin is not None]\n"
                  "print(stats)\nprint(len(lins), 'of', len(rows), 'points trimmed and linearized')\n"
                  "assert len(lins) == sum(r['status'] == 'trimmed' for r in rows) > 50"),
-        ("code", "fig = ghv.plots.sweep_feasibility(SweepResult(rows, [], 'grid', stats['wall_s'], cols))"),
+        ("code", "res = SweepResult.from_edge_rows(ghv.model('ghv'), rows, 'grid', stats['wall_s'])\n"
+                 "fig = ghv.plots.sweep_feasibility(res)"),
         ("markdown", "The eigenvalue spread over the grid: the largest real part of each mode family against "
                      "Mach, one line per altitude. The short period and the Dutch roll of the bare airframe "
                      "are unstable above Mach ~6, the spiral almost everywhere."),

@@ -53,12 +53,19 @@ def corridor_altitude_ft(model, mach, qbar_psf):
 @dataclass
 class SweepResult:
     """A sweep: its :class:`~ghv_casadi.core.signals.Table` (one row a point, library units) and the
-    trim results, in visiting order; ``kind`` 'grid' or 'corridor'; ``wall_s`` [s]."""
+    trim results, in visiting order; ``kind`` 'grid' or 'corridor'; ``wall_s`` [s]; ``model``."""
 
     table: Table
     results: list
     kind: str
     wall_s: float
+    model: object = None
+
+    @classmethod
+    def from_edge_rows(cls, model, rows, kind, wall_s=0.0):
+        """A sweep of ``model`` from its rows as a file holds them (``alpha_deg``, ...: a
+        distributed sweep's, a Parquet or CSV file read back), in library units again."""
+        return cls(Table(sweep_columns(model)).from_edge(rows), [], kind, wall_s, model)
 
     @property
     def trimmed(self):
@@ -74,9 +81,6 @@ class SweepResult:
         """The column names at the edge (``alpha_deg``, ``dynamic_pressure_psf``, ...)."""
         return self.table.edge_columns()
 
-    @property
-    def model(self):
-        return self.results[0].model if self.results else None
 
 
 def _row(result, mach, alt, qbar):
@@ -128,7 +132,7 @@ def sweep(model, machs, altitudes_ft=None, qbars_psf=None, mode="level", progres
             check(f"after {k + 1} of {len(points)} points")
             if progress is not None:
                 progress(k + 1, len(points))
-    return SweepResult(Table(sweep_columns(model), rows), results, kind, time.perf_counter() - t0)
+    return SweepResult(Table(sweep_columns(model), rows), results, kind, time.perf_counter() - t0, model)
 
 
 def _point(model, m, line, kind, mode, max_iter, last_ok, spec_options):

@@ -111,9 +111,12 @@ def build(r, name, options, model_key, option_keys=None, options_key="options", 
 
 def merged(base, override):
     """``base`` with ``override`` laid over it, nested tables key by key (the command line's options
-    over a file's: ``{'propulsion': {'model': ...}}`` keeps the file's other propulsion options)."""
+    over a file's: ``{'propulsion': {'model': ...}}`` keeps the file's other propulsion options); a
+    None in ``override`` is an option not given (the base's stays)."""
     out = dict(base)
     for k, v in override.items():
+        if v is None:
+            continue
         out[k] = merged(out[k], v) if isinstance(v, dict) and isinstance(out.get(k), dict) else v
     return out
 

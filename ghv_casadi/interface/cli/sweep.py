@@ -74,8 +74,7 @@ def cmd_sweep(args):
 
 def _sweep_scaled(args, model, machs, alts, qbars, out, plot, total):
     """The sweep in chunks on Dask (or serially with --workers 1), Parquet or CSV/JSON out."""
-    from ...analysis.sweep import SweepResult, sweep_columns
-    from ...core.signals import Table
+    from ...analysis.sweep import SweepResult
     from ...scale.sweep import distributed_sweep
     from .. import plots
     from ..export import sweep_csv, sweep_dict, write_sweep
@@ -90,7 +89,7 @@ def _sweep_scaled(args, model, machs, alts, qbars, out, plot, total):
                                           args.resume, progress=not args.json,
                                           linearize=family is not None or spread is not None)
     lins = stats.pop("linear_models", None)
-    table = Table(sweep_columns(model)).from_edge(rows)      # the Parquet parts hold the rows at the edge
+    res = SweepResult.from_edge_rows(model, rows, "grid" if alts else "corridor", stats["wall_s"])
     if spread is not None:
         if not any(lin is not None for lin in lins):
             raise GHVInputError("--modes-plot: no point of the grid trimmed")
@@ -98,9 +97,8 @@ def _sweep_scaled(args, model, machs, alts, qbars, out, plot, total):
     if family is not None:
         from ..export import save_sweep_mat
         lines = ("altitude", alts) if alts else ("dynamic_pressure", qbars)
-        stats["linear_models_written"] = save_sweep_mat(lins, table, machs, lines[1], lines[0], family)
+        stats["linear_models_written"] = save_sweep_mat(lins, res.table, machs, lines[1], lines[0], family)
         _written(family)
-    res = SweepResult(table, [], "grid" if alts else "corridor", stats["wall_s"])
     if out is not None:
         if parquet:
             _written(out)
