@@ -202,12 +202,12 @@ def test_problem_files_take_a_fitted_aero_file(published, tmp_path):
     from ghv_casadi.interface import problem_file
     _, doc, _ = published
     (tmp_path / "refit.json").write_text(json.dumps(doc))
-    text = (ocp_dir() / "ascent.toml").read_text().replace('[problem]\n', '[problem]\naero = "file:refit.json"\n', 1)
+    text = (ocp_dir() / "ascent.toml").read_text().replace('[problem]\n', '[problem]\noptions = { aero = "file:refit.json" }\n', 1)
     path = tmp_path / "ascent_refit.toml"
     path.write_text(text)
     p = problem_file.load(path)
     assert p.phases[0].model.info["aero_kind"] == "file"
     bad = tmp_path / "bad.toml"
     bad.write_text(text.replace("file:refit.json", "file:missing.json"))
-    with pytest.raises(problem_file.ProblemFileError, match="problem.aero"):
+    with pytest.raises(problem_file.ProblemFileError, match="problem.options.aero"):
         problem_file.load(bad)

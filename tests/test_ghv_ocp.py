@@ -303,7 +303,7 @@ def test_parameters_table_errors(tmp_path, insert, key, reason):
 
 def test_parameters_propulsion_and_relax_first_keys(tmp_path):
     text = BASE.replace("mesh_tolerance = 1e-3", 'mesh_tolerance = 1e-3\nrelax_first = ["load_factor"]\n'
-                        'propulsion = { turbojet_to_ramjet_mach = [1.2, 1.6] }')
+                        'options = { propulsion = { turbojet_to_ramjet_mach = [1.2, 1.6] } }')
     p = problem_file.load(_write(tmp_path, text + '\n[parameters]\nxcg_offset = { value = -2, unit = "ft" }\n'))
     ph = p.phases[0]
     assert ph.params[ph.model.params.index("xcg_offset")] == -2.0
@@ -313,8 +313,8 @@ def test_parameters_propulsion_and_relax_first_keys(tmp_path):
     with pytest.raises(problem_file.ProblemFileError, match="'Cm_cg' is not a path constraint"):
         problem_file.load(_write(tmp_path, bad))
     bad = BASE.replace("mesh_tolerance = 1e-3",
-                       'mesh_tolerance = 1e-3\npropulsion = { turbojet_to_ramjet_mach = [5, 6] }')
-    with pytest.raises(problem_file.ProblemFileError, match="problem.propulsion"):
+                       'mesh_tolerance = 1e-3\noptions = { propulsion = { turbojet_to_ramjet_mach = [5, 6] } }')
+    with pytest.raises(problem_file.ProblemFileError, match="problem.options.propulsion"):
         problem_file.load(_write(tmp_path, bad))
 
 
