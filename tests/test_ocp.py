@@ -196,9 +196,12 @@ def test_cli_optimize_bad_file_exit_2(tmp_path):
 
 @pytest.mark.slow
 @pytest.mark.parametrize("path", sorted(ocp_dir().glob("*.toml")), ids=lambda p: p.name)
-def test_every_shipped_problem_file_is_valid(path):
+def test_every_shipped_problem_file_is_valid(path, monkeypatch):
     """Every shipped file loads and its NLP builds: units, names and bounds all resolve, and the NLP
-    has variables for every phase's states and controls at every point."""
+    has variables for every phase's states and controls at every point.  Nothing is solved, so the
+    large per-point functions are not compiled to native code (a compile of the TM-deck model's
+    Hessian is ~60 s on a cold cache; test_natively_compiled_point_functions_equal_the_vm tests it)."""
+    monkeypatch.setenv("GHV_CASADI_NO_COMPILE", "1")
     p = problem_file.load(path)
     nlp = CollocationNLP(p)
     lbw, ubw = nlp.bounds()
