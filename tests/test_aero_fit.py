@@ -202,7 +202,8 @@ def test_problem_files_take_a_fitted_aero_file(published, tmp_path):
     from ghv_casadi.interface import problem_file
     _, doc, _ = published
     (tmp_path / "refit.json").write_text(json.dumps(doc))
-    text = (ocp_dir() / "ascent.toml").read_text().replace('[problem]\n', '[problem]\noptions = { aero = "file:refit.json" }\n', 1)
+    text = (ocp_dir() / "ascent.toml").read_text().replace('[problem]\n',
+                                                           '[problem]\noptions = { aero = "file:refit.json" }\n', 1)
     path = tmp_path / "ascent_refit.toml"
     path.write_text(text)
     p = problem_file.load(path)

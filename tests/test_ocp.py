@@ -424,3 +424,24 @@ def test_the_other_shipped_problems_pass_their_audits(name):
     assert s.converged and audit.passed, [(c.name, c.worst, c.bound) for c in audit.failed]
     assert audit.between > 0                       # the samples between the nodes were checked
 
+
+
+def test_grid_sequencing_starts_a_fine_mesh_from_a_coarse_solution():
+    """A phase above SEQUENCE_ABOVE_INTERVALS uniform intervals is first solved on a quarter of them
+    and the fine NLP starts from that solution: the same optimum (Betts' shuttle, 100 intervals),
+    in fewer fine-mesh iterations than from the default guess."""
+    from ghv_casadi.optimal_control.driver import COARSE_INTERVALS, SEQUENCE_ABOVE_INTERVALS, coarse_problem, run
+    p = problem_file.load(SHUTTLE, {"intervals": 100})
+    c = coarse_problem(p)
+    assert c.phases[0].intervals == 25 and len(c.phases[0].mesh) == 26
+    assert coarse_problem(problem_file.load(SHUTTLE, {"intervals": SEQUENCE_ABOVE_INTERVALS})) is None
+    mesh = np.r_[np.linspace(0, 0.5, 80), np.linspace(0.51, 1, 40)]
+    refined = replace(p, phases=[replace(p.phases[0], mesh=mesh, intervals=len(mesh) - 1)])
+    assert coarse_problem(refined) is None              # a mesh of its own (refinement's) is kept
+    assert COARSE_INTERVALS <= 25
+    seq, cold = run(p, mesh_tolerance=0), run(p, mesh_tolerance=0, grid_sequencing=False)
+    assert [s["stage"] for s in seq.solves] == ["coarse", "full"] and seq.solves[0]["intervals"] == [25]
+    assert [s["stage"] for s in cold.solves] == ["full"]
+    assert seq.solution.converged and cold.solution.converged
+    assert seq.solution.objective == pytest.approx(cold.solution.objective, rel=1e-7)
+    assert seq.solves[-1]["iterations"] < cold.solves[-1]["iterations"]

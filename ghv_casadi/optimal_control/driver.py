@@ -2,6 +2,13 @@
 
 ``run(problem)`` is what ``ghv optimize`` does:
 
+0. Grid sequencing: a problem with a phase of more than :data:`SEQUENCE_ABOVE_INTERVALS` uniform
+   intervals is first solved on a mesh of a quarter of them (at least :data:`COARSE_INTERVALS`)
+   from the default guess, and the fine problem starts from that solution (its points and
+   multipliers), as mesh refinement starts each round from the one before: from a linear guess on
+   a fine mesh IPOPT regularises its Hessian for half its iterations and MUMPS' fill grows, from a
+   coarse solution it converges in a few iterations (``bench/bench_reentry.py``).  A coarse solve
+   that fails is dropped (the fine one then starts cold); ``run(..., grid_sequencing=False)`` skips it.
 1. If ``problem.relax_first`` names path constraints (e.g. ``["Cm_cg"]``, pitch trim), the problem
    is first solved without them, from the default guess, and its mesh refined (when a tolerance is
    set).  Path constraints that are hard to meet from a crude guess (an equality at every node) are
@@ -16,9 +23,16 @@ A failure at any stage raises :class:`~.nlp.OCPError` with that stage's report.
 import time
 from dataclasses import dataclass, field, replace
 
+import numpy as np
+
 from ..core.progress import ProgressEvent, reporter
 from .mesh import interval_errors, refine, solve_record
-from .nlp import CollocationNLP
+from .nlp import CollocationNLP, OCPError
+
+#: a phase with more uniform mesh intervals than this starts from a coarse solution (step 0)
+SEQUENCE_ABOVE_INTERVALS = 60
+#: the fewest intervals of the coarse mesh of grid sequencing
+COARSE_INTERVALS = 20
 
 
 @dataclass
@@ -67,12 +81,44 @@ def _record(solves, stage, sol):
     return sol
 
 
-def run(problem, mesh_tolerance=None, progress=None, allow_large=False, **solve_kw):
+def coarse_problem(problem):
+    """``problem`` on the coarse meshes of grid sequencing, or None when no phase needs one (each
+    phase above :data:`SEQUENCE_ABOVE_INTERVALS` uniform intervals gets a quarter of them, at least
+    :data:`COARSE_INTERVALS`; the others keep theirs)."""
+    def coarse(ph):
+        uniform = np.allclose(ph.mesh, np.linspace(0.0, 1.0, ph.intervals + 1), rtol=0, atol=1e-12)
+        if uniform and ph.intervals > SEQUENCE_ABOVE_INTERVALS:
+            n = max(COARSE_INTERVALS, ph.intervals // 4)
+            return replace(ph, intervals=n, mesh=np.linspace(0.0, 1.0, n + 1))
+        return ph
+    phases = [coarse(ph) for ph in problem.phases]
+    if all(a is b for a, b in zip(phases, problem.phases)):
+        return None
+    return replace(problem, phases=phases)
+
+
+def _sequenced_start(problem, tx, solves, progress, allow_large, solve_kw):
+    """(w0, lam) for ``tx`` (the NLP of ``problem``) from its coarse solution, or (None, None)."""
+    coarse = coarse_problem(problem)
+    if coarse is None:
+        return None, None
+    if progress:
+        _say(progress, "grid sequencing: first on " + ", ".join(str(ph.intervals) for ph in coarse.phases)
+             + " intervals")
+    try:
+        sol = _record(solves, "coarse", CollocationNLP(coarse, allow_large=allow_large).solve(progress=progress,
+                                                                                             **solve_kw))
+    except OCPError:
+        return None, None                    # the fine problem then starts from the default guess
+    return tx.guess_from(sol), tx.multipliers_from(sol)
+
+
+def run(problem, mesh_tolerance=None, progress=None, allow_large=False, grid_sequencing=True, **solve_kw):
     """Solve ``problem`` as described in the module docstring; returns :class:`RunResult`.
 
     ``mesh_tolerance`` overrides ``problem.mesh_tolerance`` (0 or None with no problem tolerance: no
-    refinement); ``allow_large`` lifts the size limit of the NLPs; ``solve_kw`` go to
-    :meth:`.nlp.CollocationNLP.solve` (``max_iter``, ``tol``).
+    refinement); ``allow_large`` lifts the size limit of the NLPs; ``grid_sequencing``: step 0;
+    ``solve_kw`` go to :meth:`.nlp.CollocationNLP.solve` (``max_iter``, ``tol``).
     """
     t_start = time.perf_counter()
     tol = problem.mesh_tolerance if mesh_tolerance is None else mesh_tolerance
@@ -83,8 +129,10 @@ def run(problem, mesh_tolerance=None, progress=None, allow_large=False, **solve_
         if progress:
             _say(progress, f"stage 1: without the path constraints {', '.join(problem.relax_first)}")
         rp = relaxed_problem(problem, problem.relax_first)
-        relaxed = _record(solves, "relaxed", CollocationNLP(rp, allow_large=allow_large).solve(progress=progress,
-                                                                                              **solve_kw))
+        rtx = CollocationNLP(rp, allow_large=allow_large)
+        w1, lam1 = (_sequenced_start(rp, rtx, solves, progress, allow_large, solve_kw) if grid_sequencing
+                    else (None, None))
+        relaxed = _record(solves, "relaxed", rtx.solve(w1, progress=progress, lam=lam1, **solve_kw))
         if tol:
             relaxed, rounds = refine(rp, solution=relaxed, tol=tol, progress=progress, allow_large=allow_large,
                                      **solve_kw)
@@ -94,9 +142,12 @@ def run(problem, mesh_tolerance=None, progress=None, allow_large=False, **solve_
         if progress:
             _say(progress, "stage 2: the full problem, from the stage-1 solution")
     tx = CollocationNLP(problem, allow_large=allow_large)
+    lam = None
     if relaxed is not None:
         w0 = tx.guess_from(relaxed)
-    solution = _record(solves, "full", tx.solve(w0, progress=progress, **solve_kw))
+    elif grid_sequencing:
+        w0, lam = _sequenced_start(problem, tx, solves, progress, allow_large, solve_kw)
+    solution = _record(solves, "full", tx.solve(w0, progress=progress, lam=lam, **solve_kw))
     rounds = []
     if tol:
         solution, rounds = refine(problem, solution=solution, tol=tol, progress=progress, allow_large=allow_large,

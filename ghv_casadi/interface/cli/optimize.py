@@ -34,7 +34,8 @@ def cmd_optimize(args):
     if progress:
         print(f"optimizing {problem.name} ({path})", file=sys.stderr)
     try:
-        result = run(problem, mesh_tolerance=args.mesh_tolerance, progress=progress, allow_large=args.allow_large)
+        result = run(problem, mesh_tolerance=args.mesh_tolerance, progress=progress, allow_large=args.allow_large,
+                     grid_sequencing=not args.no_grid_sequencing)
         sol = result.solution
         if progress:
             for k, rd in enumerate(result.rounds):
@@ -96,6 +97,8 @@ def register(sub, model=None):
                    "trapezoidal, hermite_simpson, radau; any Transcription subclass defined before the run)")
     o.add_argument("--intervals", type=int, help="override the file's number of intervals")
     o.add_argument("--mesh-tolerance", type=float, help="refine the mesh to this scaled error")
+    o.add_argument("--no-grid-sequencing", action="store_true",
+                   help="start a fine mesh (> 60 intervals) from the default guess, not from a coarse solution")
     o.add_argument("--keep-last-iterate", action="store_true",
                    help="on failure or Ctrl-C, still write the last iterate (marked as not converged)")
     o.add_argument("--allow-large", action="store_true",
