@@ -57,7 +57,12 @@ def _plot(res, path):
         a2.loglog(nodes, [1e3 * res[f"{label}_n{n}_s_per_fine_iteration"] for n in SIZES], marker, label=label)
     a1.set_ylabel("build + solve [s]")
     a2.set_ylabel("fine mesh: per IPOPT iteration [ms]")
+    from matplotlib.ticker import NullFormatter, ScalarFormatter
     for ax in (a1, a2):
+        ax.set_xticks([res[f"cold_n{n}_nodes"] for n in SIZES])
+        ax.xaxis.set_major_formatter(ScalarFormatter())
+        ax.xaxis.set_minor_formatter(NullFormatter())
+        ax.yaxis.set_major_formatter(ScalarFormatter())
         ax.set_xlabel("nodes (Hermite-Simpson)")
         ax.grid(alpha=0.3, which="both")
         ax.legend(fontsize=8)
