@@ -126,8 +126,9 @@ def _scatter(values, rows, cols, shape):
 
 
 def _cheap_functions(tx, av):
-    """The cheap parts, as SX-speed MX Functions of (w, Phi): g, f and their first derivatives; and of
-    (w, Phi, lam_f, lam_g): the second derivatives of the Lagrangian and mu = dL/dPhi."""
+    """The cheap parts, as SX-speed MX Functions of (w, Phi): g, f and their first derivatives; of
+    (w, Phi, lam_f, lam_g): the second derivatives of the Lagrangian and mu = dL/dPhi; and, when the
+    objective reads no point value, f and df/dw alone (else None)."""
     ws = ca.MX.sym("w", tx.nvar)                       # the cheap graph: matrix operations only
     g_t, f_t, lbg, ubg, g_info = assemble(tx.layouts, tx.problem, ws, av)
     phis = ca.vertcat(*[ca.vec(d["sym"]) for d in av.phases])
@@ -136,11 +137,16 @@ def _cheap_functions(tx, av):
     # separate Jacobians over w and Phi (one call over both is ~30x slower here)
     cheap = ca.Function("cheap", [ws, phis], [g_t, f_t, ca.jacobian(g_t, ws), ca.jacobian(g_t, phis),
                                               ca.jacobian(f_t, ws), ca.jacobian(f_t, phis)])
+    objective = None
+    if cheap.sparsity_out(5).nnz() == 0:
+        # the objective reads no point value (a final state or time, a control-rate penalty): f and
+        # its gradient from w alone, so neither evaluates the model at the points
+        objective = ca.Function("objective", [ws, phis], [f_t, ca.jacobian(f_t, ws)])
     Lt = lam_f * f_t + ca.dot(lam_g, g_t)
     Lw, Lphi = ca.gradient(Lt, ws), ca.gradient(Lt, phis)
     cheap2 = ca.Function("cheap2", [ws, phis, lam_f, lam_g],
                          [ca.jacobian(Lw, ws), ca.jacobian(Lw, phis), ca.jacobian(Lphi, phis), Lphi])
-    return cheap, cheap2, g_t.shape[0], lbg, ubg, g_info
+    return cheap, cheap2, objective, g_t.shape[0], lbg, ubg, g_info
 
 
 def _jacobian_blocks(tx, av, w):
@@ -203,7 +209,7 @@ def exact_derivative_functions(problem, layouts, nvar):
     as ``layouts`` (:func:`~.layout.layouts`) with ``nvar`` variables."""
     tx = _Transcribed(problem, layouts, nvar)
     av = _AtomValues(tx)
-    cheap, cheap2, ng, lbg, ubg, g_info = _cheap_functions(tx, av)
+    cheap, cheap2, objective, ng, lbg, ubg, g_info = _cheap_functions(tx, av)
     w = ca.MX.sym("w", tx.nvar)
     p = ca.MX.sym("p", 0)
     lf = ca.MX.sym("lam_f")
@@ -213,7 +219,11 @@ def exact_derivative_functions(problem, layouts, nvar):
     jac_g = ca.Function("nlp_jac_g", [w, p], [g, gw + ca.mtimes(gphi, Phi_w)], ["x", "p"], ["g", "jac_g_x"])
     # the objective's gradient the same way (left to CasADi, it is a reverse sweep through the whole
     # NLP graph: the largest cost of an iteration with a large model)
-    grad_f = ca.Function("nlp_grad_f", [w, p], [f, ca.densify((fw + ca.mtimes(fphi, Phi_w)).T)], ["x", "p"],
+    if objective is not None:              # it reads no point value: no model evaluation for f or its gradient
+        f, grad = objective(w, ca.DM.zeros(cheap.sparsity_in(1)))
+    else:
+        grad = fw + ca.mtimes(fphi, Phi_w)
+    grad_f = ca.Function("nlp_grad_f", [w, p], [f, ca.densify(grad.T)], ["x", "p"],
                          ["f", "grad_f_x"])            # dense: IPOPT reads every entry
     Lww, LwPhi, LPhiPhi, mu = cheap2(w, Phi, lf, lg)
     cross = ca.mtimes(LwPhi, Phi_w)
