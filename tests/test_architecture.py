@@ -275,6 +275,8 @@ def test_toy_glider_trims_on_its_own_mode(glider):
     assert r.output("drag") == pytest.approx(-W * np.sin(gam), rel=1e-8)
     assert r.output("lift") == pytest.approx(W * np.cos(gam) * (1 - V * V * rad / tv.GLIDER_EARTH.mu_ft3_s2), rel=1e-8)
     assert r.output("mach") == pytest.approx(0.3, rel=1e-10)
+    d = ghv.trim_dict(r)              # a control named alpha is the summary's alpha column, once
+    assert d["alpha_deg"] == pytest.approx(np.degrees(r.control("alpha")), rel=1e-12) and "bank_deg" in d
     with pytest.raises(ghv.GHVInputError, match="not one of glide"):
         ghv.trim(glider, "level", mach=0.3, altitude_ft=10000.0)
 

@@ -28,8 +28,10 @@ COLUMNS = [column("mach", "-"), column("altitude", "ft"), column("dynamic_pressu
 
 
 def sweep_columns(model):
-    """The columns of a sweep of ``model``: :data:`COLUMNS`, then its controls."""
-    return COLUMNS + list(model.controls)
+    """The columns of a sweep of ``model``: :data:`COLUMNS`, then its controls (a control named like
+    one of them, a point-mass model's ``alpha``, is that column)."""
+    fixed = {s.name for s in COLUMNS}
+    return COLUMNS + [s for s in model.controls if s.name not in fixed]
 
 
 def dynamic_pressure_psf(model, mach, altitude_ft):
@@ -80,7 +82,6 @@ class SweepResult:
     def columns(self):
         """The column names at the edge (``alpha_deg``, ``dynamic_pressure_psf``, ...)."""
         return self.table.edge_columns()
-
 
 
 def _row(result, mach, alt, qbar):

@@ -149,7 +149,8 @@ class TrimResult:
                   "gamma": self.value("gamma"), **m.controls.as_dict(self.u),
                   **{n: self.value(n) for n in ("lift", "drag", "thrust", "weight", "fuel_flow", "load_factor")},
                   "max_residual": self.max_residual, "iterations": self.iterations, "solve_wall": self.solve_wall_s}
-        return Record(SUMMARY_BEFORE + list(m.controls) + SUMMARY_AFTER, values)
+        fixed = {s.name for s in SUMMARY_BEFORE + SUMMARY_AFTER}     # a control named alpha is the alpha column
+        return Record(SUMMARY_BEFORE + [s for s in m.controls if s.name not in fixed] + SUMMARY_AFTER, values)
 
 
 #: the columns of :meth:`TrimResult.summary` before and after the controls
