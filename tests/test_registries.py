@@ -43,23 +43,12 @@ class SurfaceHold(Controller):
         return {self.control: v}, [], {"held_angle": v}
 
 
-class BackwardEuler(tr.Transcription):
-    """x_{k+1} - x_k = h f_{k+1}: first order, states and controls at the mesh points."""
+class BackwardEuler(tr.Trapezoidal):
+    """x_{k+1} - x_k = h f_{k+1}: first order, states and controls at the mesh points (the
+    trapezoidal rule's points; its own name, order, defects and quadrature)."""
 
     name = "test_backward_euler"
     order = 1
-
-    def __init__(self, mesh):
-        super().__init__(mesh)
-        self.tau_x = self.mesh.copy()
-        self.with_u = np.arange(len(self.tau_x))
-
-    def interval_points(self, k):
-        return [k, k + 1], [k, k + 1]
-
-    @staticmethod
-    def point_count(intervals, degree):
-        return intervals + 1
 
     def defects(self, X, F, T):
         h = ca.repmat(ca.DM(self.h).T * T, X.shape[0], 1)

@@ -149,13 +149,14 @@ class LQR(Controller):
 
     def __init__(self, design, name="lqr"):
         self.design, self.name = design, name
-        self.outputs = tuple(reported_signal(f"{n}_lqr", "rad" if n in ("pitch", "roll", "yaw") else "-",
-                                             f"LQR increment on {n}") for n in design.inputs)
+        self.outputs = self._increments(lambda n: "rad" if n in ("pitch", "roll", "yaw") else "-")
 
     def prepare(self, model, x0, u0, p):
         # each increment in its input's unit: a control's own, a control axis' (a deflection) rad
-        self.outputs = tuple(reported_signal(f"{n}_lqr", model.controls[n].unit if n in model.controls else "rad",
-                                             f"LQR increment on {n}") for n in self.design.inputs)
+        self.outputs = self._increments(lambda n: model.controls[n].unit if n in model.controls else "rad")
+
+    def _increments(self, unit_of):
+        return tuple(reported_signal(f"{n}_lqr", unit_of(n), f"LQR increment on {n}") for n in self.design.inputs)
 
     def build(self, model, t, x, y, c, u_ff, p, u_now):
         d = self.design

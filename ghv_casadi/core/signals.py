@@ -263,13 +263,6 @@ class Table:
     def edge_rows(self):
         return [self.edge_row(r) for r in self.rows]
 
-    def signal_at_edge(self, edge):
-        """The column whose edge name is ``edge`` (reading a file back)."""
-        for s in self.columns:
-            if edge_name(s) == edge:
-                return s
-        raise GHVInputError(f"no column named {edge!r} at the edge; valid: {', '.join(self.edge_columns())}")
-
     def from_edge(self, edge_rows):
         """A table of these columns from rows at the edge (a file read back): library units."""
         cols = [(s, edge_name(s), edge_unit(s)[1]) for s in self.columns]

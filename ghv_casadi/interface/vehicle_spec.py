@@ -85,6 +85,15 @@ def deprecated(r, table, aliases, where):
     return found, keys
 
 
+def refused_option(exc, options):
+    """(option, reason) when the builder's error ``exc`` is about one of the ``options`` given (a
+    :class:`~ghv_casadi.errors.VehicleOptionError`, or its own ``"option: reason"``), else None."""
+    if isinstance(exc, VehicleOptionError):
+        return exc.option, exc.reason
+    option, _, reason = str(exc).partition(": ")
+    return (option, reason) if reason and option.partition(".")[0] in options else None
+
+
 def build(r, name, options, model_key, option_keys=None, options_key="options", cached=False):
     """The model ``name`` built with ``options``; a refused option (a
     :class:`~ghv_casadi.errors.VehicleOptionError`, or the builder's error ``"option: reason"`` for
@@ -98,12 +107,10 @@ def build(r, name, options, model_key, option_keys=None, options_key="options", 
     try:
         return build_cached(name, options) if cached else build_vehicle(name, **options)
     except GHVInputError as exc:
-        if isinstance(exc, VehicleOptionError):
-            option, reason = exc.option, exc.reason
-        else:       # a builder's own "option: reason", for an option that was given
-            option, _, reason = str(exc).partition(": ")
-            if option.partition(".")[0] not in options or not reason:
-                r.fail(model_key, str(exc))
+        refused = refused_option(exc, options)
+        if refused is None:
+            r.fail(model_key, str(exc))
+        option, reason = refused
         top = option.partition(".")[0]
         key = option_keys.get(top, f"{options_key}.{top}")
         r.fail(key + option[len(top):], reason)
@@ -159,4 +166,5 @@ def parse_cli_option(text, options=None):
     return options
 
 
-__all__ = ["model_name", "read_options", "deprecated", "build", "merged", "parse_cli_option", "ProblemFileError"]
+__all__ = ["model_name", "read_options", "deprecated", "refused_option", "build", "merged", "parse_cli_option",
+           "ProblemFileError"]

@@ -106,18 +106,16 @@ def _vehicle_options(args):
 
 def _model(args):
     """The vehicle the flags name; an option it refuses is reported at the flag that set it."""
-    from ...errors import VehicleOptionError
     from ...vehicles import build
+    from ..vehicle_spec import refused_option
     options = _vehicle_options(args)
     try:
         return build(args.vehicle, **options)
-    except VehicleOptionError as exc:
-        raise GHVInputError(f"{_option_flag(args, exc.option)}: {exc.reason}") from None
-    except GHVInputError as exc:       # the builder's own "option: reason" for an option given
-        option, _, reason = str(exc).partition(": ")
-        if reason and option.partition(".")[0] in options:
-            raise GHVInputError(f"{_option_flag(args, option)}: {reason}") from None
-        raise
+    except GHVInputError as exc:
+        refused = refused_option(exc, options)
+        if refused is None:
+            raise
+        raise GHVInputError(f"{_option_flag(args, refused[0])}: {refused[1]}") from None
 
 
 def _option_flag(args, option):
