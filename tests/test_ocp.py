@@ -9,6 +9,7 @@ import numpy as np
 import pytest
 
 from ghv_casadi.core.data import ocp_dir
+from ghv_casadi.errors import GHVInputError
 from ghv_casadi.interface import problem_file
 from ghv_casadi.optimal_control.mesh import interval_errors, refine
 from ghv_casadi.optimal_control.nlp import CollocationNLP, OCPError
@@ -307,23 +308,29 @@ def test_exact_derivatives_equal_automatic_differentiation(variant):
 @pytest.mark.slow
 def test_natively_compiled_point_functions_equal_the_vm(monkeypatch):
     """Large models get their per-point functions compiled (derivatives.COMPILE_ABOVE_INSTRUCTIONS):
-    the Jacobian, objective gradient and Hessian of the NLP are the same as with CasADi's VM."""
+    the Jacobian, objective gradient and Hessian of the NLP are the same as with CasADi's VM, to the
+    bit (the same IEEE operations in the same order), at both build levels."""
     from ghv_casadi.core.cache import find_compiler
     from ghv_casadi.optimal_control import derivatives
     p = problem_file.load(ocp_dir() / "ascent.toml", {"intervals": 2}, options={"propulsion": {"model": "tm102610"}})
-    fast = CollocationNLP(p)
-    hphi = derivatives._atom_functions(fast.layouts[0], ["Cm_cg", "dynamic_pressure"])[2]
-    assert hphi.class_name() == ("External" if find_compiler() else "SXFunction")
+    from ghv_casadi.optimal_control.layout import parameter_vector
+    builds = []
+    for level in ("quick", "optimized"):
+        with derivatives.compile_level(level):
+            builds.append(CollocationNLP(p))
+            hphi = derivatives._atom_functions(builds[-1].layouts[0], ["Cm_cg", "dynamic_pressure"])[2]
+        assert hphi.class_name() == ("External" if find_compiler() else "SXFunction")
     monkeypatch.setenv("GHV_CASADI_NO_COMPILE", "1")
     vm = CollocationNLP(p)
     rng = np.random.default_rng(5)
-    w = fast.default_guess() * (1 + 0.01 * rng.standard_normal(fast.nvar))
-    lf, lg = 0.7, rng.standard_normal(fast.lbg.shape[0])
-    for name, args in (("jac_g", (w, [])), ("grad_f", (w, [])), ("hess_lag", (w, [], lf, lg))):
-        a, b = fast.derivative_options[name](*args), vm.derivative_options[name](*args)
-        for x, y in zip(a if isinstance(a, tuple) else [a], b if isinstance(b, tuple) else [b]):
-            scale = max(1.0, np.abs(np.array(y)).max())
-            np.testing.assert_allclose(np.array(x), np.array(y), rtol=1e-12, atol=1e-12 * scale)
+    w = vm.default_guess() * (1 + 0.01 * rng.standard_normal(vm.nvar))
+    pv = parameter_vector(p)
+    lf, lg = 0.7, rng.standard_normal(vm.lbg.shape[0])
+    for fast in builds:
+        for name, args in (("jac_g", (w, pv)), ("grad_f", (w, pv)), ("hess_lag", (w, pv, lf, lg))):
+            a, b = fast.derivative_options[name](*args), vm.derivative_options[name](*args)
+            for x, y in zip(a if isinstance(a, tuple) else [a], b if isinstance(b, tuple) else [b]):
+                np.testing.assert_array_equal(np.array(x), np.array(y))
 
 
 def test_the_point_functions_are_built_once_for_the_phases_and_nlps_that_share_them():
@@ -337,6 +344,31 @@ def test_the_point_functions_are_built_once_for_the_phases_and_nlps_that_share_t
     assert derivatives._atom_functions(b.layouts[0], ["heating_rate"]) is fa
     other = [n for n in a.layouts[0].phase.model.outputs.names if n != "heating_rate"][:1]
     assert derivatives._atom_functions(a.layouts[0], ["heating_rate"] + other) is not fa   # other outputs: rebuilt
+
+
+def test_one_nlp_solves_a_problem_that_differs_in_its_bounds_as_a_new_nlp_would(hermite_simpson):
+    """A CollocationNLP solves another problem with the same structure (here the entry altitude
+    2,000 ft lower) with its kept solver: the same iterations and optimum, to the bit, as an NLP
+    built for that problem; one that differs in structure (the mesh, a path constraint) is refused
+    by name."""
+    base = _load()
+    nlp = CollocationNLP(base)
+    lo, hi = base.phases[0].initial["altitude"]
+    other = replace(base, phases=[replace(base.phases[0], initial={**base.phases[0].initial,
+                                                                   "altitude": (lo - 2000, hi - 2000)})])
+    w0 = hermite_simpson.w
+    kept = nlp.solve(w0, problem=other)
+    fresh = CollocationNLP(other).solve(w0)
+    assert kept.iterations == fresh.iterations and kept.objective == fresh.objective
+    np.testing.assert_array_equal(kept.w, fresh.w)
+    assert kept.problem is other and kept.phases[0].x[0, 0] == pytest.approx(lo - 2000)
+    assert kept.objective < hermite_simpson.objective           # a lower entry glides less far
+    again = nlp.solve(w0)                                       # the built problem again, from its optimum
+    assert again.problem is base and again.objective == pytest.approx(hermite_simpson.objective, abs=1e-9)
+    with pytest.raises(GHVInputError, match="phase 0 .* differs"):
+        nlp.solve(w0, problem=replace(base, phases=[replace(base.phases[0], path={"heating_rate": (0, 70)})]))
+    with pytest.raises(GHVInputError, match="phase 0 .* differs"):
+        nlp.solve(w0, problem=replace(base, phases=[replace(base.phases[0], mesh=np.linspace(0, 1, 101) ** 1.1)]))
 
 
 def test_multipliers_carried_to_the_same_mesh_are_the_solutions_own(hermite_simpson):

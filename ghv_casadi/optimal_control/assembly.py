@@ -96,15 +96,18 @@ def _add(acc, expr, lo, hi, info):
 
 
 class ModelValues:
-    """Dynamics and outputs at the points from the model (one ``Function.map`` per phase)."""
+    """Dynamics and outputs at the points from the model (one ``Function.map`` per phase), for the
+    phases' model parameters ``params`` (one column a phase: numbers or the NLP's parameter symbols)."""
+
+    def __init__(self, params):
+        self.params = params
 
     def points(self, pi, lay, Xu, U):
         m = lay.phase.model
-        P = ca.repmat(ca.DM(lay.phase.params), 1, lay.nupts)
-        F, Y = m.f.map(lay.nupts)(Xu, U, P)
+        F, Y = m.f.map(lay.nupts)(Xu, U, self.params[pi])      # the same parameters at every point: broadcast
         return F, lambda name: Y[m.outputs.index(name), :]
 
     def boundary(self, pi, lay, where, x, u):
         m = lay.phase.model
-        y = m.f(x, u, ca.DM(lay.phase.params))[1]
+        y = m.f(x, u, self.params[pi])[1]
         return lambda name: y[m.outputs.index(name)]

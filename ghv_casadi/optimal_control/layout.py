@@ -3,8 +3,9 @@
 The variables of a phase, in order: its states at the transcription's state points (``ix``: nx x
 points), its controls at the control points (``iu``: nu x control points), then its start and end
 times (``it0``, ``itf``).  All are scaled: a state or control by its signal's nominal scale, the
-times by ``t_scale``.  Used by the NLP assembly (:mod:`.nlp`), the exact derivatives
-(:mod:`.derivatives`) and the solutions (:mod:`.solution`).
+times by ``t_scale``.  The NLP's parameters are the phases' model parameters, one phase after
+the other (:func:`parameter_vector`, :func:`parameter_slices`).  Used by the NLP assembly
+(:mod:`.nlp`), the exact derivatives (:mod:`.derivatives`) and the solutions (:mod:`.solution`).
 """
 from dataclasses import dataclass
 
@@ -47,6 +48,22 @@ def layouts(problem):
         out.append(PhaseLayout(ph, t, nx, nu, npts, nupts, ix, iu, n, n + 1, t_scale))
         n += 2
     return out, n
+
+
+def parameter_slices(layouts):
+    """The slice of the NLP's parameter vector (:func:`parameter_vector`) that holds each phase's
+    model parameters."""
+    out, k = [], 0
+    for lay in layouts:
+        n = lay.phase.model.f.size1_in(2)
+        out.append(slice(k, k + n))
+        k += n
+    return out
+
+
+def parameter_vector(problem):
+    """The NLP's parameters for ``problem``: its phases' model parameters, one after the other."""
+    return np.concatenate([np.asarray(ph.params, float).ravel() for ph in problem.phases] or [np.zeros(0)])
 
 
 def decode(layout, w):

@@ -16,7 +16,7 @@ from ..core.progress import ProgressEvent, close, reporter
 from ..core.stop import StopCallback
 from ..errors import GHVInputError
 from .assembly import ModelValues, assemble, rate_penalty
-from .layout import constraint_violation, layouts
+from .layout import constraint_violation, layouts, parameter_slices, parameter_vector
 from .solution import Solution
 from .transcription import TRANSCRIPTIONS
 
@@ -35,11 +35,15 @@ class _Progress(StopCallback):
     every 5 iterations to ``progress`` (anything :func:`~ghv_casadi.core.progress.reporter` takes;
     None: none), and the stop when a signal is pending (:class:`~ghv_casadi.core.stop.StopCallback`)."""
 
-    def __init__(self, nx, ng, lbg, ubg, progress):
+    def __init__(self, nx, ng, lbg, ubg, progress=None):
         self.lbg, self.ubg = lbg, ubg
+        self.start(progress)
+        StopCallback.__init__(self, nx, ng, "progress")
+
+    def start(self, progress):
+        """Begin a solve (the callback of a kept solver serves every solve of it)."""
         self.k, self.t0 = 0, time.perf_counter()
         self.emit = None if progress in (None, False) else reporter(progress, every_s=0.0)
-        StopCallback.__init__(self, nx, ng, "progress")
 
     def report(self, arg):
         if self.emit is not None and self.k % 5 == 0:
@@ -100,6 +104,17 @@ def check_ipopt_options(options):
             raise GHVInputError(f"{name}: refused by IPOPT ({text.splitlines()[-1][:120]})") from None
 
 
+#: IPOPT options of every trajectory solve (a problem's own ``[ipopt]`` options win):
+#: ``mumps_permuting_scaling = 0`` (MUMPS' ICNTL(6): no maximum-matching column permutation and
+#: scaling, IPOPT's default 7 chooses one; IPOPT options reference, coin-or.github.io/Ipopt/OPTIONS.html).
+#: With it, MUMPS stops delaying the defect pivots into a dense root front on the GHV's KKT
+#: systems: measured (bench/bench_reentry.py, bench_ocp.py, one machine) ``reentry_untrimmed.toml``
+#: 21.5-28.8 s -> 3.0-3.9 s, ``reentry_full.toml`` 17.8 -> 6.8-9.6 s, the cold 201-node reentry more
+#: than 600 s -> 14 s, the slow Monte Carlo samples 300-800 ms -> 20 ms an iteration; the same
+#: optima to 1e-9, the shuttle, ``reentry.toml``, ``ascent.toml`` and ``ascent_full.toml`` within
+#: the timing noise.
+SOLVER_DEFAULTS = {"ipopt.mumps_permuting_scaling": 0}
+
 #: IPOPT options of a solve that starts from carried-over multipliers (``solve(lam=...)``): begin
 #: near the earlier solution's barrier parameter and keep the start close to the bounds, where the
 #: earlier solution's active constraints put it (a problem's own ipopt options still win).
@@ -108,8 +123,17 @@ WARM_START_OPTIONS = {"ipopt.warm_start_init_point": "yes", "ipopt.mu_init": 1e-
                       "ipopt.warm_start_slack_bound_push": 1e-6}
 
 
+#: the IPOPT solvers (one per set of options) a :class:`CollocationNLP` keeps for its next solves
+_SOLVERS_KEEP = 4
+
+
 class CollocationNLP:
     """The NLP of a problem: build once, solve (with warm starts), and read solutions back.
+
+    The phases' model parameters are the NLP's parameters (:func:`~.layout.parameter_vector`), and
+    each IPOPT solver built is kept (one per set of options): a problem that differs from the
+    built one only in its parameters and its variable bounds (a Monte Carlo sample, a continuation
+    step: :meth:`solve`'s ``problem``) is solved by the same NLP, with nothing rebuilt.
 
     ``allow_large`` lifts the :data:`MAX_VARIABLES` limit. ``symbolic='exact'`` (default) hands
     IPOPT the Jacobian and Lagrangian Hessian assembled from per-point blocks (:mod:`.derivatives`);
@@ -130,26 +154,52 @@ class CollocationNLP:
     # ----------------------------------------------------------------------------- NLP
     def _build(self):
         self.derivative_options = {}
+        self._solvers, self._callback = {}, None
         if self.symbolic == "exact":
             from .derivatives import exact_derivative_functions
-            jac_g, hess, grad_f, w, g, f, self.lbg, self.ubg, self.g_info = exact_derivative_functions(
+            jac_g, hess, grad_f, w, p, g, f, self.lbg, self.ubg, self.g_info = exact_derivative_functions(
                 self.problem, self.layouts, self.nvar)
             self.g, self.f = g, f
             self.derivative_options = {"jac_g": jac_g, "hess_lag": hess, "grad_f": grad_f}
         else:
             sym = ca.MX if self.symbolic == "MX" else ca.SX
             w = sym.sym("w", self.nvar)
-            self.g, self.f, self.lbg, self.ubg, self.g_info = assemble(self.layouts, self.problem, w, ModelValues())
-        self.w = w
-        self.nlp = {"x": w, "f": self.f, "g": self.g}
+            slices = parameter_slices(self.layouts)
+            p = sym.sym("p", slices[-1].stop if slices else 0)
+            self.g, self.f, self.lbg, self.ubg, self.g_info = assemble(
+                self.layouts, self.problem, w, ModelValues([p[k] for k in slices]))
+        self.w, self.p = w, p
+        self.nlp = {"x": w, "p": p, "f": self.f, "g": self.g}
 
-    def bounds(self):
+    def check_same(self, problem):
+        """Refuse (GHVInputError) a ``problem`` this NLP does not represent: one that differs from the
+        built one in anything but its phases' model parameters, state and control bounds, boundary
+        conditions on the states and time bounds (the NLP's parameters and native bounds)."""
+        a, b = self.problem, problem
+        if b is a:
+            return
+        if len(a.phases) != len(b.phases) or a.objective != b.objective:
+            raise GHVInputError("problem: its phases or objective differ from the NLP's (build a new CollocationNLP)")
+        new_layouts, nvar = layouts(b)
+        for pi, (pa, pb, la, lb) in enumerate(zip(a.phases, b.phases, self.layouts, new_layouts)):
+            same = (pa.model is pb.model and pa.transcription == pb.transcription and pa.degree == pb.degree
+                    and np.array_equal(pa.mesh, pb.mesh) and pa.path == pb.path
+                    and pa.initial_outputs == pb.initial_outputs and pa.final_outputs == pb.final_outputs
+                    and np.shape(pa.params) == np.shape(pb.params) and la.t_scale == lb.t_scale)
+            if not same:
+                raise GHVInputError(f"problem: phase {pi} ({pb.name}) differs from the NLP's in more than its "
+                                    "parameters and bounds (build a new CollocationNLP)")
+        if nvar != self.nvar:
+            raise GHVInputError("problem: its NLP would have other variables (build a new CollocationNLP)")
+
+    def bounds(self, problem=None):
         """(lbw, ubw): the native bounds of the scaled variables (signal bounds, phase bounds, boundary
-        conditions, phase times)."""
+        conditions, phase times) of ``problem`` (default the built one; see :meth:`check_same`)."""
+        problem = self.problem if problem is None else problem
         lbw = np.full(self.nvar, -np.inf)
         ubw = np.full(self.nvar, np.inf)
-        for lay in self.layouts:
-            ph, m = lay.phase, lay.phase.model
+        for lay, ph in zip(self.layouts, problem.phases):
+            m = ph.model
             slo, shi = ph.bounds("states")
             clo, chi = ph.bounds("controls")
             sx, su = m.states.scales, m.controls.scales
@@ -281,22 +331,41 @@ class CollocationNLP:
         return lam_x, lam_g
 
     # ----------------------------------------------------------------------------- solving
-    def solve(self, w0=None, progress=None, max_iter=3000, tol=1e-8, lam=None):
-        """Solve; returns :class:`~.solution.Solution` or raises :class:`OCPError`."""
-        lbw, ubw = self.bounds()
+    def _solver(self, opts):
+        """The IPOPT solver with ``opts`` (built on first use, then kept: :data:`_SOLVERS_KEEP`)."""
+        key = tuple(sorted(opts.items()))
+        if key not in self._solvers:
+            if self._callback is None:
+                # always a callback: it stops IPOPT at the next iteration once Ctrl-C or SIGTERM is pending
+                self._callback = _Progress(self.nvar, self.g.shape[0], self.lbg, self.ubg)
+            if len(self._solvers) >= _SOLVERS_KEEP:
+                self._solvers.pop(next(iter(self._solvers)))
+            self._solvers[key] = ca.nlpsol("ocp", "ipopt", self.nlp, {**opts, "iteration_callback": self._callback,
+                                                                      **self.derivative_options})
+        return self._solvers[key]
+
+    def solve(self, w0=None, progress=None, max_iter=3000, tol=1e-8, lam=None, problem=None):
+        """Solve; returns :class:`~.solution.Solution` or raises :class:`OCPError`.
+
+        ``problem``: solve that problem instead of the built one, when it differs from it only in
+        what the NLP takes as parameters and bounds (:meth:`check_same`; e.g. a Monte Carlo sample):
+        nothing is rebuilt.  ``w0`` is the scaled start (default :meth:`default_guess`), ``lam``
+        (lam_x, lam_g) multipliers to warm-start from (:data:`WARM_START_OPTIONS`)."""
+        problem = self.problem if problem is None else problem
+        self.check_same(problem)
+        lbw, ubw = self.bounds(problem)
         w0 = self.default_guess() if w0 is None else w0
         w0 = np.clip(w0, lbw, ubw)
         opts = {"ipopt.print_level": 0, "print_time": False, "ipopt.sb": "yes", "ipopt.max_iter": max_iter,
                 "ipopt.tol": tol, "ipopt.mu_strategy": "adaptive", "ipopt.nlp_scaling_method": "gradient-based",
-                **(WARM_START_OPTIONS if lam is not None else {}),
-                **{f"ipopt.{k}": v for k, v in self.problem.ipopt_options.items()}}
-        # always a callback: it stops IPOPT at the next iteration once Ctrl-C or SIGTERM is pending
-        cb = _Progress(self.nvar, self.g.shape[0], self.lbg, self.ubg, progress)
-        opts["iteration_callback"] = cb
+                **SOLVER_DEFAULTS, **(WARM_START_OPTIONS if lam is not None else {}),
+                **{f"ipopt.{k}": v for k, v in problem.ipopt_options.items()}}
         t0 = time.perf_counter()
-        solver = ca.nlpsol("ocp", "ipopt", self.nlp, {**opts, **self.derivative_options})
+        solver = self._solver(opts)
         build = time.perf_counter() - t0
-        args = {"x0": w0, "lbx": lbw, "ubx": ubw, "lbg": self.lbg, "ubg": self.ubg}
+        cb = self._callback
+        cb.start(progress)
+        args = {"x0": w0, "p": parameter_vector(problem), "lbx": lbw, "ubx": ubw, "lbg": self.lbg, "ubg": self.ubg}
         if lam is not None:
             args.update(lam_x0=lam[0], lam_g0=lam[1])
         t1 = time.perf_counter()
@@ -307,8 +376,8 @@ class CollocationNLP:
         stats = solver.stats()
         w = np.asarray(sol["x"]).ravel()
         g = np.asarray(sol["g"]).ravel()
-        penalty = float(rate_penalty(self.layouts, self.problem.objective.rate_penalty, ca.DM(w)))
-        result = Solution.from_vector(self.problem, self.layouts, w, constraint_violation(g, self.lbg, self.ubg),
+        penalty = float(rate_penalty(self.layouts, problem.objective.rate_penalty, ca.DM(w)))
+        result = Solution.from_vector(problem, self.layouts, w, constraint_violation(g, self.lbg, self.ubg),
                                       float(sol["f"]) - penalty, stats, wall, build,
                                       (np.asarray(sol["lam_x"]).ravel(), np.asarray(sol["lam_g"]).ravel()))
         result.g_labels, result.rate_penalty = self.g_info, penalty

@@ -95,7 +95,7 @@ class Solution:
     def from_vector(cls, problem, layouts, w, violation, J, stats, wall, build, lam):
         """From the solver's variables ``w`` (laid out as ``layouts``), the constraint ``violation`` and
         the objective ``J`` (scaled, minimised)."""
-        phases = [PhaseSolution(lay.phase, lay.tr, *decode(lay, w)) for lay in layouts]
+        phases = [PhaseSolution(ph, lay.tr, *decode(lay, w)) for ph, lay in zip(problem.phases, layouts)]
         nodes = sum(lay.npts for lay in layouts)
         maxv = float(violation.max()) if violation.size else 0.0
         obj = problem.objective
