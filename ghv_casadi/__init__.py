@@ -30,6 +30,7 @@ _API = {
     "Signal": ("core.signals", "Signal"),
     "Vehicle": ("core.vehicle", "Vehicle"),
     "compiled": ("core.model", "compiled"),
+    "compile_level": ("optimal_control.derivatives", "compile_level"),
     "ProgressEvent": ("core.progress", "ProgressEvent"),
     "model": ("vehicles", "build"),
     "vehicle": ("vehicles", "build"),            # the former name of model()

@@ -39,3 +39,6 @@ def aero_keep():
 @pytest.fixture(autouse=True, scope="session")
 def _compile_cache(tmp_path_factory):
     os.environ.setdefault("GHV_CASADI_CACHE", str(tmp_path_factory.mktemp("ghv_cache")))
+    # no optimised builds started in the background for later runs: they would share the CPUs with
+    # the tests (tests/test_compile_cache.py runs one on purpose)
+    os.environ.setdefault("GHV_CASADI_BACKGROUND_COMPILE", "0")

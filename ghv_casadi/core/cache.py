@@ -12,12 +12,21 @@ code, so each distinct model compiles once per machine.
 
 Without a C compiler (``$CC`` or ``cc``/``gcc`` on the PATH) :func:`compile_function` warns once
 and returns the Function unchanged: results are identical, only slower.
+
+A build can be *upgraded*: compiled quickly now (``-O0``: seconds) and with optimisation in a
+detached background process for the runs that follow (``upgrade=("-O1",)``: ~10x the time, ~2x the
+speed), which use it as soon as it is in the cache.  The generated code does the same IEEE
+operations in the same order at every level (no fast-math; x86-64 has no fused multiply-add at its
+baseline), so the virtual machine and both builds give bit-identical results (tested): an upgrade
+changes the speed, never a result.  ``GHV_CASADI_BACKGROUND_COMPILE=0`` turns the background
+builds off (the test suite does).
 """
 import hashlib
 import os
 import shutil
 import subprocess
 import tempfile
+import time
 import warnings
 from pathlib import Path
 
@@ -85,7 +94,37 @@ def find_compiler():
     return None
 
 
-def compile_function(f, flags=("-O2",), with_jacobian=False):
+#: a background build's marker older than this [s] is taken as left by a build that died
+STALE_BUILD_S = 900.0
+
+
+def _library(f, code, flags):
+    """The cache path of ``f``'s shared library built from ``code`` with ``flags``."""
+    digest = hashlib.sha256(code + " ".join(flags).encode() + ca.__version__.encode()).hexdigest()[:16]
+    return cache_dir() / f"{f.name()}_{digest}.so"
+
+
+def _build_later(cc, code, lib, flags):
+    """Start the build of ``lib`` from ``code`` in a detached process (nothing waits for it; its
+    ``.building`` marker keeps a second one from starting); the library appears atomically when done."""
+    lock = lib.with_suffix(".building")
+    try:
+        lib.parent.mkdir(parents=True, exist_ok=True)
+        if lock.exists() and time.time() - lock.stat().st_mtime > STALE_BUILD_S:
+            lock.unlink()
+        os.close(os.open(lock, os.O_CREAT | os.O_EXCL | os.O_WRONLY))
+    except OSError:              # being built by another process, or an unwritable cache: no upgrade
+        return
+    src = lib.with_suffix(".c")
+    src.write_bytes(code)
+    # sh backgrounds the build and returns at once: the build is nobody's child, never a zombie
+    script = ('( "$0" -shared -fPIC ' + " ".join(flags) + ' -o "$1.$$" "$2" -lm && mv "$1.$$" "$1"; '
+              'rm -f "$1.$$" "$2" "$3" ) >/dev/null 2>&1 </dev/null &')
+    subprocess.run(["sh", "-c", script, cc, str(lib), str(src), str(lock)], stdin=subprocess.DEVNULL,
+                   stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, check=False, start_new_session=True)
+
+
+def compile_function(f, flags=("-O2",), with_jacobian=False, upgrade=None):
     """A natively compiled equivalent of ``f`` (same name, inputs and outputs), or ``f`` itself.
 
     Parameters
@@ -95,6 +134,9 @@ def compile_function(f, flags=("-O2",), with_jacobian=False):
         Compiler optimisation flags (default ``-O2``).
     with_jacobian : bool
         Compile its Jacobian too (``jac_<name>``), so CasADi can differentiate the compiled function.
+    upgrade : sequence of str, optional
+        Flags of a better build: used if the cache has it, else built in the background for the next
+        runs (unless ``GHV_CASADI_BACKGROUND_COMPILE=0``) while this one uses the ``flags`` build.
     """
     global _WARNED
     cc = find_compiler()
@@ -111,9 +153,12 @@ def compile_function(f, flags=("-O2",), with_jacobian=False):
             gen.add(f.jacobian())
         gen.generate(tmp + os.sep)
         code = Path(tmp, cname).read_bytes()
-        digest = hashlib.sha256(code + " ".join(flags).encode() + ca.__version__.encode()).hexdigest()[:16]
         out_dir = cache_dir()
-        lib = out_dir / f"{f.name()}_{digest}.so"
+        if upgrade:
+            better = _library(f, code, upgrade)
+            if better.exists():
+                return ca.external(f.name(), str(better))
+        lib = _library(f, code, flags)
         if not lib.exists():
             out_dir.mkdir(parents=True, exist_ok=True)
             tmp_lib = Path(tmp, lib.name)
@@ -125,4 +170,6 @@ def compile_function(f, flags=("-O2",), with_jacobian=False):
                 return f
             shutil.move(str(tmp_lib), lib.with_suffix(".tmp"))
             os.replace(lib.with_suffix(".tmp"), lib)
+        if upgrade and os.environ.get("GHV_CASADI_BACKGROUND_COMPILE", "1") != "0":
+            _build_later(cc, code, better, upgrade)            # after this build: it is the one waited for
     return ca.external(f.name(), str(lib))

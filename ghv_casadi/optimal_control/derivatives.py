@@ -13,28 +13,56 @@ mapped over the points; the cheap parts are one SX function of (w, Phi); everyth
 with sparse products in an MX graph.  Evaluation then runs at SX speed while the NLP builds in
 tens of milliseconds, instead of a symbolic Hessian of the whole expanded graph.
 """
+import contextvars
 import os
+from contextlib import contextmanager
 from dataclasses import dataclass
 
 import casadi as ca
 import numpy as np
 
 from ..core.cache import compile_function
+from ..errors import GHVInputError
 from .assembly import assemble
+from .layout import parameter_slices
 
 #: per-point Hessians at least this large (SX instructions) get their point functions (the atoms
-#: with their Jacobian, and the Hessian) compiled natively (C compiler, -O1, cached on disk by their
-#: code): ~9x faster than CasADi's virtual machine for the GHV with the TM engine deck (a
-#: 76,000-instruction Hessian: 21 ms against 180 ms for 500 points), at a one-time cost of ~25 s.
-#: Smaller models (the GHV with the Keshmiri engine, 23,000; the shuttle; toy vehicles) stay in the
-#: VM, where a whole solve takes less than the compile would.  GHV_CASADI_NO_COMPILE=1 turns
-#: compilation off.
-COMPILE_ABOVE_INSTRUCTIONS = 40000
+#: with their Jacobian, and the Hessian) compiled natively (cached on disk by their code; the
+#: parameters are inputs, so once per machine and model graph).  Measured on ``ocp/reentry.toml``
+#: (the Keshmiri GHV, a 34,700-instruction Hessian): 500 points' Hessian in 100 ms in CasADi's
+#: virtual machine, 25-35 ms at -O0 (a 2-s compile), 8-16 ms at -O1 (15 s); the whole run 8.5 s in
+#: the VM, 8.1 s at -O0 with its compile, 3.1-3.4 s with a cached build.  The shuttle (1,400) stays
+#: in the VM: its whole solve takes 0.3 s.  ``GHV_CASADI_NO_COMPILE=1`` turns compilation off.
+COMPILE_ABOVE_INSTRUCTIONS = 10000
+#: the compiler flags of the builds at each level (:func:`compile_level`)
+QUICK_FLAGS = ("-O0",)
+OPTIMIZED_FLAGS = ("-O1",)
+COMPILE_LEVELS = ("quick", "optimized", "off")
+_LEVEL = contextvars.ContextVar("ghv_compile_level", default="quick")
 
 
-def _large(f):
-    """Whether ``f`` is large enough to gain from native compilation (see :data:`COMPILE_ABOVE_INSTRUCTIONS`)."""
-    return not os.environ.get("GHV_CASADI_NO_COMPILE") and f.n_instructions() >= COMPILE_ABOVE_INSTRUCTIONS
+@contextmanager
+def compile_level(level):
+    """Within the block, the NLPs built compile their per-point functions at ``level``:
+
+    * ``'quick'`` (the default): a -O0 build now (seconds), and a -O1 build in the background that
+      the next runs use (:func:`~ghv_casadi.core.cache.compile_function`'s ``upgrade``);
+    * ``'optimized'``: a -O1 build now, for work that evaluates them many times (a Monte Carlo of
+      optima: each sample's iterations pay for it);
+    * ``'off'``: CasADi's virtual machine.
+
+    Every level gives bit-identical results (:mod:`ghv_casadi.core.cache`): only the speed changes."""
+    if level not in COMPILE_LEVELS:
+        raise GHVInputError(f"compile: {level!r} is not one of {', '.join(COMPILE_LEVELS)}")
+    token = _LEVEL.set(level)
+    try:
+        yield
+    finally:
+        _LEVEL.reset(token)
+
+
+def _level():
+    return "off" if os.environ.get("GHV_CASADI_NO_COMPILE") else _LEVEL.get()
 
 
 class _AtomValues:
@@ -81,12 +109,13 @@ _ATOMS_KEEP = 32
 
 
 def _atom_functions(lay, needed):
-    """phi(z), d phi/dz, d2(mu' phi)/dz2 of one point, z = (scaled x, scaled u) (memoised in
-    :data:`_ATOMS`)."""
+    """phi(z, p), d phi/dz (z, p), d2(mu' phi)/dz2 (z, mu, p) of one point, z = (scaled x, scaled u),
+    p the model's parameters (memoised in :data:`_ATOMS`: the parameters are an input, so one set of
+    functions, compiled or not, serves every parameter value: Monte Carlo samples, continuation
+    steps, variants of a model)."""
     m = lay.phase.model
-    key = (id(m.f), np.asarray(lay.phase.params, float).tobytes(), tuple(needed),
-           np.asarray(m.states.scales, float).tobytes(), np.asarray(m.controls.scales, float).tobytes(),
-           bool(os.environ.get("GHV_CASADI_NO_COMPILE")))
+    key = (id(m.f), tuple(needed), np.asarray(m.states.scales, float).tobytes(),
+           np.asarray(m.controls.scales, float).tobytes(), _level())
     hit = _ATOMS.get(key)
     if hit is None:
         if len(_ATOMS) >= _ATOMS_KEEP:
@@ -100,18 +129,21 @@ def _build_atom_functions(lay, needed):
     nz = lay.nx + lay.nu
     z = ca.SX.sym("z", nz)
     mu = ca.SX.sym("mu", lay.nx + len(needed))
+    p = ca.SX.sym("p", m.f.size1_in(2))
     x = z[:lay.nx] * ca.DM(m.states.scales)
     u = z[lay.nx:] * ca.DM(m.controls.scales)
-    xdot, y = m.f(x, u, ca.DM(lay.phase.params))
+    xdot, y = m.f(x, u, p)
     phi = ca.vertcat(xdot, *[y[m.outputs.index(n)] for n in needed])
     jac = ca.jacobian(phi, z)
     hess = ca.hessian(ca.dot(mu, phi), z)[0]
-    fphi, fjac, fhess = (ca.Function("phi", [z], [phi]), ca.Function("jphi", [z], [ca.densify(jac)]),
-                         ca.Function("hphi", [z, mu], [ca.densify(hess)]))
-    if _large(fhess):             # one decision for the three: compile all or none
+    fphi, fjac, fhess = (ca.Function("phi", [z, p], [phi]), ca.Function("jphi", [z, p], [ca.densify(jac)]),
+                         ca.Function("hphi", [z, mu, p], [ca.densify(hess)]))
+    level = _level()
+    if level != "off" and fhess.n_instructions() >= COMPILE_ABOVE_INSTRUCTIONS:   # all three or none
+        flags, upgrade = (OPTIMIZED_FLAGS, None) if level == "optimized" else (QUICK_FLAGS, OPTIMIZED_FLAGS)
         # phi with its Jacobian: IPOPT's interface differentiates the NLP graph once at set-up
-        fphi = compile_function(fphi, ("-O1",), with_jacobian=True)
-        fjac, fhess = (compile_function(f, ("-O1",)) for f in (fjac, fhess))
+        fphi = compile_function(fphi, flags, with_jacobian=True, upgrade=upgrade)
+        fjac, fhess = (compile_function(f, flags, upgrade=upgrade) for f in (fjac, fhess))
     return fphi, fjac, fhess
 
 
@@ -149,19 +181,20 @@ def _cheap_functions(tx, av):
     return cheap, cheap2, objective, g_t.shape[0], lbg, ubg, g_info
 
 
-def _jacobian_blocks(tx, av, w):
-    """Phi (the atoms at every point) and its block-diagonal Jacobian Phi_w as a sparse MX matrix;
-    records on each phase of ``av`` the point variables Z and where its atoms sit."""
+def _jacobian_blocks(tx, av, w, params):
+    """Phi (the atoms at every point) and its block-diagonal Jacobian Phi_w as a sparse MX matrix,
+    for the phases' model parameters ``params`` (one MX column a phase); records on each phase of
+    ``av`` the point variables Z, its parameters and where its atoms sit."""
     phi_vals, jrows, jcols, jvals = [], [], [], []
     offset = 0
-    for lay, d in zip(tx.layouts, av.phases):
+    for lay, d, P in zip(tx.layouts, av.phases, params):
         fphi, fjac, d["hess"] = _atom_functions(lay, d["needed"])
         zidx = np.array([np.concatenate([lay.ix[:, a], lay.iu[:, b]]) for a, b in d["atoms"]]).T   # nz x natoms
         n = zidx.shape[1]
         Z = ca.reshape(w[zidx.T.ravel().tolist()], zidx.shape[0], n)
-        phi_vals.append(ca.vec(fphi.map(n)(Z)))
+        phi_vals.append(ca.vec(fphi.map(n)(Z, P)))             # P is the same at every point: broadcast
         # Jacobian blocks: rows offset + k*nphi + r, cols zidx[c, k]
-        J = fjac.map(n)(Z)                                     # nphi x (nz n)
+        J = fjac.map(n)(Z, P)                                  # nphi x (nz n)
         jvals.append(ca.vec(J))
         nphi, nz = d["nphi"], zidx.shape[0]
         # J is nphi x (nz n), vec() runs down its columns: entry (r, k nz + c) -> row k nphi + r, col zidx[c, k]
@@ -169,7 +202,7 @@ def _jacobian_blocks(tx, av, w):
         order = np.argsort((k * nz + c) * nphi + r, axis=None)
         jrows.append((offset + k * nphi + r).ravel()[order])
         jcols.append(zidx[c, k].ravel()[order])
-        d["Z"], d["n"], d["offset"], d["zidx"] = Z, n, offset, zidx
+        d["Z"], d["P"], d["n"], d["offset"], d["zidx"] = Z, P, n, offset, zidx
         offset += nphi * n
     Phi = ca.vertcat(*phi_vals)
     Phi_w = _scatter(ca.vertcat(*jvals), np.concatenate(jrows), np.concatenate(jcols), (offset, tx.nvar))
@@ -182,7 +215,7 @@ def _hessian_blocks(tx, av, mu):
     for d in av.phases:
         n, nphi, zidx = d["n"], d["nphi"], d["zidx"]
         M = ca.reshape(mu[d["offset"]:d["offset"] + nphi * n], nphi, n)
-        H = d["hess"].map(n)(d["Z"], M)                        # nz x (nz n)
+        H = d["hess"].map(n)(d["Z"], M, d["P"])                # nz x (nz n)
         nz = zidx.shape[0]
         # H is nz x (nz n): entry (r, k nz + c) -> (zidx[r, k], zidx[c, k])
         r, c, k = np.meshgrid(np.arange(nz), np.arange(nz), np.arange(n), indexing="ij")
@@ -205,16 +238,18 @@ class _Transcribed:
 
 def exact_derivative_functions(problem, layouts, nvar):
     """(jac_g, hess_lag, grad_f) Functions for ``nlpsol`` (signatures nlp_jac_g, nlp_hess_l, nlp_grad_f), the MX
-    variables and expressions of g and f, and the bounds and labels of g, for ``problem`` transcribed
-    as ``layouts`` (:func:`~.layout.layouts`) with ``nvar`` variables."""
+    variables, parameters and expressions of g and f, and the bounds and labels of g, for ``problem``
+    transcribed as ``layouts`` (:func:`~.layout.layouts`) with ``nvar`` variables.  The parameters p
+    are the phases' model parameters (:func:`~.layout.parameter_vector`): one NLP serves every value of them."""
     tx = _Transcribed(problem, layouts, nvar)
     av = _AtomValues(tx)
     cheap, cheap2, objective, ng, lbg, ubg, g_info = _cheap_functions(tx, av)
     w = ca.MX.sym("w", tx.nvar)
-    p = ca.MX.sym("p", 0)
+    slices = parameter_slices(layouts)
+    p = ca.MX.sym("p", slices[-1].stop if slices else 0)
     lf = ca.MX.sym("lam_f")
     lg = ca.MX.sym("lam_g", ng)
-    Phi, Phi_w = _jacobian_blocks(tx, av, w)
+    Phi, Phi_w = _jacobian_blocks(tx, av, w, [p[s] for s in slices])
     g, f, gw, gphi, fw, fphi = cheap(w, Phi)
     jac_g = ca.Function("nlp_jac_g", [w, p], [g, gw + ca.mtimes(gphi, Phi_w)], ["x", "p"], ["g", "jac_g_x"])
     # the objective's gradient the same way (left to CasADi, it is a reverse sweep through the whole
@@ -230,4 +265,4 @@ def exact_derivative_functions(problem, layouts, nvar):
     H = Lww + cross + cross.T + ca.mtimes(ca.mtimes(Phi_w.T, LPhiPhi), Phi_w) + _hessian_blocks(tx, av, mu)
     hess = ca.Function("nlp_hess_l", [w, p, lf, lg], [ca.triu(H)], ["x", "p", "lam_f", "lam_g"],
                        ["triu_hess_gamma_x_x"])
-    return jac_g, hess, grad_f, w, g, f, lbg, ubg, g_info
+    return jac_g, hess, grad_f, w, p, g, f, lbg, ubg, g_info
