@@ -201,17 +201,21 @@ def small_nominal(small_problem):
 def test_the_nominal_multipliers_are_the_second_start(small_nominal):
     """At the nominal values, the nominal's point and multipliers are the optimum itself: the warm
     start converges in a few iterations (about 6), the primal start restarts the barrier (10-18).
-    With a limit one below what the primal start needs, the first start fails and the second
-    converges, to the nominal optimum."""
+    With a limit a solve one below what the primal start needs, the first start fails and the
+    second converges, to the nominal optimum; with no budget left for the second, the sample fails."""
     from ghv_casadi.scale.montecarlo import solve_sample
     nom = small_nominal
     nominal = {"CL_scale": 1.0}
     sol, rec = solve_sample(nom.problem, nominal, nominal, nom.w, nom.lam, max_iter=500, continuation=0)
     primal = rec["iterations"]
     assert rec["start"] == "nominal" and primal > 7
-    sol, rec = solve_sample(nom.problem, nominal, nominal, nom.w, nom.lam, max_iter=primal - 1, continuation=0)
+    sol, rec = solve_sample(nom.problem, nominal, nominal, nom.w, nom.lam, max_iter=2 * (primal - 1),
+                            first_iter=primal - 1, continuation=0)
     assert sol is not None and rec["start"] == "multipliers" and rec["iterations"] <= 2 * (primal - 1)
     assert sol.objective == pytest.approx(nom.objective, abs=1e-9)
+    sol, rec = solve_sample(nom.problem, nominal, nominal, nom.w, nom.lam, max_iter=primal - 1, continuation=2)
+    assert sol is None and rec["iterations"] == primal - 1          # the budget is the sample's, not a start's
+    assert rec["solver_status"] == "Maximum_Iterations_Exceeded"
 
 
 @pytest.mark.slow
@@ -220,7 +224,8 @@ def test_a_sample_that_fails_from_the_nominal_is_reached_by_continuation(small_n
     of the two direct starts needs (point alone; point and multipliers), both fail; two
     continuation steps (half the shift, then all of it, each from the last) converge within the
     same limit a solve (about 13 iterations each here, against 23-24 directly), to the direct
-    solve's optimum: the last step is the drawn problem itself."""
+    solve's optimum: the last step is the drawn problem itself.  All of it by one NLP, whose
+    parameters take each step's values."""
     from ghv_casadi.optimal_control.nlp import CollocationNLP
     from ghv_casadi.scale.montecarlo import perturbed_problem, solve_sample, trajectory_nominal
     names = ["CL_scale_hypersonic", "CD_scale_hypersonic"]
@@ -232,11 +237,15 @@ def test_a_sample_that_fails_from_the_nominal_is_reached_by_continuation(small_n
     warm = CollocationNLP(perturbed_problem(nom.problem, nominal, values)).solve(nom.w, max_iter=500, lam=nom.lam)
     assert warm.objective == pytest.approx(direct.objective, abs=1e-9)
     n = min(rec["iterations"], warm.iterations)
-    failed, rec1 = solve_sample(nom.problem, nominal, values, nom.w, nom.lam, max_iter=n - 1, continuation=0)
-    assert failed is None and rec1["start"] == "multipliers"
+    nlp = CollocationNLP(nom.problem)
+    failed, rec1 = solve_sample(nom.problem, nominal, values, nom.w, nom.lam, max_iter=4 * (n - 1), first_iter=n - 1,
+                                continuation=0, nlp=nlp)
+    assert failed is None and rec1["start"] == "multipliers" and rec1["iterations"] == 2 * (n - 1)
     assert rec1["solver_status"] == "Maximum_Iterations_Exceeded"
-    sol, rec2 = solve_sample(nom.problem, nominal, values, nom.w, nom.lam, max_iter=n - 1, continuation=2)
+    sol, rec2 = solve_sample(nom.problem, nominal, values, nom.w, nom.lam, max_iter=4 * (n - 1), first_iter=n - 1,
+                             continuation=2, nlp=nlp)
     assert sol is not None and rec2["start"] == "continuation" and rec2["continuation_steps"] == 2
-    assert rec2["iterations"] > 2 * (n - 1)
+    assert 2 * (n - 1) < rec2["iterations"] <= 4 * (n - 1)
     assert sol.objective == pytest.approx(direct.objective, abs=1e-9)
+    assert sol.problem.phases[0].params[sol.problem.phases[0].model.params.index("CL_scale_hypersonic")] == 0.7
     assert sol.objective < nom.objective          # less hypersonic L/D: a shorter glide

@@ -45,11 +45,15 @@ in the dispersions' sorted order: a sample's values depend on the seed and its i
   (``*_max_real_1_s``), with the phugoid's frequency and damping.
 * **Trajectory**: the nominal problem is solved once, with its mesh refinement
   (:func:`ghv_casadi.optimal_control.driver.run`), on the client; every sample is then solved on the
-  nominal's final mesh, started from the nominal solution (IPOPT's primal start).  A sample that
-  does not converge from there in ``max_iter`` IPOPT iterations (the file's ``montecarlo.max_iter``,
-  default :data:`MAX_ITER`) is solved again from the nominal's point and multipliers (IPOPT's warm
-  start), then by continuation: its drawn values reached from the nominal in
-  ``montecarlo.continuation`` equal steps (default :data:`CONTINUATION`; 0 turns it off), each
+  nominal's final mesh by one NLP a worker (the drawn values are its parameters and bounds: built
+  and compiled once, :meth:`~ghv_casadi.optimal_control.nlp.CollocationNLP.solve`), started from the
+  nominal solution (IPOPT's primal start).  A sample has ``max_iter`` IPOPT iterations over all its
+  starts (the file's ``montecarlo.max_iter``, default :data:`MAX_ITER`), at most
+  :data:`FIRST_SHARE` of them a solve; one that does not converge from the nominal's point is
+  solved again from the nominal's point and multipliers (IPOPT's warm start), then, with what is
+  left, by continuation: its drawn values
+  reached from the nominal in ``montecarlo.continuation`` equal steps (default :data:`CONTINUATION`;
+  0 turns it off), each
   started from the last (:func:`solve_sample`).  Outputs: the drawn values, the status, the start
   that converged, IPOPT's status, the iterations (all solves together), the continuation steps
   (0: none) and the solve time, the objective, the final time, the fuel used
@@ -79,8 +83,10 @@ from .runner import run_tasks
 
 DISTRIBUTIONS = ("normal", "uniform")
 MODE_FAMILIES = {"short_period": "short period", "phugoid": "phugoid", "dutch_roll": "Dutch roll"}
-#: IPOPT iterations a trajectory sample may take from the nominal before it is counted as failed
+#: IPOPT iterations a trajectory sample may take, over all its starts, before it is counted as failed
 MAX_ITER = 150
+#: the share of a sample's iterations one of its solves may take
+FIRST_SHARE = 2 / 3
 #: steps from the nominal to the drawn values when a trajectory sample fails from the nominal (0: none)
 CONTINUATION = 2
 _NOMINAL = {}
@@ -260,21 +266,29 @@ def trajectory_row(solution):
 
 
 def _problem(task):
-    """The nominal problem on its final mesh, loaded once per worker."""
+    """The nominal problem on its final mesh and its NLP, built once per worker (its per-point
+    functions compiled with optimisation: every sample evaluates them)."""
+    from ..optimal_control.derivatives import compile_level
+    from ..optimal_control.nlp import CollocationNLP
     key = (task["problem"], json.dumps(task["meshes"]))
     if key not in _PROBLEMS:
         prob = task["loader"](task["problem"])
         phases = [replace(ph, mesh=np.asarray(mesh, float), intervals=len(mesh) - 1)
                   for ph, mesh in zip(prob.phases, task["meshes"])]
-        _PROBLEMS[key] = replace(prob, phases=phases)
+        prob = replace(prob, phases=phases)
+        with compile_level("optimized"):
+            _PROBLEMS[key] = (prob, CollocationNLP(prob))
     return _PROBLEMS[key]
 
 
-def solve_sample(problem, nominal, values, w0, lam=None, max_iter=MAX_ITER, continuation=CONTINUATION):
+def solve_sample(problem, nominal, values, w0, lam=None, max_iter=MAX_ITER, continuation=CONTINUATION, nlp=None,
+                 first_iter=None):
     """The optimum of ``problem`` (on its mesh) with ``values`` drawn about ``nominal`` ->
     (solution or None, record).
 
-    Up to three starts, each solve bounded by ``max_iter`` IPOPT iterations, until one converges:
+    The sample's budget is ``max_iter`` IPOPT iterations over all its solves together, and one solve
+    may take at most ``first_iter`` of them (default :data:`FIRST_SHARE` of the budget).  The starts
+    are tried in turn until one converges or the budget is spent:
 
     1. ``nominal``: from the nominal's solution point ``w0`` (IPOPT's primal start);
     2. ``multipliers``: from ``w0`` with the nominal's multipliers ``lam`` = (lam_x, lam_g) on the
@@ -283,24 +297,35 @@ def solve_sample(problem, nominal, values, w0, lam=None, max_iter=MAX_ITER, cont
        ones in ``continuation`` equal steps, each solve warm-started from the point and multipliers
        of the step before (the first from the nominal's).
 
+    With the defaults (150, 100 a solve) a sample that the first start does not solve has 50
+    iterations left for the second, and the continuation runs only when a direct start ends early
+    (a failed restoration, a detected infeasibility): on the reentry it converted 4 samples of 200,
+    each after 230-410 iterations of its own, which a budget of 150 no longer buys.
+
     On 40 reentry samples the first two each failed on samples the other solved (6 and 7 of 40), so
     one is tried after the other.  Every start ends on the drawn problem itself, so a result is that
-    problem's optimum.  ``record``: ``start`` (the one that converged, or the last tried),
-    ``solver_status`` (IPOPT's last), ``iterations`` (of every solve together) and
-    ``continuation_steps`` (0 unless the continuation ran).
+    problem's optimum.  Every solve is one of ``nlp`` (default: built here), the NLP of ``problem``,
+    whose parameters and bounds take each step's values: nothing is rebuilt between starts or
+    samples.  ``record``: ``start`` (the one that converged, or the last tried), ``solver_status``
+    (IPOPT's last), ``iterations`` (of every solve together) and ``continuation_steps`` (0 unless
+    the continuation ran).
     """
     from ..optimal_control.nlp import CollocationNLP, OCPError
+    nlp = CollocationNLP(problem) if nlp is None else nlp
+    first_iter = max(1, int(np.ceil(FIRST_SHARE * max_iter))) if first_iter is None else first_iter
     plans = [("nominal", [1.0], False)] + ([("multipliers", [1.0], True)] if lam is not None else []) + \
         ([("continuation", [(j + 1) / continuation for j in range(continuation)], True)] if continuation >= 2 else [])
-    iterations, nlps = 0, {}
+    iterations, status, record = 0, "not run", None
     for start, fractions, with_lam in plans:
         w, mult, sol = np.asarray(w0), lam if with_lam else None, None
         for frac in fractions:
-            if frac not in nlps:             # the drawn problem's NLP (frac 1) is built once for every start
-                step = values if frac == 1.0 else {n: nominal[n] + frac * (v - nominal[n]) for n, v in values.items()}
-                nlps[frac] = CollocationNLP(perturbed_problem(problem, nominal, step))
+            left = min(max_iter - iterations, first_iter)
+            if left < 1:
+                sol = None
+                break
+            step = values if frac == 1.0 else {n: nominal[n] + frac * (v - nominal[n]) for n, v in values.items()}
             try:
-                sol = nlps[frac].solve(w, max_iter=max_iter, lam=mult)
+                sol = nlp.solve(w, max_iter=left, lam=mult, problem=perturbed_problem(problem, nominal, step))
             except OCPError as exc:
                 iterations, status, sol = iterations + exc.report["iterations"], exc.report["status"], None
                 break
@@ -309,12 +334,14 @@ def solve_sample(problem, nominal, values, w0, lam=None, max_iter=MAX_ITER, cont
                   "continuation_steps": len(fractions) if start == "continuation" else 0}
         if sol is not None:
             return sol, record
+        if iterations >= max_iter:
+            break
     return None, record
 
 
 def _trajectory_samples(task):
     """Worker side: the optimal trajectories of one task's samples -> (task index, rows)."""
-    problem = _problem(task)
+    problem, nlp = _problem(task)
     rows = []
     for k, vals in task["samples"]:
         row = {"sample": k, **{f"drawn_{n}": v for n, v in vals.items()}}
@@ -325,7 +352,7 @@ def _trajectory_samples(task):
             continue
         t0 = time.perf_counter()
         sol, record = solve_sample(problem, task["nominal"], vals, task["w0"], task["lam"], task["max_iter"],
-                                   task["continuation"])
+                                   task["continuation"], nlp)
         row.update(status="failed" if sol is None else "converged", **record, solve_s=time.perf_counter() - t0,
                    **({} if sol is None else trajectory_row(sol)))
         rows.append(row)
@@ -340,7 +367,7 @@ def run_montecarlo(mc, workers=None, scheduler=None, per_task=None, progress=Tru
     ``per_task`` samples go to a task (default 10 trims, 1 trajectory).  ``out``: a Parquet file, its
     parts written as tasks finish (:class:`.results.Parts`); ``resume``: run only the tasks with no
     part.  Trajectories: ``nominal_solution`` (a :class:`~ghv_casadi.optimal_control.driver.RunResult`)
-    skips the nominal solve; ``mc.max_iter`` bounds each sample's IPOPT iterations.
+    skips the nominal solve; ``mc.max_iter`` bounds each sample's IPOPT iterations (all its starts).
     ``stats``: samples, tasks, run_tasks, wall_s, samples_per_s, succeeded, invalid (and for trajectories
     nominal_s, the nominal's objective and mesh).
     """
@@ -356,7 +383,9 @@ def run_montecarlo(mc, workers=None, scheduler=None, per_task=None, progress=Tru
         t0 = time.perf_counter()
         if nominal_solution is None:
             reporter(progress)(ProgressEvent("stage", f"  nominal: solving {mc.problem} with its mesh refinement"))
-            nominal_solution = run(problem)
+            from ..optimal_control.derivatives import compile_level
+            with compile_level("optimized"):             # the samples' NLPs use the same build
+                nominal_solution = run(problem)
         sol = nominal_solution.solution
         stats.update(nominal_s=time.perf_counter() - t0, nominal=trajectory_row(sol),
                      nominal_intervals=[ph.intervals for ph in sol.problem.phases])
