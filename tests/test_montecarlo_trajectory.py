@@ -213,7 +213,8 @@ def test_the_nominal_multipliers_are_the_second_start(small_nominal):
                             first_iter=primal - 1, continuation=0)
     assert sol is not None and rec["start"] == "multipliers" and rec["iterations"] <= 2 * (primal - 1)
     assert sol.objective == pytest.approx(nom.objective, abs=1e-9)
-    sol, rec = solve_sample(nom.problem, nominal, nominal, nom.w, nom.lam, max_iter=primal - 1, continuation=2)
+    sol, rec = solve_sample(nom.problem, nominal, nominal, nom.w, nom.lam, max_iter=primal - 1,
+                            first_iter=primal - 1, continuation=2)
     assert sol is None and rec["iterations"] == primal - 1          # the budget is the sample's, not a start's
     assert rec["solver_status"] == "Maximum_Iterations_Exceeded"
 

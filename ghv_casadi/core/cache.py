@@ -120,8 +120,12 @@ def _build_later(cc, code, lib, flags):
     # sh backgrounds the build and returns at once: the build is nobody's child, never a zombie
     script = ('( "$0" -shared -fPIC ' + " ".join(flags) + ' -o "$1.$$" "$2" -lm && mv "$1.$$" "$1"; '
               'rm -f "$1.$$" "$2" "$3" ) >/dev/null 2>&1 </dev/null &')
-    subprocess.run(["sh", "-c", script, cc, str(lib), str(src), str(lock)], stdin=subprocess.DEVNULL,
-                   stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, check=False, start_new_session=True)
+    try:
+        subprocess.run(["sh", "-c", script, cc, str(lib), str(src), str(lock)], stdin=subprocess.DEVNULL,
+                       stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, check=False, start_new_session=True)
+    except OSError:              # no POSIX shell: no upgrade (the quick build serves)
+        for path in (src, lock):
+            path.unlink(missing_ok=True)
 
 
 def compile_function(f, flags=("-O2",), with_jacobian=False, upgrade=None):

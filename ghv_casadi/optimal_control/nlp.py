@@ -108,11 +108,11 @@ def check_ipopt_options(options):
 #: ``mumps_permuting_scaling = 0`` (MUMPS' ICNTL(6): no maximum-matching column permutation and
 #: scaling, IPOPT's default 7 chooses one; IPOPT options reference, coin-or.github.io/Ipopt/OPTIONS.html).
 #: With it, MUMPS stops delaying the defect pivots into a dense root front on the GHV's KKT
-#: systems: measured (bench/bench_reentry.py, bench_ocp.py, one machine) ``reentry_untrimmed.toml``
+#: systems: measured (bench/bench_speed.py and single runs, one machine) ``reentry_untrimmed.toml``
 #: 21.5-28.8 s -> 3.0-3.9 s, ``reentry_full.toml`` 17.8 -> 6.8-9.6 s, the cold 201-node reentry more
 #: than 600 s -> 14 s, the slow Monte Carlo samples 300-800 ms -> 20 ms an iteration; the same
-#: optima to 1e-9, the shuttle, ``reentry.toml``, ``ascent.toml`` and ``ascent_full.toml`` within
-#: the timing noise.
+#: optima to 1e-9, the shuttle, ``reentry.toml`` and ``ascent.toml`` within the timing noise;
+#: ``ascent_full.toml`` ~20 % slower, so its file sets 7 back.
 SOLVER_DEFAULTS = {"ipopt.mumps_permuting_scaling": 0}
 
 #: IPOPT options of a solve that starts from carried-over multipliers (``solve(lam=...)``): begin
