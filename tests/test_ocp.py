@@ -309,17 +309,16 @@ def test_exact_derivatives_equal_automatic_differentiation(variant):
 def test_natively_compiled_point_functions_equal_the_vm(monkeypatch):
     """Large models get their per-point functions compiled (derivatives.COMPILE_ABOVE_INSTRUCTIONS):
     the Jacobian, objective gradient and Hessian of the NLP are the same as with CasADi's VM, to the
-    bit (the same IEEE operations in the same order), at both build levels."""
+    bit (the same IEEE operations in the same order).  The quick build of the GHV here (the -O1 build
+    of the GHV's point-mass model is the Monte Carlo tests'; every level on a small function:
+    test_compile_cache.py)."""
     from ghv_casadi.core.cache import find_compiler
     from ghv_casadi.optimal_control import derivatives
-    p = problem_file.load(ocp_dir() / "ascent.toml", {"intervals": 2}, options={"propulsion": {"model": "tm102610"}})
     from ghv_casadi.optimal_control.layout import parameter_vector
-    builds = []
-    for level in ("quick", "optimized"):
-        with derivatives.compile_level(level):
-            builds.append(CollocationNLP(p))
-            hphi = derivatives._atom_functions(builds[-1].layouts[0], ["Cm_cg", "dynamic_pressure"])[2]
-        assert hphi.class_name() == ("External" if find_compiler() else "SXFunction")
+    p = problem_file.load(ocp_dir() / "ascent.toml", {"intervals": 2})
+    builds = [CollocationNLP(p)]
+    hphi = derivatives._atom_functions(builds[0].layouts[0], ["Cm_cg", "dynamic_pressure"])[2]
+    assert hphi.class_name() == ("External" if find_compiler() else "SXFunction")
     monkeypatch.setenv("GHV_CASADI_NO_COMPILE", "1")
     vm = CollocationNLP(p)
     rng = np.random.default_rng(5)

@@ -475,7 +475,8 @@ class MonteCarlo:
             fp.update(vehicle=self.vehicle, vehicle_options=self.options, condition=self.condition)
         else:
             fp.update(problem_hash=file_hash(self.problem) if Path(self.problem).is_file() else self.problem,
-                      max_iter=self.max_iter, continuation=self.continuation)
+                      max_iter=self.max_iter, continuation=self.continuation,
+                      budget={"per": "sample", "first_share": FIRST_SHARE})   # it was per start before
         return fp
 
     def metadata(self):
