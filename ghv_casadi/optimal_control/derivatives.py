@@ -24,7 +24,7 @@ import numpy as np
 from ..core.cache import compile_function
 from ..errors import GHVInputError
 from .assembly import assemble
-from .layout import parameter_slices
+from .layout import parameter_symbols
 
 #: per-point Hessians at least this large (SX instructions) get their point functions (the atoms
 #: with their Jacobian, and the Hessian) compiled natively (cached on disk by their code; the
@@ -245,11 +245,10 @@ def exact_derivative_functions(problem, layouts, nvar):
     av = _AtomValues(tx)
     cheap, cheap2, objective, ng, lbg, ubg, g_info = _cheap_functions(tx, av)
     w = ca.MX.sym("w", tx.nvar)
-    slices = parameter_slices(layouts)
-    p = ca.MX.sym("p", slices[-1].stop if slices else 0)
+    p, phase_params = parameter_symbols(ca.MX, layouts)
     lf = ca.MX.sym("lam_f")
     lg = ca.MX.sym("lam_g", ng)
-    Phi, Phi_w = _jacobian_blocks(tx, av, w, [p[s] for s in slices])
+    Phi, Phi_w = _jacobian_blocks(tx, av, w, phase_params)
     g, f, gw, gphi, fw, fphi = cheap(w, Phi)
     jac_g = ca.Function("nlp_jac_g", [w, p], [g, gw + ca.mtimes(gphi, Phi_w)], ["x", "p"], ["g", "jac_g_x"])
     # the objective's gradient the same way (left to CasADi, it is a reverse sweep through the whole

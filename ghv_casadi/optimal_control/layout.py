@@ -4,7 +4,7 @@ The variables of a phase, in order: its states at the transcription's state poin
 points), its controls at the control points (``iu``: nu x control points), then its start and end
 times (``it0``, ``itf``).  All are scaled: a state or control by its signal's nominal scale, the
 times by ``t_scale``.  The NLP's parameters are the phases' model parameters, one phase after
-the other (:func:`parameter_vector`, :func:`parameter_slices`).  Used by the NLP assembly
+the other (:func:`parameter_vector`, :func:`parameter_symbols`).  Used by the NLP assembly
 (:mod:`.nlp`), the exact derivatives (:mod:`.derivatives`) and the solutions (:mod:`.solution`).
 """
 from dataclasses import dataclass
@@ -50,15 +50,13 @@ def layouts(problem):
     return out, n
 
 
-def parameter_slices(layouts):
-    """The slice of the NLP's parameter vector (:func:`parameter_vector`) that holds each phase's
-    model parameters."""
-    out, k = [], 0
-    for lay in layouts:
-        n = lay.phase.model.f.size1_in(2)
-        out.append(slice(k, k + n))
-        k += n
-    return out
+def parameter_symbols(sym, layouts):
+    """The NLP's parameter vector as a symbol of type ``sym`` (``casadi.MX`` or ``casadi.SX``), and
+    its slice holding each phase's model parameters (the order of :func:`parameter_vector`)."""
+    sizes = [lay.phase.model.f.size1_in(2) for lay in layouts]
+    p = sym.sym("p", sum(sizes))
+    ends = np.cumsum([0] + sizes)
+    return p, [p[int(a):int(b)] for a, b in zip(ends[:-1], ends[1:])]
 
 
 def parameter_vector(problem):

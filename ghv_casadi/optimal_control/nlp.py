@@ -16,7 +16,7 @@ from ..core.progress import ProgressEvent, close, reporter
 from ..core.stop import StopCallback
 from ..errors import GHVInputError
 from .assembly import ModelValues, assemble, rate_penalty
-from .layout import constraint_violation, layouts, parameter_slices, parameter_vector
+from .layout import constraint_violation, layouts, parameter_symbols, parameter_vector
 from .solution import Solution
 from .transcription import TRANSCRIPTIONS
 
@@ -108,9 +108,11 @@ def check_ipopt_options(options):
 #: ``mumps_permuting_scaling = 0`` (MUMPS' ICNTL(6): no maximum-matching column permutation and
 #: scaling, IPOPT's default 7 chooses one; IPOPT options reference, coin-or.github.io/Ipopt/OPTIONS.html).
 #: With it, MUMPS stops delaying the defect pivots into a dense root front on the GHV's KKT
-#: systems: measured (bench/bench_speed.py and single runs, one machine) ``reentry_untrimmed.toml``
-#: 21.5-28.8 s -> 3.0-3.9 s, ``reentry_full.toml`` 17.8 -> 6.8-9.6 s, the cold 201-node reentry more
-#: than 600 s -> 14 s, the slow Monte Carlo samples 300-800 ms -> 20 ms an iteration; the same
+#: systems: measured (single runs of the new tree with and without it, one machine)
+#: ``reentry_untrimmed.toml`` 21.5-28.8 s -> 3.0-3.9 s, ``reentry_full.toml`` 17.8 -> 6.8-9.6 s, the
+#: cold 201-node untrimmed glide 14 s (without it the run was stopped at 600 s on a loaded machine;
+#: 64 s before this change on a quiet one), the slow Monte Carlo samples 300-800 ms -> 20 ms an
+#: iteration; the same
 #: optima to 1e-9, the shuttle, ``reentry.toml`` and ``ascent.toml`` within the timing noise;
 #: ``ascent_full.toml`` ~20 % slower, so its file sets 7 back.
 SOLVER_DEFAULTS = {"ipopt.mumps_permuting_scaling": 0}
@@ -164,10 +166,9 @@ class CollocationNLP:
         else:
             sym = ca.MX if self.symbolic == "MX" else ca.SX
             w = sym.sym("w", self.nvar)
-            slices = parameter_slices(self.layouts)
-            p = sym.sym("p", slices[-1].stop if slices else 0)
-            self.g, self.f, self.lbg, self.ubg, self.g_info = assemble(
-                self.layouts, self.problem, w, ModelValues([p[k] for k in slices]))
+            p, phase_params = parameter_symbols(sym, self.layouts)
+            self.g, self.f, self.lbg, self.ubg, self.g_info = assemble(self.layouts, self.problem, w,
+                                                                       ModelValues(phase_params))
         self.w, self.p = w, p
         self.nlp = {"x": w, "p": p, "f": self.f, "g": self.g}
 

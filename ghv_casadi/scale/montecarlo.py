@@ -315,7 +315,7 @@ def solve_sample(problem, nominal, values, w0, lam=None, max_iter=MAX_ITER, cont
     first_iter = max(1, int(np.ceil(FIRST_SHARE * max_iter))) if first_iter is None else first_iter
     plans = [("nominal", [1.0], False)] + ([("multipliers", [1.0], True)] if lam is not None else []) + \
         ([("continuation", [(j + 1) / continuation for j in range(continuation)], True)] if continuation >= 2 else [])
-    iterations, status, record = 0, "not run", None
+    iterations, status = 0, "not run"
     for start, fractions, with_lam in plans:
         w, mult, sol = np.asarray(w0), lam if with_lam else None, None
         for frac in fractions:
