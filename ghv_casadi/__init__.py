@@ -59,6 +59,11 @@ _API = {
     "SweepResult": ("analysis.sweep", "SweepResult"),
     "earth_effects": ("analysis.earth_effects", "earth_effects"),
     "trajectory_budget": ("analysis.budget", "trajectory_budget"),
+    # on the runway
+    "takeoff": ("analysis.ground_roll", "takeoff"),
+    "landing_roll": ("analysis.ground_roll", "landing_roll"),
+    "Takeoff": ("analysis.ground_roll", "Takeoff"),
+    "Landing": ("analysis.ground_roll", "Landing"),
     # simulation and its inputs
     "Simulator": ("analysis.simulate", "Simulator"),
     "Simulation": ("analysis.simulate", "Simulation"),

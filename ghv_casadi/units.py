@@ -13,6 +13,7 @@ M_PER_FT = 0.3048
 KG_PER_SLUG = 14.59390293720636  # 1 lbf s^2/ft in kg
 PA_PER_PSF = 47.88025898033584   # 1 lbf/ft^2 in Pa
 G0_FT_S2 = 32.17404855643044     # standard gravity 9.80665 m/s^2 in ft/s^2
+FT_S_PER_KT = 1852.0 / 3600.0 * FT_PER_M    # 1 knot (1,852 m/h, exact) in ft/s
 DEG = math.pi / 180.0
 RAD2DEG = 180.0 / math.pi
 
@@ -40,7 +41,7 @@ def parse_length_ft(text, name="length", default_unit="ft"):
 UNITS = {
     "ft": {"ft": 1.0, "m": FT_PER_M, "km": 1000 * FT_PER_M, "kft": 1000.0},
     "rad": {"rad": 1.0, "deg": DEG},
-    "ft/s": {"ft/s": 1.0, "m/s": FT_PER_M},
+    "ft/s": {"ft/s": 1.0, "m/s": FT_PER_M, "kt": FT_S_PER_KT},
     "lbf/ft^2": {"lbf/ft^2": 1.0, "psf": 1.0},
     "lbf": {"lbf": 1.0},
     "lbf/s": {"lbf/s": 1.0},

@@ -30,7 +30,7 @@ GENERIC = ["core", "physics", "vehicles/templates.py", "analysis", "control", "o
 #: what names a vehicle in code: a built-in vehicle's name as a string, or a word of one of their
 #: own signal or module names (in a string or an identifier); docstrings and comments may cite
 #: sources and give examples
-VEHICLE_NAMES = {"ghv", "ghv_point_mass", "wang-stengel", "shuttle"}
+VEHICLE_NAMES = {"ghv", "ghv_point_mass", "ghv_ground_roll", "wang-stengel", "shuttle"}
 VEHICLE_WORDS = re.compile(r"wang|stengel|shuttle|keshmiri|winged|elevon|elevator|throttle_command|thrust_out",
                            re.IGNORECASE)
 VEHICLE_MODULES = ("vehicles.ghv", "vehicles.wang_stengel", "vehicles.shuttle")
@@ -418,7 +418,7 @@ def test_the_command_line_is_one_module_a_command():
     from ghv_casadi.interface.cli import make_parser
     sub = next(a for a in make_parser()._actions if a.dest == "command")
     assert set(sub.choices) == {"aero", "model", "signals", "trim", "linearize", "sweep", "optimize", "simulate",
-                                "earth-effects", "fit", "montecarlo"}
+                                "earth-effects", "fit", "montecarlo", "takeoff", "landing"}
 
 
 def test_every_package_is_installed():

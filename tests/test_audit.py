@@ -136,3 +136,23 @@ def test_an_optimum_reports_its_audit():
     assert a["passed"] and a["samples"] > 500
     c = a["checks"][0]
     assert c["signal"] == "heating_rate" and c["worst"] == pytest.approx(70.0, rel=1e-3)
+
+
+@pytest.mark.slow
+def test_each_phase_is_audited_against_its_own_models_rules():
+    """A problem of two models (ocp/landing.toml: the flare on the point mass, the roll on the ground
+    model): the roll reaches Mach 0, inside its model's low-speed extension but outside the flight
+    model's data; each phase is held to its own model's rules, so the audit passes, and the ground
+    rule (the normal force) is checked over the roll only."""
+    from ghv_casadi.analysis.audit import vehicle_rules
+    from ghv_casadi.interface import problem_file
+    from ghv_casadi.optimal_control.driver import run
+    sol = run(problem_file.load(problem_file.resolve("landing.toml")), progress=False).solution
+    audit = sol.audit()
+    assert audit.passed, [c.name for c in audit.failed]
+    names = {c.name for c in audit.checks}
+    assert "Mach inside the aerodynamic data" in names                      # the flare's
+    assert "Mach inside the aerodynamic data or its low-speed extension" in names   # the roll's
+    assert "the wheels press on the runway (normal force not negative)" in names
+    flight = {r.name for r in vehicle_rules(sol.phases[0].model)}
+    assert "the wheels press on the runway (normal force not negative)" not in flight

@@ -318,6 +318,29 @@ def test_parameters_propulsion_and_relax_first_keys(tmp_path):
         problem_file.load(_write(tmp_path, bad))
 
 
+def test_linked_controls_are_continuous_across_the_junction_and_cost_no_more_than_they_must(tmp_path):
+    """The two-phase trimmed glide (ocp/reentry.toml, one solve on its first mesh): free controls step
+    at the Mach-4 junction; with link_controls they are equal there, and the optimum (a maximum) can
+    only be lower or equal, since the linked problem is the free one with more constraints."""
+    from dataclasses import replace
+    p = problem_file.load(ocp_dir() / "reentry.toml")
+    free = run(p, mesh_tolerance=0).solution
+    linked = run(replace(p, link_controls=["alpha", "bank"]), mesh_tolerance=0).solution
+    ia = p.phases[0].model.controls.index("alpha")
+    step = lambda s: s.phases[1].u[ia, 0] - s.phases[0].u[ia, -1]      # noqa: E731
+    assert abs(step(free)) > 0.05 * DEG and abs(step(linked)) < 1e-9
+    assert linked.objective <= free.objective + 1e-9
+    text = (ocp_dir() / "reentry.toml").read_text().replace('mesh_tolerance = 1e-3',
+                                                            'mesh_tolerance = 1e-3\nlink_controls = ["alpha"]')
+    assert problem_file.load(_write(tmp_path, text)).link_controls == ["alpha"]
+    for bad, why in (('link_controls = "alpha"', "expected a list of control names"),
+                     ('link_controls = ["flaps"]', "'flaps' is not a control of two phases")):
+        text = (ocp_dir() / "reentry.toml").read_text().replace('mesh_tolerance = 1e-3',
+                                                                'mesh_tolerance = 1e-3\n' + bad)
+        with pytest.raises(problem_file.ProblemFileError, match=why):
+            problem_file.load(_write(tmp_path, text))
+
+
 def test_later_phases_start_at_a_free_time():
     """The first phase starts at t = 0; a later one at a free time (the link to the previous phase's
     end, checked on the solved reentry above, fixes it)."""

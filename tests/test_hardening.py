@@ -136,6 +136,16 @@ NEWER_CASES = [
     (["fit", "nosuch.csv", "-o", "f.json"], "file not found"),
     (["fit", "binary.toml", "-o", "f.json"], "must be a .csv (long format) or .json"),
     (["earth-effects", "-o", "nodir/e.csv"], "folder 'nodir' does not exist"),
+    (["takeoff", "-o", "nodir/t.csv"], "folder 'nodir' does not exist"),
+    (["takeoff", "-o", "d.png"], "must end in .csv or .json"),
+    (["takeoff", "--plot", "d.png"], "'d.png' is a folder"),
+    (["takeoff", "--throttle", "-1"], "--throttle = -1 is outside"),
+    (["takeoff", "--rotation-rate", "50"], "--rotation-rate = 50 deg/s is outside"),
+    (["takeoff", "--weight", "x"], "'x' is not a number"),
+    (["landing", "-o", "nodir/l.csv"], "folder 'nodir' does not exist"),
+    (["landing", "--plot", "d.png"], "'d.png' is a folder"),
+    (["landing", "--derotation-rate", "0"], "--derotation-rate = 0 deg/s is outside"),
+    (["landing", "--touchdown-speed", "inf"], "must be finite"),
     (["earth-effects", "--latitude", "95"], "--latitude = 95 deg is outside"),
     (["earth-effects", "--mach", "50"], "Mach numbers must lie in 0..40"),
     (["sweep", "--mach", "4,5", "--qbar", "1500", "--linear-models", "x.txt"], "must end in .mat"),
@@ -520,6 +530,8 @@ LONG_RUNS = {
                    "out.parquet"],        # 200 samples can be over in 2.6 s on a quiet machine
     "fit": ["fit", "aero_tables_nasa_breakpoints.json", "-o", "out.json"],
     "sweep": ["sweep", "--mach", "2:24:0.5", "--alt", "40000:140000:10000", "-o", "out.csv"],
+    "takeoff": ["takeoff", "-o", "out.csv", "--plot", "out.png"],      # cold: the model's build takes ~3 s
+    "landing": ["landing", "-o", "out.json", "--plot", "out.png"],
 }
 
 
@@ -535,7 +547,7 @@ def test_every_long_command_stops_on_a_signal_every_time(tmp_path, command, sig)
     for k, after in enumerate((0.8, 1.4, 2.0) if command == "fit" else (0.8, 1.6, 2.6)):
         run = tmp_path / f"run{k}"
         run.mkdir()
-        env = {"GHV_CASADI_CACHE": str(run / ".cache")} if command == "simulate" else None
+        env = {"GHV_CASADI_CACHE": str(run / ".cache")} if command in ("simulate", "takeoff", "landing") else None
         code, wall, out, err = _interrupt(run, LONG_RUNS[command], sig, after, env)
         assert code == (130 if sig == signal.SIGINT else 143), (command, after, code, err[-500:])
         assert wall < 1.5 and "Traceback" not in err and "Exception" not in err, (command, after, wall, err[-500:])

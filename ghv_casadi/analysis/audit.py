@@ -154,14 +154,23 @@ def _worse(a, b):
 
 
 def audit(segments, rules=None, node_tolerance=NODE_TOLERANCE, between_tolerance=BETWEEN_TOLERANCE):
-    """Audit ``segments`` (:class:`Segment`) against ``rules`` (default: the first segment's model's
-    :func:`vehicle_rules`) and each segment's own limits; returns :class:`Audit`."""
+    """Audit ``segments`` (:class:`Segment`) against ``rules`` (default: each segment's model's
+    :func:`vehicle_rules`, a rule checked over the segments whose models have it: phases of different
+    models, e.g. a ground roll and a climb, are each held to their own) and each segment's own limits;
+    returns :class:`Audit`."""
     import time
     t0 = time.perf_counter()
     if not segments:
         return Audit([], 0)
-    rules = vehicle_rules(segments[0].model) if rules is None else rules
-    checks = [c for c in (_check(r, segments, node_tolerance, between_tolerance) for r in rules) if c is not None]
+    if rules is None:
+        by_rule = {}                 # rule -> the segments whose model has it, in order
+        for seg in segments:
+            for r in vehicle_rules(seg.model):
+                by_rule.setdefault(r, []).append(seg)
+        pairs = list(by_rule.items())
+    else:
+        pairs = [(r, segments) for r in rules]
+    checks = [c for c in (_check(r, segs, node_tolerance, between_tolerance) for r, segs in pairs) if c is not None]
     own = {}                 # one check per problem limit over the segments that have it
     for seg in segments:
         for rule in _segment_rules(seg):

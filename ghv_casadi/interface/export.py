@@ -262,16 +262,17 @@ def write_sweep(result, path):
 # ----------------------------------------------------------------------------- trajectory solutions
 
 def solution_table(sol, per_interval=10):
-    """Column names (with units) and rows of the dense samples of every phase of a solution."""
-    first = sol.phases[0].model
+    """Column names (with units) and rows of the dense samples of every phase of a solution: the
+    signals of every phase's model (a phase without a signal has None in its column)."""
     names = ["time_s", "phase"]
     cols = []
-    for kind, table in (("x", first.states), ("u", first.controls), ("y", first.outputs)):
-        for s in table:
-            col, f = s.edge()                    # the name with its unit, angles in deg
-            if col not in names:
-                names.append(col)
-                cols.append((kind, s.name, f))
+    for kind, attr in (("x", "states"), ("u", "controls"), ("y", "outputs")):
+        for m in dict.fromkeys(ps.model for ps in sol.phases):
+            for s in getattr(m, attr):
+                col, f = s.edge()                # the name with its unit, angles in deg
+                if col not in names:
+                    names.append(col)
+                    cols.append((kind, s.name, f))
     rows = []
     for ps in sol.phases:
         t, x, u, y = ps.dense(per_interval)

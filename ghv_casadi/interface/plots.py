@@ -387,15 +387,20 @@ def solution(sol, corridor_psf=None):
     legend.  ``corridor_psf`` defaults to the problem's."""
     plt = _plt()
     corridor_psf = sol.problem.corridor_psf if corridor_psf is None else corridor_psf
-    m = sol.phases[0].model
+    models = [ps.model for ps in sol.phases]
     constrained = []                       # every output with a path constraint in any phase
     for ph in sol.problem.phases:
         constrained += [n for n in ph.path if n not in constrained]
-    outputs = constrained + (["dynamic_pressure"] if "dynamic_pressure" in m.outputs and
-                             "dynamic_pressure" not in constrained else [])
-    has_mach = "mach" in m.outputs and "altitude" in m.states
-    n_s, n_c = len(m.states), len(m.controls)
-    panels = n_s + n_c + len(outputs) + has_mach
+    has_q = any("dynamic_pressure" in m.outputs for m in models)
+    outputs = constrained + (["dynamic_pressure"] if has_q and "dynamic_pressure" not in constrained else [])
+    has_mach = any("mach" in m.outputs and "altitude" in m.states for m in models)
+    # one panel a signal of any phase (phases of different models show what each has)
+    signals = []
+    for kind in ("states", "controls"):
+        for m in models:
+            signals += [(kind, n) for n in getattr(m, kind).names if (kind, n) not in signals]
+    signals += [("outputs", n) for n in outputs]
+    panels = len(signals) + has_mach
     cols = 4
     rows = int(np.ceil(panels / cols))
     fig, axes = plt.subplots(rows, cols, figsize=(14, 2.8 * rows))
@@ -403,27 +408,27 @@ def solution(sol, corridor_psf=None):
     env = (0.0, 0.0)
     drawn_bounds = set()
     colours = plt.rcParams["axes.prop_cycle"].by_key()["color"]
+    shared = [k for k, (kind, name) in enumerate(signals) if all(name in getattr(m, kind) for m in models)]
     for j, ps in enumerate(sol.phases):
         c = colours[j % len(colours)]
         t, x, u, y = ps.dense()
-        k = 0
         c_lo, c_hi = ps.phase.bounds("controls")
-        for table, data in ((ps.model.states, x), (ps.model.controls, u)):
-            for i, sg in enumerate(table):
-                f = RAD2DEG if sg.unit == "rad" else 1.0
-                axes[k].plot(t, _flat(data[i] * f), color=c, label=ps.phase.name)
-                axes[k].set_title(f"{sg.name} [{'deg' if sg.unit == 'rad' else sg.unit}]", fontsize=9)
-                if table is ps.model.controls:          # the control's travel in this phase: where it saturates
-                    for bound in (c_lo[i], c_hi[i]):
-                        if np.isfinite(bound):
-                            axes[k].plot([t[0], t[-1]], [bound * f] * 2, color="0.35", ls=":", lw=1.0)
-                            drawn_bounds.add("control")
-                k += 1
-        for name in outputs:
-            sg = ps.model.outputs[name]
+        data = {"states": x, "controls": u, "outputs": y}
+        for k, (kind, name) in enumerate(signals):
+            table = getattr(ps.model, kind)
+            if name not in table:
+                continue
+            i, sg = table.index(name), table[name]
             f = RAD2DEG if sg.unit == "rad" else 1.0
-            axes[k].plot(t, _flat(y[ps.model.outputs.index(name)] * f), color=c, label=ps.phase.name)
+            axes[k].plot(t, _flat(data[kind][i] * f), color=c, label=ps.phase.name)
             axes[k].set_title(f"{name} [{'deg' if sg.unit == 'rad' else sg.unit}]", fontsize=9)
+            if kind == "controls":                      # the control's travel in this phase: where it saturates
+                for bound in (c_lo[i], c_hi[i]):
+                    if np.isfinite(bound):
+                        axes[k].plot([t[0], t[-1]], [bound * f] * 2, color="0.35", ls=":", lw=1.0)
+                        drawn_bounds.add("control")
+            if kind != "outputs":
+                continue
             lo, hi = ps.phase.path.get(name, (-np.inf, np.inf))
             t_span = [t[0], t[-1]]
             for bound in (lo, hi):
@@ -433,8 +438,8 @@ def solution(sol, corridor_psf=None):
             if name == "dynamic_pressure":
                 for q in corridor_psf or ():
                     axes[k].axhline(q, color="r", ls=":", lw=0.8)
-            k += 1
-        if has_mach:
+        k = len(signals)
+        if has_mach and "mach" in ps.model.outputs and "altitude" in ps.model.states:
             mach, alt = y[ps.model.outputs.index("mach")], x[ps.model.states.index("altitude")]
             axes[k].plot(mach, alt / 1e3, color=c, label=ps.phase.name)
             axes[k].set_title("altitude [1000 ft] vs Mach", fontsize=9)
@@ -447,8 +452,8 @@ def solution(sol, corridor_psf=None):
         _plain(ax)
     for ax in axes[panels:]:
         ax.set_visible(False)
-    if len(sol.phases) > 1:
-        axes[0].legend(fontsize=7, title="phase", title_fontsize=7)
+    if len(sol.phases) > 1:                  # on a panel every phase has
+        axes[shared[0] if shared else 0].legend(fontsize=7, title="phase", title_fontsize=7)
     value, unit = sol.objective_at_edge()
     for ax in axes[:panels - has_mach]:
         ax.set_xlabel("t [s]", fontsize=8)
@@ -539,6 +544,63 @@ def earth_effects(rows):
         ax.grid(alpha=0.3)
         _plain(ax)
     axes[0].legend(fontsize=8)
+    fig.tight_layout()
+    return fig
+
+
+def takeoff(res):
+    """A take-off ground roll (:class:`~ghv_casadi.analysis.ground_roll.Takeoff`) against the runway
+    distance: speed, the forces (lift, thrust, drag, normal force on the wheels) and the pitch
+    attitude with the tail-strike angle."""
+    from ..units import FT_S_PER_KT
+    end = "lift-off" if res.lifted_off else res.end
+    return _ground_roll(res, res.rotation_speed_ft_s, "rotation speed",
+                        f"take-off ground roll: {res.distance_ft:,.0f} ft to {end} at "
+                        f"{res.liftoff_speed_ft_s / FT_S_PER_KT:.0f} kt, {res.propellant_lbf:,.0f} lbf of propellant")
+
+
+def landing(res):
+    """A landing roll (:class:`~ghv_casadi.analysis.ground_roll.Landing`) against the runway distance:
+    speed, the forces (the braking friction among them) and the attitude with the tail strike."""
+    from ..units import FT_S_PER_KT
+    return _ground_roll(res, None, None,
+                        f"landing roll: {res.distance_ft:,.0f} ft from touchdown at "
+                        f"{res.touchdown_speed_ft_s / FT_S_PER_KT:.0f} kt to {res.end}, brakes from "
+                        f"{res.brakes_on_s:.1f} s, at most {res.max_deceleration_g:.2f} g")
+
+
+def _ground_roll(res, speed_line, speed_label, title):
+    from ..units import FT_S_PER_KT
+    plt = _plt()
+    m = res.model
+    d = res.x[:, m.states.index("distance")]
+    fig, axes = plt.subplots(1, 3, figsize=(13, 3.6))
+    ax = axes[0]
+    ax.plot(d, res.x[:, m.states.index("velocity")] / FT_S_PER_KT, lw=1.4)
+    rating = getattr(m.vehicle, "tyre_speed_rating_ft_s", None)
+    if rating is not None:
+        ax.axhline(rating / FT_S_PER_KT, color="C3", ls="--", lw=1, label="tyre rating (assumed)")
+    if speed_line is not None:
+        ax.axhline(speed_line / FT_S_PER_KT, color="0.5", ls=":", lw=1, label=speed_label)
+    ax.set_ylabel("speed [kt]")
+    ax.legend(fontsize=8)
+    ax = axes[1]
+    for name in ("lift", "thrust", "drag", "normal_force", "friction"):
+        ax.plot(d, res.y[:, m.outputs.index(name)] / 1000, lw=1.3, label=name.replace("_", " "))
+    ax.axhline(0, color="k", lw=0.6)
+    ax.set_ylabel("force [1,000 lbf]")
+    ax.legend(fontsize=8)
+    ax = axes[2]
+    ax.plot(d, np.degrees(res.u[:, m.controls.index("alpha")]), lw=1.4, label="pitch attitude")
+    strike = getattr(m.vehicle, "tail_strike_rad", None)
+    if strike is not None:
+        ax.axhline(np.degrees(strike), color="C3", ls="--", lw=1, label="tail strike")
+    ax.set_ylabel("alpha [deg]")
+    ax.legend(fontsize=8)
+    for ax in axes:
+        ax.set_xlabel("distance along the runway [ft]")
+        ax.grid(alpha=0.3)
+    fig.suptitle(title, fontsize=10)
     fig.tight_layout()
     return fig
 

@@ -196,6 +196,41 @@ def earth_effects_report(rows, latitude_deg, heading_deg):
     return lines
 
 
+def takeoff_report(s):
+    """The summary of ``ghv takeoff`` (a :meth:`~ghv_casadi.analysis.ground_roll.Takeoff.summary` with the
+    weight, throttle and tail-strike angle)."""
+    head = ("Take-off ground roll" if s["lifted_off"] else f"No lift-off: the roll ended at the {s['end']}")
+    return [f"{head} ({s['model']}, sea-level runway, standard day, no wind)",
+            f"  weight at brake release   {s['weight_lbf']:12,.0f} lbf   throttle {s['throttle']:g}",
+            f"  rotation                  {s['rotation_speed_kt']:12.1f} kt    "
+            f"to alpha {s['rotation_alpha_deg']:.2f} deg "
+            f"(tail strike {s['tail_strike_deg']:.2f} deg)",
+            f"  {'lift-off' if s['lifted_off'] else 'end':<25s} {s['liftoff_speed_kt']:12.1f} kt    "
+            f"({s['liftoff_speed_ft_s']:,.1f} ft/s)",
+            f"  ground roll               {s['ground_roll_ft']:12,.0f} ft    in {s['time_s']:.2f} s",
+            f"  propellant used           {s['propellant_lbf']:12,.0f} lbf"] + \
+        ([f"  tyre speed rating         {s['tyre_speed_rating_kt']:12.1f} kt    "
+          + ("not exceeded" if s["within_tyre_rating"] else "EXCEEDED at lift-off (not a constraint of the roll)")]
+         if "tyre_speed_rating_kt" in s else [])
+
+
+def landing_report(s):
+    """The summary of ``ghv landing`` (a :meth:`~ghv_casadi.analysis.ground_roll.Landing.summary` with the
+    weight, braking and tail-strike angle)."""
+    head = "Landing roll" if s["stopped"] else f"No stop: the roll ended at the {s['end']}"
+    lines = [f"{head} ({s['model']}, sea-level runway, standard day, no wind, engine idle)",
+             f"  weight at touchdown       {s['weight_lbf']:12,.0f} lbf   braking {s['brake']:g}",
+             f"  touchdown                 {s['touchdown_speed_kt']:12.1f} kt    at alpha "
+             f"{s['touchdown_alpha_deg']:.2f} deg (tail strike {s['tail_strike_deg']:.2f} deg)",
+             f"  brakes on                 {s['brakes_on_s']:12.2f} s     (nose wheel down)",
+             f"  landing roll              {s['landing_roll_ft']:12,.0f} ft    in {s['time_s']:.2f} s",
+             f"  largest deceleration      {s['max_deceleration_g']:12.3f} g"]
+    if "tyre_speed_rating_kt" in s:
+        lines.append(f"  tyre speed rating         {s['tyre_speed_rating_kt']:12.1f} kt    "
+                     + ("not exceeded" if s["within_tyre_rating"] else "EXCEEDED at touchdown (not a constraint)"))
+    return lines
+
+
 def fit_report(reports, select, max_order, points, missing, out):
     """The table of ``ghv fit``: per fitted table its terms, order, RMS and largest error, condition."""
     lines = [f"{len(reports)} tables fitted ({select}, max order {max_order}) from {points:,} points",

@@ -58,6 +58,11 @@ def assemble(layouts, problem, w, values):
                     _add(acc, (w[lay.ix[i, 0]] * sx[i] - w[prev.ix[k, -1]] * pm.states.scales[k]) / sx[i],
                          0.0, 0.0, (pi, "link", name))
             _add(acc, t0 / lay.t_scale - w[prev.itf] * prev.t_scale / lay.t_scale, 0.0, 0.0, (pi, "link", "time"))
+            for name in problem.link_controls or ():
+                if name in m.controls and name in pm.controls:
+                    i, k = m.controls.index(name), pm.controls.index(name)
+                    _add(acc, (w[lay.iu[i, 0]] * su[i] - w[prev.iu[k, -1]] * pm.controls.scales[k]) / su[i],
+                         0.0, 0.0, (pi, "control link", name))
     if obj.kind == "final_time":
         J = w[layouts[-1].itf]
     J = J if obj.sense == "min" else -J

@@ -179,7 +179,7 @@ class CollocationNLP:
         a, b = self.problem, problem
         if b is a:
             return
-        if len(a.phases) != len(b.phases) or a.objective != b.objective:
+        if len(a.phases) != len(b.phases) or a.objective != b.objective or a.link_controls != b.link_controls:
             raise GHVInputError("problem: its phases or objective differ from the NLP's (build a new CollocationNLP)")
         new_layouts, nvar = layouts(b)
         for pi, (pa, pb, la, lb) in enumerate(zip(a.phases, b.phases, self.layouts, new_layouts)):
@@ -398,6 +398,7 @@ class CollocationNLP:
             (pi, kind, name), node = self.g_info[k]
             lay = self.layouts[pi]
             what = {"defects": "dynamics defect", "path": f"path constraint {name}", "link": f"phase link {name}",
+                    "control link": f"phase link of the control {name}",
                     "duration": "phase duration > 0", "initial output": f"initial {name}",
                     "final output": f"final {name}"}[kind]
             out.append(f"phase {pi} ({lay.phase.name}): {what} at node {node}: violated by {viol[k]:.3g} (scaled)")

@@ -161,6 +161,9 @@ class Problem:
 
     Consecutive phases share the states of the same name (continuity at the junction) and time
     (the next phase starts when the previous ends), so engine-mode phases can switch at free times.
+    ``link_controls``: the controls that are continuous across the junctions too (each phase's first
+    control point equals the previous phase's last, where both phases have the control); the others
+    may step there.
     """
 
     name: str
@@ -172,6 +175,7 @@ class Problem:
     corridor_psf: list = None         # dynamic-pressure lines drawn on the plots
     source: str = ""                  # the problem file, if any
     relax_first: list = None          # path constraints left out of a first solve that warms the full one
+    link_controls: list = None        # controls continuous across the phase junctions
 
     def __post_init__(self):
         if not self.phases:
@@ -179,6 +183,9 @@ class Problem:
         for name in self.relax_first or ():
             if not any(name in ph.path for ph in self.phases):
                 raise GHVInputError(f"relax_first: {name!r} is not a path constraint of any phase")
+        for name in self.link_controls or ():
+            if sum(name in ph.model.controls for ph in self.phases) < 2:
+                raise GHVInputError(f"link_controls: {name!r} is not a control of two phases or more")
         o = self.objective
         if o.kind == "final" and o.name not in self.phases[o.phase].model.states:
             raise GHVInputError(f"objective: unknown state {o.name!r}; valid: "

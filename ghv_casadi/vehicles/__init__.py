@@ -8,6 +8,9 @@
   'tm102610', the default, or 'k05' as published), ``calibration`` (the hypersonic drag: 'none', the
   fits, or 'wind_tunnel', scaled to the wind tunnel's (L/D)max of 2.7);
 * ``ghv_point_mass``: the same with ``eom='point_mass'`` (the trajectory problems' model);
+* ``ghv_ground_roll``: the GHV rolling on a sea-level runway (:mod:`.ghv.runway`: take-off and
+  landing rolls), options ``propulsion`` and ``low_speed`` ('prandtl_glauert' or 'hold': the
+  aerodynamics below Mach 0.3);
 * ``wang-stengel``: the Wang-Stengel longitudinal winged-cone model (:mod:`.wang_stengel`);
 * ``shuttle``: Betts' shuttle reentry benchmark (:mod:`.shuttle`).
 
@@ -24,6 +27,8 @@ from pathlib import Path
 from ..errors import GHVInputError, VehicleOptionError
 
 DEFAULT_VEHICLE = "ghv"
+#: the built-in model of a vehicle on the runway (``ghv takeoff``)
+DEFAULT_GROUND_VEHICLE = "ghv_ground_roll"
 
 
 def _ghv(eom="flat", aero="polynomial", residuals="remove", propulsion=None, elevons="tm102610", calibration="none"):
@@ -56,6 +61,21 @@ def _ghv_point_mass(aero="polynomial", residuals="remove", propulsion=None, elev
     return _ghv("point_mass", aero, residuals, propulsion, elevons, calibration)
 
 
+def _ghv_ground_roll(propulsion=None, low_speed="prandtl_glauert"):
+    from .ghv.aero import AeroOptions
+    from .ghv.propulsion import PropulsionOptions
+    from .ghv.runway import build
+    try:
+        aero_options = AeroOptions(low_speed=low_speed)
+    except GHVInputError as exc:
+        raise VehicleOptionError("low_speed", str(exc)) from None
+    try:
+        engine = PropulsionOptions(**(propulsion or {}))
+    except (GHVInputError, TypeError) as exc:
+        raise VehicleOptionError("propulsion", str(exc)) from None
+    return build(engine, aero_options)
+
+
 def _wang_stengel():
     from .wang_stengel import build
     return build()
@@ -66,7 +86,8 @@ def _shuttle():
     return build()
 
 
-BUILTIN = {"ghv": _ghv, "ghv_point_mass": _ghv_point_mass, "wang-stengel": _wang_stengel, "shuttle": _shuttle}
+BUILTIN = {"ghv": _ghv, "ghv_point_mass": _ghv_point_mass, "ghv_ground_roll": _ghv_ground_roll,
+           "wang-stengel": _wang_stengel, "shuttle": _shuttle}
 
 
 def builder(name):

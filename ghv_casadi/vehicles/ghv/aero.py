@@ -31,6 +31,15 @@ Modelling choices (each recorded in :meth:`AeroOptions.as_dict`, and so in every
   coefficients are held at the boundary values outside it (and their derivative with respect to the
   clipped argument is zero there); ``'extrapolate'``: the polynomials are evaluated anywhere.
   :meth:`AeroModel.check_validity` refuses out-of-box numeric input (the CLI uses it).
+* **Below Mach 0.3** (``low_speed``), where the data end (the runway: take-off, landing).
+  ``'prandtl_glauert'`` (default): the vehicle's coefficients are those at Mach 0.3 (the clip above)
+  with the lift-type ones (C_L, C_Y, C_l, C_m, C_n) scaled by the Prandtl-Glauert ratio
+  sqrt(1 - 0.3^2) / sqrt(1 - M^2) (:func:`low_speed_factor`; 0.954 at Mach 0, exactly 1 from Mach 0.3
+  up: continuous in value, with a kink in slope at 0.3), C_D held at its Mach-0.3 value (the
+  zero-lift drag is mostly friction, which the rule does not scale; holding it over-estimates the
+  induced part by at most the same 4.6 %).  Linearised subsonic theory: the pressure coefficients of
+  a thin body scale as 1/sqrt(1 - M^2) (Anderson, Modern Compressible Flow, ch. 9).  No polynomial
+  is evaluated below Mach 0.3.  ``'hold'``: every coefficient held at its Mach-0.3 value.
 * **Zero-deflection residuals.**  The control-increment fits do not vanish at zero deflection (fit
   residuals; the rudder C_m fit has Mach-only terms reaching +0.05 at M 24).  ``'remove'``
   (default) subtracts each increment's value at zero deflection; ``'keep'`` uses the fits as
@@ -108,6 +117,21 @@ _HOLD_SUB, _HOLD_SUPER, _HOLD_ZONE = 0.88, 1.27, 0.02
 EVEN_DRAG_ZONE_DEG = 0.5
 #: the half-width of the smooth drag floor's corner (C_D)
 DRAG_FLOOR_ZONE = 2e-4
+#: the coefficients the low-speed Prandtl-Glauert rule scales (the lift-type, pressure-born ones)
+LOW_SPEED_SCALED = ("CL", "CY", "Cl", "Cm", "Cn")
+#: the lowest Mach of the runway speeds the low-speed extension covers (a vehicle at rest)
+LOW_SPEED_MACH = 0.0
+
+
+def low_speed_factor(mach, low_speed="prandtl_glauert"):
+    """The factor on the lift-type coefficients below the data's lowest Mach (``MACH_RANGE[0]``):
+    sqrt(1 - M0^2) / sqrt(1 - M^2) with M held at M0 from M0 up, so exactly 1 there; 1 everywhere
+    under ``low_speed='hold'``.  Works on numbers and CasADi expressions."""
+    if low_speed == "hold":
+        return 1.0
+    m0 = MACH_RANGE[0]
+    m = ca.fmin(ca.fmax(mach, LOW_SPEED_MACH), m0)
+    return ca.sqrt(1.0 - m0 * m0) / ca.sqrt(1.0 - m * m)
 
 
 @dataclass(frozen=True)
@@ -138,6 +162,9 @@ class AeroOptions:
         The total C_D floored at the undeflected vehicle's alpha = 0 value (default) or not.
     hypersonic_drag_calibration : 'none' or 'wind_tunnel'
         The hypersonic C_D as fitted (default) or scaled to the wind tunnel's (L/D)max.
+    low_speed : 'prandtl_glauert' or 'hold'
+        Below Mach 0.3: the Mach-0.3 coefficients with the lift-type ones Prandtl-Glauert scaled
+        (default) or all held.
     """
 
     control_residuals: Literal["remove", "keep"] = "remove"
@@ -151,6 +178,7 @@ class AeroOptions:
     transonic_lift: Literal["hold", "blend"] = "hold"
     drag_floor: Literal["zero_alpha", "none"] = "zero_alpha"
     hypersonic_drag_calibration: Literal["none", "wind_tunnel"] = "none"
+    low_speed: Literal["prandtl_glauert", "hold"] = "prandtl_glauert"
 
     def __post_init__(self):
         if self.control_residuals not in ("remove", "keep"):
@@ -162,7 +190,8 @@ class AeroOptions:
         for name, valid in (("supersonic_elevons", ("tm102610", "k05")), ("subsonic_elevons", ("tm102610", "k05")),
                             ("hypersonic_drag", ("even", "fit")), ("transonic_lift", ("hold", "blend")),
                             ("drag_floor", ("zero_alpha", "none")),
-                            ("hypersonic_drag_calibration", ("none", "wind_tunnel"))):
+                            ("hypersonic_drag_calibration", ("none", "wind_tunnel")),
+                            ("low_speed", ("prandtl_glauert", "hold"))):
             if getattr(self, name) not in valid:
                 raise GHVInputError(f"{name}: {getattr(self, name)!r} is not {valid[0]!r} or {valid[1]!r}")
         (a, b), (c, d) = self.blend_sub_super, self.blend_super_hyper

@@ -98,4 +98,4 @@ class TabulatedAero(AeroModel):
         the regime blend for the drag, the K05 supersonic elevons)."""
         return {"aero_model": self.name, "aero_source": self.source,
                 "control_residuals": self.options.control_residuals, "out_of_range": self.options.out_of_range,
-                "transonic_drag": "blend", "supersonic_elevons": "k05"}
+                "transonic_drag": "blend", "supersonic_elevons": "k05", "low_speed": self.options.low_speed}

@@ -52,10 +52,12 @@ from ..templates import RigidBodyTemplates
 from .aero import (
     ALPHA_RANGE_DEG,
     COEFFICIENTS,
+    LOW_SPEED_SCALED,
     MACH_RANGE,
     REGIMES,
     AeroOptions,
     KeshmiriAero,
+    low_speed_factor,
 )
 from .aero_tables import TabulatedAero
 from .canard import DEFLECTION_RANGE_DEG as CANARD_RANGE_DEG
@@ -228,6 +230,9 @@ class GHVComponents:
         canard = self.canard.symbolic(mach, alpha, controls["canard"])
         for c, inc in canard.items():
             coef[c] = coef[c] + inc
+        if self.aero.options.out_of_range == "clip":      # below Mach 0.3: the data's low-speed extension
+            k = low_speed_factor(mach, self.aero.options.low_speed)
+            coef.update({c: coef[c] * k for c in LOW_SPEED_SCALED})
         coef["CD"] = self.aero.floor_drag(mach, coef["CD"])
         weights = self.aero.regime_weights(mach)
         coef = {c: v * disp[f"{c}_scale"] * sum(w * disp[f"{c}_scale_{r}"] for w, r in zip(weights, REGIMES))
@@ -546,7 +551,9 @@ def _build_point_mass(comp, earth, lag):
     ] + engine[1:]
     outputs = _OUT_AIR + _OUT_FORCES + _OUT_COEFF + [
         _S("Cm_cg", "-", 0.01, -INF, INF, "pitching-moment coefficient about the c.g. (0 when trimmed in pitch)", _LON)
-    ] + _OUT_MASS
+    ] + _OUT_MASS + [
+        _S("vertical_speed", "ft/s", 100.0, -INF, INF, "rate of climb V sin(gamma), up positive (the sink rate at "
+           "touchdown is its negative)", _LON)]
     info = {**comp.info(), "eom": "point_mass_3dof", **earth.as_dict()}
     f = cached_function("ghv_point_mass", (info, _data_files()),
                         lambda: _graph_point_mass(comp, earth, lag, states, controls, outputs))
@@ -577,6 +584,7 @@ def _graph_point_mass(comp, earth, lag, states, controls, outputs):
          "speed_of_sound": ld["a"], **_force_outputs(ld, x[6]), **{k: c[k] for k in c}, "Cm_cg": cm_cg,
          **_mass_outputs(ld)}
     y["load_factor"] = f_normal / x[6]
+    y["vertical_speed"] = x[3] * ca.sin(x[4])
     return _function("ghv_point_mass", x, u, p, xdot, [y[s.name] for s in outputs])
 
 
