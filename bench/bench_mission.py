@@ -2,7 +2,7 @@
 and the figure each reports, with the per-point derivative functions compiled natively (the default,
 cold: each run starts with an empty cache, so the compile time is in the figure) and in CasADi's VM.
 
-The whole ascent also runs a second time on the cache the first run filled (``..._warm``: the
+The whole ascent (and the runway problems) also run a second time on the cache the first run filled (``..._warm``: the
 compiled derivative functions are loaded, not compiled), which is what a user sees from the second
 run on.  The full reentries' model is small enough to stay in the VM (no compile), so they run once.
 
@@ -24,9 +24,12 @@ from _common import write_results  # noqa: E402
 
 CASES = [("ascent.toml", "keshmiri"), ("ascent.toml", "tm102610"), ("ascent_full.toml", None),
          ("ascent_max_mach.toml", "keshmiri"), ("ascent_max_mach.toml", None), ("reentry_full.toml", None),
-         ("reentry_full_crossrange.toml", None)]
+         ("reentry_full_crossrange.toml", None), ("takeoff.toml", None), ("landing.toml", None),
+         ("ascent_runway.toml", None)]
 #: cases whose derivative functions stay in the VM anyway (below derivatives.COMPILE_ABOVE_INSTRUCTIONS)
 VM_ONLY = {"reentry_full.toml", "reentry_full_crossrange.toml"}
+#: cases run a second time on the cache the first filled (what a user sees from the second run on)
+WARM_TOO = {"ascent_full.toml", "ascent_runway.toml", "takeoff.toml", "landing.toml"}
 
 
 def _one(name, engine, compiled, cache):
@@ -72,7 +75,7 @@ def main():
             cache = tempfile.mkdtemp(prefix="ghv_bench_")          # empty: a cold run
             res[key] = _one(name, engine, compiled, cache)
             print(key, res[key], flush=True)
-            if name == "ascent_full.toml" and compiled:           # again, on the cache the first filled
+            if name in WARM_TOO and compiled:                    # again, on the cache the first filled
                 res[key + "_warm"] = _one(name, engine, compiled, cache)
                 print(key + "_warm", res[key + "_warm"], flush=True)
     write_results(res, args.out, "mission", _plot)

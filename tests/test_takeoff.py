@@ -325,3 +325,46 @@ def test_the_landing_problem_touches_down_within_the_limits_and_stops(roll):
     m = x[ground.model.states.index("weight")] / G0_FT_S2
     work = np.trapezoid(m * xdot[:, iv] * x[iv], t)
     assert work == pytest.approx(-0.5 * m[0] * x[iv, 0] ** 2, rel=1e-3)
+
+
+def test_a_phase_may_fly_its_own_builder_options(tmp_path):
+    """[[phase]] options (over [problem.options]): the roll on the Keshmiri engine, the flight on the
+    TM deck, as ocp/ascent_runway.toml; a bad phase option is reported at that phase's key."""
+    from ghv_casadi.interface import problem_file
+    p = problem_file.load(problem_file.resolve("ascent_runway.toml"))
+    engines = [ph.model.info.get("propulsion_model") for ph in p.phases]
+    assert engines == ["keshmiri", "tm102610", "tm102610", "tm102610"]
+    assert p.phases[1].model is p.phases[2].model            # one model for the phases that share options
+    text = problem_file.resolve("ascent_runway.toml").read_text().replace(
+        'options = { propulsion = { model = "keshmiri" } }', 'options = { propulsion = { model = "warp" } }')
+    bad = tmp_path / "bad.toml"
+    bad.write_text(text)
+    with pytest.raises(problem_file.ProblemFileError, match=r"phase\[0\]\.options\.propulsion"):
+        problem_file.load(bad)
+
+
+@pytest.mark.slow
+def test_the_ascent_from_the_runway_lifts_off_and_reaches_mach_12_within_the_first_law():
+    """ocp/ascent_runway.toml: the roll on the Keshmiri turbojet and the whole ascent on the TM deck,
+    minimum propellant: converged on a refined mesh, lift-off where the wheels unload within the
+    roll's speed cap, Mach 12 above 100,000 ft, and the mechanical energy gained below the hydrogen's
+    chemical energy (the first law: an efficiency below 1)."""
+    from ghv_casadi import HYDROGEN_LHV_BTU_PER_LBM
+    from ghv_casadi.interface import problem_file
+    from ghv_casadi.optimal_control.driver import run as solve
+    res = solve(problem_file.load(problem_file.resolve("ascent_runway.toml")), progress=False)
+    sol = res.solution
+    assert sol.converged and res.max_error <= 1e-3
+    roll_phase, last = sol.phases[0], sol.phases[-1]
+    _, x, _, y = roll_phase.dense()
+    assert abs(y[roll_phase.model.outputs.index("normal_force"), -1]) < 1.0
+    assert x[roll_phase.model.states.index("velocity")].max() <= 510.0 + 1e-3      # IPOPT's bound tolerance
+    end = last.model.states.as_dict(last.x[:, -1])
+    _, _, _, y_end = last.dense()
+    assert y_end[last.model.outputs.index("mach"), -1] >= 12 - 1e-6 and end["altitude"] >= 100000 - 1e-3
+    fuel = 300000.0 - end["weight"]
+    assert 0 < fuel < 160000.0
+    m = end["weight"] / G0_FT_S2
+    mechanical = 0.5 * m * end["velocity"] ** 2 + end["weight"] * end["altitude"]
+    chemical = fuel * HYDROGEN_LHV_BTU_PER_LBM * 778.169
+    assert 0.05 < mechanical / chemical < 1.0

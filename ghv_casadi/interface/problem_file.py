@@ -58,7 +58,9 @@ Schema (every dimensioned value carries its unit; angles may be given in ``deg``
 
     [[phase]]                            # optional: several phases; each may hold the tables above
     name = "turbojet"                    # (time, initial, final, bounds, path, guess, parameters,
-                                         #  model, transcription, intervals, degree)
+                                         #  model, options, transcription, intervals, degree)
+    options = { propulsion = { model = "keshmiri" } }   # optional: this phase's builder options, over
+                                         # [problem.options] (e.g. another engine model for one phase)
 
 An unknown key, a missing or unknown unit, a bound with lower > upper, or a name the model does not
 have raises :class:`ProblemFileError` naming the file, the key and the reason.
@@ -80,7 +82,7 @@ SECTION_KEYS = {"problem", "objective", "time", "initial", "final", "bounds", "p
                 "limits",
                 "ipopt"}
 PHASE_SECTIONS = ("time", "initial", "final", "bounds", "path", "guess", "parameters", "limits")
-PHASE_KEYS = {"name", "model", "transcription", "intervals", "degree", *PHASE_SECTIONS}
+PHASE_KEYS = {"name", "model", "options", "transcription", "intervals", "degree", *PHASE_SECTIONS}
 PROBLEM_KEYS = {"name", "description", "model", "options", "transcription", "intervals", "degree", "mesh_tolerance",
                 "corridor_psf", "relax_first", "link_controls", *FORMER_OPTION_KEYS}
 
@@ -123,10 +125,18 @@ def load(path, overrides=None, options=None):
             r.fail(pre + "model", "missing (problem.model or the phase's model)")
         if not isinstance(mname, str):
             r.fail(pre + "model", f"expected a vehicle name, got {mname!r}")
-        if mname not in models:
+        phase_options, keys, where = vehicle_options, option_keys, "problem.options"
+        if "options" in pt:          # the phase's own builder options, over [problem.options]
+            own = vehicle_spec.read_options(r, pt["options"], pre + "options", r.path.parent)
+            phase_options = vehicle_spec.merged(own, options or {})
+            phase_options = vehicle_spec.merged(vehicle_options, phase_options)
+            keys, where = {k: pre + "options." + k for k in own}, pre + "options"
+            keys = {**option_keys, **keys}
+        mkey = (mname, repr(sorted(phase_options.items())))
+        if mkey not in models:
             key = pre + "model" if "model" in pt else "problem.model"
-            models[mname] = vehicle_spec.build(r, mname, vehicle_options, key, option_keys, "problem.options")
-        phases.append(_phase(r, pt, models[mname], opts, pre, pt.get("name", f"phase{i}"), first=i == 0))
+            models[mkey] = vehicle_spec.build(r, mname, phase_options, key, keys, where)
+        phases.append(_phase(r, pt, models[mkey], opts, pre, pt.get("name", f"phase{i}"), first=i == 0))
     objective = _objective(r, doc, phases)
     ipopt = r.table(doc.get("ipopt", {}), "ipopt")
     r.build(lambda f: f"ipopt.{f}", check_ipopt_options, ipopt)
