@@ -333,7 +333,7 @@ def test_linked_controls_are_continuous_across_the_junction_and_cost_no_more_tha
     text = (ocp_dir() / "reentry.toml").read_text().replace('mesh_tolerance = 1e-3',
                                                             'mesh_tolerance = 1e-3\nlink_controls = ["alpha"]')
     assert problem_file.load(_write(tmp_path, text)).link_controls == ["alpha"]
-    for bad, why in (('link_controls = "alpha"', "expected a list of control names"),
+    for bad, why in (('link_controls = "alpha"', "expected a list of names"),
                      ('link_controls = ["flaps"]', "'flaps' is not a control of two phases")):
         text = (ocp_dir() / "reentry.toml").read_text().replace('mesh_tolerance = 1e-3',
                                                                 'mesh_tolerance = 1e-3\n' + bad)

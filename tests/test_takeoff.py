@@ -344,27 +344,110 @@ def test_a_phase_may_fly_its_own_builder_options(tmp_path):
 
 
 @pytest.mark.slow
-def test_the_ascent_from_the_runway_lifts_off_and_reaches_mach_12_within_the_first_law():
-    """ocp/ascent_runway.toml: the roll on the Keshmiri turbojet and the whole ascent on the TM deck,
-    minimum propellant: converged on a refined mesh, lift-off where the wheels unload within the
-    roll's speed cap, Mach 12 above 100,000 ft, and the mechanical energy gained below the hydrogen's
-    chemical energy (the first law: an efficiency below 1)."""
+def test_the_return_glides_from_mach_12_to_a_stop_losing_energy_all_the_way(roll):
+    """ocp/return.toml: the trimmed glide from the top of the ascent, the approach, the flare and the
+    braked roll as one problem: touchdown within the sink-rate, attitude and tyre limits, a stop, the
+    weight the dumped 145,000 lb throughout, and the Earth-relative mechanical energy (kinetic,
+    inverse-square gravity and the rotation's centrifugal potential) never rising in the unpowered
+    flight: lift and the Coriolis force do no work, drag only takes."""
+    from ghv_casadi.interface import problem_file
+    from ghv_casadi.optimal_control.driver import run as solve
+    from ghv_casadi.physics.earth import SphericalEarth
+    res = solve(problem_file.load(problem_file.resolve("return.toml")), progress=False)
+    sol = res.solution
+    assert sol.converged and res.max_error <= 1e-3
+    earth, energy = SphericalEarth(), []
+    for ps in sol.phases[:-1]:
+        _, x, _, y = ps.dense()
+        s = ps.model.states
+        h, lat, v = x[s.index("altitude")], x[s.index("latitude")], x[s.index("velocity")]
+        r = earth.radius_ft + h
+        energy.append(0.5 * v ** 2 - earth.mu_ft3_s2 / r - 0.5 * (earth.rotation_rad_s * r * np.cos(lat)) ** 2)
+        assert np.allclose(x[s.index("weight")], 145000.0)
+    energy = np.concatenate(energy)
+    assert np.diff(energy).max() <= 1e-9 * abs(energy[0])
+    flare, ground = sol.phases[-2], sol.phases[-1]
+    _, x, u, y = flare.dense()
+    assert x[flare.model.states.index("altitude"), -1] == pytest.approx(0.0, abs=1e-6)
+    assert -y[flare.model.outputs.index("vertical_speed"), -1] <= 10.0 + 1e-6
+    assert x[flare.model.states.index("velocity"), -1] <= roll.vehicle.tyre_speed_rating_ft_s + 1e-6
+    assert u[flare.model.controls.index("alpha")].max() <= roll.vehicle.tail_strike_rad
+    assert ground.x[ground.model.states.index("velocity"), -1] == pytest.approx(0.0, abs=1e-6)
+    assert np.degrees(sol.objective) > 20.0          # downrange at touchdown [deg]
+
+
+def test_a_jettisoned_state_may_drop_at_a_junction_but_never_rise(tmp_path):
+    """Problem.jettison: the weight link of a two-phase problem becomes next - previous in (-inf, 0]
+    (a dump), the other links stay equalities; a name no two phases have is refused, in a file too."""
+    from dataclasses import replace
+
+    from ghv_casadi.errors import GHVInputError
+    from ghv_casadi.interface import problem_file
+    from ghv_casadi.optimal_control.nlp import CollocationNLP
+    p = problem_file.load(problem_file.resolve("landing.toml"))
+    nlp = CollocationNLP(replace(p, jettison=["weight"]))
+    rows = {info[2]: k for k, (info, _) in enumerate(nlp.g_info) if info[1] == "link"}
+    assert nlp.lbg[rows["weight"]] == -np.inf and nlp.ubg[rows["weight"]] == 0.0
+    assert nlp.lbg[rows["velocity"]] == nlp.ubg[rows["velocity"]] == 0.0
+    with pytest.raises(GHVInputError, match="jettison: 'altitude' is not a state of two phases"):
+        replace(p, jettison=["altitude"])
+    text = problem_file.resolve("landing.toml").read_text().replace("\nlink_controls = [",
+                                                                   '\njettison = "weight"\nlink_controls = [')
+    bad = tmp_path / "bad.toml"
+    bad.write_text(text)
+    with pytest.raises(problem_file.ProblemFileError, match="key 'problem.jettison': expected a list of names"):
+        problem_file.load(bad)
+
+
+@pytest.mark.slow
+def test_the_whole_mission_flies_runway_to_mach_12_and_back_to_a_stop(roll):
+    """ocp/mission.toml (ascent_runway.toml's four phases, then return.toml's six, the propellant
+    dumped at the top): converged on a refined mesh; lift-off where the wheels unload within the
+    roll's speed cap; the top at Mach 12 above 100,000 ft in level flight; the propellant burnt to the
+    top within the 160,000 lb aboard and its heat above the mechanical energy gained (the first law);
+    the weight never rising and dropping to the 145,000-lb landing weight at the top; the
+    Earth-relative mechanical energy never rising in the unpowered return; touchdown within the
+    sink-rate, attitude and tyre limits; a stop."""
     from ghv_casadi import HYDROGEN_LHV_BTU_PER_LBM
     from ghv_casadi.interface import problem_file
     from ghv_casadi.optimal_control.driver import run as solve
-    res = solve(problem_file.load(problem_file.resolve("ascent_runway.toml")), progress=False)
+    from ghv_casadi.physics.earth import SphericalEarth
+    res = solve(problem_file.load(problem_file.resolve("mission.toml")), progress=False)
     sol = res.solution
     assert sol.converged and res.max_error <= 1e-3
-    roll_phase, last = sol.phases[0], sol.phases[-1]
-    _, x, _, y = roll_phase.dense()
-    assert abs(y[roll_phase.model.outputs.index("normal_force"), -1]) < 1.0
-    assert x[roll_phase.model.states.index("velocity")].max() <= 510.0 + 1e-3      # IPOPT's bound tolerance
-    end = last.model.states.as_dict(last.x[:, -1])
-    _, _, _, y_end = last.dense()
-    assert y_end[last.model.outputs.index("mach"), -1] >= 12 - 1e-6 and end["altitude"] >= 100000 - 1e-3
-    fuel = 300000.0 - end["weight"]
-    assert 0 < fuel < 160000.0
-    m = end["weight"] / G0_FT_S2
-    mechanical = 0.5 * m * end["velocity"] ** 2 + end["weight"] * end["altitude"]
-    chemical = fuel * HYDROGEN_LHV_BTU_PER_LBM * 778.169
-    assert 0.05 < mechanical / chemical < 1.0
+    ph = sol.phases
+    assert [p.phase.name for p in ph][:4] == ["roll", "subsonic", "transonic", "corridor"]
+    _, x, _, y = ph[0].dense()
+    assert abs(y[ph[0].model.outputs.index("normal_force"), -1]) < 1.0
+    assert x[ph[0].model.states.index("velocity")].max() <= 510.0 + 1e-3      # IPOPT's bound tolerance
+    top = ph[3].model.states.as_dict(ph[3].x[:, -1])
+    _, _, _, y3 = ph[3].dense()
+    assert y3[ph[3].model.outputs.index("mach"), -1] >= 12 - 1e-6 and top["altitude"] >= 100000 - 1e-3
+    assert top["gamma"] == pytest.approx(0.0, abs=1e-9)
+    burnt = 300000.0 - top["weight"]
+    assert 0 < burnt < 160000.0
+    m_top = top["weight"] / G0_FT_S2
+    mechanical = 0.5 * m_top * top["velocity"] ** 2 + top["weight"] * top["altitude"]
+    assert 0.05 < mechanical / (burnt * HYDROGEN_LHV_BTU_PER_LBM * 778.169) < 1.0
+    weights = np.concatenate([p.x[p.model.states.index("weight")] for p in ph])
+    assert np.diff(weights).max() <= 1e-3                     # never rises (IPOPT's bound relaxation)
+    assert ph[4].x[ph[4].model.states.index("weight"), 0] == pytest.approx(145000.0, abs=1e-3)
+    earth, energy = SphericalEarth(), []
+    for p in ph[4:-1]:
+        _, x, _, _ = p.dense()
+        s = p.model.states
+        r = earth.radius_ft + x[s.index("altitude")]
+        energy.append(0.5 * x[s.index("velocity")] ** 2 - earth.mu_ft3_s2 / r
+                      - 0.5 * (earth.rotation_rad_s * r * np.cos(x[s.index("latitude")])) ** 2)
+    energy = np.concatenate(energy)
+    assert np.diff(energy).max() <= 1e-9 * abs(energy[0])
+    flare, ground = ph[-2], ph[-1]
+    _, x, u, y = flare.dense()
+    assert x[flare.model.states.index("altitude"), -1] == pytest.approx(0.0, abs=1e-6)
+    assert -y[flare.model.outputs.index("vertical_speed"), -1] <= 10.0 + 1e-6
+    assert x[flare.model.states.index("velocity"), -1] <= roll.vehicle.tyre_speed_rating_ft_s + 1e-4
+    assert u[flare.model.controls.index("alpha")].max() <= roll.vehicle.tail_strike_rad
+    assert ground.x[ground.model.states.index("velocity"), -1] == pytest.approx(0.0, abs=1e-6)
+    summary = sol.summary()["phases"]
+    assert summary[4]["dropped_at_start_lbf"] == pytest.approx(top["weight"] - 145000.0, rel=1e-6)
+    assert any(b["signal"] == "dynamic_pressure_psf" for b in summary[3]["binding"])

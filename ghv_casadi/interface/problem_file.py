@@ -12,6 +12,7 @@ Schema (every dimensioned value carries its unit; angles may be given in ``deg``
     degree = 3                           # radau only
     mesh_tolerance = 1e-6                # optional: refine the mesh to this scaled error
     link_controls = ["alpha", "bank"]    # optional: these controls continuous across the phase junctions
+    jettison = ["weight"]                # optional: these states may drop (never rise) at the junctions
     relax_first = ["Cm_cg"]              # optional: solve first without these path constraints, then
                                          # the full problem from that solution (ghv_casadi.optimal_control.driver)
     corridor_psf = [500, 2260]           # optional: dynamic-pressure lines drawn on the plots
@@ -84,7 +85,7 @@ SECTION_KEYS = {"problem", "objective", "time", "initial", "final", "bounds", "p
 PHASE_SECTIONS = ("time", "initial", "final", "bounds", "path", "guess", "parameters", "limits")
 PHASE_KEYS = {"name", "model", "options", "transcription", "intervals", "degree", *PHASE_SECTIONS}
 PROBLEM_KEYS = {"name", "description", "model", "options", "transcription", "intervals", "degree", "mesh_tolerance",
-                "corridor_psf", "relax_first", "link_controls", *FORMER_OPTION_KEYS}
+                "corridor_psf", "relax_first", "link_controls", "jettison", *FORMER_OPTION_KEYS}
 
 
 PHASE_OPTIONS = ("model", "transcription", "intervals", "degree")
@@ -141,12 +142,14 @@ def load(path, overrides=None, options=None):
     ipopt = r.table(doc.get("ipopt", {}), "ipopt")
     r.build(lambda f: f"ipopt.{f}", check_ipopt_options, ipopt)
     keys = {"relax_first": "problem.relax_first", "link_controls": "problem.link_controls",
+            "jettison": "problem.jettison",
             "objective": "objective", "phases": "phase",
             "objective.rate_penalty": "objective.rate_penalty"}
     return r.build(lambda f: keys.get(f, "problem"), Problem, prob["name"], phases, objective,
                    prob.get("description", ""), ipopt,
                    mesh_tolerance=prob.get("mesh_tolerance"), corridor_psf=prob.get("corridor_psf"), source=str(path),
-                   relax_first=prob.get("relax_first"), link_controls=prob.get("link_controls"))
+                   relax_first=prob.get("relax_first"), link_controls=prob.get("link_controls"),
+                   jettison=prob.get("jettison"))
 
 
 def _problem_section(r, doc):
@@ -170,9 +173,10 @@ def _problem_section(r, doc):
     relax = prob.get("relax_first")
     if relax is not None and (not isinstance(relax, list) or not all(isinstance(n, str) for n in relax)):
         r.fail("problem.relax_first", "expected a list of path-constraint names, e.g. [\"Cm_cg\"]")
-    link = prob.get("link_controls")
-    if link is not None and (not isinstance(link, list) or not all(isinstance(n, str) for n in link)):
-        r.fail("problem.link_controls", "expected a list of control names, e.g. [\"alpha\", \"bank\"]")
+    for key, example in (("link_controls", '["alpha", "bank"]'), ("jettison", '["weight"]')):
+        names = prob.get(key)
+        if names is not None and (not isinstance(names, list) or not all(isinstance(n, str) for n in names)):
+            r.fail(f"problem.{key}", f"expected a list of names, e.g. {example}")
     base = r.path.parent
     options = vehicle_spec.read_options(r, prob.get("options", {}), "problem.options", base)
     former, option_keys = vehicle_spec.deprecated(r, prob, FORMER_OPTION_KEYS, "problem")

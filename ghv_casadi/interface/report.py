@@ -102,7 +102,15 @@ def solution_report(sol, summary=None):
     if len(sol.phases) > 1:                   # where the phases (e.g. engine modes) hand over
         for ph in summary["phases"]:
             mach = f", Mach {ph['mach_start']:.4g} -> {ph['mach_end']:.4g}" if "mach_start" in ph else ""
-            lines.append(f"  phase {ph['name']}: t {ph['t0_s']:.2f} -> {ph['tf_s']:.2f} s{mach}")
+            fuel = f", propellant {ph['propellant_lbf']:,.0f} lbf" if ph.get("propellant_lbf", 0) > 0.5 else ""
+            drop = (f", {ph['dropped_at_start_lbf']:,.0f} lbf dropped at its start (jettison)"
+                    if "dropped_at_start_lbf" in ph else "")
+            lines.append(f"  phase {ph['name']}: t {ph['t0_s']:.2f} -> {ph['tf_s']:.2f} s{mach}{fuel}{drop}")
+    for ph in summary["phases"]:              # the limits the optimum rides on
+        if ph["binding"]:
+            what = ", ".join(f"{b['signal']} {'>=' if b['side'] == 'lower' else '<='} {b['bound']:.6g}"
+                             for b in ph["binding"])
+            lines.append(f"  binding in {ph['name']}: {what}")
     return "\n".join(lines)
 
 

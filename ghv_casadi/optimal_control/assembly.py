@@ -55,8 +55,9 @@ def assemble(layouts, problem, w, values):
             for i, name in enumerate(m.states.names):
                 if name in pm.states:
                     k = pm.states.index(name)
+                    drop = -np.inf if name in (problem.jettison or ()) else 0.0      # may fall, never rise
                     _add(acc, (w[lay.ix[i, 0]] * sx[i] - w[prev.ix[k, -1]] * pm.states.scales[k]) / sx[i],
-                         0.0, 0.0, (pi, "link", name))
+                         drop, 0.0, (pi, "link", name))
             _add(acc, t0 / lay.t_scale - w[prev.itf] * prev.t_scale / lay.t_scale, 0.0, 0.0, (pi, "link", "time"))
             for name in problem.link_controls or ():
                 if name in m.controls and name in pm.controls:

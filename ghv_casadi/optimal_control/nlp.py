@@ -179,7 +179,8 @@ class CollocationNLP:
         a, b = self.problem, problem
         if b is a:
             return
-        if len(a.phases) != len(b.phases) or a.objective != b.objective or a.link_controls != b.link_controls:
+        if len(a.phases) != len(b.phases) or a.objective != b.objective or a.link_controls != b.link_controls \
+                or a.jettison != b.jettison:
             raise GHVInputError("problem: its phases or objective differ from the NLP's (build a new CollocationNLP)")
         new_layouts, nvar = layouts(b)
         for pi, (pa, pb, la, lb) in enumerate(zip(a.phases, b.phases, self.layouts, new_layouts)):

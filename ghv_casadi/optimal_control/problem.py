@@ -163,7 +163,9 @@ class Problem:
     (the next phase starts when the previous ends), so engine-mode phases can switch at free times.
     ``link_controls``: the controls that are continuous across the junctions too (each phase's first
     control point equals the previous phase's last, where both phases have the control); the others
-    may step there.
+    may step there.  ``jettison``: the states that may drop across a junction (the next phase starts
+    at or below the previous phase's end, never above): a fuel dump or a stage dropped there,
+    instantaneous.
     """
 
     name: str
@@ -176,6 +178,7 @@ class Problem:
     source: str = ""                  # the problem file, if any
     relax_first: list = None          # path constraints left out of a first solve that warms the full one
     link_controls: list = None        # controls continuous across the phase junctions
+    jettison: list = None             # states that may drop (never rise) across the junctions
 
     def __post_init__(self):
         if not self.phases:
@@ -183,6 +186,9 @@ class Problem:
         for name in self.relax_first or ():
             if not any(name in ph.path for ph in self.phases):
                 raise GHVInputError(f"relax_first: {name!r} is not a path constraint of any phase")
+        for name in self.jettison or ():
+            if sum(name in ph.model.states for ph in self.phases) < 2:
+                raise GHVInputError(f"jettison: {name!r} is not a state of two phases or more")
         for name in self.link_controls or ():
             if sum(name in ph.model.controls for ph in self.phases) < 2:
                 raise GHVInputError(f"link_controls: {name!r} is not a control of two phases or more")

@@ -58,6 +58,32 @@ class PhaseSolution:
     def final_state(self):
         return self.model.states.as_dict(self.x[:, -1])
 
+    def binding(self, rel=1e-3):
+        """The limits this phase reaches at a node: each path constraint's and each control's finite
+        bound (equalities left out) that some node comes within ``rel`` of (of the bound, or of the
+        signal's scale near 0) -> ``[(name, 'lower' | 'upper', bound in library units)]``."""
+        _, u, y = self.at(self.t)
+        lo_u, hi_u = self.phase.bounds("controls")
+        checks = [(name, y[self.model.outputs.index(name)], lo, hi, self.model.outputs[name].scale)
+                  for name, (lo, hi) in self.phase.path.items()]
+        checks += [(name, u[i], lo_u[i], hi_u[i], self.model.controls[name].scale)
+                   for i, name in enumerate(self.model.controls.names)]
+        out = []
+        for name, v, lo, hi, scale in checks:
+            if not lo < hi:
+                continue
+            for side, bound in (("lower", lo), ("upper", hi)):
+                if np.isfinite(bound) and np.min(np.abs(v - bound)) <= rel * max(abs(bound), scale):
+                    out.append((name, side, float(bound)))
+        return out
+
+    def propellant_lbf(self):
+        """Weight lost over the phase [lbf] (None where the model has no weight state)."""
+        if "weight" not in self.model.states:
+            return None
+        i = self.model.states.index("weight")
+        return float(self.x[i, 0] - self.x[i, -1])
+
     def end_outputs(self, names=("mach", "dynamic_pressure")):
         """``{name: (value at the start, value at the end)}`` of the outputs the model has."""
         y = self.at([self.t[0], self.t[-1]])[2]
@@ -135,15 +161,30 @@ class Solution:
                 "iterations": self.iterations, "nodes": self.nodes,
                 "solve_wall_s": self.solve_wall_s, "build_wall_s": self.build_wall_s,
                 "max_violation": self.max_violation, "rate_penalty": self.rate_penalty, **self.fuel_used(),
-                "phases": [self._phase_summary(ps) for ps in self.phases]}
+                "phases": self._phase_summaries()}
+
+    def _phase_summaries(self):
+        out = [self._phase_summary(ps) for ps in self.phases]
+        for k in range(1, len(self.phases)):       # a state that dropped across the junction (a jettison)
+            a, b = self.phases[k - 1], self.phases[k]
+            if "weight" in a.model.states and "weight" in b.model.states:
+                drop = a.x[a.model.states.index("weight"), -1] - b.x[b.model.states.index("weight"), 0]
+                if drop > 0.5:
+                    out[k]["dropped_at_start_lbf"] = float(drop)
+        return out
 
     @staticmethod
     def _phase_summary(ps):
         ends = ps.end_outputs()
+        tables = {**dict.fromkeys(ps.phase.path, ps.model.outputs), **dict.fromkeys(ps.model.controls.names,
+                                                                                   ps.model.controls)}
+        binding = [{"signal": tables[n][n].edge()[0], "side": side, "bound": tables[n][n].to_edge(b)}
+                   for n, side, b in ps.binding()]
         return {"name": ps.phase.name, "transcription": ps.phase.transcription, "intervals": ps.phase.intervals,
                 "t0_s": float(ps.t[0]), "tf_s": float(ps.t[-1]), **{f"{k}_start": v[0] for k, v in ends.items()},
                 **{f"{k}_end": v[1] for k, v in ends.items()},
-                "final_state": with_units(ps.model.states, ps.final_state())}
+                **({} if ps.propellant_lbf() is None else {"propellant_lbf": ps.propellant_lbf()}),
+                "binding": binding, "final_state": with_units(ps.model.states, ps.final_state())}
 
     def fuel_used(self):
         """``{'fuel_used_lbf': ...}`` where the model carries weight as a state (else empty)."""

@@ -372,7 +372,9 @@ def _admissibility():
     return tuple([Rule("drag is not negative", "drag", lower=0.0, tolerance=1e-6),
                   Rule("Isp within its physical bound (first law; rocket limit)", "isp", upper_signal="isp_limit",
                        active=("fuel_flow", 1e-3), tolerance=1e-6),
-                  Rule("weight never rises", "weight", monotone="non_increasing", tolerance=1e-9)] + box)
+                  # 1e-8 of the weight's scale (1e5 lbf): IPOPT's bound relaxation (bound_relax_factor 1e-8),
+                  # which an inequality link (a jettison) may use, rising by 1e-3 lbf at a junction
+                  Rule("weight never rises", "weight", monotone="non_increasing", tolerance=1e-8)] + box)
 
 
 class GHVVehicle(Vehicle):
