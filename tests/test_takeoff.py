@@ -343,39 +343,6 @@ def test_a_phase_may_fly_its_own_builder_options(tmp_path):
         problem_file.load(bad)
 
 
-@pytest.mark.slow
-def test_the_return_glides_from_mach_12_to_a_stop_losing_energy_all_the_way(roll):
-    """ocp/return.toml: the trimmed glide from the top of the ascent, the approach, the flare and the
-    braked roll as one problem: touchdown within the sink-rate, attitude and tyre limits, a stop, the
-    weight the dumped 145,000 lb throughout, and the Earth-relative mechanical energy (kinetic,
-    inverse-square gravity and the rotation's centrifugal potential) never rising in the unpowered
-    flight: lift and the Coriolis force do no work, drag only takes."""
-    from ghv_casadi.interface import problem_file
-    from ghv_casadi.optimal_control.driver import run as solve
-    from ghv_casadi.physics.earth import SphericalEarth
-    res = solve(problem_file.load(problem_file.resolve("return.toml")), progress=False)
-    sol = res.solution
-    assert sol.converged and res.max_error <= 1e-3
-    earth, energy = SphericalEarth(), []
-    for ps in sol.phases[:-1]:
-        _, x, _, y = ps.dense()
-        s = ps.model.states
-        h, lat, v = x[s.index("altitude")], x[s.index("latitude")], x[s.index("velocity")]
-        r = earth.radius_ft + h
-        energy.append(0.5 * v ** 2 - earth.mu_ft3_s2 / r - 0.5 * (earth.rotation_rad_s * r * np.cos(lat)) ** 2)
-        assert np.allclose(x[s.index("weight")], 145000.0)
-    energy = np.concatenate(energy)
-    assert np.diff(energy).max() <= 1e-9 * abs(energy[0])
-    flare, ground = sol.phases[-2], sol.phases[-1]
-    _, x, u, y = flare.dense()
-    assert x[flare.model.states.index("altitude"), -1] == pytest.approx(0.0, abs=1e-6)
-    assert -y[flare.model.outputs.index("vertical_speed"), -1] <= 10.0 + 1e-6
-    assert x[flare.model.states.index("velocity"), -1] <= roll.vehicle.tyre_speed_rating_ft_s + 1e-6
-    assert u[flare.model.controls.index("alpha")].max() <= roll.vehicle.tail_strike_rad
-    assert ground.x[ground.model.states.index("velocity"), -1] == pytest.approx(0.0, abs=1e-6)
-    assert np.degrees(sol.objective) > 20.0          # downrange at touchdown [deg]
-
-
 def test_a_jettisoned_state_may_drop_at_a_junction_but_never_rise(tmp_path):
     """Problem.jettison: the weight link of a two-phase problem becomes next - previous in (-inf, 0]
     (a dump), the other links stay equalities; a name no two phases have is refused, in a file too."""
@@ -402,7 +369,8 @@ def test_a_jettisoned_state_may_drop_at_a_junction_but_never_rise(tmp_path):
 @pytest.mark.slow
 def test_the_whole_mission_flies_runway_to_mach_12_and_back_to_a_stop(roll):
     """ocp/mission.toml (ascent_runway.toml's four phases, then return.toml's six, the propellant
-    dumped at the top): converged on a refined mesh; lift-off where the wheels unload within the
+    dumped at the top; it stands for both files' solves, which CI's ten minutes do not hold as well):
+    converged on a refined mesh; lift-off where the wheels unload within the
     roll's speed cap; the top at Mach 12 above 100,000 ft in level flight; the propellant burnt to the
     top within the 160,000 lb aboard and its heat above the mechanical energy gained (the first law);
     the weight never rising and dropping to the 145,000-lb landing weight at the top; the
@@ -411,7 +379,6 @@ def test_the_whole_mission_flies_runway_to_mach_12_and_back_to_a_stop(roll):
     from ghv_casadi import HYDROGEN_LHV_BTU_PER_LBM
     from ghv_casadi.interface import problem_file
     from ghv_casadi.optimal_control.driver import run as solve
-    from ghv_casadi.physics.earth import SphericalEarth
     res = solve(problem_file.load(problem_file.resolve("mission.toml")), progress=False)
     sol = res.solution
     assert sol.converged and res.max_error <= 1e-3
@@ -432,22 +399,35 @@ def test_the_whole_mission_flies_runway_to_mach_12_and_back_to_a_stop(roll):
     weights = np.concatenate([p.x[p.model.states.index("weight")] for p in ph])
     assert np.diff(weights).max() <= 1e-3                     # never rises (IPOPT's bound relaxation)
     assert ph[4].x[ph[4].model.states.index("weight"), 0] == pytest.approx(145000.0, abs=1e-3)
+    _assert_unpowered_energy_never_rises(ph[4:-1])
+    _assert_touchdown_and_stop(ph[-2], ph[-1], roll)
+    summary = sol.summary()["phases"]
+    assert summary[4]["dropped_at_start_lbf"] == pytest.approx(top["weight"] - 145000.0, rel=1e-6)
+    assert any(b["signal"] == "dynamic_pressure_psf" for b in summary[3]["binding"])
+
+
+def _assert_unpowered_energy_never_rises(phases):
+    """The Earth-relative mechanical energy (kinetic, inverse-square gravity, the rotation's
+    centrifugal potential) along unpowered point-mass phases never rises: lift and the Coriolis
+    force do no work, drag only takes."""
+    from ghv_casadi.physics.earth import SphericalEarth
     earth, energy = SphericalEarth(), []
-    for p in ph[4:-1]:
-        _, x, _, _ = p.dense()
-        s = p.model.states
+    for ps in phases:
+        _, x, _, _ = ps.dense()
+        s = ps.model.states
         r = earth.radius_ft + x[s.index("altitude")]
         energy.append(0.5 * x[s.index("velocity")] ** 2 - earth.mu_ft3_s2 / r
                       - 0.5 * (earth.rotation_rad_s * r * np.cos(x[s.index("latitude")])) ** 2)
     energy = np.concatenate(energy)
     assert np.diff(energy).max() <= 1e-9 * abs(energy[0])
-    flare, ground = ph[-2], ph[-1]
+
+
+def _assert_touchdown_and_stop(flare, ground, roll):
+    """The flare ends on the runway within the sink-rate (10 ft/s), attitude (the tail strike) and
+    tyre limits (IPOPT's bound tolerance allowed), and the roll after it at rest."""
     _, x, u, y = flare.dense()
     assert x[flare.model.states.index("altitude"), -1] == pytest.approx(0.0, abs=1e-6)
     assert -y[flare.model.outputs.index("vertical_speed"), -1] <= 10.0 + 1e-6
     assert x[flare.model.states.index("velocity"), -1] <= roll.vehicle.tyre_speed_rating_ft_s + 1e-4
     assert u[flare.model.controls.index("alpha")].max() <= roll.vehicle.tail_strike_rad
     assert ground.x[ground.model.states.index("velocity"), -1] == pytest.approx(0.0, abs=1e-6)
-    summary = sol.summary()["phases"]
-    assert summary[4]["dropped_at_start_lbf"] == pytest.approx(top["weight"] - 145000.0, rel=1e-6)
-    assert any(b["signal"] == "dynamic_pressure_psf" for b in summary[3]["binding"])

@@ -204,6 +204,10 @@ def earth_effects_report(rows, latitude_deg, heading_deg):
     return lines
 
 
+def _tail(s):
+    return "" if s.get("tail_strike_deg") is None else f" (tail strike {s['tail_strike_deg']:.2f} deg)"
+
+
 def takeoff_report(s):
     """The summary of ``ghv takeoff`` (a :meth:`~ghv_casadi.analysis.ground_roll.Takeoff.summary` with the
     weight, throttle and tail-strike angle)."""
@@ -211,8 +215,7 @@ def takeoff_report(s):
     return [f"{head} ({s['model']}, sea-level runway, standard day, no wind)",
             f"  weight at brake release   {s['weight_lbf']:12,.0f} lbf   throttle {s['throttle']:g}",
             f"  rotation                  {s['rotation_speed_kt']:12.1f} kt    "
-            f"to alpha {s['rotation_alpha_deg']:.2f} deg "
-            f"(tail strike {s['tail_strike_deg']:.2f} deg)",
+            f"to alpha {s['rotation_alpha_deg']:.2f} deg{_tail(s)}",
             f"  {'lift-off' if s['lifted_off'] else 'end':<25s} {s['liftoff_speed_kt']:12.1f} kt    "
             f"({s['liftoff_speed_ft_s']:,.1f} ft/s)",
             f"  ground roll               {s['ground_roll_ft']:12,.0f} ft    in {s['time_s']:.2f} s",
@@ -229,7 +232,7 @@ def landing_report(s):
     lines = [f"{head} ({s['model']}, sea-level runway, standard day, no wind, engine idle)",
              f"  weight at touchdown       {s['weight_lbf']:12,.0f} lbf   braking {s['brake']:g}",
              f"  touchdown                 {s['touchdown_speed_kt']:12.1f} kt    at alpha "
-             f"{s['touchdown_alpha_deg']:.2f} deg (tail strike {s['tail_strike_deg']:.2f} deg)",
+             f"{s['touchdown_alpha_deg']:.2f} deg{_tail(s)}",
              f"  brakes on                 {s['brakes_on_s']:12.2f} s     (nose wheel down)",
              f"  landing roll              {s['landing_roll_ft']:12,.0f} ft    in {s['time_s']:.2f} s",
              f"  largest deceleration      {s['max_deceleration_g']:12.3f} g"]

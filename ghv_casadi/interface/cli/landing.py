@@ -2,7 +2,7 @@
 from ...units import DEG, FT_S_PER_KT
 from .common import _finite, _in_range
 from .outputs import _output_path
-from .takeoff import _print_roll, _write_roll
+from .takeoff import _print_roll, _tail_strike_deg, _write_roll
 
 
 def cmd_landing(args):
@@ -24,7 +24,7 @@ def cmd_landing(args):
                        hold_s=args.hold, derotation_rate_rad_s=args.derotation_rate * DEG, brake=args.brake,
                        runway_ft=args.runway)
     summary = {"weight_lbf": args.weight, "brake": args.brake, **res.summary(),
-               "tail_strike_deg": getattr(model.vehicle, "tail_strike_rad", float("nan")) / DEG, "model": model.name}
+               "tail_strike_deg": _tail_strike_deg(model), "model": model.name}
     if res.stopped:                    # otherwise exit 3: the report, no file
         _write_roll(out, summary, res)
         if plot is not None:

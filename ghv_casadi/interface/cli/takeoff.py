@@ -26,7 +26,7 @@ def cmd_takeoff(args):
                   rotation_rate_rad_s=(3.0 if args.rotation_rate is None else args.rotation_rate) * DEG,
                   runway_ft=args.runway)
     summary = {"weight_lbf": args.weight, "throttle": args.throttle, **res.summary(),
-               "tail_strike_deg": getattr(model.vehicle, "tail_strike_rad", float("nan")) / DEG,
+               "tail_strike_deg": _tail_strike_deg(model),
                "model": model.name}
     if not res.lifted_off:            # exit 3 as a failed trim or optimisation: the report, no file
         out = plot = None
@@ -36,6 +36,12 @@ def cmd_takeoff(args):
     from ..report import takeoff_report
     _print_roll(args, summary, "lifted off" if res.lifted_off else "failed", takeoff_report, out, plot)
     return 0 if res.lifted_off else 3
+
+
+def _tail_strike_deg(model):
+    """The vehicle's tail-strike angle [deg], or None if it gives none."""
+    tail = getattr(model.vehicle, "tail_strike_rad", None)
+    return None if tail is None else tail / DEG
 
 
 def _print_roll(args, summary, status, report, out, plot):
