@@ -183,17 +183,22 @@ def _integrate(model, p, x0, schedule, t_max, stops, switches=None, breaks=()):
     switch (no step across a discontinuity); the trajectory is sampled every :data:`SAMPLE_S` from
     the integrator's dense output, with both sides of every restart (two samples at one time)."""
     switches = dict(switches or {})
+    last = {}                # the model at the last (t, x) asked: the step and its events ask the same point
 
-    def outputs(t, x):
-        return np.asarray(model.f(x, _controls(model, schedule(t), None), p)[1]).ravel()
+    def evaluate(t, x):
+        key = (t, x.tobytes())
+        if last.get("key") != key:
+            xdot, y = model.f(x, _controls(model, schedule(t), None), p)
+            last.update(key=key, xdot=np.asarray(xdot).ravel(), y=np.asarray(y).ravel())
+        return last["xdot"], last["y"]
 
     def rhs(t, x):
         check("integrating the ground roll")
-        return np.asarray(model.f(x, _controls(model, schedule(t), None), p)[0]).ravel()
+        return evaluate(t, x)[0]
 
     def event(g, direction):
         def fn(t, x):
-            return float(g(t, x, outputs(t, x)))
+            return float(g(t, x, evaluate(t, x)[1]))
         fn.terminal, fn.direction = True, direction
         return fn
 
@@ -222,6 +227,7 @@ def _integrate(model, p, x0, schedule, t_max, stops, switches=None, breaks=()):
             name = names[hits[0]]
             if name in switches:
                 kinks += list(switches.pop(name)[2](t_end))
+                last.clear()                         # the schedule has changed
                 continue
             end = name
         elif sol.status == 0:

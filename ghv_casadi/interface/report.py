@@ -204,6 +204,14 @@ def earth_effects_report(rows, latitude_deg, heading_deg):
     return lines
 
 
+def _tyre_lines(s, exceeded):
+    """The tyre-rating line of a roll's report (none where the vehicle gives no rating)."""
+    if "tyre_speed_rating_kt" not in s:
+        return []
+    return [f"  tyre speed rating         {s['tyre_speed_rating_kt']:12.1f} kt    "
+            + ("not exceeded" if s["within_tyre_rating"] else exceeded)]
+
+
 def _tail(s):
     return "" if s.get("tail_strike_deg") is None else f" (tail strike {s['tail_strike_deg']:.2f} deg)"
 
@@ -220,9 +228,7 @@ def takeoff_report(s):
             f"({s['liftoff_speed_ft_s']:,.1f} ft/s)",
             f"  ground roll               {s['ground_roll_ft']:12,.0f} ft    in {s['time_s']:.2f} s",
             f"  propellant used           {s['propellant_lbf']:12,.0f} lbf"] + \
-        ([f"  tyre speed rating         {s['tyre_speed_rating_kt']:12.1f} kt    "
-          + ("not exceeded" if s["within_tyre_rating"] else "EXCEEDED at lift-off (not a constraint of the roll)")]
-         if "tyre_speed_rating_kt" in s else [])
+        _tyre_lines(s, "EXCEEDED at lift-off (not a constraint of the roll)")
 
 
 def landing_report(s):
@@ -236,10 +242,7 @@ def landing_report(s):
              f"  brakes on                 {s['brakes_on_s']:12.2f} s     (nose wheel down)",
              f"  landing roll              {s['landing_roll_ft']:12,.0f} ft    in {s['time_s']:.2f} s",
              f"  largest deceleration      {s['max_deceleration_g']:12.3f} g"]
-    if "tyre_speed_rating_kt" in s:
-        lines.append(f"  tyre speed rating         {s['tyre_speed_rating_kt']:12.1f} kt    "
-                     + ("not exceeded" if s["within_tyre_rating"] else "EXCEEDED at touchdown (not a constraint)"))
-    return lines
+    return lines + _tyre_lines(s, "EXCEEDED at touchdown (not a constraint)")
 
 
 def fit_report(reports, select, max_order, points, missing, out):

@@ -61,20 +61,19 @@ class PhaseSolution:
     def binding(self, rel=1e-3):
         """The limits this phase reaches at a node: each path constraint's and each control's finite
         bound (equalities left out) that some node comes within ``rel`` of (of the bound, or of the
-        signal's scale near 0) -> ``[(name, 'lower' | 'upper', bound in library units)]``."""
+        signal's scale near 0) -> ``[(signal, 'lower' | 'upper', bound in library units)]``."""
         _, u, y = self.at(self.t)
         lo_u, hi_u = self.phase.bounds("controls")
-        checks = [(name, y[self.model.outputs.index(name)], lo, hi, self.model.outputs[name].scale)
-                  for name, (lo, hi) in self.phase.path.items()]
-        checks += [(name, u[i], lo_u[i], hi_u[i], self.model.controls[name].scale)
-                   for i, name in enumerate(self.model.controls.names)]
+        outs, ctrls = self.model.outputs, self.model.controls
+        checks = [(outs[name], y[outs.index(name)], lo, hi) for name, (lo, hi) in self.phase.path.items()]
+        checks += [(sig, u[i], lo_u[i], hi_u[i]) for i, sig in enumerate(ctrls)]
         out = []
-        for name, v, lo, hi, scale in checks:
+        for sig, v, lo, hi in checks:
             if not lo < hi:
                 continue
             for side, bound in (("lower", lo), ("upper", hi)):
-                if np.isfinite(bound) and np.min(np.abs(v - bound)) <= rel * max(abs(bound), scale):
-                    out.append((name, side, float(bound)))
+                if np.isfinite(bound) and np.min(np.abs(v - bound)) <= rel * max(abs(bound), sig.scale):
+                    out.append((sig, side, float(bound)))
         return out
 
     def propellant_lbf(self):
@@ -176,14 +175,12 @@ class Solution:
     @staticmethod
     def _phase_summary(ps):
         ends = ps.end_outputs()
-        tables = {**dict.fromkeys(ps.phase.path, ps.model.outputs), **dict.fromkeys(ps.model.controls.names,
-                                                                                   ps.model.controls)}
-        binding = [{"signal": tables[n][n].edge()[0], "side": side, "bound": tables[n][n].to_edge(b)}
-                   for n, side, b in ps.binding()]
+        binding = [{"signal": sig.edge()[0], "side": side, "bound": sig.to_edge(b)} for sig, side, b in ps.binding()]
+        propellant = ps.propellant_lbf()
         return {"name": ps.phase.name, "transcription": ps.phase.transcription, "intervals": ps.phase.intervals,
                 "t0_s": float(ps.t[0]), "tf_s": float(ps.t[-1]), **{f"{k}_start": v[0] for k, v in ends.items()},
                 **{f"{k}_end": v[1] for k, v in ends.items()},
-                **({} if ps.propellant_lbf() is None else {"propellant_lbf": ps.propellant_lbf()}),
+                **({} if propellant is None else {"propellant_lbf": propellant}),
                 "binding": binding, "final_state": with_units(ps.model.states, ps.final_state())}
 
     def fuel_used(self):

@@ -2,7 +2,7 @@
 from ...units import DEG, FT_S_PER_KT
 from .common import _finite, _in_range
 from .outputs import _output_path
-from .takeoff import _print_roll, _tail_strike_deg, _write_roll
+from .takeoff import _print_roll, _roll_output_args, _tail_strike_deg, _write_roll
 
 
 def cmd_landing(args):
@@ -56,8 +56,5 @@ def register(sub, model=None):
                    help="nose-down pitch rate [deg/s] (default 2)")
     t.add_argument("--brake", type=_finite("brake"), default=1.0,
                    help="braking from the nose wheel's touchdown, 0..1 of the braking friction (default 1)")
-    t.add_argument("--runway", type=_finite("runway"), default=30000.0, help="runway length [ft] (default 30,000)")
-    t.add_argument("-o", "--output", help="write the roll: .csv (the trajectory) or .json (summary and trajectory)")
-    t.add_argument("--plot", help="write the figure (.png, .pdf, .svg)")
-    t.add_argument("--json", action="store_true", help="machine-readable output")
+    _roll_output_args(t)
     t.set_defaults(func=cmd_landing)

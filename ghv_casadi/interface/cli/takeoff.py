@@ -105,8 +105,13 @@ def register(sub, model=None):
                         "the smaller, less 0.5 deg)")
     t.add_argument("--rotation-rate", type=_finite("rotation-rate"), default=None,
                    help="pitch rate of the rotation [deg/s] (default 3)")
+    _roll_output_args(t)
+    t.set_defaults(func=cmd_takeoff)
+
+
+def _roll_output_args(t):
+    """The runway commands' runway length and output flags."""
     t.add_argument("--runway", type=_finite("runway"), default=30000.0, help="runway length [ft] (default 30,000)")
     t.add_argument("-o", "--output", help="write the roll: .csv (the trajectory) or .json (summary and trajectory)")
     t.add_argument("--plot", help="write the figure (.png, .pdf, .svg)")
     t.add_argument("--json", action="store_true", help="machine-readable output")
-    t.set_defaults(func=cmd_takeoff)
