@@ -259,7 +259,7 @@ FILE_CASES = [
     (_edit('maximize = "latitude"', 'maximize = "latitude"\nphase = 5'), "objective.phase", "a phase index"),
     (_edit('maximize = "latitude"', 'maximize = "latitude"\nphase = "last"'), "objective.phase", "a phase index"),
     (_edit('maximize = "latitude"', 'maximize = "latitude"\nphase = []'), "objective.phase", "a phase index"),
-    (_edit('maximize = "latitude"', 'maximize = 5'), "objective", "unknown state 5"),
+    (_edit('maximize = "latitude"', 'maximize = 5'), "objective", "unknown state or output 5"),
     (BASE + "\n[ipopt]\nfoo_bar = 1\n", "ipopt.foo_bar", "no such IPOPT option"),
     (BASE + '\n[ipopt]\nmax_iter = "many"\n', "ipopt.max_iter", "IPOPT wants an integer"),
     (BASE + '\n[ipopt]\ntol = "tight"\n', "ipopt.tol", "IPOPT wants a number"),

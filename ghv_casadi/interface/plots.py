@@ -383,8 +383,9 @@ def _plain(ax):
 
 def solution(sol, corridor_psf=None):
     """States, controls, every path-constrained output with its limits (red dashed), dynamic pressure
-    with the corridor, and altitude vs Mach of a trajectory solution; one colour a phase, named in the
-    legend.  ``corridor_psf`` defaults to the problem's."""
+    with the corridor, altitude vs Mach and the ground track (latitude vs longitude, where a model has
+    both) of a trajectory solution; one colour a phase, named in the legend.  ``corridor_psf``
+    defaults to the problem's."""
     plt = _plt()
     corridor_psf = sol.problem.corridor_psf if corridor_psf is None else corridor_psf
     models = [ps.model for ps in sol.phases]
@@ -394,13 +395,14 @@ def solution(sol, corridor_psf=None):
     has_q = any("dynamic_pressure" in m.outputs for m in models)
     outputs = constrained + (["dynamic_pressure"] if has_q and "dynamic_pressure" not in constrained else [])
     has_mach = any("mach" in m.outputs and "altitude" in m.states for m in models)
+    has_track = any("longitude" in m.states and "latitude" in m.states for m in models)
     # one panel a signal of any phase (phases of different models show what each has)
     signals = []
     for kind in ("states", "controls"):
         for m in models:
             signals += [(kind, n) for n in getattr(m, kind).names if (kind, n) not in signals]
     signals += [("outputs", n) for n in outputs]
-    panels = len(signals) + has_mach
+    panels = len(signals) + has_mach + has_track
     cols = 4
     rows = int(np.ceil(panels / cols))
     fig, axes = plt.subplots(rows, cols, figsize=(14, 2.8 * rows))
@@ -443,9 +445,22 @@ def solution(sol, corridor_psf=None):
             mach, alt = y[ps.model.outputs.index("mach")], x[ps.model.states.index("altitude")]
             axes[k].plot(mach, alt / 1e3, color=c, label=ps.phase.name)
             axes[k].set_title("altitude [1000 ft] vs Mach", fontsize=9)
+            axes[k].set_xlabel("Mach", fontsize=8)
             env = (max(env[0], mach.max()), max(env[1], alt.max()))
+        if has_track and "longitude" in ps.model.states and "latitude" in ps.model.states:
+            st = ps.model.states
+            axes[k + has_mach].plot(x[st.index("longitude")] * RAD2DEG, x[st.index("latitude")] * RAD2DEG, color=c,
+                                    label=ps.phase.name)
+            axes[k + has_mach].set_title("ground track: latitude vs longitude [deg]", fontsize=9)
+            axes[k + has_mach].set_xlabel("longitude [deg]", fontsize=8)
+    if has_track:                           # a track along a parallel: a degree of latitude either side, not 1e-16
+        ax = axes[len(signals) + has_mach]
+        lo, hi = ax.get_ylim()
+        if hi - lo < 1.0:
+            mid = 0.5 * (lo + hi)
+            ax.set_ylim(mid - 1.0, mid + 1.0)
     if has_mach and corridor_psf:          # the corridor and the constant mass-flow lines behind the path
-        envelope_lines(axes[panels - 1], corridor_psf, mach_max=np.ceil(env[0] + 0.5),
+        envelope_lines(axes[len(signals)], corridor_psf, mach_max=np.ceil(env[0] + 0.5),
                        altitude_max_ft=min(1.2 * env[1], 280000.0))
     for ax in axes[:panels]:
         ax.grid(alpha=0.3)
@@ -455,7 +470,7 @@ def solution(sol, corridor_psf=None):
     if len(sol.phases) > 1:                  # on a panel every phase has
         axes[shared[0] if shared else 0].legend(fontsize=7, title="phase", title_fontsize=7)
     value, unit = sol.objective_at_edge()
-    for ax in axes[:panels - has_mach]:
+    for ax in axes[:len(signals)]:
         ax.set_xlabel("t [s]", fontsize=8)
     legend = [text for key, text in (("path", "red dashed: path limits"), ("control", "grey dotted: control bounds"))
               if key in drawn_bounds]

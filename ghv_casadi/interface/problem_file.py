@@ -27,7 +27,7 @@ Schema (every dimensioned value carries its unit; angles may be given in ``deg``
                                          # still work, with a deprecation message.
 
     [objective]
-    maximize = "latitude"                # a state at the final time; or minimize = "...",
+    maximize = "latitude"                # a state or an output at the final time; or minimize = "...",
     # integral = "fuel_flow"             # with sense = "min" | "max": an output integrated over time
     # minimize = "final_time"
     rate_penalty = { bank = 1e-6 }       # optional: weight * integral of (du/dtau)^2 of these controls
@@ -215,8 +215,10 @@ def _objective(r, doc, phases):
     ph = obj.get("phase", -1)
     if isinstance(ph, bool) or not isinstance(ph, int) or not -len(phases) <= ph < len(phases):
         r.fail("objective.phase", f"expected a phase index from {-len(phases)} to {len(phases) - 1}, got {ph!r}")
-    if not isinstance(name, str) or name not in phases[ph].model.states:
-        r.fail("objective", f"unknown state {name!r}; valid: {', '.join(phases[ph].model.states.names)}, final_time")
+    m = phases[ph].model
+    if not isinstance(name, str) or (name not in m.states and name not in m.outputs):
+        r.fail("objective", f"unknown state or output {name!r}; valid: {', '.join(m.states.names)}, final_time "
+                            f"or an output ({', '.join(m.outputs.names)})")
     return r.build(lambda f: f or "objective", Objective, "final", name, sense, ph, rate_penalty=pen)
 
 

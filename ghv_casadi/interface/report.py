@@ -6,6 +6,7 @@ every function here only formats them, with units.
 """
 import numpy as np
 
+from ..optimal_control.solution import ORBIT_OUTPUTS
 from ..units import RAD2DEG
 
 
@@ -106,12 +107,31 @@ def solution_report(sol, summary=None):
             drop = (f", {ph['dropped_at_start_lbf']:,.0f} lbf dropped at its start (jettison)"
                     if "dropped_at_start_lbf" in ph else "")
             lines.append(f"  phase {ph['name']}: t {ph['t0_s']:.2f} -> {ph['tf_s']:.2f} s{mach}{fuel}{drop}")
+    lines += _orbit_lines(sol, summary)
     for ph in summary["phases"]:              # the limits the optimum rides on
         if ph["binding"]:
             what = ", ".join(f"{b['signal']} {'>=' if b['side'] == 'lower' else '<='} {b['bound']:.6g}"
                              for b in ph["binding"])
             lines.append(f"  binding in {ph['name']}: {what}")
     return "\n".join(lines)
+
+
+def _orbit_lines(sol, summary):
+    """The two-body orbit at the end of the phases whose objective or final conditions name an orbit
+    output (the elements of :mod:`ghv_casadi.physics.orbit`)."""
+    names = set(ORBIT_OUTPUTS) | {"semi_major_axis", "eccentricity"}
+    o, n = sol.problem.objective, len(sol.problem.phases)
+    lines = []
+    for k, (ph, s) in enumerate(zip(sol.problem.phases, summary["phases"])):
+        asked = (o.kind == "final" and o.name in names and k == o.phase % n) or names & set(ph.final_outputs)
+        e = s.get("orbit_end") if asked else None
+        if e:
+            kind = ("escape" if e["orbital_energy_ft2_s2"] >= 0 else
+                    "suborbital: the perigee is below the surface" if e["perigee_altitude_ft"] < 0 else "an orbit")
+            lines.append(f"  orbit at the end of {s['name']}: perigee {e['perigee_altitude_ft']:,.0f} ft, apogee "
+                         f"{e['apogee_altitude_ft']:,.0f} ft, inertial speed {e['inertial_velocity_ft_s']:,.0f} ft/s, "
+                         f"energy {e['orbital_energy_ft2_s2']:.5g} ft^2/s^2 ({kind})")
+    return lines
 
 
 def _edge_value(value, unit):

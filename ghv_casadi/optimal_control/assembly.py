@@ -46,7 +46,10 @@ def assemble(layouts, problem, w, values):
         _add(acc, T / lay.t_scale, 1e-6, np.inf, (pi, "duration", None))
         if obj.kind == "integral":
             J = J + ca.dot(ca.DM(t.quadrature()), Y(obj.name).T) * T
-        if pi == (obj.phase % len(layouts)) and obj.kind == "final":
+        if final_output_objective(obj, pi, len(layouts), m):
+            yb = values.boundary(pi, lay, "final", X[:, -1], U[:, -1])
+            J = J + yb(obj.name) / m.outputs[obj.name].scale
+        elif pi == (obj.phase % len(layouts)) and obj.kind == "final":
             i = m.states.index(obj.name)
             J = J + X[i, -1] / sx[i]
         if pi > 0:   # continuity with the previous phase
@@ -71,6 +74,12 @@ def assemble(layouts, problem, w, values):
         J = J + rate_penalty(layouts, obj.rate_penalty, w)
     g, lbg, ubg, info = acc
     return ca.vertcat(*g), J, np.concatenate(lbg), np.concatenate(ubg), info
+
+
+def final_output_objective(objective, pi, nphases, model):
+    """Whether ``objective`` is an output (not a state) of ``model`` at the end of phase ``pi``."""
+    return (objective.kind == "final" and pi == objective.phase % nphases and objective.name not in model.states
+            and objective.name in model.outputs)
 
 
 def rate_penalty(layouts, weights, w):

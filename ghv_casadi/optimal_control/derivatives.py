@@ -23,7 +23,7 @@ import numpy as np
 
 from ..core.cache import compile_function
 from ..errors import GHVInputError
-from .assembly import assemble
+from .assembly import assemble, final_output_objective
 from .layout import parameter_symbols
 
 #: per-point Hessians at least this large (SX instructions) get their point functions (the atoms
@@ -71,17 +71,19 @@ class _AtomValues:
     def __init__(self, tx):
         self.tx = tx
         self.phases = []          # per phase: dict with atom layout and symbols
-        for lay in tx.layouts:
+        obj = tx.problem.objective
+        for pi, lay in enumerate(tx.layouts):
             ph = lay.phase
+            final_objective = final_output_objective(obj, pi, len(tx.layouts), ph.model)
             needed = sorted(set(ph.path) | set(ph.initial_outputs) | set(ph.final_outputs)
-                            | ({tx.problem.objective.name} if tx.problem.objective.kind == "integral" else set()))
+                            | ({obj.name} if obj.kind == "integral" or final_objective else set()))
             rows = {name: lay.nx + k for k, name in enumerate(needed)}
             atoms = [(int(lay.tr.with_u[k]), k) for k in range(lay.nupts)]     # (state point, control point)
             boundary = {}
             if ph.initial_outputs:
                 boundary["initial"] = len(atoms)
                 atoms.append((0, 0))
-            if ph.final_outputs:
+            if ph.final_outputs or final_objective:
                 boundary["final"] = len(atoms)
                 atoms.append((lay.npts - 1, lay.nupts - 1))
             nphi = lay.nx + len(needed)

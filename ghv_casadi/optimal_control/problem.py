@@ -121,7 +121,7 @@ class Objective:
     Attributes
     ----------
     kind : {'final', 'integral', 'final_time'}
-        ``'final'``: a state at the end of ``phase`` (Mayer); ``'integral'``: the integral of an
+        ``'final'``: a state or an output at the end of ``phase`` (Mayer); ``'integral'``: the integral of an
         output over every phase (Lagrange); ``'final_time'``: the end time of the last phase.
     name : str
         The state or output.
@@ -193,9 +193,10 @@ class Problem:
             if sum(name in ph.model.controls for ph in self.phases) < 2:
                 raise GHVInputError(f"link_controls: {name!r} is not a control of two phases or more")
         o = self.objective
-        if o.kind == "final" and o.name not in self.phases[o.phase].model.states:
-            raise GHVInputError(f"objective: unknown state {o.name!r}; valid: "
-                                f"{', '.join(self.phases[o.phase].model.states.names)}")
+        m = self.phases[o.phase].model
+        if o.kind == "final" and o.name not in m.states and o.name not in m.outputs:
+            raise GHVInputError(f"objective: unknown state or output {o.name!r}; valid: "
+                                f"{', '.join(m.states.names + m.outputs.names)}")
         for name in o.rate_penalty:
             if not any(name in ph.model.controls for ph in self.phases):
                 raise GHVInputError(f"objective.rate_penalty: {name!r} is not a control of any phase; valid: "

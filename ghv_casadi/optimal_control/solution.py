@@ -90,6 +90,19 @@ class PhaseSolution:
                 for n in names if n in self.model.outputs for i in [self.model.outputs.index(n)]}
 
 
+#: the two-body orbit outputs a phase summary reports at the phase's end, where its model has them
+ORBIT_OUTPUTS = ("orbital_energy", "inertial_velocity", "perigee_altitude", "apogee_altitude")
+
+
+def _orbit_at_end(ps):
+    """``{'orbit_end': {name_unit: value}}`` of :data:`ORBIT_OUTPUTS` at the phase's end (else empty)."""
+    if not all(n in ps.model.outputs for n in ORBIT_OUTPUTS):
+        return {}
+    ends = ps.end_outputs(ORBIT_OUTPUTS)
+    return {"orbit_end": {ps.model.outputs[n].edge()[0]: ps.model.outputs[n].to_edge(ends[n][1])
+                          for n in ORBIT_OUTPUTS}}
+
+
 @dataclass
 class Solution:
     """A solved (or last-iterate) trajectory.
@@ -126,7 +139,8 @@ class Solution:
         obj = problem.objective
         value = -J if obj.sense == "max" else J
         if obj.kind == "final":
-            value *= layouts[obj.phase % len(layouts)].phase.model.states[obj.name].scale
+            m = layouts[obj.phase % len(layouts)].phase.model
+            value *= (m.states[obj.name] if obj.name in m.states else m.outputs[obj.name]).scale
         elif obj.kind == "final_time":
             value *= layouts[-1].t_scale
         return cls(problem, phases, bool(stats["success"]) and maxv < 1e-6, stats["return_status"], value,
@@ -146,7 +160,7 @@ class Solution:
         m = self.phases[o.phase if o.kind == "final" else -1].model
         if o.kind == "final_time":
             return float(self.objective), "s"
-        sig = m.states[o.name] if o.kind == "final" else m.outputs[o.name]
+        sig = m.states[o.name] if o.kind == "final" and o.name in m.states else m.outputs[o.name]
         unit, factor = edge_unit(sig)
         return float(self.objective) * factor, unit + (" s" if o.kind == "integral" else "")
 
@@ -181,7 +195,7 @@ class Solution:
                 "t0_s": float(ps.t[0]), "tf_s": float(ps.t[-1]), **{f"{k}_start": v[0] for k, v in ends.items()},
                 **{f"{k}_end": v[1] for k, v in ends.items()},
                 **({} if propellant is None else {"propellant_lbf": propellant}),
-                "binding": binding, "final_state": with_units(ps.model.states, ps.final_state())}
+                **_orbit_at_end(ps), "binding": binding, "final_state": with_units(ps.model.states, ps.final_state())}
 
     def fuel_used(self):
         """``{'fuel_used_lbf': ...}`` where the model carries weight as a state (else empty)."""

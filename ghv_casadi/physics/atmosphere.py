@@ -21,9 +21,15 @@ Units at the interface (the library's system): altitude in ft (geometric), tempe
 pressure in lbf/ft^2, density in slug/ft^3, speed of sound in ft/s, dynamic viscosity in
 slug/(ft s).
 
-Range: 0-282,152 ft (86 km).  The numeric call refuses altitudes outside it; the symbolic form
-continues the outermost layers, so that an optimiser stepping slightly outside still sees a smooth
-function.
+Range: 0-282,152 ft (86 km).  The numeric call refuses altitudes outside it.  The symbolic form
+continues below 0 with the first layer and, above 86 km, **isothermal at T(86 km) = 186.87 K** (exact
+hydrostatic pressure, scale height 5.47 km', the molecular-weight ratio held at its 86-km value): an
+extension of ghv_casadi for trajectories that leave the atmosphere (a rocket burn, a coast, an entry
+from above it), not part of the standard, whose upper tables (86-1,000 km) have a thermosphere that
+warms.  Against those tables (US76 Table 1) the extension's density is +3 % at 100 km, -24 % at
+120 km and a factor 24 low at 150 km, where it no longer matters: 2e-9 kg/m^3 at orbital speed is a
+dynamic pressure of 6e-5 Pa (1e-6 lbf/ft^2).  Continuing the 71-86 km lapse instead (the form before
+this extension) would bring the temperature to zero near 183 km.
 """
 import math
 
@@ -43,7 +49,8 @@ GAMMA = 1.40
 BETA_SUTH = 1.458e-6  # kg/(s m K^1/2)
 S_SUTH = 110.4        # K
 H_BASE = (0.0, 11000.0, 20000.0, 32000.0, 47000.0, 51000.0, 71000.0, 84852.0)  # m'
-LAPSE = (-6.5e-3, 0.0, 1.0e-3, 2.8e-3, 0.0, -2.8e-3, -2.0e-3)                     # K/m'
+#: K/m'; the last, above 84,852 m' (86 km), is ghv_casadi's isothermal extension (module docstring)
+LAPSE = (-6.5e-3, 0.0, 1.0e-3, 2.8e-3, 0.0, -2.8e-3, -2.0e-3, 0.0)
 T_SL, P_SL = 288.15, 101325.0
 Z_MAX_M = 86000.0
 ALT_MAX_FT = Z_MAX_M * FT_PER_M
@@ -153,7 +160,7 @@ class US76(_AtmosphereBase):
                 tm += (LAPSE[i] - LAPSE[i - 1]) * smooth_ramp(hgp - H_BASE[i], self.smooth_half_width_m)
         else:
             tm = self._select(hgp, t_layer)
-        zk = z / 1000.0 - 80.0
+        zk = ca.fmin(z / 1000.0, Z_MAX_M / 1000.0) - 80.0       # the ratio held above 86 km
         ratio = 1.0 - _K_MW * ca.if_else(zk > 0, zk * zk, 0.0)
         t_kin = tm * ratio
         rho = p * M0 / (R_STAR * tm)

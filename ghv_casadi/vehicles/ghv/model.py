@@ -40,6 +40,7 @@ from ...core.model import Model
 from ...core.signals import Signal
 from ...core.vehicle import DEFAULT_RANGES, Vehicle
 from ...errors import GHVInputError
+from ...physics import orbit
 from ...physics.actuators import Actuator
 from ...physics.atmosphere import ALT_MAX_FT, US76
 from ...physics.earth import FlatEarth, SphericalEarth
@@ -149,6 +150,16 @@ _OUT_FORCES = [
 ]
 _OUT_COEFF = [_S(c, "-", 0.01, -INF, INF, f"{c} about the moment reference centre", _LAT if c in "CY Cl Cn" else _LON)
               for c in ("CL", "CD", "CY", "Cl", "Cm", "Cn")]
+#: the two-body orbit of the point mass's inertial state (:mod:`ghv_casadi.physics.orbit`)
+_OUT_ORBIT = [
+    _S("orbital_energy", "ft^2/s^2", 1e8, -INF, INF, "specific orbital energy v^2/2 - mu/r of the inertial velocity "
+       "(two-body; a circular orbit at 100 nmi is -3.27e8)"),
+    _S("inertial_velocity", "ft/s", 1e4, 0, INF, "speed in the Earth-centred inertial frame"),
+    _S("perigee_altitude", "ft", 1e5, -INF, INF, "the two-body orbit's perigee above the sphere (negative: "
+       "a suborbital arc)"),
+    _S("apogee_altitude", "ft", 1e5, -INF, INF, "the two-body orbit's apogee above the sphere (a bound orbit "
+       "only: infinite or negative when orbital_energy >= 0)"),
+]
 _OUT_MASS = [
     _S("mass", "slug", 1e4, 0, INF, "mass"),
     _S("xcg", "ft", 10.0, -INF, INF, "c.g. position aft of the moment reference centre"),
@@ -555,7 +566,7 @@ def _build_point_mass(comp, earth, lag):
         _S("Cm_cg", "-", 0.01, -INF, INF, "pitching-moment coefficient about the c.g. (0 when trimmed in pitch)", _LON)
     ] + _OUT_MASS + [
         _S("vertical_speed", "ft/s", 100.0, -INF, INF, "rate of climb V sin(gamma), up positive (the sink rate at "
-           "touchdown is its negative)", _LON)]
+           "touchdown is its negative)", _LON)] + _OUT_ORBIT
     info = {**comp.info(), "eom": "point_mass_3dof", **earth.as_dict()}
     f = cached_function("ghv_point_mass", (info, _data_files()),
                         lambda: _graph_point_mass(comp, earth, lag, states, controls, outputs))
@@ -587,6 +598,7 @@ def _graph_point_mass(comp, earth, lag, states, controls, outputs):
          **_mass_outputs(ld)}
     y["load_factor"] = f_normal / x[6]
     y["vertical_speed"] = x[3] * ca.sin(x[4])
+    y.update(orbit.point_mass_elements_symbolic(x, earth))
     return _function("ghv_point_mass", x, u, p, xdot, [y[s.name] for s in outputs])
 
 
