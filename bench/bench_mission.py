@@ -25,11 +25,11 @@ from _common import write_results  # noqa: E402
 CASES = [("ascent.toml", "keshmiri"), ("ascent.toml", "tm102610"), ("ascent_full.toml", None),
          ("ascent_max_mach.toml", "keshmiri"), ("ascent_max_mach.toml", None), ("reentry_full.toml", None),
          ("reentry_full_crossrange.toml", None), ("takeoff.toml", None), ("landing.toml", None),
-         ("ascent_runway.toml", None), ("mission.toml", None)]
+         ("ascent_runway.toml", None), ("orbit.toml", None), ("mission.toml", None)]
 #: cases whose derivative functions stay in the VM anyway (below derivatives.COMPILE_ABOVE_INSTRUCTIONS)
 VM_ONLY = {"reentry_full.toml", "reentry_full_crossrange.toml"}
 #: cases run a second time on the cache the first filled (what a user sees from the second run on)
-WARM_TOO = {"ascent_full.toml", "ascent_runway.toml", "takeoff.toml", "landing.toml", "mission.toml"}
+WARM_TOO = {"ascent_full.toml", "ascent_runway.toml", "takeoff.toml", "landing.toml", "orbit.toml", "mission.toml"}
 
 
 def _one(name, engine, compiled, cache):

@@ -367,42 +367,56 @@ def test_a_jettisoned_state_may_drop_at_a_junction_but_never_rise(tmp_path):
 
 
 @pytest.mark.slow
-def test_the_whole_mission_flies_runway_to_mach_12_and_back_to_a_stop(roll):
-    """ocp/mission.toml (ascent_runway.toml's four phases, then return.toml's six, the propellant
-    dumped at the top; it stands for both files' solves, which CI's ten minutes do not hold as well):
-    converged on a refined mesh; lift-off where the wheels unload within the
-    roll's speed cap; the top at Mach 12 above 100,000 ft in level flight; the propellant burnt to the
-    top within the 160,000 lb aboard and its heat above the mechanical energy gained (the first law);
-    the weight never rising and dropping to the 145,000-lb landing weight at the top; the
+def test_the_whole_mission_flies_runway_to_the_highest_energy_and_back_to_a_stop(roll):
+    """ocp/mission.toml (ascent_runway.toml's four phases, orbit.toml's rocket burn, return.toml's six;
+    it stands for those files' solves, which CI's ten minutes do not hold as well): converged on a
+    refined mesh; lift-off where the wheels unload within the roll's speed cap; the handover at Mach 12
+    above 100,000 ft in level flight; the propellant burnt within the 160,000 lb aboard and, on the
+    air-breathing ascent, its heat above the mechanical energy gained (the first law); the burn's
+    inertial speed gain within the rocket equation, its end suborbital and short of a 100-nmi orbit;
+    the weight never rising, all the propellant burnt to the 145,000-lb landing weight; the
     Earth-relative mechanical energy never rising in the unpowered return; touchdown within the
     sink-rate, attitude and tyre limits; a stop."""
     from ghv_casadi import HYDROGEN_LHV_BTU_PER_LBM
     from ghv_casadi.interface import problem_file
     from ghv_casadi.optimal_control.driver import run as solve
+    from ghv_casadi.physics import orbit
+    from ghv_casadi.physics.earth import SphericalEarth
     res = solve(problem_file.load(problem_file.resolve("mission.toml")), progress=False)
     sol = res.solution
     assert sol.converged and res.max_error <= 1e-3
     ph = sol.phases
-    assert [p.phase.name for p in ph][:4] == ["roll", "subsonic", "transonic", "corridor"]
+    assert [p.phase.name for p in ph][:5] == ["roll", "subsonic", "transonic", "corridor", "rocket burn"]
     _, x, _, y = ph[0].dense()
     assert abs(y[ph[0].model.outputs.index("normal_force"), -1]) < 1.0
     assert x[ph[0].model.states.index("velocity")].max() <= 510.0 + 1e-3      # IPOPT's bound tolerance
     top = ph[3].model.states.as_dict(ph[3].x[:, -1])
     _, _, _, y3 = ph[3].dense()
-    assert y3[ph[3].model.outputs.index("mach"), -1] >= 12 - 1e-6 and top["altitude"] >= 100000 - 1e-3
-    assert top["gamma"] == pytest.approx(0.0, abs=1e-9)
+    assert y3[ph[3].model.outputs.index("mach"), -1] == pytest.approx(12.0, abs=1e-6)
+    assert top["altitude"] >= 100000 - 1e-3 and top["gamma"] == pytest.approx(0.0, abs=1e-9)
     burnt = 300000.0 - top["weight"]
     assert 0 < burnt < 160000.0
     m_top = top["weight"] / G0_FT_S2
     mechanical = 0.5 * m_top * top["velocity"] ** 2 + top["weight"] * top["altitude"]
     assert 0.05 < mechanical / (burnt * HYDROGEN_LHV_BTU_PER_LBM * 778.169) < 1.0
+    # the burn: within the rocket equation at the vacuum Isp, suborbital, short of a 100-nmi orbit
+    earth, burn = SphericalEarth(), ph[4]
+    s = burn.model.states
+    el = [orbit.elements(*(burn.x[s.index(k), j] for k in ("altitude", "longitude", "latitude", "velocity", "gamma",
+                                                            "heading")), earth) for j in (0, -1)]
+    w0, w1 = burn.x[s.index("weight"), 0], burn.x[s.index("weight"), -1]
+    gained = el[1]["inertial_velocity"] - el[0]["inertial_velocity"]
+    assert 0 < gained < orbit.rocket_equation_delta_v(burn.model.vehicle.engine.rocket.isp_vacuum_s, w0, w1)
+    assert el[1]["perigee_altitude"] < 0
+    assert el[1]["orbital_energy"] < -earth.mu_ft3_s2 / (2 * (earth.radius_ft + 100 * 6076.115))
+    assert sol.objective == pytest.approx(el[1]["orbital_energy"], rel=1e-9)
     weights = np.concatenate([p.x[p.model.states.index("weight")] for p in ph])
     assert np.diff(weights).max() <= 1e-3                     # never rises (IPOPT's bound relaxation)
-    assert ph[4].x[ph[4].model.states.index("weight"), 0] == pytest.approx(145000.0, abs=1e-3)
-    _assert_unpowered_energy_never_rises(ph[4:-1])
+    assert w1 == pytest.approx(145000.0, abs=1e-2)             # all the propellant burnt, the reserve kept
+    _assert_unpowered_energy_never_rises(ph[5:-1])
     _assert_touchdown_and_stop(ph[-2], ph[-1], roll)
     summary = sol.summary()["phases"]
-    assert summary[4]["dropped_at_start_lbf"] == pytest.approx(top["weight"] - 145000.0, rel=1e-6)
+    assert not any("dropped_at_start_lbf" in p for p in summary)       # nothing dumped
     assert any(b["signal"] == "dynamic_pressure_psf" for b in summary[3]["binding"])
 
 
