@@ -415,6 +415,19 @@ def test_the_whole_mission_flies_runway_to_the_highest_energy_and_back_to_a_stop
     assert w1 == pytest.approx(145000.0, abs=1e-2)             # all the propellant burnt, the reserve kept
     _assert_unpowered_energy_never_rises(ph[5:-1])
     _assert_touchdown_and_stop(ph[-2], ph[-1], roll)
+    # the runway: the approach ends over its threshold (66 deg E on the equator) on its heading (270 deg),
+    # and the wings-level flare lands on its line, west of the threshold by the flare's ground distance
+    approach, flare = ph[-3], ph[-2]
+    end = approach.model.states.as_dict(approach.x[:, -1])
+    assert (end["longitude"], end["latitude"], end["heading"]) == pytest.approx((66 * DEG, 0.0, 270 * DEG), abs=1e-8)
+    t, x, _, _ = flare.dense(40)
+    s = flare.model.states
+    assert np.ptp(x[s.index("heading")]) < 1e-3 and np.abs(x[s.index("latitude")]).max() < 1e-6
+    ground = np.sum(0.5 * np.diff(t) * (lambda g: g[1:] + g[:-1])(
+        x[s.index("velocity")] * np.cos(x[s.index("gamma")]) / (earth.radius_ft + x[s.index("altitude")])))
+    # within the transcription's accuracy (the mesh tolerance 1e-3 of the distance flown: ~5 ft)
+    assert x[s.index("longitude"), -1] == pytest.approx(66 * DEG - ground, abs=1e-3 * ground)
+    assert ground * earth.radius_ft > 2000.0
     summary = sol.summary()["phases"]
     assert not any("dropped_at_start_lbf" in p for p in summary)       # nothing dumped
     assert any(b["signal"] == "dynamic_pressure_psf" for b in summary[3]["binding"])

@@ -366,6 +366,41 @@ def sweep_trim_lines(result):
 
 # ----------------------------------------------------------------------------- trajectory solutions
 
+#: path-limited outputs of the flight's air state alone (density and speed), drawn as their level line on
+#: the altitude-Mach panel of a solution (:func:`solution`)
+ENVELOPE_LIMITS = ("heating_rate",)
+
+
+def _limit_lines(ax, sol, mach_max, altitude_max_ft):
+    """On the altitude-Mach panel: the upper path limit of each output of :data:`ENVELOPE_LIMITS` a phase
+    has, as the level line of that output of the phase's model over altitude and Mach (evaluated at the
+    phase's first state with altitude and speed replaced, controls at their first values)."""
+    done = set()
+    for ps in sol.phases:
+        m = ps.model
+        for name in ENVELOPE_LIMITS:
+            hi = ps.phase.path.get(name, (-np.inf, np.inf))[1]
+            if (name, hi) in done or not np.isfinite(hi) or "mach" not in m.outputs \
+                    or not {"altitude", "velocity"} <= set(m.states.names):
+                continue
+            done.add((name, hi))
+            h, v = np.meshgrid(np.linspace(0.0, altitude_max_ft, 60), np.linspace(100.0, 1200.0 * mach_max, 90))
+            X = np.repeat(ps.x[:, :1], h.size, axis=1)
+            X[m.states.index("altitude")], X[m.states.index("velocity")] = h.ravel(), v.ravel()
+            U = np.repeat(ps.u[:, :1], h.size, axis=1)
+            P = np.repeat(np.asarray(ps.phase.params, float).reshape(-1, 1), h.size, axis=1)
+            Y = np.asarray(m.f.map(h.size)(X, U, P)[1])
+            mach = Y[m.outputs.index("mach")].reshape(h.shape)
+            val = Y[m.outputs.index(name)].reshape(h.shape)
+            sig = m.outputs[name]
+            cs = ax.contour(mach, h / 1e3, val, levels=[hi], colors="darkorange", linestyles="--", linewidths=0.9)
+            if cs.allsegs and len(cs.allsegs[0]):
+                seg = max(cs.allsegs[0], key=len)
+                k = int(0.3 * (len(seg) - 1))        # low on the line: the flights ride its upper end
+                ax.annotate(f"{name} = {hi:g} {sig.unit}", tuple(seg[k]), fontsize=7, color="darkorange",
+                            ha="left", va="top", xytext=(4, -2), textcoords="offset points")
+
+
 def _flat(values):
     """Values whose spread is rounding noise (a throttle at 1 - 1e-9, a latitude of 1e-16) as the
     constant they are, so that the axis shows that constant and no offset."""
@@ -462,6 +497,8 @@ def solution(sol, corridor_psf=None):
     if has_mach and corridor_psf:          # the corridor and the constant mass-flow lines behind the path
         envelope_lines(axes[len(signals)], corridor_psf, mach_max=np.ceil(env[0] + 0.5),
                        altitude_max_ft=min(1.2 * env[1], 280000.0))
+    if has_mach:                           # the heating limit on the same plane
+        _limit_lines(axes[len(signals)], sol, np.ceil(env[0] + 0.5), min(1.2 * env[1], 280000.0))
     for ax in axes[:panels]:
         ax.grid(alpha=0.3)
         _plain(ax)
