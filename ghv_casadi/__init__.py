@@ -59,6 +59,9 @@ _API = {
     "SweepResult": ("analysis.sweep", "SweepResult"),
     "earth_effects": ("analysis.earth_effects", "earth_effects"),
     "trajectory_budget": ("analysis.budget", "trajectory_budget"),
+    # orbits
+    "orbit": ("physics.orbit", None),
+    "SphericalEarth": ("physics.earth", "SphericalEarth"),
     # on the runway
     "takeoff": ("analysis.ground_roll", "takeoff"),
     "landing_roll": ("analysis.ground_roll", "landing_roll"),

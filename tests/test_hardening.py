@@ -535,9 +535,14 @@ LONG_RUNS = {
 }
 
 
+#: the two runway commands share their code path (analysis/ground_roll.py, cli/takeoff.py's flags): one
+#: signal each (CI time), every other command both
+_SIGNAL_CASES = [(c, s) for c in LONG_RUNS for s in (signal.SIGINT, signal.SIGTERM)
+                 if (c, s) not in (("takeoff", signal.SIGTERM), ("landing", signal.SIGINT))]
+
+
 @pytest.mark.slow
-@pytest.mark.parametrize("sig", [signal.SIGINT, signal.SIGTERM], ids=["SIGINT", "SIGTERM"])
-@pytest.mark.parametrize("command", list(LONG_RUNS))
+@pytest.mark.parametrize("command, sig", _SIGNAL_CASES, ids=[f"{c}-{s.name}" for c, s in _SIGNAL_CASES])
 def test_every_long_command_stops_on_a_signal_every_time(tmp_path, command, sig):
     """Three runs a command and signal, the signal at a different moment each (building the model,
     trimming, integrating, fitting): exit 130 or 143 within a second and a half, no traceback, no
