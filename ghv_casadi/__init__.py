@@ -61,7 +61,6 @@ _API = {
     "trajectory_budget": ("analysis.budget", "trajectory_budget"),
     # orbits
     "orbit": ("physics.orbit", None),
-    "SphericalEarth": ("physics.earth", "SphericalEarth"),
     # on the runway
     "takeoff": ("analysis.ground_roll", "takeoff"),
     "landing_roll": ("analysis.ground_roll", "landing_roll"),

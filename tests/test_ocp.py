@@ -478,3 +478,49 @@ def test_grid_sequencing_starts_a_fine_mesh_from_a_coarse_solution():
     assert seq.solution.converged and cold.solution.converged
     assert seq.solution.objective == pytest.approx(cold.solution.objective, rel=1e-7)
     assert seq.solves[-1]["iterations"] < cold.solves[-1]["iterations"]
+
+
+def test_a_phase_starts_from_an_earlier_solutions_file(tmp_path):
+    """[guess] file = ..., phase = ...: the histories of a solution file of ghv optimize -o (CSV or
+    JSON) start the solver: from its own optimum the shuttle problem converges to the same optimum in
+    fewer iterations than from the file's own guess; the file's units are read back (deg -> rad)."""
+    from ghv_casadi.interface import problem_file
+    from ghv_casadi.interface.cli import main
+    from ghv_casadi.optimal_control.driver import run
+    base = problem_file.resolve("shuttle_reentry.toml")
+    first = run(problem_file.load(base))
+    assert first.solution.converged
+    for suffix in ("csv", "json"):
+        out = tmp_path / f"first.{suffix}"
+        assert main(["optimize", str(base), "--quiet", "-o", str(out)]) == 0
+        name = first.solution.phases[0].phase.name
+        text = base.read_text().replace("[guess]\n", f'[guess]\nfile = "first.{suffix}"\nphase = "{name}"\n', 1)
+        again = tmp_path / "again.toml"
+        again.write_text(text)
+        p = problem_file.load(again)
+        traj = p.phases[0].guess["trajectory"]
+        x = first.solution.phases[0]
+        assert traj.t[0] == pytest.approx(x.t[0]) and traj.t[-1] == pytest.approx(x.t[-1], rel=1e-9)
+        assert traj.states["latitude"][-1] == pytest.approx(x.x[x.model.states.index("latitude"), -1], rel=1e-9)
+        assert set(traj.controls) == {"alpha", "bank"}
+        second = run(p)
+        assert second.solution.converged
+        assert second.solution.objective == pytest.approx(first.solution.objective, rel=1e-7)
+        assert second.total_iterations < first.total_iterations
+
+
+def test_a_guess_file_that_does_not_fit_is_refused_naming_the_key(tmp_path):
+    from ghv_casadi.interface import problem_file
+    base = problem_file.resolve("shuttle_reentry.toml").read_text()
+    cases = [("a,b\n1,2\n", "no column 'time_s'"),
+             ("time_s,phase,altitude_ft\n0,glide,1\n1,glide,2\n", "no samples of a phase 'reentry'; its phases: glide"),
+             ("time_s,phase,speed_ft_s\n0,reentry,1\n1,reentry,2\n", "has none of this phase's states"),
+             ("time_s,phase,altitude_ft\n0,reentry,1\n1,reentry,nan\n", "not a finite number"),
+             ("time_s,phase,altitude_ft\n1,reentry,1\n0,reentry,2\n", "not finite and increasing")]
+    for k, (csv_text, needle) in enumerate(cases):
+        (tmp_path / f"g{k}.csv").write_text(csv_text)
+        f = tmp_path / f"p{k}.toml"
+        f.write_text(base.replace("[guess]\n", f'[guess]\nfile = "g{k}.csv"\nphase = "reentry"\n', 1))
+        with pytest.raises(problem_file.ProblemFileError, match="key 'guess.file'") as exc:
+            problem_file.load(f)
+        assert needle in str(exc.value), (needle, str(exc.value))

@@ -48,6 +48,8 @@ Schema (every dimensioned value carries its unit; angles may be given in ``deg``
     [guess]                              # initial/final state values and control values (or [start, end])
     final = { longitude = { value = 75, unit = "deg" } }
     controls = { alpha = { value = 17.4, unit = "deg" }, bank = { value = [-75, 0], unit = "deg" } }
+    # file = "earlier.csv", phase = "glide"   # or: the histories of a phase of a solution file of
+                                         # ghv optimize -o (.csv or .json) for what the table does not name
 
     [parameters]                         # model parameters (default: the model's), e.g. a c.g. shift
     xcg_offset = { value = -4, unit = "ft" }
@@ -69,9 +71,11 @@ have raises :class:`ProblemFileError` naming the file, the key and the reason.
 
 import numpy as np
 
+from ..errors import GHVInputError
 from ..optimal_control.nlp import check_ipopt_options
 from ..optimal_control.problem import Objective, Phase, Problem
 from . import vehicle_spec
+from .solution_file import SolutionFileError, trajectory_guess
 from .toml_reader import MAX_FILE_BYTES, ProblemFileError, TomlReader  # noqa: F401 (re-exported)
 
 #: ``[problem]`` keys that were vehicle options before ``[problem.options]`` (still read, with a
@@ -314,9 +318,21 @@ def _named(r, pt, section, model, pre, first, second=None):
 
 
 def _guess(r, guess_t, model, pre):
-    """The ``[guess]`` table: initial and final state values, control values or ``[start, end]``."""
-    r.check_keys(guess_t, {"initial", "final", "controls"}, pre + "guess")
+    """The ``[guess]`` table: initial and final state values, control values or ``[start, end]``, and
+    ``file`` (with ``phase``): a solution file of ``ghv optimize -o`` whose phase's histories give the
+    rest (:mod:`.solution_file`; the path relative to the problem file)."""
+    r.check_keys(guess_t, {"initial", "final", "controls", "file", "phase"}, pre + "guess")
     guess = {"initial": {}, "final": {}, "controls": {}}
+    if "file" in guess_t or "phase" in guess_t:
+        path, name = guess_t.get("file"), guess_t.get("phase")
+        if not isinstance(path, str) or not path:
+            r.fail(pre + "guess.file", f"expected the path of a solution file (.csv or .json), got {path!r}")
+        if not isinstance(name, str) or not name:
+            r.fail(pre + "guess.phase", f"expected the name of a phase of {path}, got {name!r}")
+        try:
+            guess["trajectory"] = trajectory_guess(r.path.parent / path, name, model)
+        except (SolutionFileError, GHVInputError) as exc:
+            r.fail(pre + "guess.file", str(exc))
     for where, table in (("initial", model.states), ("final", model.states), ("controls", model.controls)):
         entries = guess_t.get(where, {})
         r.check_keys(entries, set(table.names), f"{pre}guess.{where}")

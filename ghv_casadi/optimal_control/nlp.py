@@ -244,16 +244,27 @@ class CollocationNLP:
             ph, m = lay.phase, lay.phase.model
             g = ph.guess
             slo, shi = ph.bounds("states")
-            t_f = g.get("final_time_s", _mid(*ph.final_time_s, 1000.0))
-            t_0 = g.get("initial_time_s", _mid(*ph.initial_time_s, 0.0))
+            traj = g.get("trajectory")
+            t_f = g.get("final_time_s", float(traj.t[-1]) if traj else _mid(*ph.final_time_s, 1000.0))
+            t_0 = g.get("initial_time_s", float(traj.t[0]) if traj and ph.initial_time_s[0] < ph.initial_time_s[1]
+                        else _mid(*ph.initial_time_s, 0.0))
             tau = lay.tr.tau_x
+            tu = tau[lay.tr.with_u]
+            xs = traj.at(tau, "states") if traj else {}
+            us = traj.at(tu, "controls") if traj else {}
+            named = set(g.get("initial", {})) | set(g.get("final", {}))
             for i, name in enumerate(m.states.names):
+                if name in xs and name not in named:           # the trajectory's history
+                    w0[lay.ix[i]] = xs[name] / m.states.scales[i]
+                    continue
                 a = g.get("initial", {}).get(name, _mid(*ph.initial.get(name, (slo[i], shi[i])), m.states[name].scale))
                 b = g.get("final", {}).get(name, _mid(*ph.final.get(name, (a, a)), a))
                 w0[lay.ix[i]] = (a + (b - a) * tau) / m.states.scales[i]
-            tu = tau[lay.tr.with_u]
             clo, chi = ph.bounds("controls")
             for i, name in enumerate(m.controls.names):
+                if name in us and name not in g.get("controls", {}):
+                    w0[lay.iu[i]] = np.clip(us[name], clo[i], chi[i]) / m.controls.scales[i]
+                    continue
                 v = g.get("controls", {}).get(name, _mid(clo[i], chi[i], 0.0))
                 a, b = (v, v) if np.isscalar(v) else v
                 w0[lay.iu[i]] = (a + (b - a) * tu) / m.controls.scales[i]

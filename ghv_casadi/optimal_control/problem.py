@@ -45,7 +45,9 @@ class Phase:
         ``{output name: (lower, upper)}`` at every collocation point.
     guess : dict
         ``{'initial': {state: value}, 'final': {state: value}, 'controls': {control: value or
-        (start, end)}, 'final_time_s': value}``; missing values are taken from the bounds.
+        (start, end)}, 'final_time_s': value, 'trajectory': TrajectoryGuess}``; the trajectory's
+        histories give the signals the other entries do not name; missing values are taken from
+        the bounds.
     mesh : sequence of float, optional
         Interval boundaries in [0, 1] (default uniform); set by mesh refinement.
     """
@@ -112,6 +114,35 @@ class Phase:
             i = table.index(name)
             lo[i], hi[i] = max(lo[i], a), min(hi[i], b)
         return lo, hi
+
+
+@dataclass(frozen=True, eq=False)
+class TrajectoryGuess:
+    """A phase's guess as histories (e.g. read from an earlier solution's file): times ``t`` [s],
+    increasing, and ``{name: values}`` of states and controls at them (library units); the phase's
+    guess is their linear interpolation in the normalised time (t - t[0]) / (t[-1] - t[0])."""
+
+    t: np.ndarray
+    states: dict
+    controls: dict
+    source: str = ""
+
+    def __post_init__(self):
+        t = np.asarray(self.t, float)
+        if t.ndim != 1 or len(t) < 2 or not np.all(np.isfinite(t)) or not np.all(np.diff(t) >= 0) or t[-1] <= t[0]:
+            raise GHVInputError(f"guess trajectory{' ' + self.source if self.source else ''}: need two or more "
+                                "finite, non-decreasing times spanning a positive duration")
+        for name, v in {**self.states, **self.controls}.items():
+            v = np.asarray(v, float)
+            if v.shape != t.shape or not np.all(np.isfinite(v)):
+                raise GHVInputError(f"guess trajectory{' ' + self.source if self.source else ''}: {name}: need "
+                                    f"{len(t)} finite values, one a time")
+
+    def at(self, tau, kind):
+        """``{name: values}`` of the ``kind`` ('states' or 'controls') at the normalised times ``tau``."""
+        t = np.asarray(self.t, float)
+        s = (t - t[0]) / (t[-1] - t[0])
+        return {k: np.interp(tau, s, np.asarray(v, float)) for k, v in getattr(self, kind).items()}
 
 
 @dataclass
