@@ -80,6 +80,8 @@ _API = {
     "GainSchedule": ("control.schedule", "GainSchedule"),
     "lqr_schedule": ("control.schedule", "lqr_schedule"),
     "LateralSAS": ("control.lateral", "LateralSAS"),
+    "PlanTracker": ("control.tracking", "PlanTracker"),
+    "design_tracking": ("control.tracking", "design_tracking"),
     "Controller": ("control", "Controller"),
     "ControllerParameter": ("control", "Parameter"),
     "CONTROLLERS": ("control", "CONTROLLERS"),

@@ -25,6 +25,7 @@ from ..analysis.initial import flight_state, trim_axis
 from ..analysis.inputs import Table
 from ..analysis.simulate import Simulator
 from ..control import LateralSAS, PitchNDI
+from ..control.tracking import PlanTracker, design_tracking
 from ..errors import GHVInputError
 from ..physics.eom.rigid_body import is_rigid_body
 
@@ -53,6 +54,7 @@ class FlightCheck:
     corridor: dict
     saturation_s: float = None
     deviations_before_saturation: dict = None
+    tracker: object = None
 
     def summary(self):
         s = self.simulation
@@ -73,7 +75,7 @@ class FlightCheck:
 
 
 def _plan(solution, per_interval):
-    ts, xs, us, ys = [], [], [], []
+    ts, xs, us, ys, free = [], [], [], [], []
     for ps in solution.phases:
         t, x, u, y = ps.dense(per_interval)
         if ts and abs(t[0] - ts[-1][-1]) < 1e-9:
@@ -82,17 +84,28 @@ def _plan(solution, per_interval):
         xs.append(x)
         us.append(u)
         ys.append(y)
+        lo, hi = ps.phase.bounds("controls")
+        free.append(np.repeat((hi > lo)[None, :], len(t), axis=0))      # the controls this phase leaves free
     m = solution.phases[0].model
-    return m, np.concatenate(ts), np.hstack(xs), np.hstack(us), np.hstack(ys)
+    return m, np.concatenate(ts), np.hstack(xs), np.hstack(us), np.hstack(ys), np.vstack(free)
 
 
 def fly_solution(solution, model, dt_s=0.01, per_interval=10, k_outer=0.5, k_i=0.1, k_q=2.0, compile="auto",
-                 progress=None, lateral_designs=12):
+                 progress=None, lateral_designs=12, guidance=None, guidance_options=None):
     """Fly ``solution`` (a point-mass trajectory) with ``model`` (a quaternion 6-DOF model of the same
     vehicle) -> :class:`FlightCheck`.  ``dt_s``: the RK4 step [s]; ``k_outer``, ``k_i``, ``k_q``: the
     alpha hold's bandwidths (:class:`~ghv_casadi.control.PitchNDI`); ``lateral_designs``: how many
-    points of the plan the lateral SAS is designed at (scheduled on Mach between them)."""
-    pm, t, x, u, y = _plan(solution, per_interval)
+    points of the plan the lateral SAS is designed at (scheduled on Mach between them).
+
+    ``guidance``: None (the plan's alpha and bank flown open loop in the outer sense: drift is not
+    corrected) or ``'tvlqr'``: the path-tracking guidance of :mod:`ghv_casadi.control.tracking`, its
+    gains designed at the plan's samples on the solution's point-mass model, turning the errors in
+    altitude, speed, flight-path angle and heading into the alpha, bank (and, where the plan is
+    powered, throttle) commands; ``guidance_options``: :func:`~ghv_casadi.control.tracking.design_tracking`'s
+    keywords (``error_scales``, ``control_scales``)."""
+    if guidance not in (None, "tvlqr"):
+        raise GHVInputError(f"fly_solution: guidance {guidance!r} is not None or 'tvlqr'")
+    pm, t, x, u, y, free = _plan(solution, per_interval)
     for name in ("alpha", "bank"):
         if name not in pm.controls:
             raise GHVInputError(f"fly_solution: the solution's model has no control {name!r}")
@@ -139,6 +152,16 @@ def fly_solution(solution, model, dt_s=0.01, per_interval=10, k_outer=0.5, k_i=0
             continue            # no pitch balance there: no design point
     controllers = [PitchNDI("alpha", alpha_cmd, k_outer=k_outer, k_i=k_i, k_q=k_q),
                    LateralSAS(roll_command=bank_cmd, design_points=points)]
+    tracker = None
+    if guidance == "tvlqr":
+        names = [c for c in ("alpha", "bank", "throttle") if c in pm.controls]
+        active = free[:, [pm.controls.index(c) for c in names]]
+        P = np.asarray(solution.phases[0].phase.params, float)
+        design = design_tracking(pm, t, x, u, P, active=active, controls=tuple(names), **(guidance_options or {}))
+        tracker = PlanTracker(design, {"alpha": controllers[0], "bank": controllers[1]}, t0_s=t0)
+        if "throttle" in inputs:                  # the guidance commands it: no feed-forward table as well
+            del inputs["throttle"]
+        controllers = [tracker] + controllers
     duration = float(np.floor((t[-1] - t0) / dt_s) * dt_s)
     sim = Simulator(model, x0, u0, params, inputs=inputs, controllers=controllers, actuators=None, dt_s=dt_s,
                     output_dt_s=dt_s, validity=True, compile=compile).run(duration, progress=progress)
@@ -162,4 +185,4 @@ def fly_solution(solution, model, dt_s=0.01, per_interval=10, k_outer=0.5, k_i=0
         q = sim.output("dynamic_pressure")
         corridor = {"lower_psf": float(lo_hi[0]), "upper_psf": float(lo_hi[1]), "min_psf": float(q.min()),
                     "max_psf": float(q.max()), "inside": bool(q.min() >= lo_hi[0] and q.max() <= lo_hi[1])}
-    return FlightCheck(sim, tp + t0, plan, flown, dev, peak, corridor, sat, dev_sat)
+    return FlightCheck(sim, tp + t0, plan, flown, dev, peak, corridor, sat, dev_sat, tracker)

@@ -320,6 +320,8 @@ _OUTPUTS_6DOF = _OUT_AIR + [_S("alpha", "rad", 0.1, -INF, INF, "angle of attack"
                  _S("theta", "rad", 1.0, -INF, INF, "pitch angle, 3-2-1 Euler", _LON),
                  _S("psi", "rad", 1.0, -INF, INF, "heading (yaw) angle, 3-2-1 Euler", _LAT),
                  _S("gamma", "rad", 0.1, -INF, INF, "flight-path angle", _LON),
+                 _S("track", "rad", 1.0, -INF, INF, "track angle: the heading of the Earth-relative velocity, from "
+                    "north towards east (-pi..pi)", _LAT),
                  _S("phi_dot", "rad/s", 0.1, -INF, INF, "roll-angle rate (3-2-1 Euler)", _LAT),
                  _S("theta_dot", "rad/s", 0.1, -INF, INF, "pitch-angle rate (3-2-1 Euler)", _LON),
                  _S("psi_dot", "rad/s", 0.1, -INF, INF, "heading rate (turn rate, 3-2-1 Euler)", _LAT),
@@ -510,7 +512,8 @@ def _graph_6dof(comp, eom, earth, lag, quaternion_gain, states, outputs):
     y = {
         "mach": ld["mach"], "dynamic_pressure": ld["qbar"], "airspeed": speed, "density": ld["rho"],
         "speed_of_sound": ld["a"], "alpha": alpha, "beta": beta, "phi": phi, "theta": theta, "psi": psi,
-        "gamma": gamma, "phi_dot": phi_dot, "theta_dot": theta_dot, "psi_dot": psi_dot,
+        "gamma": gamma, "track": ca.atan2(v_ned[1], v_ned[0]), "phi_dot": phi_dot, "theta_dot": theta_dot,
+        "psi_dot": psi_dot,
         "normal_accel": -ld["Z"] / mp["mass_slug"], "side_force": ld["side"],
         "roll_moment": ld["moment_b"][0], "pitch_moment": ld["moment_b"][1], "yaw_moment": ld["moment_b"][2],
         "quaternion_norm": ca.norm_2(quat),

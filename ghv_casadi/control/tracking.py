@@ -1,0 +1,228 @@
+"""Path-tracking guidance around an optimal plan: a time-varying LQR designed on the point mass.
+
+**Design** (:func:`design_tracking`).  At every sample ``k`` of the plan (its collocation nodes or
+denser samples: ``t_k, x_k, u_k``) the exact Jacobians ``A_k = df/dx``, ``B_k = df/du`` of the
+point-mass model (automatic differentiation through its graph) are restricted to the tracked states
+(altitude, speed, flight-path angle, heading) and the guidance controls the plan leaves free there
+(alpha, bank, and the throttle where the plan is powered), and the algebraic Riccati equation with
+Bryson's weights ``Q = diag(1 / dx_max^2)``, ``R = diag(1 / du_max^2)`` gives
+``K_k = R^-1 B_k^T P_k``: the frozen-time (pointwise) approximation of the time-varying LQR, good
+where the plan changes slowly against the loop's time constants.  Its check: the eigenvalues of
+``A_k - B_k K_k`` at every sample (:attr:`TrackingDesign.eigenvalues`) have negative real parts.
+(The longitude, latitude and weight are left out: the first two have no restoring dynamics, the
+third is not a guidance variable; their coupling into the tracked rows is kept in ``A_k``'s rows
+for the tracked states only.)
+
+**Law** (:class:`PlanTracker`): ``u_cmd(t) = u_plan(t) + K(t) (x_plan(t) - x(t))`` with the plan and
+the gains piecewise linear in time, the heading error wrapped to (-pi, pi].  In the 6-DOF the alpha
+and bank commands go to the inner loops (the dynamic-inversion alpha hold and the lateral
+augmentation, :mod:`ghv_casadi.optimal_control.flight`), the throttle to the engine.  Measured: the
+altitude, the airspeed (the Earth-relative speed in a still atmosphere), the flight-path angle and
+the track angle of the Earth-relative velocity.
+"""
+from dataclasses import dataclass
+
+import casadi as ca
+import numpy as np
+import scipy.linalg
+
+from ..analysis.closed_loop import Controller, reported_signal
+from ..analysis.inputs import Table
+from ..errors import GHVInputError
+from ..units import DEG
+
+#: the point-mass states the guidance tracks
+TRACKED = ("altitude", "velocity", "gamma", "heading")
+#: Bryson's rule: the error of each tracked state [library units] that costs as much as ...
+ERROR_SCALES = {"altitude": 1000.0, "velocity": 100.0, "gamma": 1.0 * DEG, "heading": 2.0 * DEG}
+#: ... this much of each guidance control
+CONTROL_SCALES = {"alpha": 1.0 * DEG, "bank": 10.0 * DEG, "throttle": 0.1}
+#: what the 6-DOF measures for each tracked state (a state or an output of the rigid-body model)
+MEASURED = {"altitude": "altitude", "velocity": "airspeed", "gamma": "gamma", "heading": "track"}
+
+
+@dataclass(frozen=True)
+class TrackingDesign:
+    """The gains along a plan (see the module docstring).
+
+    Attributes
+    ----------
+    t : (n,) plan samples [s]
+    states, controls : names of the tracked states and the guidance controls
+    K : (n, n_controls, n_states) gains [control unit per state unit]; zero rows where the plan
+        fixes a control
+    x_plan : (n_states, n) and u_plan : (n_controls, n): the plan at the samples
+    eigenvalues : (n, n_states) complex: eig(A_k - B_k K_k) [1/s] of the states the free controls
+        reach there (NaN for a state none reaches: its gains are zero)
+    """
+
+    t: np.ndarray
+    states: tuple
+    controls: tuple
+    K: np.ndarray
+    x_plan: np.ndarray
+    u_plan: np.ndarray
+    eigenvalues: np.ndarray
+
+    @property
+    def max_real_eigenvalue(self):
+        """The largest real part of the closed-loop eigenvalues over the plan [1/s] (< 0: stable at
+        every sample)."""
+        return float(np.nanmax(self.eigenvalues.real))
+
+
+def design_tracking(model, t, x, u, p, active=None, states=TRACKED, controls=("alpha", "bank", "throttle"),
+                    error_scales=None, control_scales=None):
+    """:class:`TrackingDesign` of the point-mass ``model`` along the plan ``(t, x, u)`` (arrays of its
+    states and controls at the times ``t`` [s], library units) with parameters ``p``.
+
+    ``active``: (n, len(controls)) booleans, the controls the plan leaves free at each sample (default
+    all); ``error_scales`` / ``control_scales``: Bryson's maxima by name over :data:`ERROR_SCALES` and
+    :data:`CONTROL_SCALES`."""
+    t = np.asarray(t, float)
+    x, u = np.asarray(x, float), np.asarray(u, float)
+    n = len(t)
+    for name in states:
+        model.states.index(name)
+    for name in controls:
+        model.controls.index(name)
+    es = {**ERROR_SCALES, **(error_scales or {})}
+    cs = {**CONTROL_SCALES, **(control_scales or {})}
+    active = np.ones((n, len(controls)), bool) if active is None else np.asarray(active, bool)
+    if active.shape != (n, len(controls)):
+        raise GHVInputError(f"design_tracking: active must be {n} x {len(controls)} booleans")
+    ix = [model.states.index(s) for s in states]
+    iu = [model.controls.index(c) for c in controls]
+    jac = model.jacobians.map(n)
+    P = np.repeat(np.asarray(p, float).reshape(-1, 1), n, axis=1)
+    A_all, B_all = (np.asarray(v) for v in jac(x, u, P)[:2])
+    nx, nxf = len(states), len(model.states)
+    nuf = len(model.controls)
+    Q = np.diag([1.0 / es[s] ** 2 for s in states])
+    sx = np.array([es[s] for s in states])
+    su = np.array([cs[c] for c in controls])
+    K = np.zeros((n, len(controls), nx))
+    eig = np.zeros((n, nx), complex)
+    for k in range(n):
+        A = A_all[:, k * nxf:(k + 1) * nxf][np.ix_(ix, ix)]
+        B = B_all[:, k * nuf:(k + 1) * nuf][np.ix_(ix, iu)]
+        on = np.flatnonzero(active[k])
+        keep = _reachable(A, B[:, on], sx, su[on])       # e.g. no heading loop where the plan fixes the bank
+        Ak, Bk = A[np.ix_(keep, keep)], B[np.ix_(keep, on)]
+        R = np.diag([1.0 / cs[controls[j]] ** 2 for j in on])
+        try:
+            S = scipy.linalg.solve_continuous_are(Ak, Bk, Q[np.ix_(keep, keep)], R)
+        except (np.linalg.LinAlgError, ValueError) as exc:
+            raise GHVInputError(f"design_tracking: no stabilising gain at t = {t[k]:.2f} s ({exc})") from None
+        K[k][np.ix_(on, keep)] = np.linalg.solve(R, Bk.T @ S)
+        eig[k] = np.full(nx, np.nan, complex)
+        eig[k][keep] = np.linalg.eigvals(Ak - Bk @ K[k][np.ix_(on, keep)])
+    return TrackingDesign(t, tuple(states), tuple(controls), K, x[ix], u[iu], eig)
+
+
+def _reachable(A, B, sx, su, tol=1e-9):
+    """The tracked states the active controls reach (rows of the scaled reachability matrix
+    [B, AB, ..., A^(n-1) B] not zero to ``tol`` of its largest): a state no control moves (the
+    heading with the bank fixed) has no loop to close."""
+    As = A * (1.0 / sx)[:, None] * sx[None, :]
+    Bs = B * (1.0 / sx)[:, None] * su[None, :]
+    blocks, M = [], Bs
+    for _ in range(len(sx)):
+        blocks.append(M)
+        M = As @ M
+    rows = np.linalg.norm(np.hstack(blocks), axis=1) if blocks and Bs.size else np.zeros(len(sx))
+    keep = np.flatnonzero(rows > tol * max(rows.max(), 1e-300))
+    if not len(keep):
+        raise GHVInputError("design_tracking: no tracked state is reached by the free controls")
+    return keep
+
+
+def _table(t, values):
+    return Table(tuple(float(v) for v in t), tuple(float(v) for v in values))
+
+
+class PlanTracker(Controller):
+    """The guidance law of :func:`design_tracking`'s gains in a 6-DOF flight.
+
+    ``inner``: ``{control: controller}``: the inner loop that flies each guidance control's command
+    (e.g. ``{'alpha': PitchNDI, 'bank': LateralSAS}``): its command signal is pointed at the
+    guidance's command, so the tracker must come before those controllers in the closed loop's list
+    (:func:`ghv_casadi.optimal_control.flight.fly_solution` puts it there); a guidance control without
+    an inner loop (the throttle) is commanded directly, within its limits.  ``t0_s``: the plan time
+    at the flight's t = 0."""
+
+    name = "plan_tracker"
+
+    def __init__(self, design, inner, t0_s=0.0):
+        self.design = design
+        self.inner = dict(inner)
+        self.t0_s = float(t0_s)
+        tt = design.t - self.t0_s
+        self._x = [_table(tt, design.x_plan[i]) for i in range(len(design.states))]
+        self._u = [_table(tt, design.u_plan[j]) for j in range(len(design.controls))]
+        self._K = [[_table(tt, design.K[:, j, i]) for i in range(len(design.states))]
+                   for j in range(len(design.controls))]
+        self._direct = [j for j, c in enumerate(design.controls) if c not in self.inner and np.any(design.K[:, j])]
+        self.outputs = tuple(reported_signal(f"{c}_guidance_command", "-" if c == "throttle" else "rad",
+                                             f"the guidance's {c} command") for c in design.controls)
+
+    def prepare(self, model, x0, u0, p):
+        for name in MEASURED.values():
+            if name not in model.states and name not in model.outputs:
+                raise GHVInputError(f"plan tracker: {model.name} has no state or output {name!r} to measure")
+
+    def _measured(self, model, x, y, name):
+        m = MEASURED[name]
+        return x[model.states.index(m)] if m in model.states else y[model.outputs.index(m)]
+
+    def commands(self, model, t, x, y):
+        """``{guidance control: expression}``: u_plan(t) + K(t) (x_plan(t) - x)."""
+        err = []
+        for i, s in enumerate(self.design.states):
+            e = self._x[i].expr(t) - self._measured(model, x, y, s)
+            if s == "heading":
+                e = ca.atan2(ca.sin(e), ca.cos(e))
+            err.append(e)
+        return {c: self._u[j].expr(t) + sum(self._K[j][i].expr(t) * err[i] for i in range(len(err)))
+                for j, c in enumerate(self.design.controls)}
+
+    def build(self, model, t, x, y, c, u_ff, p, u_now):
+        cmd = self.commands(model, t, x, y)
+        for control, inner in self.inner.items():
+            _set_command(inner, control, cmd[control])
+        out = {}
+        for j in self._direct:
+            control = self.design.controls[j]
+            if control in model.controls:
+                lo, hi = model.controls[control].lower, model.controls[control].upper
+                out[control] = ca.fmin(ca.fmax(cmd[control], lo), hi)
+        return out, [], {f"{k}_guidance_command": v for k, v in cmd.items()}
+
+    def describe(self):
+        return {"controller": self.name, "states": list(self.design.states), "controls": list(self.design.controls),
+                "samples": len(self.design.t), "max_real_eigenvalue_1_s": self.design.max_real_eigenvalue}
+
+
+class _Expression:
+    """An input signal that is a given expression (the guidance's command inside the same graph)."""
+
+    def __init__(self, expr, at_zero):
+        self._expr, self._at_zero = expr, float(at_zero)
+
+    def expr(self, t):
+        return self._expr
+
+    breakpoints = ()
+
+    def __call__(self, t_s):
+        return np.full(np.size(t_s), self._at_zero)
+
+
+def _set_command(controller, control, expr):
+    """Point ``controller``'s command of ``control`` (alpha: a pitch hold's, bank: a roll hold's) at ``expr``."""
+    if hasattr(controller, "command") and control == "alpha":
+        controller.command = _Expression(expr, controller.command(0.0)[0])
+    elif hasattr(controller, "roll_command") and control == "bank":
+        controller.roll_command = _Expression(expr, controller.roll_command(0.0)[0])
+    else:
+        raise GHVInputError(f"plan tracker: {type(controller).__name__} cannot take the {control} command")
