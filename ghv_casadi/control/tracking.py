@@ -149,14 +149,16 @@ class PlanTracker(Controller):
     guidance's command, so the tracker must come before those controllers in the closed loop's list
     (:func:`ghv_casadi.optimal_control.flight.fly_solution` puts it there); a guidance control without
     an inner loop (the throttle) is commanded directly, within its limits.  ``t0_s``: the plan time
-    at the flight's t = 0."""
+    at the flight's t = 0.  ``command_limits``: ``{control: (lower, upper)}`` the commands are held
+    within (library units; e.g. alpha inside the aerodynamic data with a margin)."""
 
     name = "plan_tracker"
 
-    def __init__(self, design, inner, t0_s=0.0):
+    def __init__(self, design, inner, t0_s=0.0, command_limits=None):
         self.design = design
         self.inner = dict(inner)
         self.t0_s = float(t0_s)
+        self.command_limits = dict(command_limits or {})
         tt = design.t - self.t0_s
         self._x = [_table(tt, design.x_plan[i]) for i in range(len(design.states))]
         self._u = [_table(tt, design.u_plan[j]) for j in range(len(design.controls))]
@@ -183,8 +185,14 @@ class PlanTracker(Controller):
             if s == "heading":
                 e = ca.atan2(ca.sin(e), ca.cos(e))
             err.append(e)
-        return {c: self._u[j].expr(t) + sum(self._K[j][i].expr(t) * err[i] for i in range(len(err)))
-                for j, c in enumerate(self.design.controls)}
+        out = {}
+        for j, c in enumerate(self.design.controls):
+            v = self._u[j].expr(t) + sum(self._K[j][i].expr(t) * err[i] for i in range(len(err)))
+            if c in self.command_limits:
+                lo, hi = self.command_limits[c]
+                v = ca.fmin(ca.fmax(v, lo), hi)
+            out[c] = v
+        return out
 
     def build(self, model, t, x, y, c, u_ff, p, u_now):
         cmd = self.commands(model, t, x, y)

@@ -29,6 +29,10 @@ from ..control.tracking import PlanTracker, design_tracking
 from ..errors import GHVInputError
 from ..physics.eom.rigid_body import is_rigid_body
 
+#: the guidance's alpha commands stay this far inside the point-mass model's alpha range (the aerodynamic
+#: data's, whose edge ends a flight)
+ALPHA_COMMAND_MARGIN_RAD = 0.5 * np.pi / 180
+
 
 @dataclass
 class FlightCheck:
@@ -158,7 +162,11 @@ def fly_solution(solution, model, dt_s=0.01, per_interval=10, k_outer=0.5, k_i=0
         active = free[:, [pm.controls.index(c) for c in names]]
         P = np.asarray(solution.phases[0].phase.params, float)
         design = design_tracking(pm, t, x, u, P, active=active, controls=tuple(names), **(guidance_options or {}))
-        tracker = PlanTracker(design, {"alpha": controllers[0], "bank": controllers[1]}, t0_s=t0)
+        margin = {"alpha": ALPHA_COMMAND_MARGIN_RAD}
+        limits = {c: (pm.controls[c].lower + margin.get(c, 0.0), pm.controls[c].upper - margin.get(c, 0.0))
+                  for c in names}
+        tracker = PlanTracker(design, {"alpha": controllers[0], "bank": controllers[1]}, t0_s=t0,
+                              command_limits=limits)
         if "throttle" in inputs:                  # the guidance commands it: no feed-forward table as well
             del inputs["throttle"]
         controllers = [tracker] + controllers
