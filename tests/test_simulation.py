@@ -461,17 +461,18 @@ def test_the_corridor_ascent_is_flyable_only_with_an_elevon_margin():
 
 
 @pytest.mark.slow
-def test_the_tracking_guidance_holds_the_flown_ascent_on_its_plan():
+def test_the_tracking_guidance_holds_the_flown_ascent_on_its_plan_and_in_the_corridor():
     """Issue 25, item 1: the time-varying LQR designed on the point mass at the plan's samples
     (control/tracking.py).  Its closed-loop eigenvalues along the plan are in the left half-plane, and
     at sampled points they are those of A - B K with A, B from central differences of the model (an
     independent check of the AD Jacobians the design uses).  Flown in 6-DOF, ascent_flyable.toml's
-    plan stays within 1,000 ft of altitude (issue 25's number; 10,400 ft with the alpha hold alone)
-    and within 2 % of the corridor; Mach within 0.15 (0.8 alone): the plan rides its throttle limit and
-    the corridor's edge, so the guidance has no speed authority and no q margin left (issue 25 asks
-    for 0.1 and the corridor held: a plan with a throttle and a corridor margin)."""
+    plan with the margins guidance needs (ascent_guided.toml: throttle <= 0.95, 530 <= q <= 2200 psf)
+    meets issue 25's numbers: altitude within 1,000 ft, Mach within 0.1, the 500-2260 corridor held
+    (measured: 124 ft, 0.006, q within 6 psf; ascent_flyable.toml's plan, which rides full throttle
+    and the corridor's edge, flown alike: 205 ft, 0.123, 11 psf below the corridor; with the alpha
+    hold alone 10,400 ft and 0.80)."""
     from ghv_casadi.optimal_control.flight import fly_solution
-    sol = ghv.run(ghv.load_problem("ascent_flyable.toml")).solution
+    sol = ghv.run(ghv.load_problem("ascent_guided.toml")).solution
     m6 = ghv.vehicle("ghv", eom="spherical", propulsion={"model": "keshmiri"})
     chk = fly_solution(sol, m6, guidance="tvlqr")
     d = chk.tracker.design
@@ -500,9 +501,8 @@ def test_the_tracking_guidance_holds_the_flown_ascent_on_its_plan():
         ev = np.sort_complex(np.linalg.eigvals(A[np.ix_(keep, keep)] - B[keep] @ K))
         assert np.allclose(ev, np.sort_complex(d.eigenvalues[k][keep]), rtol=1e-4, atol=1e-7)
     assert chk.simulation.status == "completed" and chk.saturation_s is None
-    assert chk.deviations["altitude"] < 1000.0 and chk.deviations["mach"] < 0.15
-    # the plan rides the corridor's lower edge (499.7 psf): flown, 11 psf below it at worst (460 alone)
-    assert chk.corridor["min_psf"] > 480.0 and chk.corridor["max_psf"] < 2260.0
+    assert chk.deviations["altitude"] < 1000.0 and chk.deviations["mach"] < 0.1
+    assert chk.corridor["inside"]
 
 
 @pytest.mark.slow
