@@ -473,6 +473,7 @@ def test_the_tracking_guidance_holds_the_flown_ascent_on_its_plan_and_in_the_cor
     hold alone 10,400 ft and 0.80)."""
     from ghv_casadi.optimal_control.flight import fly_solution
     sol = ghv.run(ghv.load_problem("ascent_guided.toml")).solution
+    assert sol.converged and sol.audit().passed
     m6 = ghv.vehicle("ghv", eom="spherical", propulsion={"model": "keshmiri"})
     chk = fly_solution(sol, m6, guidance="tvlqr")
     d = chk.tracker.design
