@@ -418,7 +418,7 @@ def test_the_command_line_is_one_module_a_command():
     from ghv_casadi.interface.cli import make_parser
     sub = next(a for a in make_parser()._actions if a.dest == "command")
     assert set(sub.choices) == {"aero", "model", "signals", "trim", "linearize", "sweep", "optimize", "simulate",
-                                "earth-effects", "fit", "montecarlo", "takeoff", "landing"}
+                                "earth-effects", "fit", "montecarlo", "takeoff", "landing", "fly"}
 
 
 def test_every_package_is_installed():

@@ -76,6 +76,14 @@ def _setup_newer(tmp):
 
 
 NEWER_CASES = [
+    # ghv fly: the plan's file, the guidance, the step, the output, before any solve
+    (["fly", "takeoff.toml"], "its phases fly different models"),
+    (["fly", "shuttle_reentry.toml"], "shuttle: no 6-DOF model to fly its plans"),
+    (["fly", "ascent_guided.toml", "--guidance", "pid"], "--guidance: 'pid' is not one of tvlqr, none"),
+    (["fly", "ascent_guided.toml", "--step", "1"], "--step: the RK4 step must lie in 0.0001..0.05 s"),
+    (["fly", "ascent_guided.toml", "--step", "nan"], "--step: the RK4 step must lie in"),
+    (["fly", "ascent_guided.toml", "-o", "x.txt"], "must end in .csv or .json"),
+    (["fly", "nosuch.toml"], "file not found"),
     # scale-out: addresses and sizes, before any work
     *[(["sweep", "--mach", "4,5", "--qbar", "1500", "--scheduler", addr], why)
       for addr, why in (("garbage", "a HOST:PORT is required"), ("tcp://host:port", "the port 'port'"),
@@ -536,6 +544,7 @@ LONG_RUNS = {
     "sweep": ["sweep", "--mach", "2:24:0.5", "--alt", "40000:140000:10000", "-o", "out.csv"],
     "takeoff": ["takeoff", "-o", "out.csv", "--plot", "out.png"],      # cold: the model's build takes ~3 s
     "landing": ["landing", "-o", "out.json", "--plot", "out.png"],
+    "fly": ["fly", "ascent_guided.toml", "-o", "out.csv", "--plot", "out.png"],
 }
 
 

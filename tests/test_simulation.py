@@ -529,3 +529,24 @@ def test_every_shipped_scenario_passes_its_audit(path):
     audit = simulation_audit(sc.run(), sc.name)
     assert audit.passed, [(c.name, c.worst, c.bound, c.where) for c in audit.failed]
 
+
+
+@pytest.mark.slow
+def test_ghv_fly_writes_the_flight_beside_the_plan(tmp_path, capsys):
+    """ghv fly: the plan solved, flown, and written with each flown signal beside the plan's
+    (altitude_ft, altitude_plan_ft, ...); the file's largest differences are the summary's deviations."""
+    import csv
+
+    from ghv_casadi.interface.cli import main
+    out = tmp_path / "flown.csv"
+    assert main(["fly", "ascent_guided.toml", "--guidance", "none", "--step", "0.02", "-o", str(out), "--json",
+                 "--quiet"]) == 0
+    summary = json.loads(capsys.readouterr().out)
+    rows = list(csv.DictReader(out.open()))
+    assert {"altitude_ft", "altitude_plan_ft", "mach", "mach_plan", "gamma_deg", "gamma_plan_deg"} <= set(rows[0])
+    assert float(rows[0]["altitude_ft"]) == pytest.approx(float(rows[0]["altitude_plan_ft"]))
+    dh = max(abs(float(r["altitude_ft"]) - float(r["altitude_plan_ft"])) for r in rows)
+    dm = max(abs(float(r["mach"]) - float(r["mach_plan"])) for r in rows)
+    assert dh == pytest.approx(summary["max_deviation"]["altitude_ft"], rel=1e-9)
+    assert dm == pytest.approx(summary["max_deviation"]["mach"], rel=1e-9)
+    assert summary["guidance"] == "none" and summary["status"] == "completed" and dh > 1000.0   # drifts unguided

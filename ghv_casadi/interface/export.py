@@ -330,6 +330,31 @@ SIMULATION_COLUMNS = ("mach", "altitude", "airspeed", "dynamic_pressure", "alpha
                       "gamma", "p", "q", "r", "load_factor", "weight", "latitude", "longitude")
 
 
+#: the columns of a flown plan's file: (name, unit, factor from the library unit), the plan's beside each
+FLIGHT_COLUMNS = (("altitude", "ft", 1.0), ("mach", "", 1.0), ("dynamic_pressure", "psf", 1.0),
+                  ("alpha", "deg", 180.0 / np.pi), ("gamma", "deg", 180.0 / np.pi))
+
+
+def flight_table(check):
+    """Column names and rows of a plan flown in 6-DOF (:class:`~ghv_casadi.optimal_control.flight.FlightCheck`)
+    at the plan's samples: ``time_s``, then each flown signal beside the plan's (``altitude_ft``,
+    ``altitude_plan_ft``, ``mach``, ``mach_plan``, ...)."""
+    names, cols = ["time_s"], [np.asarray(check.t_s, float)]
+    for name, unit, f in FLIGHT_COLUMNS:
+        suffix = f"_{unit}" if unit else ""
+        names += [f"{name}{suffix}", f"{name}_plan{suffix}"]
+        cols += [np.asarray(check.flown[name], float) * f, np.asarray(check.plan[name], float) * f]
+    return names, [list(map(float, row)) for row in zip(*cols)]
+
+
+def write_flight(check, path):
+    """A flown plan as ``.csv`` (:func:`flight_table`) or ``.json`` (its summary and the table)."""
+    names, rows = flight_table(check)
+    if Path(path).suffix.lower() == ".json":
+        return write_json({**check.summary(), "columns": names, "rows": rows}, path)
+    return write_text(rows_csv([dict(zip(names, r)) for r in rows], names), path)
+
+
 def simulation_table(sim):
     """Column names (with units) and the sample matrix (n x columns) of a :class:`Simulation`."""
     m = sim.model

@@ -176,7 +176,7 @@ def fly_solution(solution, model, dt_s=0.01, per_interval=10, k_outer=0.5, k_i=0
     keep = (t - t0) <= sim.final_time_s + 1e-9
     tp = t[keep] - t0
     plan = {"altitude": xs("altitude")[keep], "mach": ys("mach")[keep],
-            "dynamic_pressure": ys("dynamic_pressure")[keep], "alpha": us("alpha")[keep]}
+            "dynamic_pressure": ys("dynamic_pressure")[keep], "alpha": us("alpha")[keep], "gamma": xs("gamma")[keep]}
     flown = {k: np.interp(tp, sim.t, sim.signal(k)) for k in plan}
     dev = {k: float(np.max(np.abs(flown[k] - plan[k]))) for k in plan}
     surfaces = [s for s in model.controls if s.role == "surface"]

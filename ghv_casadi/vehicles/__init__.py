@@ -136,6 +136,24 @@ def build_cached(name=DEFAULT_VEHICLE, options=None):
     return _BUILT[key]
 
 
+#: the rigid-body model a point-mass model's plans are flown with (``ghv fly``, ``fly_solution``): the
+#: vehicle and its options from the plan model's ``info`` (the same engine)
+FLIGHT_MODELS = {"ghv_point_mass": ("ghv", lambda info: {"eom": "spherical",
+                                                         "propulsion": {"model": info.get("propulsion_model",
+                                                                                          "keshmiri")}})}
+
+
+def flight_model_for(plan_model):
+    """The rotating-Earth 6-DOF that flies the plans of ``plan_model`` (:data:`FLIGHT_MODELS`); a clear
+    error for a model without one."""
+    entry = FLIGHT_MODELS.get(plan_model.name)
+    if entry is None:
+        raise GHVInputError(f"{plan_model.name}: no 6-DOF model to fly its plans (models that have one: "
+                            f"{', '.join(FLIGHT_MODELS)})")
+    name, options = entry
+    return build_cached(name, options(plan_model.info))
+
+
 def build(name=DEFAULT_VEHICLE, **options):
     """The model of vehicle ``name`` built with ``options`` (those it does not take are refused)."""
     fn = builder(name)

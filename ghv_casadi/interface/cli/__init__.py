@@ -10,7 +10,7 @@ written).
 
 One module a command (:mod:`.aero_model`, :mod:`.trim`, :mod:`.sweep`, :mod:`.optimize`,
 :mod:`.simulate`, :mod:`.earth_effects`, :mod:`.fit`, :mod:`.montecarlo`, :mod:`.takeoff`,
-:mod:`.landing`), each with ``register(sub)``;
+:mod:`.landing`, :mod:`.fly`), each with ``register(sub)``;
 the shared helpers in :mod:`.common`, :mod:`.outputs` and :mod:`.conditions`.
 """
 import contextlib
@@ -19,7 +19,7 @@ import warnings
 
 from ... import __version__
 from ...errors import GHVInputError
-from . import aero_model, earth_effects, fit, landing, montecarlo, optimize, simulate, sweep, takeoff, trim
+from . import aero_model, earth_effects, fit, fly, landing, montecarlo, optimize, simulate, sweep, takeoff, trim
 from .common import MAX_SAMPLES, MAX_SWEEP_POINTS, _model, _Parser, _range, _vehicle_args  # noqa: F401 (re-exported)
 from .optimize import COARSE_MESH_ERROR  # noqa: F401 (re-exported)
 from .outputs import Outputs, _fail, _say  # noqa: F401 (re-exported)
@@ -37,7 +37,8 @@ def make_parser(model=None):
     p.add_argument("--version", action="version", version=f"ghv_casadi {__version__}")
     sub = p.add_subparsers(dest="command", required=True, parser_class=_Parser)
 
-    for command in (aero_model, trim, sweep, optimize, simulate, earth_effects, fit, montecarlo, takeoff, landing):
+    for command in (aero_model, trim, sweep, optimize, simulate, earth_effects, fit, montecarlo, takeoff, landing,
+                    fly):
         command.register(sub, model)
     return p
 

@@ -1,0 +1,100 @@
+"""``ghv fly``: a trajectory problem solved, then its plan flown with the rotating-Earth 6-DOF
+(:func:`~ghv_casadi.optimal_control.flight.fly_solution`), with or without the path-tracking guidance;
+the flight written beside the plan."""
+import json
+import math
+import sys
+
+from ...errors import GHVInputError
+from .outputs import _output_path, _print_files, _say, _written
+
+GUIDANCE = ("tvlqr", "none")
+
+
+def cmd_fly(args):
+    from ...optimal_control.driver import run
+    from ...optimal_control.flight import fly_solution
+    from ...optimal_control.nlp import OCPError
+    from ...vehicles import flight_model_for
+    from .. import plots, problem_file
+    from ..export import write_flight
+    path = problem_file.resolve(args.file)
+    out = _output_path(args.output, (".csv", ".json"))
+    plot = _output_path(args.plot, plots.FIGURE_SUFFIXES, "--plot")
+    if args.guidance not in GUIDANCE:
+        raise GHVInputError(f"--guidance: {args.guidance!r} is not one of {', '.join(GUIDANCE)}")
+    if not (math.isfinite(args.step) and 1e-4 <= args.step <= 0.05):
+        raise GHVInputError(f"--step: the RK4 step must lie in 0.0001..0.05 s, got {args.step:g}")
+    problem = problem_file.load(path)
+    m0 = problem.phases[0].model
+    if any(ph.model is not m0 for ph in problem.phases):
+        raise GHVInputError(f"{path}: its phases fly different models; ghv fly flies a plan of one point-mass "
+                            f"model (the first phase's: {m0.name})")
+    m6 = flight_model_for(m0)
+    progress = not args.quiet
+    if progress:
+        print(f"solving {problem.name} ({path}), then flying its plan in 6-DOF", file=sys.stderr)
+    try:
+        sol = run(problem, progress=progress).solution
+    except OCPError as exc:
+        _say(f"ghv: no plan to fly: IPOPT {exc.report['status']}")
+        return 3
+    line = flight_progress = None
+    if progress:
+        from ...core.progress import ProgressLine
+        line = ProgressLine(sys.stderr)
+
+        def flight_progress(t, tf):
+            line.show(f"  flying: t = {t:8.2f} / {tf:g} s", final=t >= tf - 1e-9)
+    chk = fly_solution(sol, m6, dt_s=args.step, guidance=None if args.guidance == "none" else args.guidance,
+                       progress=flight_progress)
+    if line is not None:
+        line.close()
+    if out is not None:
+        _written(write_flight(chk, out))
+    if plot is not None:
+        _written(plots.save(plots.flight_check(chk, title=f"{problem.name} flown in 6-DOF "
+                                                           f"({'TV-LQR guidance' if chk.tracker else 'alpha hold'})"),
+                            plot))
+    summary = {"problem": problem.name, "guidance": args.guidance, **chk.summary()}
+    if chk.tracker is not None:
+        summary["guidance_max_real_eigenvalue_1_s"] = chk.tracker.design.max_real_eigenvalue
+    if args.json:
+        print(json.dumps(summary, indent=2, default=str))
+    else:
+        dev = summary["max_deviation"]
+        lines = [f"{problem.name} flown in 6-DOF ({'TV-LQR guidance' if chk.tracker else 'alpha hold only'}): "
+                 f"{summary['status']}{': ' + summary['stop_reason'] if summary['stop_reason'] else ''}",
+                 f"  flown {summary['flown_s']:.1f} of the plan's {summary['plan_s']:.1f} s; the run "
+                 f"{summary['wall_s']:.2f} s of wall time",
+                 f"  largest deviation from the plan: altitude {dev['altitude_ft']:,.0f} ft, Mach {dev['mach']:.3f}, "
+                 f"dynamic pressure {dev['dynamic_pressure_psf']:.1f} psf, alpha {dev['alpha_deg']:.2f} deg",
+                 f"  surfaces: peak {summary['peak_surface_deg']:.1f} deg"
+                 + (f", first at a limit at {summary['surface_saturation_s']:.2f} s"
+                    if summary["surface_saturation_s"] is not None else ", never at a limit")]
+        c = summary["corridor"]
+        if c:
+            lines.append(f"  dynamic pressure {c['min_psf']:.0f}-{c['max_psf']:.0f} psf against the corridor "
+                         f"{c['lower_psf']:.0f}-{c['upper_psf']:.0f}: {'held' if c['inside'] else 'LEFT'}")
+        if chk.tracker is not None:
+            lines.append(f"  guidance: closed-loop eigenvalues along the plan at most "
+                         f"{summary['guidance_max_real_eigenvalue_1_s']:.3g} 1/s (real part)")
+        print("\n".join(lines))
+        _print_files(out, plot)
+    return 0
+
+
+def register(sub, model=None):
+    """Add ``fly`` to the subcommands ``sub``."""
+    f = sub.add_parser("fly", help="solve a trajectory problem file and fly its plan with the 6-DOF")
+    f.add_argument("file", help="problem file (TOML) of a point-mass plan whose vehicle has a 6-DOF model; a name "
+                                "in the installed ocp/ folder")
+    f.add_argument("--guidance", default="tvlqr",
+                   help="tvlqr (default: the path-tracking guidance, docs/simulation.md) or none (the alpha hold "
+                        "alone)")
+    f.add_argument("--step", type=float, default=0.01, help="RK4 step [s] (default 0.01)")
+    f.add_argument("-o", "--output", help="write the flight beside the plan: .csv or .json")
+    f.add_argument("--plot", help="write a figure of the flight against the plan")
+    f.add_argument("--quiet", action="store_true", help="no progress on stderr")
+    f.add_argument("--json", action="store_true", help="machine-readable summary on stdout")
+    f.set_defaults(func=cmd_fly)
