@@ -167,8 +167,8 @@ def fly_solution(solution, model, dt_s=0.01, per_interval=10, k_outer=0.5, k_i=0
                   for c in names}
         tracker = PlanTracker(design, {"alpha": controllers[0], "bank": controllers[1]}, t0_s=t0,
                               command_limits=limits)
-        if "throttle" in inputs:                  # the guidance commands it: no feed-forward table as well
-            del inputs["throttle"]
+        if "throttle" in inputs and np.any(design.K[:, names.index("throttle")]):
+            del inputs["throttle"]                # the guidance commands it (plan + correction): no table as well
         controllers = [tracker] + controllers
     duration = float(np.floor((t[-1] - t0) / dt_s) * dt_s)
     sim = Simulator(model, x0, u0, params, inputs=inputs, controllers=controllers, actuators=None, dt_s=dt_s,
