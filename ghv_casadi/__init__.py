@@ -99,6 +99,7 @@ _API = {
     # scale-out
     "distributed_sweep": ("scale.sweep", "distributed_sweep"),
     "run_montecarlo": ("scale.montecarlo", "run_montecarlo"),
+    "fly_dispersed": ("scale.flown", "fly_dispersed"),
     # aerodynamic tables and fits
     "AeroTables": ("vehicles.ghv.aero_database", "AeroTables"),
     "Points": ("vehicles.ghv.aero_database", "Points"),

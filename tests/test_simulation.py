@@ -550,3 +550,25 @@ def test_ghv_fly_writes_the_flight_beside_the_plan(tmp_path, capsys):
     assert dh == pytest.approx(summary["max_deviation"]["altitude_ft"], rel=1e-9)
     assert dm == pytest.approx(summary["max_deviation"]["mach"], rel=1e-9)
     assert summary["guidance"] == "none" and summary["status"] == "completed" and dh > 1000.0   # drifts unguided
+
+
+@pytest.mark.slow
+def test_the_plan_flown_under_dispersions_starts_from_the_nominal_flight():
+    """scale/flown.py (issue 25, item 4, serial): a dispersion of zero spread flies exactly the nominal
+    flight; a drawn one changes it, by the seed's draw; an unknown name is refused."""
+    from ghv_casadi.errors import GHVInputError
+    from ghv_casadi.optimal_control.flight import fly_solution
+    from ghv_casadi.scale.flown import fly_dispersed
+    from ghv_casadi.scale.montecarlo import draw
+    sol = ghv.run(ghv.load_problem("ascent_guided.toml")).solution
+    m6 = ghv.vehicle("ghv", eom="spherical", propulsion={"model": "keshmiri"})
+    nominal = fly_solution(sol, m6, guidance="tvlqr")
+    zero = fly_dispersed(sol, m6, {"density_scale": {"distribution": "normal", "sigma": 0.0}}, 1, 7)
+    assert zero.rows[0]["drawn_density_scale"] == 1.0 and zero.fraction_completed == 1.0
+    assert zero.rows[0]["altitude_dev_ft"] == pytest.approx(nominal.deviations["altitude"], rel=1e-9)
+    spread = {"density_scale": {"distribution": "normal", "sigma": 0.05}}
+    one = fly_dispersed(sol, m6, spread, 1, 7)
+    assert one.rows[0]["drawn_density_scale"] == draw(spread, {"density_scale": 1.0}, 1, 7)[0]["density_scale"]
+    assert one.rows[0]["altitude_dev_ft"] != pytest.approx(nominal.deviations["altitude"], rel=1e-3)
+    with pytest.raises(GHVInputError, match="'nosuch' is not a parameter"):
+        fly_dispersed(sol, m6, {"nosuch": {"distribution": "normal", "sigma": 1.0}}, 1, 7)

@@ -95,7 +95,8 @@ def _plan(solution, per_interval):
 
 
 def fly_solution(solution, model, dt_s=0.01, per_interval=10, k_outer=0.5, k_i=0.1, k_q=2.0, compile="auto",
-                 progress=None, lateral_designs=12, guidance=None, guidance_options=None):
+                 progress=None, lateral_designs=12, guidance=None, guidance_options=None, params=None,
+                 weight_offset_lbf=0.0):
     """Fly ``solution`` (a point-mass trajectory) with ``model`` (a quaternion 6-DOF model of the same
     vehicle) -> :class:`FlightCheck`.  ``dt_s``: the RK4 step [s]; ``k_outer``, ``k_i``, ``k_q``: the
     alpha hold's bandwidths (:class:`~ghv_casadi.control.PitchNDI`); ``lateral_designs``: how many
@@ -106,7 +107,11 @@ def fly_solution(solution, model, dt_s=0.01, per_interval=10, k_outer=0.5, k_i=0
     gains designed at the plan's samples on the solution's point-mass model, turning the errors in
     altitude, speed, flight-path angle and heading into the alpha, bank (and, where the plan is
     powered, throttle) commands; ``guidance_options``: :func:`~ghv_casadi.control.tracking.design_tracking`'s
-    keywords (``error_scales``, ``control_scales``)."""
+    keywords (``error_scales``, ``control_scales``).
+
+    ``params``: the 6-DOF's parameters (default the plan's: a dispersed vehicle flies the nominal
+    plan, its guidance designed on the nominal point mass); ``weight_offset_lbf``: added to the
+    plan's initial weight (a dispersed weight)."""
     if guidance not in (None, "tvlqr"):
         raise GHVInputError(f"fly_solution: guidance {guidance!r} is not None or 'tvlqr'")
     pm, t, x, u, y, free = _plan(solution, per_interval)
@@ -127,8 +132,11 @@ def fly_solution(solution, model, dt_s=0.01, per_interval=10, k_outer=0.5, k_i=0
 
     t0 = t[0]
     tt = tuple(float(v) for v in t - t0)
-    params = np.asarray(solution.phases[0].phase.params, float) if len(model.params) else np.zeros(0)
-    weight = float(xs("weight")[0]) if "weight" in pm.states else None
+    plan_params = np.asarray(solution.phases[0].phase.params, float)
+    if params is None:
+        params = plan_params if len(model.params) else np.zeros(0)
+    params = np.asarray(params, float)
+    weight = float(xs("weight")[0]) + float(weight_offset_lbf) if "weight" in pm.states else None
     x0 = flight_state(model, float(ys("mach")[0]), float(xs("altitude")[0]), float(us("alpha")[0]),
                       float(xs("gamma")[0]), float(xs("heading")[0]), 0.0, float(us("bank")[0]), weight,
                       float(xs("latitude")[0]), float(xs("longitude")[0]))
@@ -151,7 +159,7 @@ def fly_solution(solution, model, dt_s=0.01, per_interval=10, k_outer=0.5, k_i=0
         for name in inputs:
             uk[model.controls.index(name)] = float(us(name)[k])
         try:
-            points.append((xk, trim_axis(model, xk, uk, params, "pitch")))
+            points.append((xk, trim_axis(model, xk, uk, plan_params if len(model.params) else params, "pitch")))
         except GHVInputError:
             continue            # no pitch balance there: no design point
     controllers = [PitchNDI("alpha", alpha_cmd, k_outer=k_outer, k_i=k_i, k_q=k_q),
@@ -160,8 +168,8 @@ def fly_solution(solution, model, dt_s=0.01, per_interval=10, k_outer=0.5, k_i=0
     if guidance == "tvlqr":
         names = [c for c in ("alpha", "bank", "throttle") if c in pm.controls]
         active = free[:, [pm.controls.index(c) for c in names]]
-        P = np.asarray(solution.phases[0].phase.params, float)
-        design = design_tracking(pm, t, x, u, P, active=active, controls=tuple(names), **(guidance_options or {}))
+        design = design_tracking(pm, t, x, u, plan_params, active=active, controls=tuple(names),
+                                 **(guidance_options or {}))
         margin = {"alpha": ALPHA_COMMAND_MARGIN_RAD}
         limits = {c: (pm.controls[c].lower + margin.get(c, 0.0), pm.controls[c].upper - margin.get(c, 0.0))
                   for c in names}
