@@ -26,7 +26,7 @@ def main():
     from ghv_casadi.scale.flown import fly_dispersed
     mc = montecarlo_file.load("montecarlo_ascent.toml")
     sol = ghv.run(ghv.load_problem(args.plan)).solution
-    m6 = ghv.vehicle("ghv", eom="spherical", propulsion={"model": "keshmiri"})
+    m6 = ghv.flight_model_for(sol.phases[0].model)
     res = {"samples": args.samples, "seed": mc.seed}
     for guidance in ("tvlqr", None):
         t0 = time.perf_counter()

@@ -27,8 +27,7 @@ def main():
     res = {}
     for name in args.plans.split(","):
         sol = ghv.run(ghv.load_problem(name)).solution
-        m6 = ghv.vehicle("ghv", eom="spherical",
-                         propulsion={"model": sol.phases[0].model.info.get("propulsion_model", "keshmiri")})
+        m6 = ghv.flight_model_for(sol.phases[0].model)
         key = name.removesuffix(".toml")
         for guidance in (None, "tvlqr"):
             t0 = time.perf_counter()

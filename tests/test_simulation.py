@@ -434,9 +434,7 @@ def _fly(name):
     from ghv_casadi.optimal_control.flight import fly_solution
     sol = ghv.run(ghv.load_problem(name)).solution
     assert sol.converged
-    m6 = ghv.vehicle("ghv", eom="spherical",
-                     propulsion={"model": sol.phases[0].model.info.get("propulsion_model", "keshmiri")})
-    return sol, fly_solution(sol, m6)
+    return sol, fly_solution(sol, ghv.flight_model_for(sol.phases[0].model))
 
 
 @pytest.mark.slow
@@ -474,7 +472,7 @@ def test_the_tracking_guidance_holds_the_flown_ascent_on_its_plan_and_in_the_cor
     from ghv_casadi.optimal_control.flight import fly_solution
     sol = ghv.run(ghv.load_problem("ascent_guided.toml")).solution
     assert sol.converged and sol.audit().passed
-    m6 = ghv.vehicle("ghv", eom="spherical", propulsion={"model": "keshmiri"})
+    m6 = ghv.flight_model_for(sol.phases[0].model)
     chk = fly_solution(sol, m6, guidance="tvlqr")
     d = chk.tracker.design
     assert d.max_real_eigenvalue < 0
@@ -561,7 +559,7 @@ def test_the_plan_flown_under_dispersions_starts_from_the_nominal_flight():
     from ghv_casadi.scale.flown import fly_dispersed
     from ghv_casadi.scale.montecarlo import draw
     sol = ghv.run(ghv.load_problem("ascent_guided.toml")).solution
-    m6 = ghv.vehicle("ghv", eom="spherical", propulsion={"model": "keshmiri"})
+    m6 = ghv.flight_model_for(sol.phases[0].model)
     nominal = fly_solution(sol, m6, guidance="tvlqr")
     zero = fly_dispersed(sol, m6, {"density_scale": {"distribution": "normal", "sigma": 0.0}}, 1, 7)
     assert zero.rows[0]["drawn_density_scale"] == 1.0 and zero.fraction_completed == 1.0

@@ -119,7 +119,7 @@ def solution_report(sol, summary=None):
 def _orbit_lines(sol, summary):
     """The two-body orbit at the end of the phases whose objective or final conditions name an orbit
     output (the elements of :mod:`ghv_casadi.physics.orbit`)."""
-    names = set(ORBIT_OUTPUTS) | {"semi_major_axis", "eccentricity"}
+    names = set(ORBIT_OUTPUTS)
     o, n = sol.problem.objective, len(sol.problem.phases)
     lines = []
     for k, (ph, s) in enumerate(zip(sol.problem.phases, summary["phases"])):

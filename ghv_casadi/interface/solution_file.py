@@ -86,7 +86,8 @@ def trajectory_guess(path, phase_name, model):
             col, factor = s.edge()
             if col not in columns:
                 continue
-            vals = [_number(r[columns.index(col)]) for r in mine]
+            ic = columns.index(col)
+            vals = [_number(r[ic]) for r in mine]
             if any(v is None for v in vals):
                 continue                                      # a column of another phase's model
             v = np.array(vals, dtype=float)

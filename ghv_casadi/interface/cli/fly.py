@@ -6,7 +6,7 @@ import math
 import sys
 
 from ...errors import GHVInputError
-from .outputs import _output_path, _print_files, _say, _written
+from .outputs import _output_path, _print_files, _say, _time_progress, _written
 
 GUIDANCE = ("tvlqr", "none")
 
@@ -39,17 +39,11 @@ def cmd_fly(args):
     except OCPError as exc:
         _say(f"ghv: no plan to fly: IPOPT {exc.report['status']}")
         return 3
-    line = flight_progress = None
-    if progress:
-        from ...core.progress import ProgressLine
-        line = ProgressLine(sys.stderr)
-
-        def flight_progress(t, tf):
-            line.show(f"  flying: t = {t:8.2f} / {tf:g} s", final=t >= tf - 1e-9)
+    flight_progress, close = _time_progress("flying: ") if progress else (None, None)
     chk = fly_solution(sol, m6, dt_s=args.step, guidance=None if args.guidance == "none" else args.guidance,
                        progress=flight_progress)
-    if line is not None:
-        line.close()
+    if close is not None:
+        close()
     if out is not None:
         _written(write_flight(chk, out))
     if plot is not None:

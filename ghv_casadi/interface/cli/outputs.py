@@ -121,3 +121,14 @@ def _audit_exit(audit, args):
     _say(f"ghv: warning: the admissibility audit failed: {names} (--strict makes this exit 4)")
     return 0
 
+
+
+def _time_progress(label):
+    """``(progress(t, tf), close())`` of a run in time on stderr's progress line: ``'  {label}t = ...'``
+    (``close`` ends the line a run stopped early by an event leaves open)."""
+    from ...core.progress import ProgressLine
+    line = ProgressLine(sys.stderr)
+
+    def progress(t, tf):
+        line.show(f"  {label}t = {t:8.2f} / {tf:g} s", final=t >= tf - 1e-9)
+    return progress, line.close

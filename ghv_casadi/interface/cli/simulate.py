@@ -2,7 +2,7 @@
 import json
 import sys
 
-from .outputs import _audit_exit, _output_path, _print_files, _written
+from .outputs import _audit_exit, _output_path, _print_files, _time_progress, _written
 
 
 def cmd_simulate(args):
@@ -13,19 +13,14 @@ def cmd_simulate(args):
     out = _output_path(args.output, (".csv", ".json", ".mat"))
     plot = _output_path(args.plot, plots.FIGURE_SUFFIXES, "--plot")
     scenario = scenario_file.load(args.file)
-    progress = None
+    progress = close = None
     if not args.quiet:
         print(f"simulating {scenario.name} ({scenario.path}): {scenario.duration_s:g} s, {scenario.method}",
               file=sys.stderr)
-
-        from ...core.progress import ProgressLine
-        line = ProgressLine(sys.stderr)
-
-        def progress(t, tf):
-            line.show(f"  t = {t:8.2f} / {tf:g} s", final=t >= tf - 1e-9)
+        progress, close = _time_progress("")
     sim = scenario.run(progress=progress)
-    if progress is not None:
-        line.close()                   # a run stopped early by an event leaves its line open
+    if close is not None:
+        close()
     if out is not None:
         _written(write_simulation(sim, out, scenario))
     if plot is not None:
