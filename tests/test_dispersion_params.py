@@ -26,9 +26,38 @@ def outputs(model, mach, overrides):
 
 def test_nominal_parameters_are_the_unperturbed_model(model):
     assert model.params.names[0] == "xcg_offset"
-    assert len(model.params) == 1 + 6 + 18 + 3 + 5 + 18
+    assert len(model.params) == 1 + 6 + 18 + 3 + 5 + 18 + 3          # ... and the 6-DOF's steady wind
     for name, v in zip(model.params.names, model.default_params):
-        assert v == (0.0 if "_offset" in name else 1.0), name
+        assert v == (0.0 if "_offset" in name or name.startswith("wind_") else 1.0), name
+
+
+def test_a_steady_wind_is_seen_through_the_air_relative_velocity(model):
+    """The 6-DOF's wind (NED components of the air's velocity over the ground): a head wind adds to the
+    airspeed and the dynamic pressure goes as its square, a vertical wind turns the air-relative velocity
+    (alpha changes by atan(w / V)), a cross wind makes sideslip; the path over the ground (gamma, track)
+    does not see it."""
+    x = flight_state(model, 6.0, 80000.0, alpha_rad=3 * DEG, heading_rad=0.0, weight_lbf=250000.0)   # level, north
+    u = np.zeros(len(model.controls))
+
+    def y(**wind):
+        p = np.array(model.default_params, float)
+        for k, v in wind.items():
+            p[model.params.index(k)] = v
+        return model.evaluate(x, u, p)["y"]
+    y0 = y()
+    V = y0["airspeed"]
+    head = y(wind_north=-200.0)
+    assert head["airspeed"] == pytest.approx(V + 200.0, rel=1e-12)
+    assert head["dynamic_pressure"] / y0["dynamic_pressure"] == pytest.approx((head["airspeed"] / V) ** 2, rel=1e-12)
+    assert head["gamma"] == pytest.approx(y0["gamma"], abs=1e-12)
+    assert head["track"] == pytest.approx(y0["track"], abs=1e-12)
+    up = y(wind_down=-100.0)                                           # the air rising: alpha grows
+    assert up["alpha"] - y0["alpha"] == pytest.approx(np.arctan(100.0 / V), rel=2e-3)
+    cross = y(wind_east=100.0)                                         # air moving east: it comes from the left
+    assert cross["beta"] == pytest.approx(-np.arcsin(100.0 / cross["airspeed"]), rel=2e-3)
+    tail = y(wind_north=V / 2)                                         # half the speed with the air
+    assert tail["airspeed"] == pytest.approx(V / 2, rel=1e-12)
+    assert tail["mach"] == pytest.approx(y0["mach"] / 2, rel=1e-12)
 
 
 @pytest.mark.parametrize("coef", ["CL", "CD", "Cm", "CY"])

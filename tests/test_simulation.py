@@ -193,7 +193,7 @@ def test_lqr_closed_loop_has_the_designed_eigenvalues(m5):
     z0 = loop.initial(r.x, r.p)
     loop.build()
     z, t = ca.SX.sym("z", len(z0)), ca.SX.sym("t")
-    A_cl = np.asarray(ca.Function("j", [z], [ca.jacobian(loop.F(t, z, r.p), z)])(z0))
+    A_cl = np.asarray(ca.Function("j", [z], [ca.jacobian(loop.F(t, z, loop.loop_params(r.p)), z)])(z0))
     eig = np.linalg.eigvals(A_cl)
     for lam in design.eigenvalues:
         assert np.min(np.abs(eig - lam)) < 1e-6 * max(1.0, abs(lam))

@@ -181,7 +181,9 @@ class ClosedLoop:
     Attributes
     ----------
     F : casadi.Function
-        ``(t, z, p) -> z_dot``.
+        ``(t, z, p) -> z_dot``, ``p`` = :meth:`loop_params` (the model's parameters, then the base
+        controls: an input, not a constant, so one graph serves every trim and, compiled, one build
+        every flight of the same structure).
     G : casadi.Function
         ``(t, z, p) -> (y, u, u_cmd, reported, margins)``.
     z_names : list of str
@@ -216,6 +218,10 @@ class ClosedLoop:
         """The Signals the controllers report (their commands, increments), with their units."""
         return [s for c in self.controllers for s in c.outputs]
 
+    def loop_params(self, p):
+        """The ``p`` of :attr:`F` and :attr:`G`: the model's parameters ``p``, then the base controls."""
+        return np.concatenate([np.asarray(p, float).ravel(), self.base])
+
     def u_ff_at(self, t):
         """Numeric feed-forward controls at time ``t`` [s]."""
         u = self.base.copy()
@@ -243,9 +249,10 @@ class ClosedLoop:
         nc = [len(c.states) for c in self.controllers]
         t = ca.SX.sym("t")
         z = ca.SX.sym("z", nx + na + sum(nc))
-        p = ca.SX.sym("p", npar)
+        p_loop = ca.SX.sym("p", npar + len(m.controls))
+        p = p_loop[:npar]
         x, d = z[:nx], z[nx:nx + na]
-        u_ff = [ca.SX(v) for v in self.base]
+        u_ff = [p_loop[npar + i] for i in range(len(m.controls))]
         for name, sig in self.inputs.items():
             i = m.controls.index(name)
             u_ff[i] = u_ff[i] + sig.expr(t)
@@ -288,8 +295,8 @@ class ClosedLoop:
         outs = [y, ca.vertcat(*u_app), ca.vertcat(*u_cmd), rep, ca.vertcat(*margins) if margins else ca.SX(0, 1)]
         outs = ca.cse(outs)
         zdot = ca.cse(zdot)
-        self.F = ca.Function("closed_loop", [t, z, p], [zdot], ["t", "z", "p"], ["zdot"])
-        self.G = ca.Function("closed_loop_out", [t, z, p], outs, ["t", "z", "p"],
+        self.F = ca.Function("closed_loop", [t, z, p_loop], [zdot], ["t", "z", "p"], ["zdot"])
+        self.G = ca.Function("closed_loop_out", [t, z, p_loop], outs, ["t", "z", "p"],
                              ["y", "u", "u_cmd", "reported", "margins"])
         return self
 

@@ -242,17 +242,30 @@ class Simulator:
             self._maps, self._fns = {}, {}
             self.compile_s += _time.perf_counter() - start
 
-    def run(self, t_final_s, progress=None, x0=None):
-        """Simulate ``t_final_s`` seconds from ``x0`` (default: the construction's) -> :class:`Simulation`."""
+    def run(self, t_final_s, progress=None, x0=None, params=None, controls=None):
+        """Simulate ``t_final_s`` seconds from ``x0`` (default: the construction's) -> :class:`Simulation`.
+
+        ``params`` (the model's parameters) and ``controls`` (the base controls the input signals are
+        added to) default to the construction's; other values fly the same closed loop (the same
+        graph and compiled code; the controllers keep the designs they made at construction) with
+        another vehicle or trim: the actuators start at the new base controls."""
         t_final_s = _positive("t_final_s", t_final_s)
         grid_dt = self.dt_s if self.method == "rk4" else self.output_dt_s
         n = int(round(t_final_s / grid_dt))
         if n < 1 or abs(n * grid_dt - t_final_s) > 1e-9 * max(1.0, t_final_s):
             raise GHVInputError(f"t_final_s = {t_final_s} is not a multiple of the step {grid_dt}")
-        model, loop, pv = self.model, self.loop, self.p
+        model, loop = self.model, self.loop
+        p = self.p if params is None else model.params.vector(params, default=model.default_params)
+        base = loop.base if controls is None else model.controls.vector(controls, argname="controls")
+        pv = np.concatenate([p, base])
         z0 = self.z0.copy()
         if x0 is not None:
             z0[:len(model.states)] = model.states.vector(x0, argname="x0")
+        if controls is not None:
+            u0 = base + loop.u_ff_at(0.0) - loop.base
+            nx = len(model.states)
+            for k, a in enumerate(loop.actuators):
+                z0[nx + k] = min(max(u0[model.controls.index(a.control)], a.lower), a.upper)
         self._maybe_compile(n)
         start = _time.perf_counter()
         if self.method == "rk4":

@@ -28,7 +28,9 @@ LATERAL_STATES = ("beta", "phi", "p", "r")
 
 class LateralSAS(Controller):
     """LQR yaw damper and roll hold at ``roll_command`` [rad]; ``Q`` weights on (beta, phi, p, r)
-    [1/rad^2, 1/(rad/s)^2], ``R`` on (roll, yaw) [1/rad^2]."""
+    [1/rad^2, 1/(rad/s)^2], ``R`` on (roll, yaw) [1/rad^2].  ``design_points``: ``[(x, u)]`` to design
+    at and schedule the gains on Mach between; ``design_params``: the parameters those designs assume
+    (default the flown vehicle's; a dispersed vehicle flown with the nominal's SAS passes the nominal's)."""
 
     name = "lateral_sas"
     kind = "lateral_sas"
@@ -41,7 +43,7 @@ class LateralSAS(Controller):
     )
 
     def __init__(self, Q=(100.0, 10.0, 1.0, 10.0), R=(1.0, 1.0), roll_command=0.0, qbar_scaling=False,
-                 design_points=None):
+                 design_points=None, design_params=None):
         self.Q, self.R = np.asarray(Q, float), np.asarray(R, float)
         self.roll_command = roll_command if isinstance(roll_command, InputSignal) else Constant(float(roll_command))
         self.qbar_scaling = bool(qbar_scaling)
@@ -51,12 +53,14 @@ class LateralSAS(Controller):
         self.design = None
         self.qbar0 = None
         self.design_points = list(design_points or [])
+        self.design_params = None if design_params is None else np.asarray(design_params, float)
         self.schedule = None
 
     def prepare(self, model, x0, u0, p):
         self.design = local_design(model, x0, u0, p, LATERAL_STATES, ("roll", "yaw"), self.Q, self.R)
         self.qbar0 = float(model(x0, u0, p)[1][model.outputs.index("dynamic_pressure")])
         if self.design_points:
+            p = p if self.design_params is None else self.design_params
             pts = []
             for x, u in self.design_points:
                 mach = float(model(x, u, p)[1][model.outputs.index("mach")])

@@ -94,9 +94,137 @@ def _plan(solution, per_interval):
     return m, np.concatenate(ts), np.hstack(xs), np.hstack(us), np.hstack(ys), np.vstack(free)
 
 
+#: the initial-state errors a flight can start with (:meth:`PlanFlight.fly`'s ``initial_errors``):
+#: ``{name: unit}``, offsets on the plan's first point
+INITIAL_ERRORS = {"initial_altitude": "ft", "initial_airspeed": "ft/s", "initial_gamma": "rad",
+                  "initial_heading": "rad"}
+
+
+def flight_params(model, plan_model, plan_params):
+    """The 6-DOF ``model``'s parameter vector for a plan solved with ``plan_model`` at ``plan_params``:
+    each parameter the two models share by name takes the plan's value, the others (the 6-DOF's own,
+    e.g. a wind) their defaults."""
+    p = np.array(model.default_params, float)
+    for i, name in enumerate(model.params.names):
+        if name in plan_model.params:
+            p[i] = float(plan_params[plan_model.params.index(name)])
+    return p
+
+
+class PlanFlight:
+    """A trajectory solution made ready to fly in 6-DOF: the plan sampled, the inner loops (and the
+    guidance) designed on the nominal vehicle along it, the closed loop built once
+    (:class:`~ghv_casadi.analysis.simulate.Simulator`).  :meth:`fly` flies it, as often as needed, with
+    the nominal vehicle or a dispersed one (other parameters, weight, initial state): the same graph
+    and compiled code every time.  Arguments as :func:`fly_solution`'s."""
+
+    def __init__(self, solution, model, dt_s=0.01, per_interval=10, k_outer=0.5, k_i=0.1, k_q=2.0, compile="auto",
+                 lateral_designs=12, guidance=None, guidance_options=None):
+        if guidance not in (None, "tvlqr"):
+            raise GHVInputError(f"fly_solution: guidance {guidance!r} is not None or 'tvlqr'")
+        pm, t, x, u, y, free = _plan(solution, per_interval)
+        for name in ("alpha", "bank"):
+            if name not in pm.controls:
+                raise GHVInputError(f"fly_solution: the solution's model has no control {name!r}")
+        if not is_rigid_body(model):
+            raise GHVInputError(f"fly_solution: {model.name} is not a quaternion 6-DOF model")
+        self.solution, self.model, self.plan_model, self.dt_s = solution, model, pm, dt_s
+        self._t, self._x, self._u, self._y = t, x, u, y
+        xs, us, ys = self._xs, self._us, self._ys
+        t0 = t[0]
+        tt = tuple(float(v) for v in t - t0)
+        plan_params = np.asarray(solution.phases[0].phase.params, float)
+        self.params = flight_params(model, pm, plan_params)
+        plan_weight = float(xs("weight")[0]) if "weight" in pm.states else None
+        self.plan_weight_lbf = plan_weight
+        self._base = np.zeros(len(model.controls))
+        inputs = {}
+        for name in pm.controls.names:
+            if name in model.controls and name not in ("alpha", "bank"):
+                self._base[model.controls.index(name)] = float(us(name)[0])
+                inputs[name] = Table(tt, tuple(float(v) for v in us(name) - us(name)[0]))
+        x0, u0 = self.start(self.params)
+        alpha_cmd = Table(tt, tuple(float(v) for v in us("alpha")))
+        bank_cmd = Table(tt, tuple(float(v) for v in us("bank")))
+        # the lateral SAS designed at points along the plan, scheduled on Mach, on the nominal vehicle
+        # (the plan's weight and parameters: a dispersed flight is the nominal's graph with other inputs)
+        points = []
+        for k in np.unique(np.linspace(0, len(t) - 1, lateral_designs).round().astype(int)):
+            xk = flight_state(model, float(ys("mach")[k]), float(xs("altitude")[k]), float(us("alpha")[k]),
+                              float(xs("gamma")[k]), float(xs("heading")[k]), 0.0, float(us("bank")[k]),
+                              float(xs("weight")[k]) if plan_weight is not None else None,
+                              float(xs("latitude")[k]), float(xs("longitude")[k]))
+            uk = np.zeros(len(model.controls))
+            for name in inputs:
+                uk[model.controls.index(name)] = float(us(name)[k])
+            try:
+                points.append((xk, trim_axis(model, xk, uk, self.params, "pitch")))
+            except GHVInputError:
+                continue            # no pitch balance there: no design point
+        controllers = [PitchNDI("alpha", alpha_cmd, k_outer=k_outer, k_i=k_i, k_q=k_q),
+                       LateralSAS(roll_command=bank_cmd, design_points=points, design_params=self.params)]
+        self.tracker = None
+        if guidance == "tvlqr":
+            names = [c for c in ("alpha", "bank", "throttle") if c in pm.controls]
+            active = free[:, [pm.controls.index(c) for c in names]]
+            design = design_tracking(pm, t, x, u, plan_params, active=active, controls=tuple(names),
+                                     **(guidance_options or {}))
+            margin = {"alpha": ALPHA_COMMAND_MARGIN_RAD}
+            limits = {c: (pm.controls[c].lower + margin.get(c, 0.0), pm.controls[c].upper - margin.get(c, 0.0))
+                      for c in names}
+            self.tracker = PlanTracker(design, {"alpha": controllers[0], "bank": controllers[1]}, t0_s=t0,
+                                       command_limits=limits)
+            if "throttle" in inputs and np.any(design.K[:, names.index("throttle")]):
+                del inputs["throttle"]            # the guidance commands it (plan + correction): no table as well
+            controllers = [self.tracker] + controllers
+        self.duration_s = float(np.floor((t[-1] - t0) / dt_s) * dt_s)
+        self.simulator = Simulator(model, x0, u0, self.params, inputs=inputs, controllers=controllers, actuators=None,
+                                   dt_s=dt_s, output_dt_s=dt_s, validity=True, compile=compile)
+
+    def _xs(self, name):
+        return self._x[self.plan_model.states.index(name)]
+
+    def _us(self, name):
+        return self._u[self.plan_model.controls.index(name)]
+
+    def _ys(self, name):
+        return self._y[self.plan_model.outputs.index(name)]
+
+    def start(self, params, weight_offset_lbf=0.0, initial_errors=None):
+        """The 6-DOF's initial state and pitch-balanced controls at the plan's first point -> (x0, u0),
+        for a vehicle with ``params``, ``weight_offset_lbf`` added to the plan's weight and
+        ``initial_errors`` (``{name: offset}`` of :data:`INITIAL_ERRORS`, internal units)."""
+        xs, us, ys = self._xs, self._us, self._ys
+        err = dict(initial_errors or {})
+        for name in err:
+            if name not in INITIAL_ERRORS:
+                raise GHVInputError(f"initial_errors: {name!r} is not one of {', '.join(INITIAL_ERRORS)}")
+        weight = self.plan_weight_lbf + float(weight_offset_lbf) if self.plan_weight_lbf is not None else None
+        alt = float(xs("altitude")[0]) + err.get("initial_altitude", 0.0)
+        mach = float(ys("mach")[0])
+        if err.get("initial_altitude") or err.get("initial_airspeed"):
+            speed = float(ys("airspeed")[0]) + err.get("initial_airspeed", 0.0)
+            mach = speed / float(self.model.speed_of_sound(alt))
+        x0 = flight_state(self.model, mach, alt, float(us("alpha")[0]),
+                          float(xs("gamma")[0]) + err.get("initial_gamma", 0.0),
+                          float(xs("heading")[0]) + err.get("initial_heading", 0.0), 0.0, float(us("bank")[0]),
+                          weight, float(xs("latitude")[0]), float(xs("longitude")[0]))
+        return x0, trim_axis(self.model, x0, self._base.copy(), np.asarray(params, float), "pitch")
+
+    def fly(self, params=None, weight_offset_lbf=0.0, initial_errors=None, progress=None):
+        """Fly the plan -> :class:`FlightCheck`.  ``params``: the 6-DOF's parameters (default the
+        plan's; a dispersed vehicle flies the nominal plan, its guidance and SAS designed on the
+        nominal); ``weight_offset_lbf`` [lbf] is added to the plan's initial weight;
+        ``initial_errors``: offsets of the start (:data:`INITIAL_ERRORS`, internal units: ft, ft/s, rad)."""
+        params = self.params if params is None else np.asarray(params, float)
+        x0, u0 = self.start(params, weight_offset_lbf, initial_errors)
+        sim = self.simulator.run(self.duration_s, progress=progress, x0=x0, params=params, controls=u0)
+        return _check(self.solution, self.model, self._t, self._x, self._u, self._y, sim, self.tracker)
+
+
 def fly_solution(solution, model, dt_s=0.01, per_interval=10, k_outer=0.5, k_i=0.1, k_q=2.0, compile="auto",
                  progress=None, lateral_designs=12, guidance=None, guidance_options=None, params=None,
-                 weight_offset_lbf=0.0):
+                 weight_offset_lbf=0.0, initial_errors=None):
     """Fly ``solution`` (a point-mass trajectory) with ``model`` (a quaternion 6-DOF model of the same
     vehicle) -> :class:`FlightCheck`.  ``dt_s``: the RK4 step [s]; ``k_outer``, ``k_i``, ``k_q``: the
     alpha hold's bandwidths (:class:`~ghv_casadi.control.PitchNDI`); ``lateral_designs``: how many
@@ -109,82 +237,25 @@ def fly_solution(solution, model, dt_s=0.01, per_interval=10, k_outer=0.5, k_i=0
     powered, throttle) commands; ``guidance_options``: :func:`~ghv_casadi.control.tracking.design_tracking`'s
     keywords (``error_scales``, ``control_scales``).
 
-    ``params``: the 6-DOF's parameters (default the plan's: a dispersed vehicle flies the nominal
-    plan, its guidance designed on the nominal point mass); ``weight_offset_lbf``: added to the
-    plan's initial weight (a dispersed weight)."""
-    if guidance not in (None, "tvlqr"):
-        raise GHVInputError(f"fly_solution: guidance {guidance!r} is not None or 'tvlqr'")
-    pm, t, x, u, y, free = _plan(solution, per_interval)
-    for name in ("alpha", "bank"):
-        if name not in pm.controls:
-            raise GHVInputError(f"fly_solution: the solution's model has no control {name!r}")
-    if not is_rigid_body(model):
-        raise GHVInputError(f"fly_solution: {model.name} is not a quaternion 6-DOF model")
+    ``params``: the 6-DOF's parameters (default the plan's, by name: :func:`flight_params`; a
+    dispersed vehicle flies the nominal plan, its guidance and SAS designed on the nominal);
+    ``weight_offset_lbf``: added to the plan's initial weight (a dispersed weight);
+    ``initial_errors``: ``{name: offset}`` of the start (:data:`INITIAL_ERRORS`).  To fly one plan
+    many times, build a :class:`PlanFlight` once and call its :meth:`~PlanFlight.fly`."""
+    flight = PlanFlight(solution, model, dt_s, per_interval, k_outer, k_i, k_q, compile, lateral_designs, guidance,
+                        guidance_options)
+    return flight.fly(params, weight_offset_lbf, initial_errors, progress)
 
-    def xs(name):
-        return x[pm.states.index(name)]
 
-    def us(name):
-        return u[pm.controls.index(name)]
-
-    def ys(name):
-        return y[pm.outputs.index(name)]
-
+def _check(solution, model, t, x, u, y, sim, tracker):
+    """The flight ``sim`` against the plan (samples ``t``, ``x``, ``u``, ``y``) -> :class:`FlightCheck`."""
+    pm = solution.phases[0].model
     t0 = t[0]
-    tt = tuple(float(v) for v in t - t0)
-    plan_params = np.asarray(solution.phases[0].phase.params, float)
-    if params is None:
-        params = plan_params if len(model.params) else np.zeros(0)
-    params = np.asarray(params, float)
-    weight = float(xs("weight")[0]) + float(weight_offset_lbf) if "weight" in pm.states else None
-    x0 = flight_state(model, float(ys("mach")[0]), float(xs("altitude")[0]), float(us("alpha")[0]),
-                      float(xs("gamma")[0]), float(xs("heading")[0]), 0.0, float(us("bank")[0]), weight,
-                      float(xs("latitude")[0]), float(xs("longitude")[0]))
-    u0 = np.zeros(len(model.controls))
-    inputs = {}
-    for name in pm.controls.names:
-        if name in model.controls and name not in ("alpha", "bank"):
-            u0[model.controls.index(name)] = float(us(name)[0])
-            inputs[name] = Table(tt, tuple(float(v) for v in us(name) - us(name)[0]))
-    u0 = trim_axis(model, x0, u0, params, "pitch")
-    alpha_cmd = Table(tt, tuple(float(v) for v in us("alpha")))
-    bank_cmd = Table(tt, tuple(float(v) for v in us("bank")))
-    # the lateral SAS designed at points along the plan, scheduled on Mach
-    points = []
-    for k in np.unique(np.linspace(0, len(t) - 1, lateral_designs).round().astype(int)):
-        xk = flight_state(model, float(ys("mach")[k]), float(xs("altitude")[k]), float(us("alpha")[k]),
-                          float(xs("gamma")[k]), float(xs("heading")[k]), 0.0, float(us("bank")[k]), weight,
-                          float(xs("latitude")[k]), float(xs("longitude")[k]))
-        uk = np.zeros(len(model.controls))
-        for name in inputs:
-            uk[model.controls.index(name)] = float(us(name)[k])
-        try:
-            points.append((xk, trim_axis(model, xk, uk, plan_params if len(model.params) else params, "pitch")))
-        except GHVInputError:
-            continue            # no pitch balance there: no design point
-    controllers = [PitchNDI("alpha", alpha_cmd, k_outer=k_outer, k_i=k_i, k_q=k_q),
-                   LateralSAS(roll_command=bank_cmd, design_points=points)]
-    tracker = None
-    if guidance == "tvlqr":
-        names = [c for c in ("alpha", "bank", "throttle") if c in pm.controls]
-        active = free[:, [pm.controls.index(c) for c in names]]
-        design = design_tracking(pm, t, x, u, plan_params, active=active, controls=tuple(names),
-                                 **(guidance_options or {}))
-        margin = {"alpha": ALPHA_COMMAND_MARGIN_RAD}
-        limits = {c: (pm.controls[c].lower + margin.get(c, 0.0), pm.controls[c].upper - margin.get(c, 0.0))
-                  for c in names}
-        tracker = PlanTracker(design, {"alpha": controllers[0], "bank": controllers[1]}, t0_s=t0,
-                              command_limits=limits)
-        if "throttle" in inputs and np.any(design.K[:, names.index("throttle")]):
-            del inputs["throttle"]                # the guidance commands it (plan + correction): no table as well
-        controllers = [tracker] + controllers
-    duration = float(np.floor((t[-1] - t0) / dt_s) * dt_s)
-    sim = Simulator(model, x0, u0, params, inputs=inputs, controllers=controllers, actuators=None, dt_s=dt_s,
-                    output_dt_s=dt_s, validity=True, compile=compile).run(duration, progress=progress)
     keep = (t - t0) <= sim.final_time_s + 1e-9
     tp = t[keep] - t0
-    plan = {"altitude": xs("altitude")[keep], "mach": ys("mach")[keep],
-            "dynamic_pressure": ys("dynamic_pressure")[keep], "alpha": us("alpha")[keep], "gamma": xs("gamma")[keep]}
+    plan = {"altitude": x[pm.states.index("altitude")][keep], "mach": y[pm.outputs.index("mach")][keep],
+            "dynamic_pressure": y[pm.outputs.index("dynamic_pressure")][keep],
+            "alpha": u[pm.controls.index("alpha")][keep], "gamma": x[pm.states.index("gamma")][keep]}
     flown = {k: np.interp(tp, sim.t, sim.signal(k)) for k in plan}
     dev = {k: float(np.max(np.abs(flown[k] - plan[k]))) for k in plan}
     surfaces = [s for s in model.controls if s.role == "surface"]

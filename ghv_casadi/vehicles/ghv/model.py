@@ -46,7 +46,7 @@ from ...physics.atmosphere import ALT_MAX_FT, US76
 from ...physics.earth import FlatEarth, SphericalEarth
 from ...physics.eom import point_mass as pm
 from ...physics.eom import rigid_body as rb
-from ...physics.frames import euler_from_quaternion, euler_rates, wind_angles
+from ...physics.frames import dcm_body_to_ned, euler_from_quaternion, euler_rates, wind_angles
 from ...physics.heating import stagnation_heating_rate
 from ...units import DEG
 from ..templates import RigidBodyTemplates
@@ -128,10 +128,18 @@ def _dispersion_signal(n):
 _PARAMS = [_S("xcg_offset", "ft", 1.0, -10.0, 10.0, "c.g. shift aft of the TM Fig. 33 schedule")] + [
     _dispersion_signal(n) for n in DISPERSIONS]
 _PARAM_DEFAULTS = [0.0] + list(DISPERSIONS.values())
+#: the 6-DOF's own parameters: a steady wind (air velocity over the ground, NED components), which the
+#: aerodynamics, Mach and dynamic pressure see through the air-relative velocity; 0 nominal
+WIND = ("wind_north", "wind_east", "wind_down")
+_PARAMS_6DOF = _PARAMS + [_S(n, "ft/s", 100.0, -1000.0, 1000.0,
+                             f"steady wind, {n.split('_')[1]} component of the air's velocity over the ground "
+                             "(6-DOF; 0 nominal)") for n in WIND]
+_PARAM_DEFAULTS_6DOF = _PARAM_DEFAULTS + [0.0] * len(WIND)
 _OUT_AIR = [
     _S("mach", "-", 10.0, 0, INF, "Mach number"),
     _S("dynamic_pressure", "lbf/ft^2", 1e3, 0, INF, "dynamic pressure 1/2 rho V^2"),
-    _S("airspeed", "ft/s", 1e4, 0, INF, "speed relative to the air (the air moves with the Earth)"),
+    _S("airspeed", "ft/s", 1e4, 0, INF, "speed relative to the air (the air moves with the Earth; in the 6-DOF "
+       "also with its steady wind)"),
     _S("density", "slug/ft^3", 1e-4, 0, INF, "air density (US76)"),
     _S("speed_of_sound", "ft/s", 1e3, 0, INF, "speed of sound (US76)"),
 ]
@@ -319,7 +327,7 @@ _OUTPUTS_6DOF = _OUT_AIR + [_S("alpha", "rad", 0.1, -INF, INF, "angle of attack"
                  _S("phi", "rad", 1.0, -INF, INF, "roll (bank) angle, 3-2-1 Euler", _LAT),
                  _S("theta", "rad", 1.0, -INF, INF, "pitch angle, 3-2-1 Euler", _LON),
                  _S("psi", "rad", 1.0, -INF, INF, "heading (yaw) angle, 3-2-1 Euler", _LAT),
-                 _S("gamma", "rad", 0.1, -INF, INF, "flight-path angle", _LON),
+                 _S("gamma", "rad", 0.1, -INF, INF, "flight-path angle (of the velocity over the ground)", _LON),
                  _S("track", "rad", 1.0, -INF, INF, "track angle: the heading of the Earth-relative velocity, from "
                     "north towards east (-pi..pi)", _LAT),
                  _S("phi_dot", "rad/s", 0.1, -INF, INF, "roll-angle rate (3-2-1 Euler)", _LAT),
@@ -479,7 +487,7 @@ def _build_6dof(comp, eom, earth, lag, quaternion_gain):
     info = {**comp.info(), "eom": f"{eom}_6dof", **earth.as_dict(), "quaternion_gain": quaternion_gain}
     f = cached_function(f"ghv_{eom}6dof", (info, _data_files()),
                          lambda: _graph_6dof(comp, eom, earth, lag, quaternion_gain, states, outputs))
-    return Model(f.name(), f, states, comp.controls_6dof(), _PARAMS, outputs, _PARAM_DEFAULTS, info,
+    return Model(f.name(), f, states, comp.controls_6dof(), _PARAMS_6DOF, outputs, _PARAM_DEFAULTS_6DOF, info,
                  GHVVehicle(comp, eom))
 
 
@@ -487,11 +495,13 @@ def _graph_6dof(comp, eom, earth, lag, quaternion_gain, states, outputs):
     x = ca.SX.sym("x", len(states))
     controls = comp.controls_6dof()
     u = ca.SX.sym("u", len(controls))
-    p = ca.SX.sym("p", len(_PARAMS))
+    p = ca.SX.sym("p", len(_PARAMS_6DOF))
     v_b, quat, omega = x[0:3], x[3:7], x[7:10]
     alt, weight = x[12], x[13]
     thrust_state = x[14] if lag else None
-    speed, alpha, beta = wind_angles(v_b)
+    wind_ned = p[len(_PARAMS):len(_PARAMS) + len(WIND)]
+    v_air_b = v_b - ca.mtimes(dcm_body_to_ned(quat).T, wind_ned)      # the velocity relative to the air
+    speed, alpha, beta = wind_angles(v_air_b)
     ld = comp.loads(alt, speed, alpha, beta, weight, thrust_state, {c.name: u[i] for i, c in enumerate(controls)},
                     [omega[0], omega[1], omega[2]], p[0], _disp(p))
     mp = ld["mass"]
@@ -507,7 +517,7 @@ def _graph_6dof(comp, eom, earth, lag, quaternion_gain, states, outputs):
         xdot.append((ld["thrust_cmd"] - thrust_state) / lag)
     phi, theta, psi = euler_from_quaternion(quat)
     phi_dot, theta_dot, psi_dot = euler_rates(phi, theta, omega_bn)
-    gamma = ca.asin(ca.fmin(ca.fmax(-v_ned[2] / ca.fmax(speed, 1e-6), -1.0), 1.0))
+    gamma = ca.asin(ca.fmin(ca.fmax(-v_ned[2] / ca.fmax(ca.norm_2(v_ned), 1e-6), -1.0), 1.0))    # over the ground
     c = ld["coef"]
     y = {
         "mach": ld["mach"], "dynamic_pressure": ld["qbar"], "airspeed": speed, "density": ld["rho"],
