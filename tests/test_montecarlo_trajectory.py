@@ -139,7 +139,8 @@ def test_bad_trajectory_montecarlo_files_exit_2(tmp_path, capsys, text, key):
     assert "bad_mc.toml" in err and key in err and "Traceback" not in err
 
 
-SHIPPED = ["montecarlo_ascent.toml", "montecarlo_m6_trim.toml", "montecarlo_reentry.toml"]
+SHIPPED = ["montecarlo_ascent.toml", "montecarlo_flown_ascent.toml", "montecarlo_m6_trim.toml",
+           "montecarlo_reentry.toml"]
 
 
 @pytest.mark.parametrize("name", SHIPPED)
@@ -148,7 +149,7 @@ def test_every_shipped_montecarlo_file_loads(name):
     assert sorted(p.name for p in scenarios_dir().glob("montecarlo_*.toml")) == SHIPPED
     mc = montecarlo_file.load(name)
     assert mc.samples == 200 and len(mc.dispersions) >= 6
-    assert mc.kind == ("trim" if "trim" in name else "trajectory")
+    assert mc.kind == ("trim" if "trim" in name else "flight" if "flown" in name else "trajectory")
 
 
 @pytest.mark.slow

@@ -31,7 +31,9 @@ from ..units import DEG
 
 @dataclass(frozen=True)
 class Limit:
-    """A stop event: output (or state) ``name`` must stay within [lower, upper] (internal units)."""
+    """A stop event: output (or state, or a controller's reported signal) ``name`` must stay within
+    [lower, upper] (internal units).  ``why = 'end'``: crossing it ends the run as completed (e.g. a
+    guidance that has reached the plan's end)."""
 
     name: str
     lower: float
@@ -207,8 +209,9 @@ class ClosedLoop:
                     self.limits.append(Limit(name, lo, hi, "validity"))
         if "altitude" in model.states:
             self.limits.append(Limit("altitude", 0.0, np.inf, "ground"))
+        reported = {r.name for r in self.reported}
         for lim in self.limits:
-            if lim.name not in model.outputs and lim.name not in model.states:
+            if lim.name not in model.outputs and lim.name not in model.states and lim.name not in reported:
                 raise GHVInputError(f"limits: {model.name} has no state or output {lim.name!r}")
         self.z_names = (list(model.states.names) + [f"{a.control}_position" for a in self.actuators]
                         + [s.name for c in self.controllers for s in c.states])
@@ -287,8 +290,10 @@ class ClosedLoop:
         zdot = ca.vertcat(xdot, *ddot, *cdots)
         margins = []
         for lim in self.limits:
-            v = signal_value(m, x, y, lim.name)
-            scale = (m.states[lim.name] if lim.name in m.states else m.outputs[lim.name]).scale
+            sig = self._signal(lim.name)
+            own = lim.name in m.states or lim.name in m.outputs
+            v = signal_value(m, x, y, lim.name) if own else reported[lim.name]
+            scale = sig.scale
             margins.append((v - lim.lower) / scale if np.isfinite(lim.lower) else ca.SX(1.0))
             margins.append((lim.upper - v) / scale if np.isfinite(lim.upper) else ca.SX(1.0))
         rep = ca.vertcat(*[reported[s.name] for s in self.reported]) if self.reported else ca.SX(0, 1)
@@ -300,17 +305,25 @@ class ClosedLoop:
                              ["y", "u", "u_cmd", "reported", "margins"])
         return self
 
+    def _signal(self, name):
+        m = self.model
+        if name in m.states:
+            return m.states[name]
+        if name in m.outputs:
+            return m.outputs[name]
+        return next(r for r in self.reported if r.name == name)
+
     def stop_message(self, index, value):
         """Why the run stopped, for margin ``index`` (two per limit: lower, upper) at ``value``."""
         lim = self.limits[index // 2]
-        m = self.model
-        sig = m.states[lim.name] if lim.name in m.states else m.outputs[lim.name]
+        sig = self._signal(lim.name)
         bound = lim.lower if index % 2 == 0 else lim.upper
         k = 1 / DEG if sig.unit == "rad" else 1.0
         unit = "deg" if sig.unit == "rad" else "" if sig.unit == "-" else sig.unit
         side = "lower" if index % 2 == 0 else "upper"
         what = {"validity": "left the aerodynamic data's range", "ground": "reached the ground",
-                "limit": "crossed its limit", "vehicle limit": "reached the vehicle's limit"}.get(lim.why, lim.why)
+                "limit": "crossed its limit", "vehicle limit": "reached the vehicle's limit",
+                "end": "reached the end"}.get(lim.why, lim.why)
         return (f"{edge_name(sig)} {what} (its {side} bound {bound * k:.4g}{' ' + unit if unit else ''}): "
                 f"{value * k:.4g}{' ' + unit if unit else ''}"
                 if lim.why != "ground" else f"altitude reached 0 ft ({what})")

@@ -273,6 +273,7 @@ class Simulator:
         else:
             t, Z, reason, steps = _run_cvodes(self, z0, pv, n, progress, t_final_s)
             outs = None
+        ended = False
         finite = np.all(np.isfinite(Z), axis=0)
         if not finite.all():
             last = int(np.argmin(finite))
@@ -302,8 +303,11 @@ class Simulator:
                         a[:, k] = a[:, k - 1] + theta * (a[:, k] - a[:, k - 1])
                     t = t.copy()
                     t[k] = t[k - 1] + theta * (t[k] - t[k - 1])
-                val = Z[model.states.index(name), k] if name in model.states else Y[model.outputs.index(name), k]
+                val = Z[model.states.index(name), k] if name in model.states else \
+                    Y[model.outputs.index(name), k] if name in model.outputs else \
+                    R[[r.name for r in loop.reported].index(name), k]
                 reason = f"{loop.stop_message(j, float(val))} at t = {t[k]:.4g} s"
+                ended = loop.limits[j // 2].why == "end"
         wall = _time.perf_counter() - start
         nx = len(model.states)
         rk4 = self.method == "rk4"
@@ -314,7 +318,7 @@ class Simulator:
                 "actuators": [a.as_dict() for a in loop.actuators],
                 "controllers": [c.describe() for c in loop.controllers]}
         return Simulation(model, t, Z[:nx].T, U.T, Y.T, Uc.T, Z.T, loop.z_names, R.T.reshape(len(t), -1),
-                          list(loop.reported), "completed" if reason is None else "stopped", reason, info)
+                          list(loop.reported), "completed" if reason is None or ended else "stopped", reason, info)
 
 
 def _rk4_step(loop):

@@ -14,7 +14,17 @@ third is not a guidance variable; their coupling into the tracked rows is kept i
 for the tracked states only.)
 
 **Law** (:class:`PlanTracker`): ``u_cmd(t) = u_plan(t) + K(t) (x_plan(t) - x(t))`` with the plan and
-the gains piecewise linear in time, the heading error wrapped to (-pi, pi].  In the 6-DOF the alpha
+the gains piecewise linear in time, the heading error wrapped to (-pi, pi].  Paced by energy
+(``schedule='energy'``) the tables are read at a *plan time* tau of the tracker's own, a state
+with ``dtau/dt = 1 + (E - E_plan(tau)) / ENERGY_PACE_FT`` (within :data:`PACE_RANGE`), E = h + V^2
+/ (2 g0) the specific energy: a vehicle that gains energy slower than the plan (more drag, less
+thrust) is flown along the plan's path at its own pace instead of being asked for a speed it cannot
+reach — where the time schedule pulls alpha to hold the altitude and the drag that buys stalls the
+acceleration (on the guided ascent a supersonic drag 7-19 % high did that: the flight ended Mach 11
+short).  A clock, not the energy itself, indexes the plan because the plan's energy can stay nearly
+constant for tens of seconds (the ascent's zoom at Mach 3.7, where thrust about equals drag) while
+its altitude changes by thousands of feet: a table of energy is ill-posed there and a vehicle a
+little short of energy never passes it.  In the 6-DOF the alpha
 and bank commands go to the inner loops (the dynamic-inversion alpha hold and the lateral
 augmentation, :mod:`ghv_casadi.optimal_control.flight`), the throttle to the engine.  Measured: the
 altitude, the airspeed (the Earth-relative speed in a still atmosphere), the flight-path angle and
@@ -28,8 +38,20 @@ import scipy.linalg
 
 from ..analysis.closed_loop import Controller, reported_signal
 from ..analysis.inputs import Table
+from ..core.signals import Signal
 from ..errors import GHVInputError
-from ..units import DEG
+from ..units import DEG, G0_FT_S2
+
+#: what a tracker's plan time is: the flight's clock, or a clock paced by the vehicle's energy
+SCHEDULES = ("time", "energy")
+#: the scale height the density altitude's error is read with [ft] (US 1976: 20,800 ft in the isothermal
+#: layer 36,000-66,000 ft, rising to about 23,600 ft at 150,000 ft; a 10 % error in it is a 10 % error
+#: in the altitude loop's gain, not in where it settles)
+DENSITY_SCALE_HEIGHT_FT = 22000.0
+#: the paced clock runs at 1 + (E - E_plan) / ENERGY_PACE_FT (its specific-energy error, ft) ...
+ENERGY_PACE_FT = 1000.0
+#: ... within this range of rates
+PACE_RANGE = (0.25, 2.0)
 
 #: the point-mass states the guidance tracks
 TRACKED = ("altitude", "velocity", "gamma", "heading")
@@ -137,6 +159,13 @@ def _reachable(A, B, sx, su, tol=1e-9):
     return keep
 
 
+def plan_energy(design):
+    """The plan's specific energy h + V^2 / (2 g0) [ft] at the design's samples."""
+    h = design.x_plan[list(design.states).index("altitude")]
+    V = design.x_plan[list(design.states).index("velocity")]
+    return h + V * V / (2 * G0_FT_S2)
+
+
 def _table(t, values):
     return Table(tuple(float(v) for v in t), tuple(float(v) for v in values))
 
@@ -150,16 +179,37 @@ class PlanTracker(Controller):
     (:func:`ghv_casadi.optimal_control.flight.fly_solution` puts it there); a guidance control without
     an inner loop (the throttle) is commanded directly, within its limits.  ``t0_s``: the plan time
     at the flight's t = 0.  ``command_limits``: ``{control: (lower, upper)}`` the commands are held
-    within (library units; e.g. alpha inside the aerodynamic data with a margin)."""
+    within (library units; e.g. alpha inside the aerodynamic data with a margin).  ``schedule``:
+    ``'time'`` or ``'energy'`` (see the module docstring); on energy the tracker has a state, its
+    paced plan clock, and reports it (``plan_time``, from the flight's t = 0, which a
+    :class:`~ghv_casadi.analysis.closed_loop.Limit` at :attr:`end_s` ends the flight on) and
+    ``energy_error`` [ft].  ``density_plan``: the plan's air density at its samples [slug/ft^3]: the
+    altitude loop then flies the plan's *density* (the air-data altitude: where a denser or thinner
+    atmosphere than the plan's puts the plan's dynamic pressure and heating) instead of its geometric
+    altitude; the model must have a ``density`` output.
+    ``correction_limits``: ``{control: largest |K (x_plan - x)|}`` (library units): how far the
+    guidance may take a control from the plan's."""
 
     name = "plan_tracker"
 
-    def __init__(self, design, inner, t0_s=0.0, command_limits=None):
+    def __init__(self, design, inner, t0_s=0.0, command_limits=None, schedule="time", correction_limits=None,
+                 density_plan=None):
+        if schedule not in SCHEDULES:
+            raise GHVInputError(f"schedule: {schedule!r} is not one of {', '.join(SCHEDULES)}")
         self.design = design
         self.inner = dict(inner)
         self.t0_s = float(t0_s)
+        self.schedule = schedule
         self.command_limits = dict(command_limits or {})
+        self.correction_limits = dict(correction_limits or {})
         tt = design.t - self.t0_s
+        self._t_end = float(tt[-1])
+        self._rho = None
+        if density_plan is not None:
+            rho = np.asarray(density_plan, float)
+            if rho.shape != design.t.shape or not np.all(rho > 0):
+                raise GHVInputError("plan tracker: density_plan must be positive, one value a plan sample")
+            self._rho = _table(tt, np.log(rho))
         self._x = [_table(tt, design.x_plan[i]) for i in range(len(design.states))]
         self._u = [_table(tt, design.u_plan[j]) for j in range(len(design.controls))]
         self._K = [[_table(tt, design.K[:, j, i]) for i in range(len(design.states))]
@@ -167,6 +217,28 @@ class PlanTracker(Controller):
         self._direct = [j for j, c in enumerate(design.controls) if c not in self.inner and np.any(design.K[:, j])]
         self.outputs = tuple(reported_signal(f"{c}_guidance_command", "-" if c == "throttle" else "rad",
                                              f"the guidance's {c} command") for c in design.controls)
+        if schedule == "energy":
+            self._E = _table(tt, plan_energy(design))
+            self.states = (Signal("plan_clock", "s", 100.0, -np.inf, np.inf,
+                                  "the plan time the guidance flies, paced by the vehicle's energy"),)
+            self.outputs += (reported_signal("plan_time", "s", "the plan time the guidance flies (its paced clock)"),
+                             reported_signal("energy_error", "ft", "the vehicle's specific energy minus the "
+                                                                   "plan's at the plan time"))
+
+    @property
+    def end_s(self):
+        """The plan time at the plan's end, from the flight's t = 0 [s]."""
+        return self._t_end
+
+    @property
+    def direct_controls(self):
+        """The controls this tracker commands itself (no inner loop: the throttle)."""
+        return tuple(self.design.controls[j] for j in self._direct)
+
+    def energy(self, model, x, y):
+        """The specific energy h + V^2 / (2 g0) [ft] of the measured altitude and airspeed."""
+        V = self._measured(model, x, y, "velocity")
+        return self._measured(model, x, y, "altitude") + V * V / (2 * G0_FT_S2)
 
     def prepare(self, model, x0, u0, p):
         for name in MEASURED.values():
@@ -178,16 +250,25 @@ class PlanTracker(Controller):
         return x[model.states.index(m)] if m in model.states else y[model.outputs.index(m)]
 
     def commands(self, model, t, x, y):
-        """``{guidance control: expression}``: u_plan(t) + K(t) (x_plan(t) - x)."""
+        """``{guidance control: expression}``: u_plan(s) + K(s) (x_plan(s) - x) at the plan time ``t``."""
         err = []
         for i, s in enumerate(self.design.states):
+            if s == "altitude" and self._rho is not None:
+                # the density altitude's error: where the air has the plan's density, h_plan - h =
+                # H ln(rho / rho_plan) with the scale height H (exact for an isothermal layer)
+                rho = y[model.outputs.index("density")]
+                err.append(DENSITY_SCALE_HEIGHT_FT * (ca.log(rho) - self._rho.expr(t)))
+                continue
             e = self._x[i].expr(t) - self._measured(model, x, y, s)
             if s == "heading":
                 e = ca.atan2(ca.sin(e), ca.cos(e))
             err.append(e)
         out = {}
         for j, c in enumerate(self.design.controls):
-            v = self._u[j].expr(t) + sum(self._K[j][i].expr(t) * err[i] for i in range(len(err)))
+            du = sum(self._K[j][i].expr(t) * err[i] for i in range(len(err)))
+            if c in self.correction_limits:
+                du = ca.fmin(ca.fmax(du, -self.correction_limits[c]), self.correction_limits[c])
+            v = self._u[j].expr(t) + du
             if c in self.command_limits:
                 lo, hi = self.command_limits[c]
                 v = ca.fmin(ca.fmax(v, lo), hi)
@@ -195,6 +276,13 @@ class PlanTracker(Controller):
         return out
 
     def build(self, model, t, x, y, c, u_ff, p, u_now):
+        cdot, rep = [], {}
+        if self.schedule == "energy":
+            tau = c[0]
+            e_E = self.energy(model, x, y) - self._E.expr(tau)
+            cdot = [ca.fmin(ca.fmax(1.0 + e_E / ENERGY_PACE_FT, PACE_RANGE[0]), PACE_RANGE[1])]
+            rep = {"plan_time": tau, "energy_error": e_E}
+            t = tau
         cmd = self.commands(model, t, x, y)
         for control, inner in self.inner.items():
             _set_command(inner, control, cmd[control])
@@ -204,10 +292,12 @@ class PlanTracker(Controller):
             if control in model.controls:
                 lo, hi = model.controls[control].lower, model.controls[control].upper
                 out[control] = ca.fmin(ca.fmax(cmd[control], lo), hi)
-        return out, [], {f"{k}_guidance_command": v for k, v in cmd.items()}
+        rep.update({f"{k}_guidance_command": v for k, v in cmd.items()})
+        return out, cdot, rep
 
     def describe(self):
-        return {"controller": self.name, "states": list(self.design.states), "controls": list(self.design.controls),
+        return {"controller": self.name, "schedule": self.schedule, "states": list(self.design.states),
+                "controls": list(self.design.controls),
                 "samples": len(self.design.t), "max_real_eigenvalue_1_s": self.design.max_real_eigenvalue}
 
 

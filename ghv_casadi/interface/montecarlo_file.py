@@ -14,7 +14,7 @@ def load(path):
     path = resolve(path)
     r = TomlReader(path)
     doc = r.read()
-    r.check_keys(doc, {"montecarlo", "condition", "dispersions"}, "")
+    r.check_keys(doc, {"montecarlo", "condition", "dispersions", "flight"}, "")
     mc = r.table(doc.get("montecarlo") or r.fail("montecarlo", "missing"), "montecarlo")
     r.check_keys(mc, {"name", "description", "model", "vehicle", "options", "problem", "samples", "seed",
                       "max_iter", "continuation"}, "montecarlo")
@@ -39,6 +39,8 @@ def load(path):
             problem = problem_file.load_problem(problem_path)
         except GHVInputError as exc:
             r.fail("montecarlo.problem", str(exc))
+        if "flight" in doc:
+            return _flight(r, doc, mc, problem, problem_path, common)
         models = [ph.model for ph in problem.phases]
         disp = _dispersions(r, doc, models[0], lambda name: all(name in m.params for m in models))
         try:
@@ -57,6 +59,8 @@ def load(path):
     for key in ("max_iter", "continuation"):
         if key in mc:
             r.fail(f"montecarlo.{key}", "only for a trajectory (montecarlo.problem)")
+    if "flight" in doc:
+        r.fail("flight", "only with montecarlo.problem (the plan to fly)")
     if "vehicle" in mc:
         if "model" in mc:
             r.fail("montecarlo.vehicle", "the former name of montecarlo.model: give one of them")
@@ -94,13 +98,50 @@ def load(path):
     return MonteCarlo(dispersions=disp, vehicle=vehicle, options=options, condition=condition, **common)
 
 
-def _dispersions(r, doc, model, known):
-    """The ``[dispersions]`` table: ``{name: {'distribution': ..., 'sigma' or 'half_width': value}}``."""
+def _flight(r, doc, mc, problem, problem_path, common):
+    """A flight study: ``[flight]`` (guidance, step) and the dispersions a flight can take."""
+    from ..control.tracking import SCHEDULES
+    from ..optimal_control.flight import ALTITUDES
+    from ..scale.flown import GUIDANCE, flight_dispersible
+    for key in ("max_iter", "continuation"):
+        if key in mc:
+            r.fail(f"montecarlo.{key}", "not for a flight (the plan is flown, not re-solved)")
+    fl = r.table(doc["flight"], "flight")
+    r.check_keys(fl, {"guidance", "step", "schedule", "altitude"}, "flight")
+    choices = {"guidance": (GUIDANCE, "tvlqr"), "schedule": (SCHEDULES, "time"), "altitude": (ALTITUDES, "geometric")}
+    chosen = {}
+    for key, (valid, default) in choices.items():
+        chosen[key] = fl.get(key, default)
+        if chosen[key] not in valid:
+            r.fail(f"flight.{key}", f"{chosen[key]!r} is not one of {', '.join(valid)}")
+    if chosen["guidance"] == "none" and (chosen["schedule"] != "time" or chosen["altitude"] != "geometric"):
+        r.fail("flight.guidance", "'none' flies the plan's time table: no schedule or altitude to choose")
+    step = r.bound(fl["step"], "s", "flight.step")[0] if "step" in fl else 0.01
+    if not 1e-4 <= step <= 0.1:
+        r.fail("flight.step", f"{step:g} s is outside 0.0001..0.1 s (the RK4 step)")
+    try:
+        known = flight_dispersible(problem)
+    except GHVInputError as exc:
+        r.fail("montecarlo.problem", str(exc))
+    disp = _dispersions(r, doc, None, lambda name: name in known, unit=lambda name: known[name][1],
+                        valid=", ".join(known))
+    if "weight" in disp and "weight" not in known:
+        r.fail("dispersions.weight", "the problem's first phase has no fixed initial weight")
+    return MonteCarlo(dispersions=disp, problem=problem_path, loader=problem_file.load_problem,
+                      flight={**chosen, "dt_s": step}, **common)
+
+
+def _dispersions(r, doc, model, known, unit=None, valid=None):
+    """The ``[dispersions]`` table: ``{name: {'distribution': ..., 'sigma' or 'half_width': value}}``;
+    ``known(name)``: whether a name (but the weight) can be dispersed; ``unit(name)``: its library unit
+    (default the model parameter's); ``valid``: the names the error lists (default the model's)."""
+    unit_of = unit or (lambda name: model.params[name].unit)
     disp = {}
     for name, entry in r.table(doc.get("dispersions") or r.fail("dispersions", "missing"), "dispersions").items():
         key = f"dispersions.{name}"
         if name != "weight" and not known(name):
-            r.fail(key, f"not a parameter of {model.name} ({', '.join(model.params.names)}) nor weight")
+            r.fail(key, f"not a parameter of {model.name} ({', '.join(model.params.names)}) nor weight"
+                   if valid is None else f"not one of {valid}")
         r.check_keys(entry, {"distribution", "sigma", "half_width"}, key)
         dist = entry.get("distribution")
         if dist not in DISTRIBUTIONS:
@@ -108,7 +149,7 @@ def _dispersions(r, doc, model, known):
         width = "sigma" if dist == "normal" else "half_width"
         if width not in entry:
             r.fail(f"{key}.{width}", f"missing (a {dist} dispersion takes {width})")
-        unit = "lbf" if name == "weight" else model.params[name].unit
+        unit = "lbf" if name == "weight" else unit_of(name)
         raw = entry[width]
         v = r.number(raw, f"{key}.{width}") if unit == "-" and not isinstance(raw, dict) else \
             r.bound(raw if isinstance(raw, dict) else {"value": raw}, unit, f"{key}.{width}")[0]

@@ -17,17 +17,20 @@ The 6-DOF starts at the solution's first point (speed, altitude, flight-path ang
 position, weight; alpha and bank of the plan; body rates zero), with the pitch axis balanced
 (q_dot = 0).  The result compares the flown path with the plan at the plan's samples.
 """
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
+import casadi as ca
 import numpy as np
 
+from ..analysis.closed_loop import Limit
 from ..analysis.initial import flight_state, trim_axis
 from ..analysis.inputs import Table
 from ..analysis.simulate import Simulator
 from ..control import LateralSAS, PitchNDI
-from ..control.tracking import PlanTracker, design_tracking
+from ..control.tracking import SCHEDULES, PlanTracker, design_tracking
 from ..errors import GHVInputError
-from ..physics.eom.rigid_body import is_rigid_body
+from ..physics.eom.rigid_body import WIND_PARAMS, is_rigid_body
+from ..physics.frames import dcm_body_to_ned
 
 #: the guidance's alpha commands stay this far inside the point-mass model's alpha range (the aerodynamic
 #: data's, whose edge ends a flight)
@@ -94,6 +97,14 @@ def _plan(solution, per_interval):
     return m, np.concatenate(ts), np.hstack(xs), np.hstack(us), np.hstack(ys), np.vstack(free)
 
 
+#: how far the guidance may take each control from the plan's (library units): a larger alpha correction
+#: buys drag faster than lift where the drag rises steeply (at Mach 3.6-4 on the ascent), and a vehicle
+#: that cannot gain energy stalls an energy-scheduled plan
+CORRECTION_LIMITS = {"alpha": 3.0 * np.pi / 180}
+#: what the guidance's altitude loop flies: the plan's geometric altitude or its air density
+ALTITUDES = ("geometric", "density")
+#: on an energy schedule, how much longer than the plan a flight may take to reach its final energy
+ENERGY_OVERRUN = 1.5
 #: the initial-state errors a flight can start with (:meth:`PlanFlight.fly`'s ``initial_errors``):
 #: ``{name: unit}``, offsets on the plan's first point
 INITIAL_ERRORS = {"initial_altitude": "ft", "initial_airspeed": "ft/s", "initial_gamma": "rad",
@@ -111,6 +122,24 @@ def flight_params(model, plan_model, plan_params):
     return p
 
 
+def in_the_wind(model, x, params):
+    """``x`` (a rigid-body state whose body velocity is the plan's, relative to still air) moved into the
+    steady wind of ``params`` (:data:`~ghv_casadi.physics.eom.rigid_body.WIND_PARAMS`): the wind added
+    to the velocity over the ground, so the velocity relative to the air (airspeed, alpha, beta) is
+    the plan's — a vehicle that has been flying in the air mass, not one hit by a gust at t = 0.
+    Unchanged for a model without wind parameters or in still air."""
+    if not all(n in model.params for n in WIND_PARAMS):
+        return x
+    wind = np.array([params[model.params.index(n)] for n in WIND_PARAMS], float)
+    if not wind.any():
+        return x
+    x = np.array(x, float)
+    iu, iq = model.states.index("u"), model.states.index("q0")
+    C_nb = np.asarray(ca.evalf(dcm_body_to_ned(ca.DM(x[iq:iq + 4]))), float)
+    x[iu:iu + 3] += C_nb.T @ wind
+    return x
+
+
 class PlanFlight:
     """A trajectory solution made ready to fly in 6-DOF: the plan sampled, the inner loops (and the
     guidance) designed on the nominal vehicle along it, the closed loop built once
@@ -119,9 +148,17 @@ class PlanFlight:
     and compiled code every time.  Arguments as :func:`fly_solution`'s."""
 
     def __init__(self, solution, model, dt_s=0.01, per_interval=10, k_outer=0.5, k_i=0.1, k_q=2.0, compile="auto",
-                 lateral_designs=12, guidance=None, guidance_options=None):
+                 lateral_designs=12, guidance=None, guidance_options=None, schedule="time", correction_limits=None,
+                 altitude="geometric"):
         if guidance not in (None, "tvlqr"):
             raise GHVInputError(f"fly_solution: guidance {guidance!r} is not None or 'tvlqr'")
+        if schedule not in SCHEDULES:
+            raise GHVInputError(f"fly_solution: schedule {schedule!r} is not one of {', '.join(SCHEDULES)}")
+        if schedule == "energy" and guidance is None:
+            raise GHVInputError("fly_solution: schedule 'energy' needs the guidance (guidance='tvlqr')")
+        if altitude not in ALTITUDES:
+            raise GHVInputError(f"fly_solution: altitude {altitude!r} is not one of {', '.join(ALTITUDES)}")
+        self.schedule, self.altitude = schedule, altitude
         pm, t, x, u, y, free = _plan(solution, per_interval)
         for name in ("alpha", "bank"):
             if name not in pm.controls:
@@ -173,13 +210,19 @@ class PlanFlight:
             limits = {c: (pm.controls[c].lower + margin.get(c, 0.0), pm.controls[c].upper - margin.get(c, 0.0))
                       for c in names}
             self.tracker = PlanTracker(design, {"alpha": controllers[0], "bank": controllers[1]}, t0_s=t0,
-                                       command_limits=limits)
-            if "throttle" in inputs and np.any(design.K[:, names.index("throttle")]):
-                del inputs["throttle"]            # the guidance commands it (plan + correction): no table as well
+                                       command_limits=limits, schedule=schedule,
+                                       correction_limits=dict(CORRECTION_LIMITS, **(correction_limits or {})),
+                                       density_plan=ys("density") if altitude == "density" else None)
+            for name in self.tracker.direct_controls:
+                inputs.pop(name, None)            # the guidance commands it (plan + correction): no table as well
             controllers = [self.tracker] + controllers
-        self.duration_s = float(np.floor((t[-1] - t0) / dt_s) * dt_s)
+        # on an energy schedule the flight ends where the vehicle reaches the plan's last energy, given
+        # ENERGY_OVERRUN times the plan's duration to get there
+        span = (t[-1] - t0) * (ENERGY_OVERRUN if schedule == "energy" else 1.0)
+        self.duration_s = float(np.floor(span / dt_s) * dt_s)
+        limits = [Limit("plan_time", -np.inf, self.tracker.end_s, "end")] if schedule == "energy" else []
         self.simulator = Simulator(model, x0, u0, self.params, inputs=inputs, controllers=controllers, actuators=None,
-                                   dt_s=dt_s, output_dt_s=dt_s, validity=True, compile=compile)
+                                   dt_s=dt_s, output_dt_s=dt_s, validity=True, compile=compile, limits=limits)
 
     def _xs(self, name):
         return self._x[self.plan_model.states.index(name)]
@@ -209,7 +252,9 @@ class PlanFlight:
                           float(xs("gamma")[0]) + err.get("initial_gamma", 0.0),
                           float(xs("heading")[0]) + err.get("initial_heading", 0.0), 0.0, float(us("bank")[0]),
                           weight, float(xs("latitude")[0]), float(xs("longitude")[0]))
-        return x0, trim_axis(self.model, x0, self._base.copy(), np.asarray(params, float), "pitch")
+        params = np.asarray(params, float)
+        x0 = in_the_wind(self.model, x0, params)
+        return x0, trim_axis(self.model, x0, self._base.copy(), params, "pitch")
 
     def fly(self, params=None, weight_offset_lbf=0.0, initial_errors=None, progress=None):
         """Fly the plan -> :class:`FlightCheck`.  ``params``: the 6-DOF's parameters (default the
@@ -219,12 +264,15 @@ class PlanFlight:
         params = self.params if params is None else np.asarray(params, float)
         x0, u0 = self.start(params, weight_offset_lbf, initial_errors)
         sim = self.simulator.run(self.duration_s, progress=progress, x0=x0, params=params, controls=u0)
+        if self.schedule == "energy" and sim.status == "completed" and not sim.stop_reason:
+            sim = replace(sim, status="stopped", stop_reason=f"the plan's final energy not reached in "
+                                                               f"{ENERGY_OVERRUN:g} x its duration")
         return _check(self.solution, self.model, self._t, self._x, self._u, self._y, sim, self.tracker)
 
 
 def fly_solution(solution, model, dt_s=0.01, per_interval=10, k_outer=0.5, k_i=0.1, k_q=2.0, compile="auto",
                  progress=None, lateral_designs=12, guidance=None, guidance_options=None, params=None,
-                 weight_offset_lbf=0.0, initial_errors=None):
+                 weight_offset_lbf=0.0, initial_errors=None, schedule="time"):
     """Fly ``solution`` (a point-mass trajectory) with ``model`` (a quaternion 6-DOF model of the same
     vehicle) -> :class:`FlightCheck`.  ``dt_s``: the RK4 step [s]; ``k_outer``, ``k_i``, ``k_q``: the
     alpha hold's bandwidths (:class:`~ghv_casadi.control.PitchNDI`); ``lateral_designs``: how many
@@ -235,7 +283,10 @@ def fly_solution(solution, model, dt_s=0.01, per_interval=10, k_outer=0.5, k_i=0
     gains designed at the plan's samples on the solution's point-mass model, turning the errors in
     altitude, speed, flight-path angle and heading into the alpha, bank (and, where the plan is
     powered, throttle) commands; ``guidance_options``: :func:`~ghv_casadi.control.tracking.design_tracking`'s
-    keywords (``error_scales``, ``control_scales``).
+    keywords (``error_scales``, ``control_scales``); ``schedule``: the guidance's tables on ``'time'``
+    or on ``'energy'`` (:mod:`ghv_casadi.control.tracking`: the plan's path at the vehicle's energy, the
+    flight ending where it reaches the plan's last energy, within :data:`ENERGY_OVERRUN` times the
+    plan's duration; the deviations are then measured at equal energy, not equal time).
 
     ``params``: the 6-DOF's parameters (default the plan's, by name: :func:`flight_params`; a
     dispersed vehicle flies the nominal plan, its guidance and SAS designed on the nominal);
@@ -243,7 +294,7 @@ def fly_solution(solution, model, dt_s=0.01, per_interval=10, k_outer=0.5, k_i=0
     ``initial_errors``: ``{name: offset}`` of the start (:data:`INITIAL_ERRORS`).  To fly one plan
     many times, build a :class:`PlanFlight` once and call its :meth:`~PlanFlight.fly`."""
     flight = PlanFlight(solution, model, dt_s, per_interval, k_outer, k_i, k_q, compile, lateral_designs, guidance,
-                        guidance_options)
+                        guidance_options, schedule)
     return flight.fly(params, weight_offset_lbf, initial_errors, progress)
 
 
@@ -251,11 +302,18 @@ def _check(solution, model, t, x, u, y, sim, tracker):
     """The flight ``sim`` against the plan (samples ``t``, ``x``, ``u``, ``y``) -> :class:`FlightCheck`."""
     pm = solution.phases[0].model
     t0 = t[0]
-    keep = (t - t0) <= sim.final_time_s + 1e-9
-    tp = t[keep] - t0
-    plan = {"altitude": x[pm.states.index("altitude")][keep], "mach": y[pm.outputs.index("mach")][keep],
-            "dynamic_pressure": y[pm.outputs.index("dynamic_pressure")][keep],
-            "alpha": u[pm.controls.index("alpha")][keep], "gamma": x[pm.states.index("gamma")][keep]}
+    plan = {"altitude": x[pm.states.index("altitude")], "mach": y[pm.outputs.index("mach")],
+            "dynamic_pressure": y[pm.outputs.index("dynamic_pressure")],
+            "alpha": u[pm.controls.index("alpha")], "gamma": x[pm.states.index("gamma")]}
+    if tracker is not None and tracker.schedule == "energy":
+        # the plan at the guidance's own (paced) plan time, at as many flight times as the plan has samples
+        tp = np.linspace(0.0, sim.final_time_s, len(t))
+        tau = np.interp(tp, sim.t, sim.reported[:, sim.reported_names.index("plan_time")])
+        plan = {k: np.interp(tau, t - t0, v) for k, v in plan.items()}
+    else:
+        keep = (t - t0) <= sim.final_time_s + 1e-9
+        tp = t[keep] - t0
+        plan = {k: v[keep] for k, v in plan.items()}
     flown = {k: np.interp(tp, sim.t, sim.signal(k)) for k in plan}
     dev = {k: float(np.max(np.abs(flown[k] - plan[k]))) for k in plan}
     surfaces = [s for s in model.controls if s.role == "surface"]

@@ -1,84 +1,252 @@
 """A plan flown in 6-DOF under dispersions: does the trajectory survive a real vehicle with real errors?
 
-:func:`fly_dispersed` draws the dispersions of a Monte Carlo file's ``[dispersions]`` table (the
-vehicle's parameters — aerodynamic scales and offsets per regime, density, c.g., inertia — and the
-weight; :func:`ghv_casadi.scale.montecarlo.draw`: sample k's values depend on the seed and k only)
-and flies the *nominal* plan with each dispersed vehicle
-(:func:`~ghv_casadi.optimal_control.flight.fly_solution`): the guidance is designed on the nominal
-point mass and does not know the dispersion; the lateral SAS is designed on the nominal vehicle;
-the dynamic-inversion alpha hold inverts the flown model itself (an idealisation of an inner loop
-with a perfect onboard model).  Per sample: whether the flight completes, the largest deviations
-from the plan, the corridor, the first surface saturation.  Which dispersion drives the failures:
-the correlation of each drawn value with the largest altitude deviation.
+The nominal plan (a problem file's optimum) is flown by the 6-DOF of its vehicle
+(:class:`~ghv_casadi.optimal_control.flight.PlanFlight`: built once, its closed loop one graph and,
+compiled, one build for every sample) with each sample's dispersed vehicle and start:
 
-Serial (one process); the samples are independent, so the Dask runner of :mod:`.montecarlo` could
-take them (not built).
+* the vehicle's parameters (aerodynamic scales and offsets per regime, density, c.g., inertia) and
+  the 6-DOF's own steady wind (``wind_north``, ``wind_east``, ``wind_down`` [ft/s]);
+* the weight at the start (``weight``, about the plan's [lbf]);
+* the initial-state errors (``initial_altitude`` [ft], ``initial_airspeed`` [ft/s],
+  ``initial_gamma``, ``initial_heading`` [rad]; 0 nominal: offsets of the plan's first point).
+
+The guidance is designed on the nominal point mass and does not know the dispersion; the lateral
+SAS is designed on the nominal vehicle; the dynamic-inversion alpha hold inverts the flown model
+itself (an idealisation: an inner loop with a perfect onboard model).  The draws are those of
+:func:`ghv_casadi.scale.montecarlo.draw` (sample k's values depend on the seed and k only).
+
+Per sample (:func:`flight_row`): whether the flight completes (and why not), the largest deviations
+from the plan (altitude, Mach, dynamic pressure, flight-path angle) and those at the end, the
+corridor (its extremes and the time outside it), the peak heating (and the time above the plan's
+limit), the first surface saturation and the time at a surface limit, the fuel used.  A sample
+*succeeds* when it completes inside the corridor.  Which dispersion drives the failures
+(:func:`drivers`): the correlation of each drawn value with failing and with the largest altitude
+deviation.
+
+:func:`fly_dispersed` runs the samples in this process (the library's and the benchmark's entry);
+a Monte Carlo file with a ``[flight]`` table runs them on Dask (:func:`ghv_casadi.scale.montecarlo.run_montecarlo`,
+``ghv montecarlo``): each worker solves the nominal plan (deterministically: the same optimum on
+every worker) and builds its flight once.
 """
 from dataclasses import dataclass
 
 import numpy as np
 
 from ..errors import GHVInputError
-from .montecarlo import draw
+from .dispersions import draw, invalid_draw
+
+#: the guidance a flight study may use (``[flight] guidance``): the path-tracking TV-LQR or none
+GUIDANCE = ("tvlqr", "none")
+#: a sample whose surfaces sit within this of their limit is saturated there [rad]
+SATURATION_MARGIN_RAD = 0.1 * np.pi / 180
+_FLIGHTS = {}
 
 
 @dataclass
 class DispersedFlights:
-    """The flights of :func:`fly_dispersed`: ``rows`` (a dict a sample: ``sample``, ``drawn_<name>``,
-    ``completed``, ``flown_s``, ``altitude_dev_ft``, ``mach_dev``, ``qbar_dev_psf``, ``in_corridor``,
-    ``saturation_s``), ``fraction_completed``, ``fraction_in_corridor`` and ``drivers`` (``{name:
-    correlation of the drawn value with the altitude deviation}``, largest magnitude first)."""
+    """The flights of :func:`fly_dispersed`: ``rows`` (:func:`flight_row`'s, a sample each, with
+    ``sample`` and ``drawn_<name>``), ``fraction_completed``, ``fraction_succeeded`` (completed in the
+    corridor; of the valid samples), ``drivers`` (:func:`drivers`) and, when asked, ``traces``
+    (``{sample: {'t_s', 'altitude_ft', 'mach', 'dynamic_pressure_psf'}}`` at the plan's samples)."""
 
     rows: list
     fraction_completed: float
-    fraction_in_corridor: float
+    fraction_succeeded: float
     drivers: dict
+    traces: dict = None
+
+    @property
+    def fraction_in_corridor(self):
+        """The former name of :attr:`fraction_succeeded`."""
+        return self.fraction_succeeded
+
+
+def dispersible(flight):
+    """``{name: (nominal, unit)}`` of what a flight study can disperse: the 6-DOF's parameters at the
+    plan's values, the weight (the plan's initial weight), the initial-state errors (0)."""
+    from ..optimal_control.flight import INITIAL_ERRORS
+    m = flight.model
+    out = {n: (float(flight.params[i]), m.params[n].unit) for i, n in enumerate(m.params.names)}
+    if flight.plan_weight_lbf is not None:
+        out["weight"] = (flight.plan_weight_lbf, "lbf")
+    out.update({n: (0.0, unit) for n, unit in INITIAL_ERRORS.items()})
+    return out
+
+
+def flight_dispersible(problem):
+    """:func:`dispersible` from a problem file's problem, before anything is solved: the 6-DOF that
+    flies its plans (:func:`ghv_casadi.vehicles.flight_model_for`), its parameters at the first
+    phase's values (by name; the 6-DOF's own at their defaults), the first phase's fixed initial
+    weight, the initial-state errors."""
+    from ..optimal_control.flight import INITIAL_ERRORS, flight_params
+    from ..vehicles import flight_model_for
+    first = problem.phases[0]
+    m = flight_model_for(first.model)
+    p = flight_params(m, first.model, first.params)
+    out = {n: (float(p[i]), m.params[n].unit) for i, n in enumerate(m.params.names)}
+    lo, hi = first.initial.get("weight", (None, None))
+    if lo is not None and lo == hi:
+        out["weight"] = (float(lo), "lbf")
+    out.update({n: (0.0, unit) for n, unit in INITIAL_ERRORS.items()})
+    return out
+
+
+def check_dispersions(flight, dispersions):
+    """Refuse a name ``flight`` cannot disperse (:func:`dispersible`), naming the valid ones."""
+    known = dispersible(flight)
+    for name in dispersions:
+        if name not in known:
+            raise GHVInputError(f"dispersions.{name}: not a parameter of {flight.model.name}, the weight or an "
+                                f"initial-state error ({', '.join(known)})")
+    return {n: known[n][0] for n in dispersions}
+
+
+def fly_sample(flight, values):
+    """Fly ``flight`` (a :class:`~ghv_casadi.optimal_control.flight.PlanFlight`) with ``values`` (``{name:
+    drawn value}``, :func:`dispersible` names, internal units) -> (row, FlightCheck or None)."""
+    from ..optimal_control.flight import INITIAL_ERRORS
+    nominal = dispersible(flight)
+    row = {f"drawn_{n}": v for n, v in values.items()}
+    params = np.array(flight.params, float)
+    m = flight.model
+    for name, v in values.items():
+        if name in m.params:
+            params[m.params.index(name)] = v
+    check = {n: v for n, v in values.items() if n in m.params or n == "weight"}
+    why = invalid_draw(m, check)
+    if why is not None:
+        return {**row, "status": "invalid", "reason": why}, None
+    weight_offset = values["weight"] - nominal["weight"][0] if "weight" in values else 0.0
+    errors = {n: v for n, v in values.items() if n in INITIAL_ERRORS}
+    try:
+        chk = flight.fly(params, weight_offset, errors)
+    except GHVInputError as exc:                  # no pitch balance at the dispersed start
+        return {**row, "status": "invalid", "reason": str(exc)}, None
+    return {**row, **flight_row(flight, chk)}, chk
+
+
+def flight_row(flight, chk):
+    """The outputs of one flown sample (see the module docstring), as a result file holds them: names
+    with units, angles in deg."""
+    sim = chk.simulation
+    t = sim.t
+    dtv = np.diff(t, append=t[-1])
+    q = sim.output("dynamic_pressure")
+    row = {"status": sim.status, "stop_reason": sim.stop_reason or "", "flown_s": float(sim.final_time_s),
+           "plan_s": float(chk.t_s[-1] - chk.t_s[0])}
+    d = chk.deviations
+    row.update(max_altitude_deviation_ft=d["altitude"], max_mach_deviation=d["mach"],
+               max_dynamic_pressure_deviation_psf=d["dynamic_pressure"],
+               max_gamma_deviation_deg=float(np.degrees(d["gamma"])),
+               final_altitude_deviation_ft=float(chk.flown["altitude"][-1] - chk.plan["altitude"][-1]),
+               final_mach_deviation=float(chk.flown["mach"][-1] - chk.plan["mach"][-1]))
+    c = chk.corridor
+    if c:
+        outside = (q < c["lower_psf"]) | (q > c["upper_psf"])
+        row.update(min_dynamic_pressure_psf=c["min_psf"], max_dynamic_pressure_psf=c["max_psf"],
+                   corridor_violation_s=float(np.sum(dtv[outside])), in_corridor=bool(c["inside"]))
+    if "heating_rate" in flight.model.outputs:
+        h = sim.output("heating_rate")
+        row["peak_heating_rate_btu_ft2_s"] = float(np.max(h))
+        limit = heating_limit(flight.solution.problem)
+        if limit is not None:
+            row["heating_violation_s"] = float(np.sum(dtv[h > limit]))
+    surfaces = [s for s in flight.model.controls if s.role == "surface"]
+    pos = np.column_stack([sim.control(s.name) for s in surfaces])
+    at = np.any((pos <= np.array([s.lower for s in surfaces]) + SATURATION_MARGIN_RAD)
+                | (pos >= np.array([s.upper for s in surfaces]) - SATURATION_MARGIN_RAD), axis=1)
+    row.update(first_saturation_s=chk.saturation_s if chk.saturation_s is not None else float("nan"),
+               saturated_s=float(np.sum(dtv[at])))
+    if "weight" in flight.model.states:
+        w = sim.state("weight")
+        row["fuel_used_lbf"] = float(w[0] - w[-1])
+    row["succeeded"] = bool(sim.status == "completed" and row.get("in_corridor", True))
+    return row
+
+
+def heating_limit(problem):
+    """The lowest upper path bound on ``heating_rate`` over a problem's phases (internal units), or None."""
+    ups = [hi for ph in problem.phases for n, (lo, hi) in ph.path.items() if n == "heating_rate" and np.isfinite(hi)]
+    return min(ups) if ups else None
+
+
+def drivers(rows, names):
+    """Which dispersion drives the failures: ``{'failure': {name: r}, 'altitude_deviation': {name: r}}``,
+    the correlation of each drawn value with failing (1 for a sample that does not succeed) and with
+    the largest altitude deviation, over the valid samples, largest magnitude first (NaN where a
+    correlation is undefined: fewer than 3 samples, or no spread)."""
+    valid = [r for r in rows if r.get("status") != "invalid"]
+    out = {}
+    for key, value in (("failure", lambda r: 0.0 if r["succeeded"] else 1.0),
+                       ("altitude_deviation", lambda r: r["max_altitude_deviation_ft"])):
+        y = np.array([value(r) for r in valid], float)
+        corr = {}
+        for name in sorted(names):
+            v = np.array([r[f"drawn_{name}"] for r in valid], float)
+            ok = len(valid) > 2 and np.std(v) > 0 and np.std(y) > 0 and np.all(np.isfinite(y))
+            corr[name] = float(np.corrcoef(v, y)[0, 1]) if ok else float("nan")
+        out[key] = dict(sorted(corr.items(), key=lambda kv: -abs(kv[1]) if np.isfinite(kv[1]) else 0.0))
+    return out
+
+
+def fractions(rows):
+    """(completed, succeeded) as fractions of the valid samples (NaN when none is valid)."""
+    valid = [r for r in rows if r.get("status") != "invalid"]
+    if not valid:
+        return float("nan"), float("nan")
+    return (float(np.mean([r["status"] == "completed" for r in valid])),
+            float(np.mean([r["succeeded"] for r in valid])))
 
 
 def fly_dispersed(solution, model, dispersions, samples, seed, guidance="tvlqr", dt_s=0.01, compile="auto",
-                  progress=None):
+                  progress=None, traces=False, schedule="time", altitude="geometric"):
     """Fly ``solution``'s plan with ``model`` (a 6-DOF of its vehicle) ``samples`` times under
     ``dispersions`` (``{name: {'distribution': 'normal', 'sigma': s} | {'distribution': 'uniform',
-    'half_width': h}}`` in library units, names of the model's parameters or ``weight``) drawn from
-    ``seed`` -> :class:`DispersedFlights` (see the module docstring).  ``compile``: as
-    :func:`~ghv_casadi.optimal_control.flight.fly_solution`'s (each sample's closed loop is its own
-    graph, its trimmed start built in: compiled, every sample pays the compile; ``'off'`` runs them in
-    CasADi's virtual machine)."""
-    from ..optimal_control.flight import fly_solution
+    'half_width': h}}`` in library units, :func:`dispersible` names) drawn from ``seed``, in this
+    process -> :class:`DispersedFlights` (see the module docstring).  ``guidance``: ``'tvlqr'`` or
+    None; ``compile``, ``schedule``, ``altitude``: as
+    :class:`~ghv_casadi.optimal_control.flight.PlanFlight`'s; ``traces``: keep each flight's altitude,
+    Mach and dynamic pressure at the plan's samples."""
+    from ..optimal_control.flight import PlanFlight
     samples = int(samples)
     if not 1 <= samples <= 10000:
         raise GHVInputError(f"samples: must be 1..10,000, got {samples}")
-    nominal_p = np.asarray(solution.phases[0].phase.params, float)
-    nominal = {name: float(nominal_p[i]) for i, name in enumerate(model.params.names)}
-    nominal["weight"] = 0.0                    # the weight's draw is an offset on the plan's
-    for name in dispersions:
-        if name not in nominal:
-            raise GHVInputError(f"dispersions: {name!r} is not a parameter of {model.name} "
-                                f"({', '.join(model.params.names)}) or the weight")
-    rows = []
+    flight = PlanFlight(solution, model, dt_s=dt_s, guidance=guidance, compile=compile, schedule=schedule,
+                        altitude=altitude)
+    nominal = check_dispersions(flight, dispersions)
+    rows, kept = [], {}
     for k, values in enumerate(draw(dispersions, nominal, samples, seed)):
-        p = nominal_p.copy()
-        for name, v in values.items():
-            if name != "weight":
-                p[model.params.names.index(name)] = v
-        chk = fly_solution(solution, model, dt_s=dt_s, guidance=guidance, params=p,
-                           weight_offset_lbf=values.get("weight", 0.0), compile=compile)
-        s = chk.summary()
-        c = s["corridor"]
-        rows.append({"sample": k, **{f"drawn_{n}": v for n, v in values.items()},
-                     "completed": s["status"] == "completed", "flown_s": s["flown_s"],
-                     "altitude_dev_ft": s["max_deviation"]["altitude_ft"], "mach_dev": s["max_deviation"]["mach"],
-                     "qbar_dev_psf": s["max_deviation"]["dynamic_pressure_psf"],
-                     "in_corridor": bool(c["inside"]) if c else None, "saturation_s": s["surface_saturation_s"]})
+        row, chk = fly_sample(flight, values)
+        rows.append({"sample": k, **row})
+        if traces and chk is not None:
+            kept[k] = {"t_s": chk.t_s, "altitude_ft": chk.flown["altitude"], "mach": chk.flown["mach"],
+                       "dynamic_pressure_psf": chk.flown["dynamic_pressure"]}
         if progress:
             progress(k + 1, samples)
-    dev = np.array([r["altitude_dev_ft"] for r in rows])
-    drivers = {}
-    for name in sorted(dispersions):
-        v = np.array([r[f"drawn_{name}"] for r in rows])
-        drivers[name] = float(np.corrcoef(v, dev)[0, 1]) if samples > 2 and np.std(v) > 0 and np.std(dev) > 0 \
-            else float("nan")
-    drivers = dict(sorted(drivers.items(), key=lambda kv: -abs(kv[1]) if np.isfinite(kv[1]) else 0.0))
-    corridor = [r["in_corridor"] for r in rows if r["in_corridor"] is not None]
-    return DispersedFlights(rows, float(np.mean([r["completed"] for r in rows])),
-                            float(np.mean(corridor)) if corridor else float("nan"), drivers)
+    done, ok = fractions(rows)
+    return DispersedFlights(rows, done, ok, drivers(rows, dispersions), kept if traces else None)
+
+
+# ------------------------------------------------------------------------------------------ on Dask
+def nominal_flight(task):
+    """The nominal plan solved (with its mesh refinement) and made ready to fly, once per process:
+    ``task`` has ``problem`` (a problem file), ``loader`` (the function that reads it), ``guidance``,
+    ``dt_s``, ``schedule`` and ``altitude`` (:class:`~ghv_casadi.optimal_control.flight.PlanFlight`'s).
+    IPOPT is deterministic, so every worker flies the same plan."""
+    key = (task["problem"], task["guidance"], task["dt_s"], task.get("schedule"), task.get("altitude"))
+    if key not in _FLIGHTS:
+        from ..optimal_control.driver import run
+        from ..optimal_control.flight import PlanFlight
+        from ..vehicles import flight_model_for
+        sol = run(task["loader"](task["problem"])).solution
+        _FLIGHTS[key] = PlanFlight(sol, flight_model_for(sol.phases[0].model), dt_s=task["dt_s"],
+                                   guidance=None if task["guidance"] == "none" else task["guidance"],
+                                   schedule=task.get("schedule", "time"), altitude=task.get("altitude", "geometric"))
+    return _FLIGHTS[key]
+
+
+def flight_samples(task):
+    """Worker side: the flights of one task's samples -> (task index, rows)."""
+    flight = nominal_flight(task)
+    rows = [{"sample": k, **fly_sample(flight, vals)[0]} for k, vals in task["samples"]]
+    return task["index"], rows

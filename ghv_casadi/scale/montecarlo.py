@@ -25,7 +25,10 @@ with its unit, unknown keys refused, errors naming file and key) studies either 
     weight = { distribution = "normal", sigma = { value = 5000, unit = "lbf" } }
 
 or an optimal trajectory: ``problem = "reentry.toml"`` (a problem file) in ``[montecarlo]`` instead
-of ``model``, ``options`` and ``[condition]``.
+of ``model``, ``options`` and ``[condition]``; or, with a ``[flight]`` table as well (``guidance =
+"tvlqr"`` or ``"none"``, ``step = { value = 0.01, unit = "s" }``), that problem's nominal plan flown
+in 6-DOF by each dispersed vehicle (:mod:`.flown`; the names add the 6-DOF's wind and the
+initial-state errors ``initial_altitude``, ``initial_airspeed``, ``initial_gamma``, ``initial_heading``).
 
 The names are the model's parameters (the GHV's: ``xcg_offset``; the multiplicative factors
 ``CL_scale`` ... ``Cn_scale`` and the additive offsets ``CL_offset`` ... ``Cn_offset`` on the totals in
@@ -65,6 +68,9 @@ in the dispersions' sorted order: a sample's values depend on the seed and its i
   ``invalid``, with the reason, for trims and trajectories alike: not clipped, not solved.  Each
   sample is a local optimum reached from the nominal's solution; a cold start may find another.
 
+* **Flight**: see :mod:`.flown`; two samples a task by default (each worker solves the nominal plan
+  and builds its closed loop once).
+
 A result never depends on the worker count or the order of completion (tested bit for bit).
 """
 import json
@@ -78,6 +84,7 @@ from ..core.interrupt import Interrupted
 from ..core.progress import ProgressEvent, reporter
 from ..errors import GHVInputError
 from ..physics.eom.rigid_body import is_rigid_body
+from .dispersions import draw, invalid_draw  # noqa: F401  (their home was here)
 from .results import Parts, Progress
 from .runner import run_tasks
 
@@ -91,40 +98,6 @@ FIRST_SHARE = 2 / 3
 CONTINUATION = 2
 _NOMINAL = {}
 _PROBLEMS = {}
-
-
-def draw(dispersions, nominal, samples, seed):
-    """``samples`` dicts of drawn values (see the module docstring)."""
-    children = np.random.SeedSequence(seed).spawn(samples)
-    out = []
-    for child in children:
-        rng = np.random.default_rng(child)
-        vals = {}
-        for name in sorted(dispersions):
-            d = dispersions[name]
-            if d["distribution"] == "normal":
-                vals[name] = float(nominal[name] + d["sigma"] * rng.standard_normal())
-            else:
-                vals[name] = float(nominal[name] + d["half_width"] * (2 * rng.random() - 1))
-        out.append(vals)
-    return out
-
-
-def invalid_draw(model, values):
-    """Why a sample's drawn values lie outside what the model can represent (a parameter outside
-    its stated range, a weight outside the weight state's bounds: e.g. below the empty weight), or
-    None.  Such a sample is recorded as ``invalid`` with this reason: it is not clipped."""
-    for name, v in values.items():
-        if name != "weight":
-            sig = model.params[name]
-        elif "weight" in model.states:
-            sig = model.states["weight"]
-        else:
-            continue
-        if not sig.lower <= v <= sig.upper:
-            return (f"drawn {name} = {v:.6g} {sig.unit} is outside the model's range "
-                    f"[{sig.lower:g}, {sig.upper:g}]")
-    return None
 
 
 # ------------------------------------------------------------------------------------------ trims
@@ -372,11 +345,17 @@ def run_montecarlo(mc, workers=None, scheduler=None, per_task=None, progress=Tru
     nominal_s, the nominal's objective and mesh).
     """
     trajectory = mc.kind == "trajectory"
-    per_task = per_task or (1 if trajectory else 10)
+    per_task = per_task or (1 if trajectory else 2 if mc.kind == "flight" else 10)
     stats = {}
     tasks_total = -(-mc.samples // per_task)
     parts = Parts(out, resume, mc.fingerprint(per_task), tasks_total)    # refused before any work
-    if trajectory:
+    if mc.kind == "flight":
+        from .flown import flight_dispersible, flight_samples
+        known = flight_dispersible(mc.loader(mc.problem))
+        nominal = {n: known[n][0] for n in mc.dispersions}
+        base = {"problem": mc.problem, "loader": mc.loader, **mc.flight}
+        fn = flight_samples
+    elif trajectory:
         from ..optimal_control.driver import run
         problem = mc.loader(mc.problem)
         nominal = trajectory_nominal(problem, mc.dispersions)
@@ -419,10 +398,14 @@ def run_montecarlo(mc, workers=None, scheduler=None, per_task=None, progress=Tru
     rows = parts.rows()
     wall = time.perf_counter() - t0
     ran = sum(len(t["samples"]) for _, t in tasks)
-    ok = "converged" if trajectory else "trimmed"
+    ok = {"trajectory": "converged", "trim": "trimmed", "flight": "completed"}[mc.kind]
     stats.update(samples=mc.samples, tasks=tasks_total, run_tasks=len(tasks), wall_s=wall,
                  samples_per_s=ran / wall if wall > 0 else 0.0, succeeded=sum(r["status"] == ok for r in rows),
                  invalid=sum(r["status"] == "invalid" for r in rows))
+    if mc.kind == "flight":
+        from .flown import drivers, fractions
+        done, inside = fractions(rows)
+        stats.update(fraction_completed=done, fraction_succeeded=inside, drivers=drivers(rows, mc.dispersions))
     parts.finish(mc.metadata())
     return rows, stats
 
@@ -445,14 +428,18 @@ def summarize(rows, columns=None):
 class MonteCarlo:
     """A Monte Carlo study (read from a file by :func:`ghv_casadi.interface.montecarlo_file.load`).
 
-    ``kind`` is ``'trim'`` (``vehicle``, ``options``, ``condition``) or ``'trajectory'`` (``problem``:
-    a problem file's path, and ``loader``: the function that reads it, which every worker calls).
+    ``kind`` is ``'trim'`` (``vehicle``, ``options``, ``condition``), ``'trajectory'`` (``problem``:
+    a problem file's path, and ``loader``: the function that reads it, which every worker calls) or
+    ``'flight'`` (``problem`` and ``loader`` with ``flight = {'guidance': 'tvlqr' | 'none', 'dt_s': step}``:
+    the nominal plan flown in 6-DOF by each dispersed vehicle, :mod:`.flown`).
     """
 
     def __init__(self, name, samples, seed, dispersions, vehicle=None, options=None, condition=None,
-                 problem=None, loader=None, description="", path="", max_iter=MAX_ITER, continuation=CONTINUATION):
+                 problem=None, loader=None, description="", path="", max_iter=MAX_ITER, continuation=CONTINUATION,
+                 flight=None):
         if (condition is None) == (problem is None):
             raise GHVInputError("montecarlo: give a trim condition or a trajectory problem")
+        self.flight = None if flight is None else dict(flight)
         self.name, self.vehicle, self.options = name, vehicle, dict(options or {})
         self.samples, self.seed, self.condition = samples, seed, condition
         self.problem, self.loader, self.max_iter, self.continuation = problem, loader, max_iter, continuation
@@ -460,7 +447,9 @@ class MonteCarlo:
 
     @property
     def kind(self):
-        return "trim" if self.condition is not None else "trajectory"
+        """``'trim'``, ``'trajectory'`` (the optimum re-solved a sample) or ``'flight'`` (the nominal
+        plan flown in 6-DOF a sample: :mod:`.flown`)."""
+        return "trim" if self.condition is not None else "flight" if self.flight is not None else "trajectory"
 
     def fingerprint(self, per_task):
         """What produced a run's rows (:mod:`.results`): the study's file (its hash), the samples,
@@ -473,6 +462,9 @@ class MonteCarlo:
               "samples": self.samples, "seed": self.seed, "dispersions": self.dispersions, "per_task": per_task}
         if self.kind == "trim":
             fp.update(vehicle=self.vehicle, vehicle_options=self.options, condition=self.condition)
+        elif self.kind == "flight":
+            fp.update(problem_hash=file_hash(self.problem) if Path(self.problem).is_file() else self.problem,
+                      flight=self.flight)
         else:
             fp.update(problem_hash=file_hash(self.problem) if Path(self.problem).is_file() else self.problem,
                       max_iter=self.max_iter, continuation=self.continuation,
@@ -489,6 +481,8 @@ class MonteCarlo:
             out.update(condition=self.condition, vehicle=self.vehicle, vehicle_options=self.options,
                        roles={role: [s.edge()[0] for s in model.controls.with_role(role)]
                               for role in ("surface", "throttle")})
+        elif self.kind == "flight":
+            out.update(problem=self.problem, flight=self.flight)
         else:
             out.update(problem=self.problem, max_iter=self.max_iter, continuation=self.continuation)
         return out

@@ -17,6 +17,9 @@ FLAT_STATES = ("u", "v", "w", "q0", "q1", "q2", "q3", "p", "q", "r", "north", "e
 SPHERICAL_STATES = ("u", "v", "w", "q0", "q1", "q2", "q3", "p", "q", "r", "latitude", "longitude", "altitude")
 #: what makes a model a rigid body: body velocities, the attitude quaternion and body rates
 RIGID_BODY_STATES = FLAT_STATES[:10]
+#: the parameters by which a rigid-body model takes a steady wind: the NED components of the air's
+#: velocity over the ground [ft/s] (its aerodynamics see the body velocity minus the wind)
+WIND_PARAMS = ("wind_north", "wind_east", "wind_down")
 
 
 def is_rigid_body(model):

@@ -130,7 +130,7 @@ _PARAMS = [_S("xcg_offset", "ft", 1.0, -10.0, 10.0, "c.g. shift aft of the TM Fi
 _PARAM_DEFAULTS = [0.0] + list(DISPERSIONS.values())
 #: the 6-DOF's own parameters: a steady wind (air velocity over the ground, NED components), which the
 #: aerodynamics, Mach and dynamic pressure see through the air-relative velocity; 0 nominal
-WIND = ("wind_north", "wind_east", "wind_down")
+WIND = rb.WIND_PARAMS
 _PARAMS_6DOF = _PARAMS + [_S(n, "ft/s", 100.0, -1000.0, 1000.0,
                              f"steady wind, {n.split('_')[1]} component of the air's velocity over the ground "
                              "(6-DOF; 0 nominal)") for n in WIND]
