@@ -1,10 +1,12 @@
-"""Benchmark of a plan flown in 6-DOF under dispersions (issue 25, item 4, serial): the fraction of
-samples that complete and stay in the corridor, with and without the path-tracking guidance, which
-dispersion drives the failures, and the cost a sample.
+"""Benchmark of a plan flown in 6-DOF under dispersions (issue 25, item 4): the fraction of flights
+that complete inside the corridor with the alpha hold alone, the TV-LQR guidance on the plan's time,
+and the guidance paced by energy with its altitude loop on the air density; which dispersion drives
+the failures; the cost a sample; and (``--full``) the whole study of the Monte Carlo file on Dask.
 
-Usage: ``python bench/bench_flown_montecarlo.py [--out bench/results] [--samples 10] [--plan ascent_guided.toml]``.
-Writes ``flown_montecarlo.json`` and ``.png``.  The dispersions: those of ``scenarios/montecarlo_ascent.toml``
-(C_L and C_D of the supersonic and hypersonic regimes 10 %, density 5 %, weight 3,000 lb, 1 sigma).
+Usage: ``python bench/bench_flown_montecarlo.py [--out bench/results] [--samples 20] [--full] [--workers 2]``.
+Writes ``flown_montecarlo.json`` and ``.png`` (the spread of the paced flights around the plan over the
+corridor).  The dispersions: ``scenarios/montecarlo_flown_ascent.toml``'s (aerodynamics, density,
+weight, a steady wind, errors of the start), the first ``--samples`` of its draws, serially.
 """
 import argparse
 import sys
@@ -14,50 +16,76 @@ from pathlib import Path
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 from _common import write_results  # noqa: E402
 
+VARIANTS = {"alpha_hold": {"guidance": None}, "tvlqr_time": {"guidance": "tvlqr"},
+            "tvlqr_paced": {"guidance": "tvlqr", "schedule": "energy", "altitude": "density"}}
+
 
 def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("--out", default=str(Path(__file__).resolve().parent / "results"))
-    ap.add_argument("--samples", type=int, default=10)
-    ap.add_argument("--plan", default="ascent_guided.toml")
+    ap.add_argument("--samples", type=int, default=20)
+    ap.add_argument("--full", action="store_true", help="also run the whole file's study on Dask")
+    ap.add_argument("--workers", type=int, default=2)
     args = ap.parse_args()
     import ghv_casadi as ghv
     from ghv_casadi.interface import montecarlo_file
+    from ghv_casadi.optimal_control.flight import PlanFlight
     from ghv_casadi.scale.flown import fly_dispersed
-    mc = montecarlo_file.load("montecarlo_ascent.toml")
-    sol = ghv.run(ghv.load_problem(args.plan)).solution
+    mc = montecarlo_file.load("montecarlo_flown_ascent.toml")
+    sol = ghv.run(ghv.load_problem(mc.problem)).solution
     m6 = ghv.flight_model_for(sol.phases[0].model)
-    res = {"samples": args.samples, "seed": mc.seed}
-    for guidance in ("tvlqr", None):
+    res = {"samples": args.samples, "seed": mc.seed, "dispersions": sorted(mc.dispersions)}
+    global _TRACES, _PLAN, _CORRIDOR
+    for tag, kw in VARIANTS.items():
         t0 = time.perf_counter()
-        out = fly_dispersed(sol, m6, mc.dispersions, args.samples, mc.seed, guidance=guidance)
-        tag = guidance or "alpha_hold"
-        res[f"{tag}_fraction_completed"] = out.fraction_completed
-        res[f"{tag}_fraction_in_corridor"] = out.fraction_in_corridor
+        PlanFlight(sol, m6, **kw)                       # the build (and compile, cached) once
+        res[f"{tag}_build_s"] = time.perf_counter() - t0
+        t0 = time.perf_counter()
+        out = fly_dispersed(sol, m6, mc.dispersions, args.samples, mc.seed, traces=tag == "tvlqr_paced", **kw)
         res[f"{tag}_s_per_sample"] = (time.perf_counter() - t0) / args.samples
-        res[f"{tag}_altitude_dev_ft"] = [r["altitude_dev_ft"] for r in out.rows]
+        res[f"{tag}_fraction_completed"] = out.fraction_completed
+        res[f"{tag}_fraction_succeeded"] = out.fraction_succeeded
+        res[f"{tag}_altitude_dev_ft"] = [r.get("max_altitude_deviation_ft") for r in out.rows]
+        res[f"{tag}_succeeded"] = [bool(r.get("succeeded")) for r in out.rows]
         res[f"{tag}_drivers"] = out.drivers
+        if tag == "tvlqr_paced":
+            _TRACES = out
+            _PLAN = ghv.fly_solution(sol, m6, **kw)
+            _CORRIDOR = sol.problem.corridor_psf
+            s = _PLAN.summary()
+            res["nominal_paced_altitude_dev_ft"] = s["max_deviation"]["altitude_ft"]
+            res["nominal_paced_mach_dev"] = s["max_deviation"]["mach"]
+            res["nominal_paced_corridor_held"] = bool(s["corridor"]["inside"])
+    if args.full:
+        from ghv_casadi.scale.montecarlo import run_montecarlo
+        t0 = time.perf_counter()
+        rows, stats = run_montecarlo(mc, workers=args.workers, progress=False)
+        res.update(full_samples=mc.samples, full_workers=args.workers, full_wall_s=time.perf_counter() - t0,
+                   full_fraction_completed=stats["fraction_completed"],
+                   full_fraction_succeeded=stats["fraction_succeeded"], full_drivers=stats["drivers"],
+                   full_stop_reasons=_reasons(rows))
     write_results(res, args.out, "flown_montecarlo", _plot)
+
+
+def _reasons(rows):
+    out = {}
+    for r in rows:
+        if r.get("status") == "stopped":
+            key = r["stop_reason"].split(" at t =")[0]
+            out[key] = out.get(key, 0) + 1
+    return out
+
+
+_TRACES = _PLAN = _CORRIDOR = None
 
 
 def _plot(res, path):
     import matplotlib
     matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
 
-    from ghv_casadi.interface.plots import save
-    fig, ax = plt.subplots(figsize=(6, 3.4))
-    for tag, colour, label in (("alpha_hold", "0.5", "alpha hold only"), ("tvlqr", "tab:blue", "TV-LQR guidance")):
-        dev = res.get(f"{tag}_altitude_dev_ft", [])
-        ax.semilogy(range(len(dev)), [max(d, 1.0) for d in dev], "o", color=colour,
-                    label=f"{label}: {res[f'{tag}_fraction_completed']:.0%} complete")
-    ax.axhline(1000.0, color="r", ls="--", lw=0.8)
-    ax.set_xlabel("sample")
-    ax.set_ylabel("largest altitude deviation [ft]")
-    ax.set_title(f"the plan flown under dispersions ({res['samples']} samples); red: 1,000 ft", fontsize=9)
-    ax.legend(fontsize=8)
-    ax.grid(alpha=0.3, which="both")
-    fig.tight_layout()
+    from ghv_casadi.interface.plots import flown_spread, save
+    fig = flown_spread(_TRACES, _PLAN, _CORRIDOR, title=f"ascent_guided.toml flown by {res['samples']} dispersed "
+                                                         "vehicles, guidance paced by energy")
     save(fig, path)
 
 

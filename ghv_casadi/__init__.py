@@ -96,6 +96,7 @@ _API = {
     "run": ("optimal_control.driver", "run"),
     "refine_mesh": ("optimal_control.mesh", "refine"),
     "fly_solution": ("optimal_control.flight", "fly_solution"),
+    "PlanFlight": ("optimal_control.flight", "PlanFlight"),
     "flight_model_for": ("vehicles", "flight_model_for"),
     # scale-out
     "distributed_sweep": ("scale.sweep", "distributed_sweep"),

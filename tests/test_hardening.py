@@ -40,6 +40,23 @@ def _setup(tmp):
 
 
 MC_TRIM = (Path(__file__).resolve().parent.parent / "scenarios" / "montecarlo_m6_trim.toml").read_text()
+MC_FLY = (Path(__file__).resolve().parent.parent / "scenarios" / "montecarlo_flown_ascent.toml").read_text()
+#: a flight study's files, each one edit of the shipped one: (file, pattern, replacement, error)
+MC_FLY_CASES = [
+    ("mcfly_guidance.toml", r'guidance = "tvlqr"', 'guidance = "pid"', "flight.guidance': 'pid' is not one of"),
+    ("mcfly_schedule.toml", r'schedule = "energy"', 'schedule = "warp"', "flight.schedule': 'warp' is not one of"),
+    ("mcfly_altitude.toml", r'altitude = "density"', 'altitude = "pressure"', "flight.altitude': 'pressure' is not"),
+    ("mcfly_none.toml", r'guidance = "tvlqr"', 'guidance = "none"', "'none' flies the plan's time table"),
+    ("mcfly_step.toml", r'step = \{ value = 0.01, unit = "s" \}', 'step = { value = 1, unit = "s" }',
+     "flight.step': 1 s is outside"),
+    ("mcfly_stepunit.toml", r'step = \{ value = 0.01, unit = "s" \}', 'step = { value = 0.01, unit = "ft" }',
+     "flight.step"),
+    ("mcfly_name.toml", r"wind_down = ", "wind_up = ", "dispersions.wind_up': not one of"),
+    ("mcfly_unit.toml", r'sigma = \{ value = 200, unit = "ft" \}', 'sigma = { value = 200, unit = "deg" }',
+     "dispersions.initial_altitude.sigma"),
+    ("mcfly_iter.toml", r"seed = 20261223", "seed = 20261223\nmax_iter = 10", "montecarlo.max_iter': not for a flight"),
+    ("mcfly_key.toml", r"\[flight\]", "[flight]\nwind = 3", "flight.wind"),
+]
 HEADER = "# angles: deg\nregime,coefficient,part,mach,alpha_deg,deflection_deg,value,source\n"
 
 
@@ -52,6 +69,11 @@ def _setup_newer(tmp):
                                            MC_TRIM))
     (tmp / "mcmode.toml").write_text(re.sub(r"(?m)^mode = .*$", 'mode = "loop"', MC_TRIM))
     (tmp / "mcbig.toml").write_text(re.sub(r"(?m)^samples = .*$", "samples = 500000", MC_TRIM))
+    (tmp / "mctrimfly.toml").write_text(MC_TRIM + '\n[flight]\nguidance = "tvlqr"\n')
+    for name, pattern, repl, _ in MC_FLY_CASES:
+        text = re.sub(pattern, repl, MC_FLY, count=1)
+        assert text != MC_FLY, name
+        (tmp / name).write_text(text)
     rows = {"extra.csv": ("regime,coefficient,part,mach,alpha_deg,deflection_deg,value,source,extra\n"
                           "hypersonic,CL,basic,6,2,,0.02,wt,1\n"),
             "negmach.csv": HEADER + "hypersonic,CL,basic,-6,2,,0.02,wt\n",
@@ -81,6 +103,9 @@ NEWER_CASES = [
     (["fly", "shuttle_reentry.toml"], "shuttle: no 6-DOF model to fly its plans"),
     (["fly", "ascent_guided.toml", "--guidance", "pid"], "--guidance: 'pid' is not one of tvlqr, none"),
     (["fly", "ascent_guided.toml", "--step", "1"], "--step: the RK4 step must lie in 0.0001..0.05 s"),
+    (["fly", "ascent_guided.toml", "--schedule", "mach"], "--schedule: 'mach' is not one of time, energy"),
+    (["fly", "ascent_guided.toml", "--altitude", "baro"], "--altitude: 'baro' is not one of geometric, density"),
+    (["fly", "ascent_guided.toml", "--guidance", "none", "--schedule", "energy"], "--guidance none: the alpha hold"),
     (["fly", "ascent_guided.toml", "--step", "nan"], "--step: the RK4 step must lie in"),
     (["fly", "ascent_guided.toml", "-o", "x.txt"], "must end in .csv or .json"),
     (["fly", "nosuch.toml"], "file not found"),
@@ -97,6 +122,9 @@ NEWER_CASES = [
     (["montecarlo", "montecarlo_m6_trim.toml", "--samples", "1000000"], "more than the limit of 100,000"),
     (["montecarlo", "montecarlo_m6_trim.toml", "--samples", "0"], "--samples: must be >= 1"),
     (["montecarlo", "mcbig.toml"], "montecarlo.samples: 500,000 samples"),
+    # a flight study's [flight] table and dispersions, before any solve
+    *[(["montecarlo", name], why) for name, _, _, why in MC_FLY_CASES],
+    (["montecarlo", "mctrimfly.toml"], "flight': only with montecarlo.problem"),
     # a Monte Carlo outside the data is bad input, found before any work
     (["montecarlo", "mc50.toml"], "condition.mach': 50 is outside the vehicle's valid range"),
     (["montecarlo", "mcalt.toml"], "condition.altitude': -9000 ft is outside"),
@@ -545,6 +573,8 @@ LONG_RUNS = {
     "takeoff": ["takeoff", "-o", "out.csv", "--plot", "out.png"],      # cold: the model's build takes ~3 s
     "landing": ["landing", "-o", "out.json", "--plot", "out.png"],
     "fly": ["fly", "ascent_guided.toml", "-o", "out.csv", "--plot", "out.png"],
+    "montecarlo-flight": ["montecarlo", "montecarlo_flown_ascent.toml", "--workers", "1", "--samples", "6", "-o",
+                          "out.parquet", "--plot", "out.png"],
 }
 
 

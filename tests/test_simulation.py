@@ -244,8 +244,22 @@ def test_ndi_alpha_hold_holds_its_command_at_60_km():
 
 @pytest.mark.slow
 def test_pid_alpha_hold_and_the_open_loop_divergence():
-    sim, err, surf = _scenario_alpha_error("reentry_pitch_hold_pid.toml", (30.0, 80.0))
+    """reentry_pitch_hold_pid.toml: alpha held within 0.1 deg over the whole reentry after the first
+    10 s (the NDI's standard: at 32 psf the pitch authority takes seconds to build the pitch rate the
+    curving path needs), as the dynamic pressure rises 70x; the same gains with the derivative on the
+    pitch rate leave a third more error (0.085 deg against 0.057, measured): the alpha-rate derivative
+    is what holds it."""
+    sim, err, surf = _scenario_alpha_error("reentry_pitch_hold_pid.toml", (10.0, 100.0))
     assert err < 0.1 and surf <= 20.0 + 1e-9
+    assert sim.output("dynamic_pressure")[-1] > 50 * sim.output("dynamic_pressure")[0]
+    sc = scenario_file.load("reentry_pitch_hold_pid.toml")
+    pid = sc.controllers[0]
+    assert pid.derivative == "variable"
+    pid.derivative = "rate"
+    on_q = sc.run()
+    sel = on_q.t >= 10.0
+    err_q = np.max(np.abs(on_q.output("alpha")[sel] - on_q.signal("alpha_command")[sel])) / DEG
+    assert err_q > 1.3 * err
     open_loop = scenario_file.load("reentry_open_loop.toml").run()
     assert open_loop.status == "stopped" and "alpha" in open_loop.stop_reason
     assert 5.0 < open_loop.final_time_s < 30.0

@@ -321,6 +321,24 @@ NOTEBOOKS = {
                  "chk = fly_solution(sol, ghv.model('ghv', eom='spherical'))\n"
                  "print(chk.summary()['status'], chk.summary()['max_deviation'])\n"
                  "fig = ghv.plots.flight_check(chk, 'ascent_flyable.toml')"),
+        ("markdown", "## Path-tracking guidance, and the plan flown by dispersed vehicles\n\n"
+                     "`ocp/ascent_guided.toml` (the same ascent planned with throttle and corridor margins) flown "
+                     "with the TV-LQR guidance, its plan clock paced by the vehicle's energy and its altitude loop "
+                     "on the air density; then by a few vehicles drawn from "
+                     "`scenarios/montecarlo_flown_ascent.toml`'s dispersions (aerodynamics, density, weight, wind, "
+                     "errors of the start). The whole study runs on Dask: `ghv montecarlo "
+                     "montecarlo_flown_ascent.toml` (docs/simulation.md)."),
+        ("code", "from ghv_casadi import PlanFlight, fly_dispersed, load_montecarlo\n"
+                 "sol = ghv.run(ghv.load_problem('ascent_guided.toml')).solution\n"
+                 "m6 = ghv.flight_model_for(sol.phases[0].model)\n"
+                 "paced = dict(guidance='tvlqr', schedule='energy', altitude='density')\n"
+                 "nominal = PlanFlight(sol, m6, **paced).fly()\n"
+                 "print(nominal.summary()['status'], nominal.summary()['max_deviation'], nominal.summary()['corridor'])\n"
+                 "mc = load_montecarlo('montecarlo_flown_ascent.toml')\n"
+                 "flights = fly_dispersed(sol, m6, mc.dispersions, 6, mc.seed, traces=True, **paced)\n"
+                 "for r in flights.rows:\n"
+                 "    print(r['sample'], r['status'], f\"{r['max_altitude_deviation_ft']:8.0f} ft\", r['stop_reason'][:60])\n"
+                 "fig = ghv.plots.flown_spread(flights, nominal, sol.problem.corridor_psf, 'ascent_guided.toml')"),
     ],
     "scale_out.ipynb": [
         ("markdown", "# Scale-out on Dask: envelope grids, linear-model families, Monte Carlo\n\n"

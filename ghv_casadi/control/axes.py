@@ -1,5 +1,5 @@
 """Control axes: a pitch, roll or yaw command [rad] spread over the surfaces (``Vehicle.control_axes``)."""
-__all__ = ["axis_map", "axis_command", "axis_limits", "effectiveness", "RATE_STATE"]
+__all__ = ["axis_map", "axis_command", "axis_limits", "effectiveness", "pitch_trim_slope", "RATE_STATE"]
 import casadi as ca
 import numpy as np
 
@@ -40,3 +40,24 @@ def effectiveness(model, axis, x, u, p):
     if not np.isfinite(val) or val == 0.0:
         raise GHVInputError(f"{model.name}: the {axis} axis has no control effectiveness at the initial condition")
     return val
+
+
+def pitch_trim_slope(model, x, u, p):
+    """d(pitch-axis trim)/d(alpha) at a point of a rigid-body model (numeric, by AD):
+    ``-(dq_dot/dalpha) / (dq_dot/ddelta)``, dq_dot/dalpha from the body w at fixed u (w = V sin alpha):
+    how far the pitch surfaces must move to hold one more radian of alpha (its sign: which way alpha
+    must go to relieve them)."""
+    x, u, p = (np.asarray(v, float) for v in (x, u, p))
+    d = ca.SX.sym("d")
+    xs = ca.SX.sym("x", len(x))
+    uu = ca.SX(ca.DM(u))
+    for c, w in axis_map(model, "pitch").items():
+        uu[model.controls.index(c)] = uu[model.controls.index(c)] + w * d
+    qdot = model.f(xs, uu, ca.DM(p))[0][model.states.index("q")]
+    iu, iw = model.states.index("u"), model.states.index("w")
+    f = ca.Function("pitch_slope", [xs, d], [ca.jacobian(qdot, d), ca.jacobian(qdot, xs)[iw]])
+    B, dw = (float(v) for v in f(x, 0.0))
+    if not np.isfinite(B) or B == 0.0:
+        raise GHVInputError(f"{model.name}: the pitch axis has no control effectiveness here")
+    dalpha = dw * (x[iu] ** 2 + x[iw] ** 2) / max(x[iu], 1e-6)
+    return -dalpha / B

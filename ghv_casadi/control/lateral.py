@@ -73,6 +73,10 @@ class LateralSAS(Controller):
     def build(self, model, t, x, y, c, u_ff, p, u_now):
         cmd = self.roll_command.expr(t)
         z = coordinates_expr(model, x, LATERAL_STATES) - ca.vertcat(0, cmd, 0, 0)
+        if "beta" in model.outputs:
+            # the sideslip the air sees (the model's output: in a wind it is not the body velocity's over
+            # the ground, which a yaw damper would otherwise hold at zero by crabbing against the wind)
+            z = ca.vertcat(y[model.outputs.index("beta")], z[1:])
         scale = 1.0
         if self.qbar_scaling:
             scale = ca.fmin(ca.fmax(self.qbar0 / ca.fmax(y[model.outputs.index("dynamic_pressure")], 1e-6), 0.02), 1.0)

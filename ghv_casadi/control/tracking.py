@@ -41,6 +41,8 @@ from ..analysis.inputs import Table
 from ..core.signals import Signal
 from ..errors import GHVInputError
 from ..units import DEG, G0_FT_S2
+from .axes import axis_limits, axis_map
+from .schedule import _interp
 
 #: what a tracker's plan time is: the flight's clock, or a clock paced by the vehicle's energy
 SCHEDULES = ("time", "energy")
@@ -48,6 +50,8 @@ SCHEDULES = ("time", "energy")
 #: layer 36,000-66,000 ft, rising to about 23,600 ft at 150,000 ft; a 10 % error in it is a 10 % error
 #: in the altitude loop's gain, not in where it settles)
 DENSITY_SCALE_HEIGHT_FT = 22000.0
+#: the largest shift of the alpha command the pitch-authority protection makes [rad]
+PROTECTION_MAX_RAD = 6.0 * DEG
 #: the paced clock runs at 1 + (E - E_plan) / ENERGY_PACE_FT (its specific-energy error, ft) ...
 ENERGY_PACE_FT = 1000.0
 #: ... within this range of rates
@@ -183,8 +187,11 @@ class PlanTracker(Controller):
     ``'time'`` or ``'energy'`` (see the module docstring); on energy the tracker has a state, its
     paced plan clock, and reports it (``plan_time``, from the flight's t = 0, which a
     :class:`~ghv_casadi.analysis.closed_loop.Limit` at :attr:`end_s` ends the flight on) and
-    ``energy_error`` [ft].  ``density_plan``: the plan's air density at its samples [slug/ft^3]: the
-    altitude loop then flies the plan's *density* (the air-data altitude: where a denser or thinner
+    ``energy_error`` [ft].  ``pitch_margin_rad``: keep the pitch surfaces this far inside their
+    travel by shifting the alpha command (:meth:`_authority_shift`; reported as ``alpha_protection``)
+    with ``pitch_slope = (machs, slopes)``, d(pitch trim)/d(alpha) along the plan; None: no
+    protection.  ``density_plan``: the plan's air density at its samples [slug/ft^3]: the altitude
+    loop then flies the plan's *density* (the air-data altitude: where a denser or thinner
     atmosphere than the plan's puts the plan's dynamic pressure and heating) instead of its geometric
     altitude; the model must have a ``density`` output.
     ``correction_limits``: ``{control: largest |K (x_plan - x)|}`` (library units): how far the
@@ -193,7 +200,7 @@ class PlanTracker(Controller):
     name = "plan_tracker"
 
     def __init__(self, design, inner, t0_s=0.0, command_limits=None, schedule="time", correction_limits=None,
-                 density_plan=None):
+                 density_plan=None, pitch_margin_rad=None, pitch_slope=None):
         if schedule not in SCHEDULES:
             raise GHVInputError(f"schedule: {schedule!r} is not one of {', '.join(SCHEDULES)}")
         self.design = design
@@ -202,6 +209,10 @@ class PlanTracker(Controller):
         self.schedule = schedule
         self.command_limits = dict(command_limits or {})
         self.correction_limits = dict(correction_limits or {})
+        self.pitch_margin_rad = None if pitch_margin_rad is None else float(pitch_margin_rad)
+        if self.pitch_margin_rad is not None and not pitch_slope:
+            raise GHVInputError("plan tracker: pitch_margin_rad needs pitch_slope (Mach points, d(trim)/d(alpha))")
+        self.pitch_slope = pitch_slope
         tt = design.t - self.t0_s
         self._t_end = float(tt[-1])
         self._rho = None
@@ -217,6 +228,9 @@ class PlanTracker(Controller):
         self._direct = [j for j, c in enumerate(design.controls) if c not in self.inner and np.any(design.K[:, j])]
         self.outputs = tuple(reported_signal(f"{c}_guidance_command", "-" if c == "throttle" else "rad",
                                              f"the guidance's {c} command") for c in design.controls)
+        if self.pitch_margin_rad is not None:
+            self.outputs += (reported_signal("alpha_protection", "rad", "the alpha command's shift that keeps the "
+                                                                        "pitch surfaces off their stops"),)
         if schedule == "energy":
             self._E = _table(tt, plan_energy(design))
             self.states = (Signal("plan_clock", "s", 100.0, -np.inf, np.inf,
@@ -284,6 +298,13 @@ class PlanTracker(Controller):
             rep = {"plan_time": tau, "energy_error": e_E}
             t = tau
         cmd = self.commands(model, t, x, y)
+        if self.pitch_margin_rad is not None and "alpha" in cmd:
+            shift = self._authority_shift(model, y, u_now)
+            cmd["alpha"] = cmd["alpha"] + shift
+            if "alpha" in self.command_limits:
+                lo, hi = self.command_limits["alpha"]
+                cmd["alpha"] = ca.fmin(ca.fmax(cmd["alpha"], lo), hi)
+            rep["alpha_protection"] = shift
         for control, inner in self.inner.items():
             _set_command(inner, control, cmd[control])
         out = {}
@@ -294,6 +315,25 @@ class PlanTracker(Controller):
                 out[control] = ca.fmin(ca.fmax(cmd[control], lo), hi)
         rep.update({f"{k}_guidance_command": v for k, v in cmd.items()})
         return out, cdot, rep
+
+    def _authority_shift(self, model, y, u_now):
+        """The alpha command's shift that keeps the pitch surfaces :attr:`pitch_margin_rad` inside their
+        travel: where the pitch axis' position goes past that margin, alpha moves by the excess over
+        d(delta_trim)/d(alpha) (:func:`~ghv_casadi.control.axes.pitch_trim_slope`, designed along the
+        plan and scheduled on Mach: ``pitch_slope``), towards the alpha that needs less surface,
+        within :data:`PROTECTION_MAX_RAD`.  An airframe unstable in pitch departs once its surfaces
+        saturate; the protection gives up some of the path to keep them off their stops."""
+        axis = axis_map(model, "pitch")
+        norm = sum(w * w for w in axis.values())
+        pitch_now = sum(w * u_now[model.controls.index(c)] for c, w in axis.items()) / norm
+        lo, hi = axis_limits(model, "pitch", [0.0] * len(model.controls))
+        m = self.pitch_margin_rad
+        excess = ca.fmax(pitch_now - (hi - m), 0.0) - ca.fmax((lo + m) - pitch_now, 0.0)
+        machs, slopes = self.pitch_slope
+        slope = _interp(np.asarray(machs, float), np.asarray(slopes, float).reshape(-1, 1),
+                        y[model.outputs.index("mach")]) if len(machs) > 1 else ca.SX(float(slopes[0]))
+        slope = ca.if_else(slope >= 0, ca.fmax(slope, 0.05), ca.fmin(slope, -0.05))
+        return ca.fmin(ca.fmax(-excess / slope, -PROTECTION_MAX_RAD), PROTECTION_MAX_RAD)
 
     def describe(self):
         return {"controller": self.name, "schedule": self.schedule, "states": list(self.design.states),

@@ -745,6 +745,35 @@ def coverage(rows):
     return fig
 
 
+def flown_spread(flights, plan, corridor_psf=None, title=""):
+    """The spread of a plan's dispersed flights (:class:`~ghv_casadi.scale.flown.DispersedFlights` kept
+    with ``traces=True``) around the plan: altitude vs Mach over the corridor's lines (left) and the
+    dynamic pressure vs time (right); a flight that did not complete inside the corridor in red.
+    ``plan``: a :class:`~ghv_casadi.optimal_control.flight.FlightCheck` of the nominal (its ``plan``)."""
+    plt = _plt()
+    fig, (ax, aq) = plt.subplots(1, 2, figsize=(12, 4.2))
+    ok = {r["sample"]: bool(r.get("succeeded")) for r in flights.rows}
+    mmax = max([float(np.max(tr["mach"])) for tr in flights.traces.values()] + [float(np.max(plan.plan["mach"]))])
+    envelope_lines(ax, corridor_psf, (), mach_max=max(4.0, np.ceil(mmax + 1)))
+    for k, tr in sorted(flights.traces.items(), key=lambda kv: ok.get(kv[0], False)):
+        colour, lw = ("tab:blue", 0.5) if ok.get(k) else ("tab:red", 0.7)
+        ax.plot(tr["mach"], tr["altitude_ft"] / 1e3, color=colour, lw=lw, alpha=0.6)
+        aq.plot(tr["t_s"] - tr["t_s"][0], tr["dynamic_pressure_psf"], color=colour, lw=lw, alpha=0.6)
+    ax.plot(plan.plan["mach"], plan.plan["altitude"] / 1e3, "k", lw=1.6, label="plan")
+    aq.plot(plan.t_s - plan.t_s[0], plan.plan["dynamic_pressure"], "k", lw=1.6, label="plan")
+    for q in corridor_psf or ():
+        aq.axhline(q, color="r", ls="--", lw=0.9)
+    ax.legend(fontsize=8, loc="upper left")
+    aq.set_xlabel("time [s]")
+    aq.set_ylabel("dynamic pressure [psf]")
+    aq.grid(alpha=0.3)
+    n, good = len(flights.rows), sum(ok.values())
+    fig.suptitle(f"{title}: {good} of {n} flights completed inside the corridor (blue), {n - good} did not (red)",
+                 fontsize=10)
+    fig.tight_layout()
+    return fig
+
+
 def montecarlo(rows, title="", study=None):
     """Histograms of a Monte Carlo's results and the main one against each drawn value.
 
@@ -753,15 +782,19 @@ def montecarlo(rows, title="", study=None):
     controls (the columns of its surfaces and throttles).  A trim study: alpha, the first surface
     that varies, the first throttle and the least damped short-period and Dutch-roll eigenvalues;
     alpha is plotted against the draws.  A trajectory study: the objective, the fuel, the final time
-    and the peaks of the path constraints; the objective is plotted against the draws.
+    and the peaks of the path constraints; the objective is plotted against the draws.  A flight study:
+    the largest altitude and Mach deviations from the plan, the dynamic pressure's extremes (with the
+    corridor) and the fuel; the altitude deviation against the draws, the samples that failed (did not
+    complete inside the corridor) in red.
     """
     plt = _plt()
-    if not study or study.get("kind") not in ("trim", "trajectory"):
-        raise GHVInputError("study: the Monte Carlo's metadata (MonteCarlo.metadata(): kind 'trim' or 'trajectory')")
-    trims = study["kind"] == "trim"
+    if not study or study.get("kind") not in ("trim", "trajectory", "flight"):
+        raise GHVInputError("study: the Monte Carlo's metadata (MonteCarlo.metadata(): kind 'trim', 'trajectory' "
+                            "or 'flight')")
+    trims, flights = study["kind"] == "trim", study["kind"] == "flight"
     roles = study.get("roles", {})
     good = "trimmed" if trims else "converged"
-    ok = [r for r in rows if r.get("status") == good]
+    ok = [r for r in rows if (r.get("status") != "invalid" if flights else r.get("status") == good)]
     drawn = sorted(k for k in (rows[0] if rows else {}) if k.startswith("drawn_"))
 
     def spread(k):
@@ -774,6 +807,10 @@ def montecarlo(rows, title="", study=None):
         outs = ["alpha_deg", *surface[:1], *roles.get("throttle", [])[:1], "short_period_max_real_1_s",
                 "dutch_roll_max_real_1_s"]
         main = "alpha_deg"
+    elif flights:
+        outs = ["max_altitude_deviation_ft", "max_mach_deviation", "min_dynamic_pressure_psf",
+                "max_dynamic_pressure_psf", "fuel_used_lbf"]
+        main = "max_altitude_deviation_ft"
     else:
         objective = [k for k in keys if k.startswith("objective_")]
         outs = [*objective, "fuel_used_lbf", "final_time_s", *[k for k in keys if k.startswith("peak_")]]
@@ -788,8 +825,19 @@ def montecarlo(rows, title="", study=None):
         ax.hist([r[k] for r in ok if r[k] is not None], bins=30)
         ax.set_xlabel(k)
         ax.set_ylabel("samples")
+    if flights:
+        corridor = study.get("corridor_psf")
+        for ax, k in zip(axes, outs):
+            if corridor and k.endswith("dynamic_pressure_psf"):
+                ax.axvline(corridor[0 if k.startswith("min") else 1], color="r", ls="--", lw=0.8)
     for ax, k in zip(axes[len(outs):], drawn):
-        ax.plot([r[k] for r in ok], [r.get(main) for r in ok], ".", ms=3)
+        if flights:
+            for sel, colour in ((True, "tab:blue"), (False, "tab:red")):
+                pts = [r for r in ok if bool(r.get("succeeded")) is sel]
+                ax.plot([r[k] for r in pts], [r.get(main) for r in pts], ".", ms=3, color=colour)
+            ax.set_yscale("log")
+        else:
+            ax.plot([r[k] for r in ok], [r.get(main) for r in ok], ".", ms=3)
         ax.set_xlabel(k + (" [lbf]" if k == "drawn_weight" else ""))
         ax.set_ylabel(main)
     for ax in axes[:n]:                    # at most 5 ticks, no offset: every tick label readable
@@ -797,6 +845,11 @@ def montecarlo(rows, title="", study=None):
         ax.ticklabel_format(axis="x", useOffset=False, style="sci", scilimits=(-3, 5))
     for ax in axes[n:]:
         ax.set_visible(False)
-    fig.suptitle(f"{title}: {len(ok)} of {len(rows)} samples {good}", fontsize=10)
+    if flights:
+        done = sum(r.get("succeeded", False) for r in ok)
+        fig.suptitle(f"{title}: {done} of {len(rows)} flights completed inside the corridor (red: failed)",
+                     fontsize=10)
+    else:
+        fig.suptitle(f"{title}: {len(ok)} of {len(rows)} samples {good}", fontsize=10)
     fig.tight_layout()
     return fig

@@ -172,10 +172,16 @@ def audit_report(audit):
 def montecarlo_report(mc, stats, summary):
     """The text summary of a Monte Carlo run (``ghv montecarlo``): the count that trimmed or converged,
     the rate, the nominal of a trajectory study, and each column's mean, std and 5-95 % range."""
-    verb = "trimmed" if mc.kind == "trim" else "converged"
+    verb = {"trim": "trimmed", "trajectory": "converged", "flight": "completed the flight"}[mc.kind]
     invalid = f", {stats['invalid']} invalid (drawn outside the model)" if stats["invalid"] else ""
     lines = [f"{mc.name}: {stats['succeeded']} of {stats['samples']} samples {verb}{invalid} in "
              f"{stats['wall_s']:.2f} s ({stats['samples_per_s']:.2f} samples/s)"]
+    if mc.kind == "flight":
+        lines.append(f"  completed {stats['fraction_completed']:.1%}, completed inside the corridor "
+                     f"{stats['fraction_succeeded']:.1%} (of the valid samples)")
+        for what, label in (("failure", "failing"), ("altitude_deviation", "the largest altitude deviation")):
+            top = [f"{n} {r:+.2f}" for n, r in list(stats["drivers"][what].items())[:3] if r == r]
+            lines.append(f"  drivers of {label} (correlation): {', '.join(top) if top else 'none (no spread)'}")
     if mc.kind == "trajectory":
         nominal = ", ".join(f"{k} {v:.6g}" for k, v in stats["nominal"].items() if k.startswith(("objective", "fuel")))
         lines.append(f"  nominal ({stats['nominal_s']:.1f} s, intervals {stats['nominal_intervals']}): {nominal}")

@@ -27,6 +27,7 @@ from ..analysis.initial import flight_state, trim_axis
 from ..analysis.inputs import Table
 from ..analysis.simulate import Simulator
 from ..control import LateralSAS, PitchNDI
+from ..control.axes import pitch_trim_slope
 from ..control.tracking import SCHEDULES, PlanTracker, design_tracking
 from ..errors import GHVInputError
 from ..physics.eom.rigid_body import WIND_PARAMS, is_rigid_body
@@ -44,12 +45,14 @@ class FlightCheck:
     Attributes
     ----------
     simulation : Simulation
-    t_s : samples of the plan [s]; ``plan`` / ``flown``: ``{name: array}`` at those times (internal
-    units: altitude ft, dynamic_pressure lbf/ft^2, mach, alpha rad);
+    t_s : the times compared [s]: the plan's samples (on an energy schedule, as many flight times);
+    ``plan`` / ``flown``: ``{name: array}`` there (internal units: altitude ft, dynamic_pressure
+    lbf/ft^2, mach, alpha rad; on an energy schedule the plan at the guidance's paced clock);
     deviations : ``{name: max |flown - plan|}``; peak_surface_rad : the largest surface deflection;
     saturation_s : the first time a surface reaches its limit (within 0.1 deg), or None;
     deviations_before_saturation : the deviations up to then;
-    corridor : ``{'lower_psf', 'upper_psf', 'min_psf', 'max_psf', 'inside'}`` or None.
+    corridor : ``{'lower_psf', 'upper_psf', 'min_psf', 'max_psf', 'inside'}`` or None;
+    plan_duration_s : the plan's duration [s].
     """
 
     simulation: object
@@ -62,11 +65,12 @@ class FlightCheck:
     saturation_s: float = None
     deviations_before_saturation: dict = None
     tracker: object = None
+    plan_duration_s: float = None
 
     def summary(self):
         s = self.simulation
         out = {"status": s.status, "stop_reason": s.stop_reason, "flown_s": s.final_time_s,
-               "plan_s": float(self.t_s[-1]),
+               "plan_s": self.plan_duration_s,
                "max_deviation": {"altitude_ft": self.deviations["altitude"], "mach": self.deviations["mach"],
                                  "dynamic_pressure_psf": self.deviations["dynamic_pressure"],
                                  "alpha_deg": float(np.degrees(self.deviations["alpha"]))},
@@ -101,9 +105,11 @@ def _plan(solution, per_interval):
 #: buys drag faster than lift where the drag rises steeply (at Mach 3.6-4 on the ascent), and a vehicle
 #: that cannot gain energy stalls an energy-scheduled plan
 CORRECTION_LIMITS = {"alpha": 3.0 * np.pi / 180}
+#: the guidance keeps the pitch surfaces this far inside their travel (PlanTracker's pitch-authority protection)
+PITCH_MARGIN_RAD = 6.0 * np.pi / 180
 #: what the guidance's altitude loop flies: the plan's geometric altitude or its air density
 ALTITUDES = ("geometric", "density")
-#: on an energy schedule, how much longer than the plan a flight may take to reach its final energy
+#: on an energy schedule, how much longer than the plan a flight may take to reach its end
 ENERGY_OVERRUN = 1.5
 #: the initial-state errors a flight can start with (:meth:`PlanFlight.fly`'s ``initial_errors``):
 #: ``{name: unit}``, offsets on the plan's first point
@@ -149,7 +155,7 @@ class PlanFlight:
 
     def __init__(self, solution, model, dt_s=0.01, per_interval=10, k_outer=0.5, k_i=0.1, k_q=2.0, compile="auto",
                  lateral_designs=12, guidance=None, guidance_options=None, schedule="time", correction_limits=None,
-                 altitude="geometric"):
+                 altitude="geometric", protect=True):
         if guidance not in (None, "tvlqr"):
             raise GHVInputError(f"fly_solution: guidance {guidance!r} is not None or 'tvlqr'")
         if schedule not in SCHEDULES:
@@ -212,14 +218,17 @@ class PlanFlight:
             self.tracker = PlanTracker(design, {"alpha": controllers[0], "bank": controllers[1]}, t0_s=t0,
                                        command_limits=limits, schedule=schedule,
                                        correction_limits=dict(CORRECTION_LIMITS, **(correction_limits or {})),
-                                       density_plan=ys("density") if altitude == "density" else None)
+                                       density_plan=ys("density") if altitude == "density" else None,
+                                       pitch_margin_rad=PITCH_MARGIN_RAD if protect else None,
+                                       pitch_slope=_pitch_slopes(model, points, self.params) if protect else None)
             for name in self.tracker.direct_controls:
                 inputs.pop(name, None)            # the guidance commands it (plan + correction): no table as well
             controllers = [self.tracker] + controllers
-        # on an energy schedule the flight ends where the vehicle reaches the plan's last energy, given
+        # on an energy schedule the flight ends where the paced clock reaches the plan's end, given
         # ENERGY_OVERRUN times the plan's duration to get there
         span = (t[-1] - t0) * (ENERGY_OVERRUN if schedule == "energy" else 1.0)
         self.duration_s = float(np.floor(span / dt_s) * dt_s)
+        self.plan_duration_s = float(t[-1] - t0)
         limits = [Limit("plan_time", -np.inf, self.tracker.end_s, "end")] if schedule == "energy" else []
         self.simulator = Simulator(model, x0, u0, self.params, inputs=inputs, controllers=controllers, actuators=None,
                                    dt_s=dt_s, output_dt_s=dt_s, validity=True, compile=compile, limits=limits)
@@ -265,14 +274,22 @@ class PlanFlight:
         x0, u0 = self.start(params, weight_offset_lbf, initial_errors)
         sim = self.simulator.run(self.duration_s, progress=progress, x0=x0, params=params, controls=u0)
         if self.schedule == "energy" and sim.status == "completed" and not sim.stop_reason:
-            sim = replace(sim, status="stopped", stop_reason=f"the plan's final energy not reached in "
+            sim = replace(sim, status="stopped", stop_reason=f"the plan's end not reached in "
                                                                f"{ENERGY_OVERRUN:g} x its duration")
         return _check(self.solution, self.model, self._t, self._x, self._u, self._y, sim, self.tracker)
 
 
+def _pitch_slopes(model, points, params):
+    """(Mach, d(pitch trim)/d(alpha)) at the SAS's design points along the plan, sorted by Mach."""
+    rows = sorted((float(model(x, u, params)[1][model.outputs.index("mach")]), pitch_trim_slope(model, x, u, params))
+                  for x, u in points)
+    keep = [k for k in range(len(rows)) if k == 0 or rows[k][0] > rows[k - 1][0] + 1e-6]
+    return tuple(rows[k][0] for k in keep), tuple(rows[k][1] for k in keep)
+
+
 def fly_solution(solution, model, dt_s=0.01, per_interval=10, k_outer=0.5, k_i=0.1, k_q=2.0, compile="auto",
                  progress=None, lateral_designs=12, guidance=None, guidance_options=None, params=None,
-                 weight_offset_lbf=0.0, initial_errors=None, schedule="time"):
+                 weight_offset_lbf=0.0, initial_errors=None, schedule="time", altitude="geometric"):
     """Fly ``solution`` (a point-mass trajectory) with ``model`` (a quaternion 6-DOF model of the same
     vehicle) -> :class:`FlightCheck`.  ``dt_s``: the RK4 step [s]; ``k_outer``, ``k_i``, ``k_q``: the
     alpha hold's bandwidths (:class:`~ghv_casadi.control.PitchNDI`); ``lateral_designs``: how many
@@ -284,9 +301,11 @@ def fly_solution(solution, model, dt_s=0.01, per_interval=10, k_outer=0.5, k_i=0
     altitude, speed, flight-path angle and heading into the alpha, bank (and, where the plan is
     powered, throttle) commands; ``guidance_options``: :func:`~ghv_casadi.control.tracking.design_tracking`'s
     keywords (``error_scales``, ``control_scales``); ``schedule``: the guidance's tables on ``'time'``
-    or on ``'energy'`` (:mod:`ghv_casadi.control.tracking`: the plan's path at the vehicle's energy, the
-    flight ending where it reaches the plan's last energy, within :data:`ENERGY_OVERRUN` times the
-    plan's duration; the deviations are then measured at equal energy, not equal time).
+    or ``'energy'`` (:mod:`ghv_casadi.control.tracking`: the plan's clock paced by the vehicle's energy,
+    the flight ending where that clock reaches the plan's end, within :data:`ENERGY_OVERRUN` times the
+    plan's duration; the deviations are then measured against the plan at the guidance's paced
+    clock); ``altitude``: what the guidance's altitude loop flies, ``'geometric'`` or ``'density'``
+    (the plan's air density, :class:`~ghv_casadi.control.tracking.PlanTracker`).
 
     ``params``: the 6-DOF's parameters (default the plan's, by name: :func:`flight_params`; a
     dispersed vehicle flies the nominal plan, its guidance and SAS designed on the nominal);
@@ -294,7 +313,7 @@ def fly_solution(solution, model, dt_s=0.01, per_interval=10, k_outer=0.5, k_i=0
     ``initial_errors``: ``{name: offset}`` of the start (:data:`INITIAL_ERRORS`).  To fly one plan
     many times, build a :class:`PlanFlight` once and call its :meth:`~PlanFlight.fly`."""
     flight = PlanFlight(solution, model, dt_s, per_interval, k_outer, k_i, k_q, compile, lateral_designs, guidance,
-                        guidance_options, schedule)
+                        guidance_options, schedule, altitude=altitude)
     return flight.fly(params, weight_offset_lbf, initial_errors, progress)
 
 
@@ -330,4 +349,4 @@ def _check(solution, model, t, x, u, y, sim, tracker):
         q = sim.output("dynamic_pressure")
         corridor = {"lower_psf": float(lo_hi[0]), "upper_psf": float(lo_hi[1]), "min_psf": float(q.min()),
                     "max_psf": float(q.max()), "inside": bool(q.min() >= lo_hi[0] and q.max() <= lo_hi[1])}
-    return FlightCheck(sim, tp + t0, plan, flown, dev, peak, corridor, sat, dev_sat, tracker)
+    return FlightCheck(sim, tp + t0, plan, flown, dev, peak, corridor, sat, dev_sat, tracker, float(t[-1] - t0))

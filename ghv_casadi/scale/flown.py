@@ -133,7 +133,7 @@ def flight_row(flight, chk):
     dtv = np.diff(t, append=t[-1])
     q = sim.output("dynamic_pressure")
     row = {"status": sim.status, "stop_reason": sim.stop_reason or "", "flown_s": float(sim.final_time_s),
-           "plan_s": float(chk.t_s[-1] - chk.t_s[0])}
+           "plan_s": flight.plan_duration_s}
     d = chk.deviations
     row.update(max_altitude_deviation_ft=d["altitude"], max_mach_deviation=d["mach"],
                max_dynamic_pressure_deviation_psf=d["dynamic_pressure"],
@@ -155,8 +155,7 @@ def flight_row(flight, chk):
     pos = np.column_stack([sim.control(s.name) for s in surfaces])
     at = np.any((pos <= np.array([s.lower for s in surfaces]) + SATURATION_MARGIN_RAD)
                 | (pos >= np.array([s.upper for s in surfaces]) - SATURATION_MARGIN_RAD), axis=1)
-    row.update(first_saturation_s=chk.saturation_s if chk.saturation_s is not None else float("nan"),
-               saturated_s=float(np.sum(dtv[at])))
+    row.update(first_saturation_s=chk.saturation_s, saturated_s=float(np.sum(dtv[at])))     # None: never
     if "weight" in flight.model.states:
         w = sim.state("weight")
         row["fuel_used_lbf"] = float(w[0] - w[-1])

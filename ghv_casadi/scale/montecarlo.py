@@ -482,7 +482,9 @@ class MonteCarlo:
                        roles={role: [s.edge()[0] for s in model.controls.with_role(role)]
                               for role in ("surface", "throttle")})
         elif self.kind == "flight":
-            out.update(problem=self.problem, flight=self.flight)
+            problem = self.loader(self.problem)
+            out.update(problem=self.problem, flight=self.flight,
+                       corridor_psf=list(problem.corridor_psf) if problem.corridor_psf else None)
         else:
             out.update(problem=self.problem, max_iter=self.max_iter, continuation=self.continuation)
         return out

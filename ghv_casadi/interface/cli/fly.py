@@ -23,6 +23,15 @@ def cmd_fly(args):
     plot = _output_path(args.plot, plots.FIGURE_SUFFIXES, "--plot")
     if args.guidance not in GUIDANCE:
         raise GHVInputError(f"--guidance: {args.guidance!r} is not one of {', '.join(GUIDANCE)}")
+    from ...control.tracking import SCHEDULES
+    from ...optimal_control.flight import ALTITUDES
+    for flag, value, valid in (("--schedule", args.schedule, SCHEDULES), ("--altitude", args.altitude, ALTITUDES)):
+        if value not in valid:
+            raise GHVInputError(f"{flag}: {value!r} is not one of {', '.join(valid)}")
+    guided = args.guidance != "none"
+    if not guided and (args.schedule != "time" or args.altitude != "geometric"):
+        raise GHVInputError("--guidance none: the alpha hold flies the plan's time table; --schedule and --altitude "
+                            "choose the guidance's")
     if not (math.isfinite(args.step) and 1e-4 <= args.step <= 0.05):
         raise GHVInputError(f"--step: the RK4 step must lie in 0.0001..0.05 s, got {args.step:g}")
     problem = problem_file.load(path)
@@ -40,8 +49,8 @@ def cmd_fly(args):
         _say(f"ghv: no plan to fly: IPOPT {exc.report['status']}")
         return 3
     flight_progress, close = _time_progress("flying: ") if progress else (None, None)
-    chk = fly_solution(sol, m6, dt_s=args.step, guidance=None if args.guidance == "none" else args.guidance,
-                       progress=flight_progress)
+    chk = fly_solution(sol, m6, dt_s=args.step, guidance=args.guidance if guided else None,
+                       schedule=args.schedule, altitude=args.altitude, progress=flight_progress)
     if close is not None:
         close()
     if out is not None:
@@ -50,7 +59,8 @@ def cmd_fly(args):
         _written(plots.save(plots.flight_check(chk, title=f"{problem.name} flown in 6-DOF "
                                                            f"({'TV-LQR guidance' if chk.tracker else 'alpha hold'})"),
                             plot))
-    summary = {"problem": problem.name, "guidance": args.guidance, **chk.summary()}
+    summary = {"problem": problem.name, "guidance": args.guidance, "schedule": args.schedule,
+               "altitude": args.altitude, **chk.summary()}
     if chk.tracker is not None:
         summary["guidance_max_real_eigenvalue_1_s"] = chk.tracker.design.max_real_eigenvalue
     if args.json:
@@ -86,6 +96,12 @@ def register(sub, model=None):
     f.add_argument("--guidance", default="tvlqr",
                    help="tvlqr (default: the path-tracking guidance, docs/simulation.md) or none (the alpha hold "
                         "alone)")
+    f.add_argument("--schedule", default="time",
+                   help="the guidance's plan clock: time (default) or energy (paced by the vehicle's energy: a "
+                        "slower vehicle flies the path late)")
+    f.add_argument("--altitude", default="geometric",
+                   help="what the guidance's altitude loop flies: geometric (default) or density (the plan's air "
+                        "density: its dynamic pressure in a denser or thinner atmosphere)")
     f.add_argument("--step", type=float, default=0.01, help="RK4 step [s] (default 0.01)")
     f.add_argument("-o", "--output", help="write the flight beside the plan: .csv or .json")
     f.add_argument("--plot", help="write a figure of the flight against the plan")

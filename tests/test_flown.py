@@ -1,0 +1,140 @@
+"""A plan flown in 6-DOF by a dispersed vehicle (issue 25, item 4): the wind the 6-DOF starts in,
+the closed loop reused across vehicles, the guidance's paced clock and density altitude against
+the physics they answer (more drag: the path flown late; a denser atmosphere: the plan's dynamic
+pressure kept by flying higher), and the Monte Carlo of flights on Dask, deterministic across
+worker counts."""
+import json
+
+import numpy as np
+import pytest
+
+import ghv_casadi as ghv
+from ghv_casadi.analysis.initial import flight_state
+from ghv_casadi.optimal_control.flight import PlanFlight, flight_params, in_the_wind
+from ghv_casadi.units import DEG
+
+
+def test_a_flight_starts_in_the_air_mass_not_hit_by_a_gust():
+    """``in_the_wind``: the body velocity over the ground gains the wind, so the velocity relative to the
+    air (airspeed, alpha, beta, Mach, dynamic pressure) is the still-air state's; the path over the
+    ground turns by the wind (a tail wind from the south adds its speed to the ground track)."""
+    m = ghv.flight_model_for(ghv.model("ghv_point_mass"))
+    x = flight_state(m, 6.0, 90000.0, alpha_rad=3 * DEG, gamma_rad=1 * DEG, heading_rad=0.0, weight_lbf=250000.0)
+    u = np.zeros(len(m.controls))
+    p = np.array(m.default_params, float)
+    still = m.evaluate(x, u, p)["y"]
+    for wind in ({"wind_north": 150.0}, {"wind_east": -80.0, "wind_down": 12.0}):
+        pw = p.copy()
+        for k, v in wind.items():
+            pw[m.params.index(k)] = v
+        xw = in_the_wind(m, x, pw)
+        y = m.evaluate(xw, u, pw)["y"]
+        for name in ("airspeed", "alpha", "beta", "mach", "dynamic_pressure"):
+            assert y[name] == pytest.approx(still[name], rel=1e-12, abs=1e-12), (wind, name)
+        ground = np.linalg.norm(xw[m.states.index("u"):m.states.index("u") + 3])
+        if "wind_north" in wind:
+            assert ground == pytest.approx(still["airspeed"] + 150.0 * np.cos(1 * DEG), rel=1e-6)
+    assert in_the_wind(m, x, p) is x                        # still air: unchanged
+
+
+@pytest.fixture(scope="module")
+def plan():
+    sol = ghv.run(ghv.load_problem("ascent_guided.toml")).solution
+    return sol, ghv.flight_model_for(sol.phases[0].model)
+
+
+@pytest.mark.slow
+def test_one_closed_loop_flies_every_vehicle(plan):
+    """``Simulator.run`` with other parameters and base controls flies the graph built for the nominal:
+    a dispersed vehicle flown by the nominal's flight equals a flight built for it (the guidance and
+    SAS designed on the nominal either way)."""
+    sol, m6 = plan
+    nominal = PlanFlight(sol, m6, guidance="tvlqr")
+    p = nominal.params.copy()
+    p[m6.params.index("CD_scale_hypersonic")] = 1.07
+    p[m6.params.index("density_scale")] = 0.97
+    reused = nominal.fly(p, weight_offset_lbf=1500.0)
+    fresh = ghv.fly_solution(sol, m6, guidance="tvlqr", params=p, weight_offset_lbf=1500.0)
+    a, b = reused.simulation, fresh.simulation
+    assert a.status == b.status and len(a.t) == len(b.t)
+    assert np.max(np.abs(a.x - b.x) / np.maximum(np.abs(b.x), 1.0)) < 1e-9
+
+
+@pytest.mark.slow
+def test_more_drag_is_flown_late_on_the_paced_clock_not_lost(plan):
+    """Supersonic drag 15 % above the plan's (1.5 sigma of the shipped dispersions) with 3,000 lb more
+    weight: on the time schedule the guidance demands a speed the vehicle cannot reach, pulls alpha to
+    hold the altitude and the flight falls more than Mach 1 behind; with the plan's clock paced by the
+    energy the same vehicle flies the path late and completes inside the corridor, the energy error at
+    the end within 2,000 ft."""
+    sol, m6 = plan
+    kw = {"CD_scale_supersonic": 1.15}
+    timed = PlanFlight(sol, m6, guidance="tvlqr")
+    paced = PlanFlight(sol, m6, guidance="tvlqr", schedule="energy", altitude="density")
+    p = timed.params.copy()
+    for k, v in kw.items():
+        p[m6.params.index(k)] = v
+    lost = timed.fly(p, 3000.0)
+    assert lost.deviations["mach"] > 1.0
+    late = paced.fly(p, 3000.0)
+    s = late.summary()
+    assert s["status"] == "completed" and "plan_time" in s["stop_reason"], s["stop_reason"]
+    assert s["flown_s"] > s["plan_s"] + 10.0                 # late: the drag slows the energy's rise
+    assert s["corridor"]["inside"], s["corridor"]
+    assert s["max_deviation"]["altitude_ft"] < 5000.0 and s["max_deviation"]["mach"] < 0.1
+    sim = late.simulation
+    assert abs(sim.reported[-1, sim.reported_names.index("energy_error")]) < 2000.0
+    # the paced clock never ran faster than PACE_RANGE allows and ended on the plan's end
+    tau = sim.reported[:, sim.reported_names.index("plan_time")]
+    rate = np.diff(tau) / np.diff(sim.t)
+    assert rate.min() >= 0.25 - 1e-9 and rate.max() <= 2.0 + 1e-9
+    assert tau[-1] == pytest.approx(paced.tracker.end_s, abs=0.05)
+
+
+@pytest.mark.slow
+def test_the_density_altitude_keeps_the_plans_dynamic_pressure(plan):
+    """Air 8 % denser than the plan's at every altitude: flying the plan's geometric altitude and
+    speed puts the dynamic pressure 8 % above the plan's (out of the corridor at its 2,200-psf top);
+    flying the plan's density (altitude='density') the vehicle climbs by about H ln 1.08 = 1,700 ft
+    (H the scale height) and keeps the plan's dynamic pressure within 4 % (its median within 1 %)."""
+    sol, m6 = plan
+    p = flight_params(m6, sol.phases[0].model, sol.phases[0].phase.params)
+    p[m6.params.index("density_scale")] = 1.08
+    out = {}
+    for altitude in ("geometric", "density"):
+        chk = PlanFlight(sol, m6, guidance="tvlqr", schedule="energy", altitude=altitude).fly(p)
+        assert chk.simulation.status == "completed", (altitude, chk.simulation.stop_reason)
+        out[altitude] = chk
+    geo, dens = out["geometric"], out["density"]
+    ratio_geo = geo.flown["dynamic_pressure"] / geo.plan["dynamic_pressure"]
+    ratio_dens = dens.flown["dynamic_pressure"] / dens.plan["dynamic_pressure"]
+    late = slice(len(ratio_geo) // 4, None)                   # after the start's transient
+    assert np.median(ratio_geo[late]) == pytest.approx(1.08, abs=0.02)
+    assert np.max(np.abs(ratio_dens[late] - 1.0)) < 0.04 and abs(np.median(ratio_dens[late]) - 1.0) < 0.01
+    assert not geo.corridor["inside"] and dens.corridor["inside"]
+    climb = np.median((dens.flown["altitude"] - dens.plan["altitude"])[late])
+    assert climb == pytest.approx(22000.0 * np.log(1.08), rel=0.25)
+
+
+@pytest.mark.slow
+def test_a_flight_study_is_the_same_on_one_or_two_workers(tmp_path):
+    """The shipped flight study, 3 samples: the rows are identical bit for bit on 1 and 2 Dask workers
+    (each worker solves the nominal plan itself); a row's fuel lies between nothing and the propellant
+    aboard; the report names the drivers."""
+    from ghv_casadi.interface import montecarlo_file
+    from ghv_casadi.interface.report import montecarlo_report
+    from ghv_casadi.scale.montecarlo import run_montecarlo, summarize
+    mc = montecarlo_file.load("montecarlo_flown_ascent.toml")
+    assert mc.kind == "flight" and mc.flight == {"guidance": "tvlqr", "schedule": "energy", "altitude": "density",
+                                                 "dt_s": 0.01}
+    assert mc.dispersions["initial_gamma"]["sigma"] == pytest.approx(0.1 * DEG)
+    mc.samples = 3
+    one, stats = run_montecarlo(mc, workers=1, progress=False)
+    two, _ = run_montecarlo(mc, workers=2, progress=False)
+    assert json.dumps(one, default=str) == json.dumps(two, default=str)
+    for r in one:
+        assert r["status"] in ("completed", "stopped")
+        assert 0.0 < r["fuel_used_lbf"] < r["drawn_weight"] - 140000.0
+    lines = montecarlo_report(mc, stats, summarize(one))
+    assert any("completed inside the corridor" in ln for ln in lines)
+    assert any(ln.startswith("  drivers of failing") for ln in lines)
