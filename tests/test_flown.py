@@ -138,3 +138,25 @@ def test_a_flight_study_is_the_same_on_one_or_two_workers(tmp_path):
     lines = montecarlo_report(mc, stats, summarize(one))
     assert any("completed inside the corridor" in ln for ln in lines)
     assert any(ln.startswith("  drivers of failing") for ln in lines)
+
+
+def test_the_pitch_trim_slope_is_the_trims_own_derivative():
+    """``pitch_trim_slope`` (AD: -(dq_dot/dalpha) / (dq_dot/ddelta)) against the central difference of
+    the pitch trim itself (trim_axis at alpha +- 0.05 deg) at Mach 4 and 8: the slope the guidance's
+    surface protection moves alpha by."""
+    from ghv_casadi.analysis.initial import trim_axis
+    from ghv_casadi.control.axes import pitch_trim_slope
+    m = ghv.flight_model_for(ghv.model("ghv_point_mass"))
+    p = np.array(m.default_params, float)
+    u = np.zeros(len(m.controls))
+    u[m.controls.index("throttle")] = 0.5
+    for mach, alt, alpha in ((4.0, 80000.0, 4.0), (8.0, 100000.0, 2.0)):
+        def trim(a):
+            x = flight_state(m, mach, alt, alpha_rad=a * DEG, weight_lbf=250000.0)
+            return x, trim_axis(m, x, u, p, "pitch")
+        x0, u0 = trim(alpha)
+        slope = pitch_trim_slope(m, x0, u0, p)
+        h = 0.05
+        fd = (trim(alpha + h)[1][m.controls.index("right_elevon")]
+              - trim(alpha - h)[1][m.controls.index("right_elevon")]) / (2 * h * DEG)
+        assert slope == pytest.approx(fd, rel=2e-3, abs=1e-4), (mach, slope, fd)

@@ -44,7 +44,7 @@ def effectiveness(model, axis, x, u, p):
 
 def pitch_trim_slope(model, x, u, p):
     """d(pitch-axis trim)/d(alpha) at a point of a rigid-body model (numeric, by AD):
-    ``-(dq_dot/dalpha) / (dq_dot/ddelta)``, dq_dot/dalpha from the body w at fixed u (w = V sin alpha):
+    ``-(dq_dot/dalpha) / (dq_dot/ddelta)``, dq_dot/dalpha with the body velocity turned at constant speed:
     how far the pitch surfaces must move to hold one more radian of alpha (its sign: which way alpha
     must go to relieve them)."""
     x, u, p = (np.asarray(v, float) for v in (x, u, p))
@@ -55,9 +55,11 @@ def pitch_trim_slope(model, x, u, p):
         uu[model.controls.index(c)] = uu[model.controls.index(c)] + w * d
     qdot = model.f(xs, uu, ca.DM(p))[0][model.states.index("q")]
     iu, iw = model.states.index("u"), model.states.index("w")
-    f = ca.Function("pitch_slope", [xs, d], [ca.jacobian(qdot, d), ca.jacobian(qdot, xs)[iw]])
-    B, dw = (float(v) for v in f(x, 0.0))
+    J = ca.jacobian(qdot, xs)
+    f = ca.Function("pitch_slope", [xs, d], [ca.jacobian(qdot, d), J[iu], J[iw]])
+    B, du, dw = (float(v) for v in f(x, 0.0))
     if not np.isfinite(B) or B == 0.0:
         raise GHVInputError(f"{model.name}: the pitch axis has no control effectiveness here")
-    dalpha = dw * (x[iu] ** 2 + x[iw] ** 2) / max(x[iu], 1e-6)
+    # alpha turned at constant speed: (u, w) = V (cos alpha, sin alpha)
+    dalpha = dw * x[iu] - du * x[iw]
     return -dalpha / B
