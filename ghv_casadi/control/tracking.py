@@ -14,21 +14,22 @@ third is not a guidance variable; their coupling into the tracked rows is kept i
 for the tracked states only.)
 
 **Law** (:class:`PlanTracker`): ``u_cmd(t) = u_plan(t) + K(t) (x_plan(t) - x(t))`` with the plan and
-the gains piecewise linear in time, the heading error wrapped to (-pi, pi].  Paced by energy
-(``schedule='energy'``) the tables are read at a *plan time* tau of the tracker's own, a state
-with ``dtau/dt = 1 + (E - E_plan(tau)) / ENERGY_PACE_FT`` (within :data:`PACE_RANGE`), E = h + V^2
-/ (2 g0) the specific energy: a vehicle that gains energy slower than the plan (more drag, less
-thrust) is flown along the plan's path at its own pace instead of being asked for a speed it cannot
-reach — where the time schedule pulls alpha to hold the altitude and the drag that buys stalls the
-acceleration (on the guided ascent a supersonic drag 7-19 % high did that: the flight ended Mach 11
-short).  A clock, not the energy itself, indexes the plan because the plan's energy can stay nearly
-constant for tens of seconds (the ascent's zoom at Mach 3.7, where thrust about equals drag) while
-its altitude changes by thousands of feet: a table of energy is ill-posed there and a vehicle a
-little short of energy never passes it.  In the 6-DOF the alpha
-and bank commands go to the inner loops (the dynamic-inversion alpha hold and the lateral
-augmentation, :mod:`ghv_casadi.optimal_control.flight`), the throttle to the engine.  Measured: the
-altitude, the airspeed (the Earth-relative speed in a still atmosphere), the flight-path angle and
-the track angle of the Earth-relative velocity.
+the gains piecewise linear in time, the heading error wrapped to (-pi, pi]. Paced by energy
+(``schedule='energy'``) the tables are read at a *plan time* tau of the tracker's own, a state with
+``dtau/dt = 1 + s (E - E_plan(tau)) / ENERGY_PACE_FT`` (within :data:`PACE_RANGE`; s = +1 where the
+plan gains energy, -1 where it sheds it, a glide), E = h + V^2 / (2 g0) the specific energy: a
+vehicle that gains energy slower than the plan (more drag, less thrust) is flown along the plan's
+path at its own pace instead of being asked for a speed it cannot reach — where the time schedule
+pulls alpha to hold the altitude and the drag that buys stalls the acceleration (on the guided
+ascent a supersonic drag 7-19 % high did that: the flight ended Mach 11 short). A clock, not the
+energy itself, indexes the plan because the plan's energy can stay nearly constant for tens of
+seconds (the ascent's zoom at Mach 3.7, where thrust about equals drag) while its altitude changes
+by thousands of feet: a table of energy is ill-posed there and a vehicle a little short of energy
+never passes it. In the 6-DOF the alpha and bank commands go to the inner loops (the
+dynamic-inversion alpha hold and the lateral augmentation,
+:mod:`ghv_casadi.optimal_control.flight`), the throttle to the engine. Measured: the altitude, the
+airspeed (the Earth-relative speed in a still atmosphere), the flight-path angle and the track angle
+of the Earth-relative velocity (and the air-data sideslip the lateral loop damps).
 """
 from dataclasses import dataclass
 
@@ -232,7 +233,9 @@ class PlanTracker(Controller):
             self.outputs += (reported_signal("alpha_protection", "rad", "the alpha command's shift that keeps the "
                                                                         "pitch surfaces off their stops"),)
         if schedule == "energy":
-            self._E = _table(tt, plan_energy(design))
+            E_plan = plan_energy(design)
+            self._E = _table(tt, E_plan)
+            self._energy_sign = 1.0 if E_plan[-1] >= E_plan[0] else -1.0
             self.states = (Signal("plan_clock", "s", 100.0, -np.inf, np.inf,
                                   "the plan time the guidance flies, paced by the vehicle's energy"),)
             self.outputs += (reported_signal("plan_time", "s", "the plan time the guidance flies (its paced clock)"),
@@ -294,7 +297,8 @@ class PlanTracker(Controller):
         if self.schedule == "energy":
             tau = c[0]
             e_E = self.energy(model, x, y) - self._E.expr(tau)
-            cdot = [ca.fmin(ca.fmax(1.0 + e_E / ENERGY_PACE_FT, PACE_RANGE[0]), PACE_RANGE[1])]
+            # ahead of the plan's energy (more than it on an ascent, less on a glide): the clock runs faster
+            cdot = [ca.fmin(ca.fmax(1.0 + self._energy_sign * e_E / ENERGY_PACE_FT, PACE_RANGE[0]), PACE_RANGE[1])]
             rep = {"plan_time": tau, "energy_error": e_E}
             t = tau
         cmd = self.commands(model, t, x, y)
