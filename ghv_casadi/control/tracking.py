@@ -29,7 +29,7 @@ never passes it. In the 6-DOF the alpha and bank commands go to the inner loops 
 dynamic-inversion alpha hold and the lateral augmentation,
 :mod:`ghv_casadi.optimal_control.flight`), the throttle to the engine. Measured: the altitude, the
 airspeed (the Earth-relative speed in a still atmosphere), the flight-path angle and the track angle
-of the Earth-relative velocity (and the air-data sideslip the lateral loop damps).
+of the Earth-relative velocity.
 """
 from dataclasses import dataclass
 
