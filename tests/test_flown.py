@@ -95,14 +95,15 @@ def test_more_drag_is_flown_late_on_the_paced_clock_not_lost(plan):
 def test_the_density_altitude_keeps_the_plans_dynamic_pressure(plan):
     """Air 8 % denser than the plan's at every altitude: flying the plan's geometric altitude and
     speed puts the dynamic pressure 8 % above the plan's (out of the corridor at its 2,200-psf top);
-    flying the plan's density (altitude='density') the vehicle climbs by about H ln 1.08 = 1,700 ft
+    flying the plan's density (altitude='density'; both without the corridor and surface protections,
+    so the altitude loop alone is compared) the vehicle climbs by about H ln 1.08 = 1,700 ft
     (H the scale height) and keeps the plan's dynamic pressure within 4 % (its median within 1 %)."""
     sol, m6 = plan
     p = flight_params(m6, sol.phases[0].model, sol.phases[0].phase.params)
     p[m6.params.index("density_scale")] = 1.08
     out = {}
     for altitude in ("geometric", "density"):
-        chk = PlanFlight(sol, m6, guidance="tvlqr", schedule="energy", altitude=altitude).fly(p)
+        chk = PlanFlight(sol, m6, guidance="tvlqr", schedule="energy", altitude=altitude, protect=False).fly(p)
         assert chk.simulation.status == "completed", (altitude, chk.simulation.stop_reason)
         out[altitude] = chk
     geo, dens = out["geometric"], out["density"]
@@ -134,7 +135,7 @@ def test_a_flight_study_is_the_same_on_one_or_two_workers(tmp_path):
     assert json.dumps(one, default=str) == json.dumps(two, default=str)
     for r in one:
         assert r["status"] in ("completed", "stopped")
-        assert 0.0 < r["fuel_used_lbf"] < r["drawn_weight"] - 140000.0
+        assert 0.0 < r["fuel_used_lbf"] <= r["drawn_weight"] - 140000.0 + 1e-6
     lines = montecarlo_report(mc, stats, summarize(one))
     assert any("completed inside the corridor" in ln for ln in lines)
     assert any(ln.startswith("  drivers of failing") for ln in lines)

@@ -577,10 +577,10 @@ def test_the_plan_flown_under_dispersions_starts_from_the_nominal_flight():
     nominal = fly_solution(sol, m6, guidance="tvlqr")
     zero = fly_dispersed(sol, m6, {"density_scale": {"distribution": "normal", "sigma": 0.0}}, 1, 7)
     assert zero.rows[0]["drawn_density_scale"] == 1.0 and zero.fraction_completed == 1.0
-    assert zero.rows[0]["altitude_dev_ft"] == pytest.approx(nominal.deviations["altitude"], rel=1e-9)
+    assert zero.rows[0]["max_altitude_deviation_ft"] == pytest.approx(nominal.deviations["altitude"], rel=1e-9)
     spread = {"density_scale": {"distribution": "normal", "sigma": 0.05}}
     one = fly_dispersed(sol, m6, spread, 1, 7)
     assert one.rows[0]["drawn_density_scale"] == draw(spread, {"density_scale": 1.0}, 1, 7)[0]["density_scale"]
-    assert one.rows[0]["altitude_dev_ft"] != pytest.approx(nominal.deviations["altitude"], rel=1e-3)
-    with pytest.raises(GHVInputError, match="'nosuch' is not a parameter"):
+    assert one.rows[0]["max_altitude_deviation_ft"] != pytest.approx(nominal.deviations["altitude"], rel=1e-3)
+    with pytest.raises(GHVInputError, match="dispersions.nosuch: not a parameter"):
         fly_dispersed(sol, m6, {"nosuch": {"distribution": "normal", "sigma": 1.0}}, 1, 7)

@@ -16,7 +16,8 @@ channel a controller commands without an actuator acts at once.
 
 Stop events are margins ``>= 0`` while the run may go on: the model's altitude above 0, the
 vehicle's validity box (``Vehicle.validity``: the aero data's alpha and Mach range) and any limits
-given on outputs (e.g. dynamic pressure, load factor).
+given on outputs (e.g. dynamic pressure, load factor), and the weight state's lower bound (the empty
+weight: no engine burns past it).
 """
 from dataclasses import dataclass
 
@@ -209,6 +210,9 @@ class ClosedLoop:
                     self.limits.append(Limit(name, lo, hi, "validity"))
         if "altitude" in model.states:
             self.limits.append(Limit("altitude", 0.0, np.inf, "ground"))
+        if "weight" in model.states and np.isfinite(model.states["weight"].lower) and model.states["weight"].lower > 0:
+            # no propellant left: an engine cannot burn past the empty weight
+            self.limits.append(Limit("weight", model.states["weight"].lower, np.inf, "empty"))
         reported = {r.name for r in self.reported}
         for lim in self.limits:
             if lim.name not in model.outputs and lim.name not in model.states and lim.name not in reported:
@@ -323,7 +327,8 @@ class ClosedLoop:
         side = "lower" if index % 2 == 0 else "upper"
         what = {"validity": "left the aerodynamic data's range", "ground": "reached the ground",
                 "limit": "crossed its limit", "vehicle limit": "reached the vehicle's limit",
-                "end": "reached the end"}.get(lim.why, lim.why)
+                "end": "reached the end",
+                "empty": "reached the empty weight (no propellant left)"}.get(lim.why, lim.why)
         return (f"{edge_name(sig)} {what} (its {side} bound {bound * k:.4g}{' ' + unit if unit else ''}): "
                 f"{value * k:.4g}{' ' + unit if unit else ''}"
                 if lim.why != "ground" else f"altitude reached 0 ft ({what})")

@@ -51,6 +51,10 @@ SCHEDULES = ("time", "energy")
 #: layer 36,000-66,000 ft, rising to about 23,600 ft at 150,000 ft; a 10 % error in it is a 10 % error
 #: in the altitude loop's gain, not in where it settles)
 DENSITY_SCALE_HEIGHT_FT = 22000.0
+#: the guidance's corridor protection acts this far inside the dynamic-pressure corridor's edges [lbf/ft^2]
+CORRIDOR_MARGIN_PSF = 25.0
+#: ... with this gain on its altitude offset (times the scale height and the log of q past the margin)
+CORRIDOR_GAIN = 4.0
 #: the largest shift of the alpha command the pitch-authority protection makes [rad]
 PROTECTION_MAX_RAD = 6.0 * DEG
 #: the paced clock runs at 1 + (E - E_plan) / ENERGY_PACE_FT (its specific-energy error, ft) ...
@@ -191,7 +195,10 @@ class PlanTracker(Controller):
     ``energy_error`` [ft].  ``pitch_margin_rad``: keep the pitch surfaces this far inside their
     travel by shifting the alpha command (:meth:`_authority_shift`; reported as ``alpha_protection``)
     with ``pitch_slope = (machs, slopes)``, d(pitch trim)/d(alpha) along the plan; None: no
-    protection.  ``density_plan``: the plan's air density at its samples [slug/ft^3]: the altitude
+    protection.  ``corridor_psf``: (lower, upper) dynamic pressure [lbf/ft^2]: within
+    :data:`CORRIDOR_MARGIN_PSF` of an edge the altitude error is offset towards the inside (by the
+    scale height times the log of how far past the margin q is).  ``density_plan``: the plan's air
+    density at its samples [slug/ft^3]: the altitude
     loop then flies the plan's *density* (the air-data altitude: where a denser or thinner
     atmosphere than the plan's puts the plan's dynamic pressure and heating) instead of its geometric
     altitude; the model must have a ``density`` output.
@@ -201,7 +208,7 @@ class PlanTracker(Controller):
     name = "plan_tracker"
 
     def __init__(self, design, inner, t0_s=0.0, command_limits=None, schedule="time", correction_limits=None,
-                 density_plan=None, pitch_margin_rad=None, pitch_slope=None):
+                 density_plan=None, pitch_margin_rad=None, pitch_slope=None, corridor_psf=None):
         if schedule not in SCHEDULES:
             raise GHVInputError(f"schedule: {schedule!r} is not one of {', '.join(SCHEDULES)}")
         self.design = design
@@ -214,6 +221,14 @@ class PlanTracker(Controller):
         if self.pitch_margin_rad is not None and not pitch_slope:
             raise GHVInputError("plan tracker: pitch_margin_rad needs pitch_slope (Mach points, d(trim)/d(alpha))")
         self.pitch_slope = pitch_slope
+        self.corridor = None
+        if corridor_psf is not None:
+            lo, hi = (float(v) for v in corridor_psf)
+            lo, hi = lo + CORRIDOR_MARGIN_PSF, hi - CORRIDOR_MARGIN_PSF
+            if not 0 < lo < hi:
+                raise GHVInputError(f"plan tracker: corridor_psf {corridor_psf} leaves no room inside "
+                                    f"its {CORRIDOR_MARGIN_PSF:g}-psf margins")
+            self.corridor = (lo, hi)
         tt = design.t - self.t0_s
         self._t_end = float(tt[-1])
         self._rho = None
@@ -280,6 +295,14 @@ class PlanTracker(Controller):
             if s == "heading":
                 e = ca.atan2(ca.sin(e), ca.cos(e))
             err.append(e)
+        if self.corridor is not None and "altitude" in self.design.states:
+            # near an edge of the dynamic-pressure corridor the altitude error is offset towards its
+            # inside: H ln(q_floor / q) lower below the floor, H ln(q / q_ceiling) higher above the ceiling
+            lo, hi = self.corridor
+            q = y[model.outputs.index("dynamic_pressure")]
+            H = DENSITY_SCALE_HEIGHT_FT
+            k = list(self.design.states).index("altitude")
+            err[k] = err[k] + CORRIDOR_GAIN * H * (ca.fmax(ca.log(q / hi), 0.0) - ca.fmax(ca.log(lo / q), 0.0))
         out = {}
         for j, c in enumerate(self.design.controls):
             du = sum(self._K[j][i].expr(t) * err[i] for i in range(len(err)))

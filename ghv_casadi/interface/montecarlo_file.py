@@ -99,7 +99,8 @@ def load(path):
 
 
 def _flight(r, doc, mc, problem, problem_path, common):
-    """A flight study: ``[flight]`` (guidance, step) and the dispersions a flight can take."""
+    """A flight study: ``[flight]`` (guidance, schedule, altitude, step) and the dispersions a flight
+    can take (:func:`ghv_casadi.scale.flown.flight_dispersible`)."""
     from ..control.tracking import SCHEDULES
     from ..optimal_control.flight import ALTITUDES
     from ..scale.flown import GUIDANCE, flight_dispersible

@@ -220,7 +220,8 @@ class PlanFlight:
                                        correction_limits=dict(CORRECTION_LIMITS, **(correction_limits or {})),
                                        density_plan=ys("density") if altitude == "density" else None,
                                        pitch_margin_rad=PITCH_MARGIN_RAD if protect else None,
-                                       pitch_slope=_pitch_slopes(model, points, self.params) if protect else None)
+                                       pitch_slope=_pitch_slopes(model, points, self.params) if protect else None,
+                                       corridor_psf=solution.problem.corridor_psf if protect else None)
             for name in self.tracker.direct_controls:
                 inputs.pop(name, None)            # the guidance commands it (plan + correction): no table as well
             controllers = [self.tracker] + controllers
@@ -289,7 +290,7 @@ def _pitch_slopes(model, points, params):
 
 def fly_solution(solution, model, dt_s=0.01, per_interval=10, k_outer=0.5, k_i=0.1, k_q=2.0, compile="auto",
                  progress=None, lateral_designs=12, guidance=None, guidance_options=None, params=None,
-                 weight_offset_lbf=0.0, initial_errors=None, schedule="time", altitude="geometric"):
+                 weight_offset_lbf=0.0, initial_errors=None, schedule="time", altitude="geometric", protect=True):
     """Fly ``solution`` (a point-mass trajectory) with ``model`` (a quaternion 6-DOF model of the same
     vehicle) -> :class:`FlightCheck`.  ``dt_s``: the RK4 step [s]; ``k_outer``, ``k_i``, ``k_q``: the
     alpha hold's bandwidths (:class:`~ghv_casadi.control.PitchNDI`); ``lateral_designs``: how many
@@ -305,7 +306,9 @@ def fly_solution(solution, model, dt_s=0.01, per_interval=10, k_outer=0.5, k_i=0
     the flight ending where that clock reaches the plan's end, within :data:`ENERGY_OVERRUN` times the
     plan's duration; the deviations are then measured against the plan at the guidance's paced
     clock); ``altitude``: what the guidance's altitude loop flies, ``'geometric'`` or ``'density'``
-    (the plan's air density, :class:`~ghv_casadi.control.tracking.PlanTracker`).
+    (the plan's air density, :class:`~ghv_casadi.control.tracking.PlanTracker`); ``protect``: the
+    guidance shifts its alpha command to keep the pitch surfaces :data:`PITCH_MARGIN_RAD` off their
+    stops, and near an edge of the problem's dynamic-pressure corridor flies towards its inside.
 
     ``params``: the 6-DOF's parameters (default the plan's, by name: :func:`flight_params`; a
     dispersed vehicle flies the nominal plan, its guidance and SAS designed on the nominal);
@@ -313,7 +316,7 @@ def fly_solution(solution, model, dt_s=0.01, per_interval=10, k_outer=0.5, k_i=0
     ``initial_errors``: ``{name: offset}`` of the start (:data:`INITIAL_ERRORS`).  To fly one plan
     many times, build a :class:`PlanFlight` once and call its :meth:`~PlanFlight.fly`."""
     flight = PlanFlight(solution, model, dt_s, per_interval, k_outer, k_i, k_q, compile, lateral_designs, guidance,
-                        guidance_options, schedule, altitude=altitude)
+                        guidance_options, schedule, altitude=altitude, protect=protect)
     return flight.fly(params, weight_offset_lbf, initial_errors, progress)
 
 

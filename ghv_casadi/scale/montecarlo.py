@@ -26,7 +26,8 @@ with its unit, unknown keys refused, errors naming file and key) studies either 
 
 or an optimal trajectory: ``problem = "reentry.toml"`` (a problem file) in ``[montecarlo]`` instead
 of ``model``, ``options`` and ``[condition]``; or, with a ``[flight]`` table as well (``guidance =
-"tvlqr"`` or ``"none"``, ``step = { value = 0.01, unit = "s" }``), that problem's nominal plan flown
+"tvlqr"`` or ``"none"``, ``schedule = "time"`` or ``"energy"``, ``altitude = "geometric"`` or
+``"density"``, ``step = { value = 0.01, unit = "s" }``), that problem's nominal plan flown
 in 6-DOF by each dispersed vehicle (:mod:`.flown`; the names add the 6-DOF's wind and the
 initial-state errors ``initial_altitude``, ``initial_airspeed``, ``initial_gamma``, ``initial_heading``).
 
