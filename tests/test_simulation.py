@@ -455,16 +455,19 @@ def _fly(name):
 def test_the_corridor_ascent_is_flyable_only_with_an_elevon_margin():
     """ascent.toml's plan trims on the -20 deg elevon limit at its end: flown in 6-DOF (rotating Earth,
     alpha by dynamic inversion, lateral SAS) the elevons saturate and the unstable airframe departs
-    before the end.  ascent_flyable.toml (the plan's elevons within +-14 deg) flies to the end with the
-    surfaces inside 20 deg, for at most 1 % more fuel; the path drifts (only alpha is tracked: no guidance
-    loop), bounded here by the numbers measured (docs/simulation.md)."""
+    before the end.  ascent_flyable.toml (the plan's elevons within +-14 deg) flies with the surfaces
+    inside 20 deg, for at most 1 % more fuel, until its propellant runs out 8 s before the plan's end
+    (the path drifts: only alpha is tracked, no guidance loop; the drift costs more propellant than the
+    plan, which keeps none in reserve), bounded here by the numbers measured (docs/simulation.md)."""
     sol, chk = _fly("ascent.toml")
     assert chk.simulation.status == "stopped" and "alpha" in chk.simulation.stop_reason
     assert chk.saturation_s is not None and chk.simulation.final_time_s < sol.final_time_s
     assert chk.deviations_before_saturation["alpha"] < 1.0 * DEG
     sol2, chk2 = _fly("ascent_flyable.toml")
     assert sol.audit().passed and sol2.audit().passed            # both plans pass their audits
-    assert chk2.simulation.status == "completed" and chk2.saturation_s is None
+    assert chk2.simulation.status == "stopped" and "empty weight" in chk2.simulation.stop_reason
+    assert chk2.simulation.final_time_s > 0.95 * sol2.final_time_s and chk2.saturation_s is None
+    assert chk2.simulation.state("weight")[-1] == pytest.approx(140000.0, abs=1e-6)     # ends on the crossing
     assert chk2.peak_surface_rad < 19 * DEG
     fuel = [290000.0 - s.final_state()["weight"] for s in (sol, sol2)]
     assert fuel[0] < fuel[1] < 1.01 * fuel[0]
@@ -561,7 +564,8 @@ def test_ghv_fly_writes_the_flight_beside_the_plan(tmp_path, capsys):
     dm = max(abs(float(r["mach"]) - float(r["mach_plan"])) for r in rows)
     assert dh == pytest.approx(summary["max_deviation"]["altitude_ft"], rel=1e-9)
     assert dm == pytest.approx(summary["max_deviation"]["mach"], rel=1e-9)
-    assert summary["guidance"] == "none" and summary["status"] == "completed" and dh > 1000.0   # drifts unguided
+    assert summary["guidance"] == "none" and dh > 1000.0                          # drifts unguided ...
+    assert summary["status"] == "stopped" and "empty weight" in summary["stop_reason"]   # ... and runs dry
 
 
 @pytest.mark.slow
