@@ -57,7 +57,8 @@ CORRIDOR_MARGIN_PSF = 25.0
 CORRIDOR_GAIN = 4.0
 #: the largest shift of the alpha command the pitch-authority protection makes [rad]
 PROTECTION_MAX_RAD = 6.0 * DEG
-#: the paced clock runs at 1 + (E - E_plan) / ENERGY_PACE_FT (its specific-energy error, ft) ...
+#: the paced clock runs at 1 +- (E - E_plan) / ENERGY_PACE_FT (E - E_plan: its specific-energy error,
+#: ft; + where the plan gains energy) ...
 ENERGY_PACE_FT = 1000.0
 #: ... within this range of rates
 PACE_RANGE = (0.25, 2.0)
