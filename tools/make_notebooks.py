@@ -225,6 +225,28 @@ NOTEBOOKS = {
                  "    a3.plot(mach, u[m.controls.index('throttle')], label=ps.phase.name)\n"
                  "for ax, title in ((a1, 'canard [deg]'), (a2, 'elevon [deg]'), (a3, 'equivalence ratio')):\n"
                  "    ax.set_xscale('log'); ax.set_xlabel('Mach'); ax.set_title(title, fontsize=9); ax.legend(fontsize=7)"),
+        ("markdown", '## Towards orbit (`ocp/orbit.toml`)\n'
+                     '\n'
+                     'From the top of the ascent (Mach 12, 102,000 ft, 243,000 lb) the LOX/LH2 rocket burns down'
+                     ' to the landing weight, maximum orbital energy at burnout. The rocket equation first: a 10'
+                     '0-nmi circular orbit is out of reach, so the problem asks for the closest state.'),
+        ("code", 'orbit, earth = ghv.orbit, ghv.SphericalEarth()\n'
+                     "m = ghv.model('ghv_point_mass')\n"
+                     'v_in = m.evaluate(m.vehicle.state_at(m, 12.0, 102000.0, weight_lbf=243000.0), m.control({}'
+                     "))['y']['inertial_velocity']\n"
+                     'reach = orbit.circular_orbit_reach(102000.0, v_in, 100 * 6076.115, earth, m.vehicle.engine'
+                     '.rocket.isp_vacuum_s,\n'
+                     '                                   243000.0, 145000.0)\n'
+                     'print(f"Hohmann to 100 nmi {reach[\'delta_v_needed_ft_s\']:,.0f} ft/s; rocket equation {reac'
+                     'h[\'delta_v_available_ft_s\']:,.0f} ft/s; "\n'
+                     '      f"burnout weight needed {reach[\'burnout_weight_needed_lbf\']:,.0f} lb")\n'
+                     "burn = ghv.run(ghv.load_problem('orbit.toml')).solution\n"
+                     "end = burn.summary()['phases'][0]['orbit_end']\n"
+                     'print(burn.status, f"orbital energy {end[\'orbital_energy_ft2_s2\']:.4e} ft^2/s^2 (100-nmi o'
+                     'rbit {-earth.mu_ft3_s2 / (2 * (earth.radius_ft + 607611.5)):.4e}), "\n'
+                     '      f"perigee {end[\'perigee_altitude_ft\']:,.0f} ft: suborbital")\n'
+                     "assert burn.converged and not reach['reachable'] and end['perigee_altitude_ft'] < 0\n"
+                     'fig = ghv.plots.solution(burn)'),
         ("markdown", "## Back down: the glide from the top of the ascent to the approach\n\n"
                      "Unpowered from Mach 12 at 102,000 ft with the 243,000 lb left to Mach 0.3-0.5 at 5,000-20,000 ft, "
                      "maximum downrange, trimmed at every node, mesh refined to 1e-3 (`ocp/reentry_full.toml`; "
