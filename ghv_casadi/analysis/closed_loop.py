@@ -225,9 +225,10 @@ class ClosedLoop:
         """The Signals the controllers report (their commands, increments), with their units."""
         return [s for c in self.controllers for s in c.outputs]
 
-    def loop_params(self, p):
-        """The ``p`` of :attr:`F` and :attr:`G`: the model's parameters ``p``, then the base controls."""
-        return np.concatenate([np.asarray(p, float).ravel(), self.base])
+    def loop_params(self, p, base=None):
+        """The ``p`` of :attr:`F` and :attr:`G`: the model's parameters ``p``, then the base controls
+        (default the construction's)."""
+        return np.concatenate([np.asarray(p, float).ravel(), self.base if base is None else np.asarray(base, float)])
 
     def u_ff_at(self, t):
         """Numeric feed-forward controls at time ``t`` [s]."""

@@ -257,7 +257,7 @@ class Simulator:
         model, loop = self.model, self.loop
         p = self.p if params is None else model.params.vector(params, default=model.default_params)
         base = loop.base if controls is None else model.controls.vector(controls, argname="controls")
-        pv = np.concatenate([p, base])
+        pv = loop.loop_params(p, base)
         z0 = self.z0.copy()
         if x0 is not None:
             z0[:len(model.states)] = model.states.vector(x0, argname="x0")

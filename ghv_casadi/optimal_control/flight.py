@@ -33,6 +33,8 @@ from ..errors import GHVInputError
 from ..physics.eom.rigid_body import WIND_PARAMS, is_rigid_body
 from ..physics.frames import dcm_body_to_ned
 
+#: a surface this close to its limit is saturated [rad]
+SATURATION_MARGIN_RAD = 0.1 * np.pi / 180
 #: the guidance's alpha commands stay this far inside the point-mass model's alpha range (the aerodynamic
 #: data's, whose edge ends a flight)
 ALPHA_COMMAND_MARGIN_RAD = 0.5 * np.pi / 180
@@ -49,7 +51,8 @@ class FlightCheck:
     ``plan`` / ``flown``: ``{name: array}`` there (internal units: altitude ft, dynamic_pressure
     lbf/ft^2, mach, alpha rad; on an energy schedule the plan at the guidance's paced clock);
     deviations : ``{name: max |flown - plan|}``; peak_surface_rad : the largest surface deflection;
-    saturation_s : the first time a surface reaches its limit (within 0.1 deg), or None;
+    saturation_s : the first time a surface reaches its limit (within :data:`SATURATION_MARGIN_RAD`), or
+    None; saturated_time_s : how long the surfaces spend there [s];
     deviations_before_saturation : the deviations up to then;
     corridor : ``{'lower_psf', 'upper_psf', 'min_psf', 'max_psf', 'inside'}`` or None;
     plan_duration_s : the plan's duration [s].
@@ -66,6 +69,7 @@ class FlightCheck:
     deviations_before_saturation: dict = None
     tracker: object = None
     plan_duration_s: float = None
+    saturated_time_s: float = 0.0
 
     def summary(self):
         s = self.simulation
@@ -341,9 +345,10 @@ def _check(solution, model, t, x, u, y, sim, tracker):
     surfaces = [s for s in model.controls if s.role == "surface"]
     pos = np.column_stack([sim.control(s.name) for s in surfaces])
     peak = float(np.max(np.abs(pos)))
-    at_limit = np.any((pos <= np.array([s.lower for s in surfaces]) + 0.1 * np.pi / 180)
-                      | (pos >= np.array([s.upper for s in surfaces]) - 0.1 * np.pi / 180), axis=1)
+    at_limit = np.any((pos <= np.array([s.lower for s in surfaces]) + SATURATION_MARGIN_RAD)
+                      | (pos >= np.array([s.upper for s in surfaces]) - SATURATION_MARGIN_RAD), axis=1)
     sat = float(sim.t[np.argmax(at_limit)]) if at_limit.any() else None
+    saturated = float(np.sum(np.diff(sim.t, append=sim.t[-1])[at_limit]))
     before = tp <= (sat if sat is not None else np.inf)
     dev_sat = {k: float(np.max(np.abs(flown[k][before] - plan[k][before]))) if before.any() else 0.0 for k in plan}
     corridor = None
@@ -352,4 +357,5 @@ def _check(solution, model, t, x, u, y, sim, tracker):
         q = sim.output("dynamic_pressure")
         corridor = {"lower_psf": float(lo_hi[0]), "upper_psf": float(lo_hi[1]), "min_psf": float(q.min()),
                     "max_psf": float(q.max()), "inside": bool(q.min() >= lo_hi[0] and q.max() <= lo_hi[1])}
-    return FlightCheck(sim, tp + t0, plan, flown, dev, peak, corridor, sat, dev_sat, tracker, float(t[-1] - t0))
+    return FlightCheck(sim, tp + t0, plan, flown, dev, peak, corridor, sat, dev_sat, tracker, float(t[-1] - t0),
+                       saturated)

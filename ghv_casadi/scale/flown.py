@@ -37,8 +37,6 @@ from .dispersions import draw, invalid_draw
 
 #: the guidance a flight study may use (``[flight] guidance``): the path-tracking TV-LQR or none
 GUIDANCE = ("tvlqr", "none")
-#: a sample whose surfaces sit within this of their limit is saturated there [rad]
-SATURATION_MARGIN_RAD = 0.1 * np.pi / 180
 _FLIGHTS = {}
 
 
@@ -55,22 +53,22 @@ class DispersedFlights:
     drivers: dict
     traces: dict = None
 
-    @property
-    def fraction_in_corridor(self):
-        """The former name of :attr:`fraction_succeeded`."""
-        return self.fraction_succeeded
+
+def _dispersible(model, params, weight_lbf):
+    """``{name: (nominal, unit)}``: the 6-DOF ``model``'s parameters at ``params``, the weight at
+    ``weight_lbf`` (None: not dispersible), the initial-state errors at 0."""
+    from ..optimal_control.flight import INITIAL_ERRORS
+    out = {n: (float(params[i]), model.params[n].unit) for i, n in enumerate(model.params.names)}
+    if weight_lbf is not None:
+        out["weight"] = (float(weight_lbf), "lbf")
+    out.update({n: (0.0, unit) for n, unit in INITIAL_ERRORS.items()})
+    return out
 
 
 def dispersible(flight):
     """``{name: (nominal, unit)}`` of what a flight study can disperse: the 6-DOF's parameters at the
     plan's values, the weight (the plan's initial weight), the initial-state errors (0)."""
-    from ..optimal_control.flight import INITIAL_ERRORS
-    m = flight.model
-    out = {n: (float(flight.params[i]), m.params[n].unit) for i, n in enumerate(m.params.names)}
-    if flight.plan_weight_lbf is not None:
-        out["weight"] = (flight.plan_weight_lbf, "lbf")
-    out.update({n: (0.0, unit) for n, unit in INITIAL_ERRORS.items()})
-    return out
+    return _dispersible(flight.model, flight.params, flight.plan_weight_lbf)
 
 
 def flight_dispersible(problem):
@@ -78,17 +76,12 @@ def flight_dispersible(problem):
     flies its plans (:func:`ghv_casadi.vehicles.flight_model_for`), its parameters at the first
     phase's values (by name; the 6-DOF's own at their defaults), the first phase's fixed initial
     weight, the initial-state errors."""
-    from ..optimal_control.flight import INITIAL_ERRORS, flight_params
+    from ..optimal_control.flight import flight_params
     from ..vehicles import flight_model_for
     first = problem.phases[0]
     m = flight_model_for(first.model)
-    p = flight_params(m, first.model, first.params)
-    out = {n: (float(p[i]), m.params[n].unit) for i, n in enumerate(m.params.names)}
     lo, hi = first.initial.get("weight", (None, None))
-    if lo is not None and lo == hi:
-        out["weight"] = (float(lo), "lbf")
-    out.update({n: (0.0, unit) for n, unit in INITIAL_ERRORS.items()})
-    return out
+    return _dispersible(m, flight_params(m, first.model, first.params), lo if lo is not None and lo == hi else None)
 
 
 def check_dispersions(flight, dispersions):
@@ -105,7 +98,6 @@ def fly_sample(flight, values):
     """Fly ``flight`` (a :class:`~ghv_casadi.optimal_control.flight.PlanFlight`) with ``values`` (``{name:
     drawn value}``, :func:`dispersible` names, internal units) -> (row, FlightCheck or None)."""
     from ..optimal_control.flight import INITIAL_ERRORS
-    nominal = dispersible(flight)
     row = {f"drawn_{n}": v for n, v in values.items()}
     params = np.array(flight.params, float)
     m = flight.model
@@ -116,7 +108,7 @@ def fly_sample(flight, values):
     why = invalid_draw(m, check)
     if why is not None:
         return {**row, "status": "invalid", "reason": why}, None
-    weight_offset = values["weight"] - nominal["weight"][0] if "weight" in values else 0.0
+    weight_offset = values["weight"] - flight.plan_weight_lbf if "weight" in values else 0.0
     errors = {n: v for n, v in values.items() if n in INITIAL_ERRORS}
     try:
         chk = flight.fly(params, weight_offset, errors)
@@ -151,11 +143,7 @@ def flight_row(flight, chk):
         limit = heating_limit(flight.solution.problem)
         if limit is not None:
             row["heating_violation_s"] = float(np.sum(dtv[h > limit]))
-    surfaces = [s for s in flight.model.controls if s.role == "surface"]
-    pos = np.column_stack([sim.control(s.name) for s in surfaces])
-    at = np.any((pos <= np.array([s.lower for s in surfaces]) + SATURATION_MARGIN_RAD)
-                | (pos >= np.array([s.upper for s in surfaces]) - SATURATION_MARGIN_RAD), axis=1)
-    row.update(first_saturation_s=chk.saturation_s, saturated_s=float(np.sum(dtv[at])))     # None: never
+    row.update(first_saturation_s=chk.saturation_s, saturated_s=chk.saturated_time_s)     # None: never
     if "weight" in flight.model.states:
         w = sim.state("weight")
         row["fuel_used_lbf"] = float(w[0] - w[-1])
