@@ -2,7 +2,8 @@
 
 Usage: ``python bench/bench_guidance.py [--out bench/results] [--plans ascent_flyable.toml,...]``.  Writes
 ``guidance.json`` and ``guidance.png``.  For each plan (solved first, its time left out): the flight
-with the alpha hold alone and with the time-varying LQR guidance (``fly_solution(..., guidance='tvlqr')``),
+with the alpha hold alone and with the time-varying LQR guidance (``fly_solution(..., guidance='tvlqr')``)
+on the plan's time and paced by energy (``schedule='energy'``),
 each: its status, the largest deviations from the plan (altitude, Mach, dynamic pressure), the surface
 saturation, and the wall time of the run itself (the integration and the outputs, RK4 at 10 ms,
 compiled) beside the construction (graph, designs, compile).  Issue 25's numbers: altitude within
@@ -20,7 +21,7 @@ from _common import write_results  # noqa: E402
 def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("--out", default=str(Path(__file__).resolve().parent / "results"))
-    ap.add_argument("--plans", default="ascent_flyable.toml,ascent_guided.toml,reentry_full.toml")
+    ap.add_argument("--plans", default="ascent_flyable.toml,ascent_guided.toml,reentry_full.toml,reentry_guided.toml")
     args = ap.parse_args()
     import ghv_casadi as ghv
     from ghv_casadi.optimal_control.flight import fly_solution
@@ -29,18 +30,20 @@ def main():
         sol = ghv.run(ghv.load_problem(name)).solution
         m6 = ghv.flight_model_for(sol.phases[0].model)
         key = name.removesuffix(".toml")
-        for guidance in (None, "tvlqr"):
+        for guidance, schedule, label in ((None, "time", "alpha_hold"), ("tvlqr", "time", "tvlqr"),
+                                          ("tvlqr", "energy", "tvlqr_energy")):
             t0 = time.perf_counter()
-            chk = fly_solution(sol, m6, guidance=guidance)
+            chk = fly_solution(sol, m6, guidance=guidance, schedule=schedule)
             total = time.perf_counter() - t0
             s = chk.summary()
-            tag = f"{key}_{guidance or 'alpha_hold'}"
+            tag = f"{key}_{label}"
             res[tag + "_flown_s"] = s["flown_s"]
             res[tag + "_plan_s"] = s["plan_s"]
             res[tag + "_completed"] = s["status"] == "completed"
             res[tag + "_altitude_dev_ft"] = s["max_deviation"]["altitude_ft"]
             res[tag + "_mach_dev"] = s["max_deviation"]["mach"]
             res[tag + "_qbar_dev_psf"] = s["max_deviation"]["dynamic_pressure_psf"]
+            res[tag + "_saturated_s"] = chk.saturated_time_s
             res[tag + "_run_s"] = s["wall_s"]
             res[tag + "_build_s"] = s["build_s"]
             res[tag + "_total_s"] = total
@@ -58,10 +61,11 @@ def _plot(res, path):
     plans = sorted({k.split("_alpha_hold")[0] for k in res if "_alpha_hold_" in k})
     fig, axes = plt.subplots(1, 3, figsize=(11, 3.2))
     for ax, (what, unit) in zip(axes, (("altitude_dev_ft", "ft"), ("mach_dev", "-"), ("run_s", "s"))):
-        for dx, g, colour, label in ((-0.2, "alpha_hold", "0.6", "alpha hold only"),
-                                     (0.2, "tvlqr", "tab:blue", "TV-LQR guidance")):
+        for dx, g, colour, label in ((-0.27, "alpha_hold", "0.6", "alpha hold only"),
+                                     (0.0, "tvlqr", "tab:blue", "TV-LQR guidance"),
+                                     (0.27, "tvlqr_energy", "tab:green", "TV-LQR, paced by energy")):
             ax.bar([i + dx for i in range(len(plans))], [res.get(f"{p}_{g}_{what}", float("nan")) for p in plans],
-                   width=0.35, color=colour, label=label)
+                   width=0.25, color=colour, label=label)
         ax.set_xticks(range(len(plans)), plans, fontsize=8)
         ax.set_title(f"{what} [{unit}]", fontsize=9)
         ax.grid(alpha=0.3, axis="y")

@@ -57,6 +57,25 @@ MC_FLY_CASES = [
     ("mcfly_iter.toml", r"seed = 20261223", "seed = 20261223\nmax_iter = 10", "montecarlo.max_iter': not for a flight"),
     ("mcfly_key.toml", r"\[flight\]", "[flight]\nwind = 3", "flight.wind"),
 ]
+FLY = (Path(__file__).resolve().parent.parent / "scenarios" / "fly_ascent_guided.toml").read_text()
+#: flight files (ghv fly's), each one edit of the shipped one: (file, pattern, replacement, error)
+FLY_CASES = [
+    ("fly_guidance.toml", r'guidance = "tvlqr"', 'guidance = "pid"', "flight.guidance': 'pid' is not one of"),
+    ("fly_schedule.toml", r'schedule = "time"', 'schedule = "warp"', "flight.schedule': 'warp' is not one of"),
+    ("fly_none.toml", r'guidance = "tvlqr"\nschedule = "time"', 'guidance = "none"\nschedule = "energy"',
+     "flight.guidance': 'none' flies the plan's time table"),
+    ("fly_step.toml", r'step = \{ value = 0.01, unit = "s" \}', 'step = { value = 0.5, unit = "s" }',
+     "flight.step': 0.5 s is outside 0.0001..0.05 s"),
+    ("fly_stepunit.toml", r'step = \{ value = 0.01, unit = "s" \}', 'step = { value = 0.01, unit = "ft" }',
+     "flight.step"),
+    ("fly_problem.toml", r'problem = "ascent_guided.toml"', 'problem = "nosuch.toml"', "fly.problem"),
+    ("fly_problemtype.toml", r'problem = "ascent_guided.toml"', "problem = 3", "fly.problem': a problem file"),
+    ("fly_noname.toml", r'name = "fly_ascent_guided"', "", "fly.name': missing"),
+    ("fly_key.toml", r"\[fly\]", "[fly]\nspeed = 3", "fly.speed"),
+    ("fly_section.toml", r"\[flight\]", "[dispersions]\nx = 1\n[flight]", "dispersions"),
+    ("fly_models.toml", r'problem = "ascent_guided.toml"', 'problem = "takeoff.toml"',
+     "its phases fly different models"),
+]
 HEADER = "# angles: deg\nregime,coefficient,part,mach,alpha_deg,deflection_deg,value,source\n"
 
 
@@ -70,6 +89,10 @@ def _setup_newer(tmp):
     (tmp / "mcmode.toml").write_text(re.sub(r"(?m)^mode = .*$", 'mode = "loop"', MC_TRIM))
     (tmp / "mcbig.toml").write_text(re.sub(r"(?m)^samples = .*$", "samples = 500000", MC_TRIM))
     (tmp / "mctrimfly.toml").write_text(MC_TRIM + '\n[flight]\nguidance = "tvlqr"\n')
+    for name, pattern, repl, _ in FLY_CASES:
+        text = re.sub(pattern, repl, FLY, count=1)
+        assert text != FLY, name
+        (tmp / name).write_text(text)
     for name, pattern, repl, _ in MC_FLY_CASES:
         text = re.sub(pattern, repl, MC_FLY, count=1)
         assert text != MC_FLY, name
@@ -102,11 +125,17 @@ NEWER_CASES = [
     (["fly", "takeoff.toml"], "its phases fly different models"),
     (["fly", "shuttle_reentry.toml"], "shuttle: no 6-DOF model to fly its plans"),
     (["fly", "ascent_guided.toml", "--guidance", "pid"], "--guidance: 'pid' is not one of tvlqr, none"),
-    (["fly", "ascent_guided.toml", "--step", "1"], "--step: the RK4 step must lie in 0.0001..0.05 s"),
+    (["fly", "ascent_guided.toml", "--step", "1"], "--step: 1 s is outside 0.0001..0.05 s"),
     (["fly", "ascent_guided.toml", "--schedule", "mach"], "--schedule: 'mach' is not one of time, energy"),
     (["fly", "ascent_guided.toml", "--altitude", "baro"], "--altitude: 'baro' is not one of geometric, density"),
-    (["fly", "ascent_guided.toml", "--guidance", "none", "--schedule", "energy"], "--guidance none: the alpha hold"),
-    (["fly", "ascent_guided.toml", "--step", "nan"], "--step: the RK4 step must lie in"),
+    (["fly", "ascent_guided.toml", "--guidance", "none", "--schedule", "energy"],
+     "--guidance: 'none' flies the plan's time table"),
+    (["fly", "ascent_guided.toml", "--step", "nan"], "--step: nan s is outside"),
+    (["fly", "ascent_guided.toml", "--step", "inf"], "--step: inf s is outside"),
+    # flight files: their keys, and the flags over them
+    *[(["fly", name], why) for name, _, _, why in FLY_CASES],
+    (["fly", "fly_reentry_guided.toml", "--guidance", "none"], "--guidance: 'none' flies the plan's time table"),
+    (["fly", "fly_ascent_guided.toml", "--step", "0"], "--step: 0 s is outside"),
     (["fly", "ascent_guided.toml", "-o", "x.txt"], "must end in .csv or .json"),
     (["fly", "nosuch.toml"], "file not found"),
     # scale-out: addresses and sizes, before any work
@@ -573,6 +602,7 @@ LONG_RUNS = {
     "takeoff": ["takeoff", "-o", "out.csv", "--plot", "out.png"],      # cold: the model's build takes ~3 s
     "landing": ["landing", "-o", "out.json", "--plot", "out.png"],
     "fly": ["fly", "ascent_guided.toml", "-o", "out.csv", "--plot", "out.png"],
+    "fly-file": ["fly", "fly_ascent_guided.toml", "-o", "out.json"],
     "montecarlo-flight": ["montecarlo", "montecarlo_flown_ascent.toml", "--workers", "1", "--samples", "6", "-o",
                           "out.parquet", "--plot", "out.png"],
 }

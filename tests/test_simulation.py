@@ -1,6 +1,7 @@
 """Simulation and flight control (issue 11): invariants, stop events, linear vs nonlinear, the holds,
 the LQR's eigenvalues, the Earth-effect ratios, CVODES vs RK4, the scenario files and the CLI."""
 import json
+from pathlib import Path
 
 import casadi as ca
 import numpy as np
@@ -435,7 +436,7 @@ def test_gain_schedule_interpolates_the_designs_and_flies():
     assert np.max(np.abs(sim.output("alpha")[-200:] - r.output("alpha"))) < 0.05 * DEG
 
 
-SCENARIO_FILES = sorted(p for p in scenarios_dir().glob("*.toml") if not p.name.startswith("montecarlo"))
+SCENARIO_FILES = sorted(p for p in scenarios_dir().glob("*.toml") if not p.name.startswith(("montecarlo", "fly_")))
 
 
 @pytest.mark.parametrize("path", SCENARIO_FILES, ids=lambda p: p.name)
@@ -522,6 +523,31 @@ def test_the_tracking_guidance_holds_the_flown_ascent_on_its_plan_and_in_the_cor
 
 
 @pytest.mark.slow
+def test_the_tracking_guidance_flies_the_whole_glide_on_its_plan():
+    """Issue 25's glide: reentry_guided.toml (the downrange glide of reentry_full.toml with alpha <= 10.5
+    deg) flown in 6-DOF with the TV-LQR guidance, on the plan's time and paced by energy, completes its
+    1,690 s within 1,000 ft and Mach 0.1 of the plan with no surface at a stop for 1 s (measured: under
+    200 ft and Mach 0.02, never at a stop).  Unpowered, the guidance has no loop on the speed
+    (UNPOWERED_UNTRACKED): its gain there is zero at every sample, the other gains finite and the closed
+    loop stable along the plan (with a speed loop the frozen-time gain passed through a pole near Mach
+    4.8 and changed sign, and the flight diverged)."""
+    from ghv_casadi.optimal_control.flight import PlanFlight
+    sol = ghv.run(ghv.load_problem("reentry_guided.toml")).solution
+    assert sol.converged and sol.audit().passed
+    m6 = ghv.flight_model_for(sol.phases[0].model)
+    for schedule in ("time", "energy"):
+        chk = PlanFlight(sol, m6, guidance="tvlqr", schedule=schedule).fly()
+        d = chk.tracker.design
+        assert "throttle" not in d.controls or not d.K[:, d.controls.index("throttle")].any()
+        assert not d.K[:, :, d.states.index("velocity")].any()
+        assert np.all(np.isfinite(d.K)) and d.max_real_eigenvalue < 0
+        assert chk.simulation.status == "completed", chk.simulation.stop_reason
+        assert chk.simulation.final_time_s > 0.98 * chk.plan_duration_s
+        assert chk.deviations["altitude"] < 1000.0 and chk.deviations["mach"] < 0.1, chk.deviations
+        assert chk.saturated_time_s < 1.0
+
+
+@pytest.mark.slow
 def test_the_trimmed_reentry_plan_flies_most_of_the_way_with_its_elevon_margin():
     """reentry.toml's plan keeps the elevons 1 deg inside their travel (the vehicle's control margin;
     before it, the plan started on the -20 deg limit and the airframe departed in pitch within the first
@@ -546,6 +572,26 @@ def test_every_shipped_scenario_passes_its_audit(path):
 
 
 
+def test_the_shipped_flight_files_name_their_plan_and_how_it_is_flown():
+    """scenarios/fly_*.toml (ghv fly's flight files): each names a shipped problem and its settings; a
+    problem file is not a flight file; a missing [flight] table takes the defaults."""
+    from ghv_casadi.interface import flight_file
+    files = sorted(p.name for p in scenarios_dir().glob("fly_*.toml"))
+    assert files == ["fly_ascent_guided.toml", "fly_reentry_guided.toml"]
+    a, r = (flight_file.load(name) for name in files)
+    assert Path(a.problem).name == "ascent_guided.toml" and (a.guidance, a.schedule, a.dt_s) == ("tvlqr", "time", 0.01)
+    assert Path(r.problem).name == "reentry_guided.toml" and r.schedule == "energy" and r.altitude == "geometric"
+    assert flight_file.is_flight_file(a.path) and not flight_file.is_flight_file(r.problem)
+
+
+def test_a_flight_file_without_its_flight_table_takes_the_defaults(tmp_path):
+    from ghv_casadi.interface import flight_file
+    path = tmp_path / "f.toml"
+    path.write_text('[fly]\nname = "f"\nproblem = "ascent_guided.toml"\n')
+    f = flight_file.load(path)
+    assert (f.guidance, f.schedule, f.altitude, f.dt_s, f.description) == ("tvlqr", "time", "geometric", 0.01, "")
+
+
 @pytest.mark.slow
 def test_ghv_fly_writes_the_flight_beside_the_plan(tmp_path, capsys):
     """ghv fly: the plan solved, flown, and written with each flown signal beside the plan's
@@ -554,9 +600,12 @@ def test_ghv_fly_writes_the_flight_beside_the_plan(tmp_path, capsys):
 
     from ghv_casadi.interface.cli import main
     out = tmp_path / "flown.csv"
-    assert main(["fly", "ascent_guided.toml", "--guidance", "none", "--step", "0.02", "-o", str(out), "--json",
+    # the shipped flight file of that plan, its guidance and step overridden by the flags
+    assert main(["fly", "fly_ascent_guided.toml", "--guidance", "none", "--step", "0.02", "-o", str(out), "--json",
                  "--quiet"]) == 0
     summary = json.loads(capsys.readouterr().out)
+    assert summary["flight_file"] == "fly_ascent_guided" and summary["problem"] == "ghv_ascent_guided"
+    assert summary["step_s"] == 0.02 and summary["schedule"] == "time"
     rows = list(csv.DictReader(out.open()))
     assert {"altitude_ft", "altitude_plan_ft", "mach", "mach_plan", "gamma_deg", "gamma_plan_deg"} <= set(rows[0])
     assert float(rows[0]["altitude_ft"]) == pytest.approx(float(rows[0]["altitude_plan_ft"]))

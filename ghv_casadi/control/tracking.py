@@ -65,6 +65,12 @@ PACE_RANGE = (0.25, 2.0)
 
 #: the point-mass states the guidance tracks
 TRACKED = ("altitude", "velocity", "gamma", "heading")
+#: the tracked states left out where the plan is unpowered (no free thrust control): a glide cannot add
+#: energy, so alpha alone cannot hold both the altitude and the speed; the frozen-time Riccati gain on
+#: the speed then passes through a pole and changes sign where the slow energy mode's controllability
+#: through alpha crosses zero (reentry_full.toml near Mach 4.8: 180 deg of alpha per 100 ft/s, then
+#: -26).  Paced by energy (schedule 'energy'), the clock takes up the speed error instead
+UNPOWERED_UNTRACKED = ("velocity",)
 #: Bryson's rule: the error of each tracked state [library units] that costs as much as ...
 ERROR_SCALES = {"altitude": 1000.0, "velocity": 100.0, "gamma": 1.0 * DEG, "heading": 2.0 * DEG}
 #: ... this much of each guidance control
@@ -104,13 +110,15 @@ class TrackingDesign:
 
 
 def design_tracking(model, t, x, u, p, active=None, states=TRACKED, controls=("alpha", "bank", "throttle"),
-                    error_scales=None, control_scales=None):
+                    error_scales=None, control_scales=None, unpowered_untracked=UNPOWERED_UNTRACKED, thrust="throttle"):
     """:class:`TrackingDesign` of the point-mass ``model`` along the plan ``(t, x, u)`` (arrays of its
     states and controls at the times ``t`` [s], library units) with parameters ``p``.
 
     ``active``: (n, len(controls)) booleans, the controls the plan leaves free at each sample (default
     all); ``error_scales`` / ``control_scales``: Bryson's maxima by name over :data:`ERROR_SCALES` and
-    :data:`CONTROL_SCALES`."""
+    :data:`CONTROL_SCALES`; ``unpowered_untracked``: the states given no loop at the samples where the
+    thrust control ``thrust`` is not free (not among ``controls``, or fixed by the plan there):
+    :data:`UNPOWERED_UNTRACKED`."""
     t = np.asarray(t, float)
     x, u = np.asarray(x, float), np.asarray(u, float)
     n = len(t)
@@ -125,6 +133,8 @@ def design_tracking(model, t, x, u, p, active=None, states=TRACKED, controls=("a
         raise GHVInputError(f"design_tracking: active must be {n} x {len(controls)} booleans")
     ix = [model.states.index(s) for s in states]
     iu = [model.controls.index(c) for c in controls]
+    gliding = [k for k, s in enumerate(states) if s in tuple(unpowered_untracked)]
+    powered = active[:, controls.index(thrust)] if thrust in controls else np.zeros(n, bool)
     jac = model.jacobians.map(n)
     P = np.repeat(np.asarray(p, float).reshape(-1, 1), n, axis=1)
     A_all, B_all = (np.asarray(v) for v in jac(x, u, P)[:2])
@@ -140,6 +150,8 @@ def design_tracking(model, t, x, u, p, active=None, states=TRACKED, controls=("a
         B = B_all[:, k * nuf:(k + 1) * nuf][np.ix_(ix, iu)]
         on = np.flatnonzero(active[k])
         keep = _reachable(A, B[:, on], sx, su[on])       # e.g. no heading loop where the plan fixes the bank
+        if not powered[k]:
+            keep = np.array([i for i in keep if i not in gliding], int)
         Ak, Bk = A[np.ix_(keep, keep)], B[np.ix_(keep, on)]
         R = np.diag([1.0 / cs[controls[j]] ** 2 for j in on])
         try:
@@ -194,7 +206,8 @@ class PlanTracker(Controller):
     paced plan clock, and reports it (``plan_time``, from the flight's t = 0, which a
     :class:`~ghv_casadi.analysis.closed_loop.Limit` at :attr:`end_s` ends the flight on) and
     ``energy_error`` [ft].  ``pitch_margin_rad``: keep the pitch surfaces this far inside their
-    travel by shifting the alpha command (:meth:`_authority_shift`; reported as ``alpha_protection``)
+    travel (a number, or one a plan sample: the plan's own margin where it flies closer) by shifting
+    the alpha command (:meth:`_authority_shift`; reported as ``alpha_protection``)
     with ``pitch_slope = (machs, slopes)``, d(pitch trim)/d(alpha) along the plan; None: no
     protection.  ``corridor_psf``: (lower, upper) dynamic pressure [lbf/ft^2]: within
     :data:`CORRIDOR_MARGIN_PSF` of an edge the altitude error is offset towards the inside (by the
@@ -218,7 +231,12 @@ class PlanTracker(Controller):
         self.schedule = schedule
         self.command_limits = dict(command_limits or {})
         self.correction_limits = dict(correction_limits or {})
-        self.pitch_margin_rad = None if pitch_margin_rad is None else float(pitch_margin_rad)
+        self.pitch_margin_rad = None
+        if pitch_margin_rad is not None:
+            margin = np.broadcast_to(np.asarray(pitch_margin_rad, float), design.t.shape)
+            if not np.all(np.isfinite(margin)) or np.any(margin < 0):
+                raise GHVInputError("plan tracker: pitch_margin_rad must be >= 0 rad (a number, or one a plan sample)")
+            self.pitch_margin_rad = margin.copy()
         if self.pitch_margin_rad is not None and not pitch_slope:
             raise GHVInputError("plan tracker: pitch_margin_rad needs pitch_slope (Mach points, d(trim)/d(alpha))")
         self.pitch_slope = pitch_slope
@@ -238,6 +256,7 @@ class PlanTracker(Controller):
             if rho.shape != design.t.shape or not np.all(rho > 0):
                 raise GHVInputError("plan tracker: density_plan must be positive, one value a plan sample")
             self._rho = _table(tt, np.log(rho))
+        self._margin = None if self.pitch_margin_rad is None else _table(tt, self.pitch_margin_rad)
         self._x = [_table(tt, design.x_plan[i]) for i in range(len(design.states))]
         self._u = [_table(tt, design.u_plan[j]) for j in range(len(design.controls))]
         self._K = [[_table(tt, design.K[:, j, i]) for i in range(len(design.states))]
@@ -327,7 +346,7 @@ class PlanTracker(Controller):
             t = tau
         cmd = self.commands(model, t, x, y)
         if self.pitch_margin_rad is not None and "alpha" in cmd:
-            shift = self._authority_shift(model, y, u_now)
+            shift = self._authority_shift(model, t, y, u_now)
             cmd["alpha"] = cmd["alpha"] + shift
             if "alpha" in self.command_limits:
                 lo, hi = self.command_limits["alpha"]
@@ -344,9 +363,10 @@ class PlanTracker(Controller):
         rep.update({f"{k}_guidance_command": v for k, v in cmd.items()})
         return out, cdot, rep
 
-    def _authority_shift(self, model, y, u_now):
-        """The alpha command's shift that keeps the pitch surfaces :attr:`pitch_margin_rad` inside their
-        travel: where the pitch axis' position goes past that margin, alpha moves by the excess over
+    def _authority_shift(self, model, t, y, u_now):
+        """The alpha command's shift that keeps the pitch surfaces :attr:`pitch_margin_rad` (at the plan
+        time ``t``) inside their travel: where the pitch axis' position goes past that margin, alpha
+        moves by the excess over
         d(delta_trim)/d(alpha) (:func:`~ghv_casadi.control.axes.pitch_trim_slope`, designed along the
         plan and scheduled on Mach: ``pitch_slope``), towards the alpha that needs less surface,
         within :data:`PROTECTION_MAX_RAD`.  An airframe unstable in pitch departs once its surfaces
@@ -355,7 +375,7 @@ class PlanTracker(Controller):
         norm = sum(w * w for w in axis.values())
         pitch_now = sum(w * u_now[model.controls.index(c)] for c, w in axis.items()) / norm
         lo, hi = axis_limits(model, "pitch", [0.0] * len(model.controls))
-        m = self.pitch_margin_rad
+        m = self._margin.expr(t)
         excess = ca.fmax(pitch_now - (hi - m), 0.0) - ca.fmax((lo + m) - pitch_now, 0.0)
         machs, slopes = self.pitch_slope
         slope = _interp(np.asarray(machs, float), np.asarray(slopes, float).reshape(-1, 1),

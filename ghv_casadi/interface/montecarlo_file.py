@@ -101,25 +101,12 @@ def load(path):
 def _flight(r, doc, mc, problem, problem_path, common):
     """A flight study: ``[flight]`` (guidance, schedule, altitude, step) and the dispersions a flight
     can take (:func:`ghv_casadi.scale.flown.flight_dispersible`)."""
-    from ..control.tracking import SCHEDULES
-    from ..optimal_control.flight import ALTITUDES
-    from ..scale.flown import GUIDANCE, flight_dispersible
+    from ..scale.flown import flight_dispersible
+    from .flight_file import flight_options
     for key in ("max_iter", "continuation"):
         if key in mc:
             r.fail(f"montecarlo.{key}", "not for a flight (the plan is flown, not re-solved)")
-    fl = r.table(doc["flight"], "flight")
-    r.check_keys(fl, {"guidance", "step", "schedule", "altitude"}, "flight")
-    choices = {"guidance": (GUIDANCE, "tvlqr"), "schedule": (SCHEDULES, "time"), "altitude": (ALTITUDES, "geometric")}
-    chosen = {}
-    for key, (valid, default) in choices.items():
-        chosen[key] = fl.get(key, default)
-        if chosen[key] not in valid:
-            r.fail(f"flight.{key}", f"{chosen[key]!r} is not one of {', '.join(valid)}")
-    if chosen["guidance"] == "none" and (chosen["schedule"] != "time" or chosen["altitude"] != "geometric"):
-        r.fail("flight.guidance", "'none' flies the plan's time table: no schedule or altitude to choose")
-    step = r.bound(fl["step"], "s", "flight.step")[0] if "step" in fl else 0.01
-    if not 1e-4 <= step <= 0.1:
-        r.fail("flight.step", f"{step:g} s is outside 0.0001..0.1 s (the RK4 step)")
+    chosen = flight_options(r, doc)
     try:
         known = flight_dispersible(problem)
     except GHVInputError as exc:
@@ -129,7 +116,7 @@ def _flight(r, doc, mc, problem, problem_path, common):
     if "weight" in disp and "weight" not in known:
         r.fail("dispersions.weight", "the problem's first phase has no fixed initial weight")
     return MonteCarlo(dispersions=disp, problem=problem_path, loader=problem_file.load_problem,
-                      flight={**chosen, "dt_s": step}, **common)
+                      flight=chosen, **common)
 
 
 def _dispersions(r, doc, model, known, unit=None, valid=None):

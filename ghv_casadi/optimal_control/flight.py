@@ -22,7 +22,7 @@ from dataclasses import dataclass, replace
 import casadi as ca
 import numpy as np
 
-from ..analysis.closed_loop import Limit
+from ..analysis.closed_loop import Limit, axis_map
 from ..analysis.initial import flight_state, trim_axis
 from ..analysis.inputs import Table
 from ..analysis.simulate import Simulator
@@ -111,8 +111,16 @@ def _plan(solution, per_interval):
 CORRECTION_LIMITS = {"alpha": 3.0 * np.pi / 180}
 #: the guidance keeps the pitch surfaces this far inside their travel (PlanTracker's pitch-authority protection)
 PITCH_MARGIN_RAD = 6.0 * np.pi / 180
+#: where the plan itself flies its pitch surfaces closer to a stop than PITCH_MARGIN_RAD (reentry_full.toml's
+#: hypersonic glide trims at -19 of -20 deg), the guidance keeps the plan's own margin less a slack, this
+#: at the stop and shrinking linearly to none at PITCH_MARGIN_RAD: a margin the plan does not have would
+#: shift alpha off the plan all along (by 1.5 deg, 2,000 ft low on that glide)
+PLAN_MARGIN_SLACK_RAD = 0.5 * np.pi / 180
 #: what the guidance's altitude loop flies: the plan's geometric altitude or its air density
 ALTITUDES = ("geometric", "density")
+#: the guidance a flight may have, by the names of the files and the command line: the path-tracking
+#: TV-LQR, or none (the alpha hold flies the plan's alpha)
+GUIDANCE = ("tvlqr", "none")
 #: on an energy schedule, how much longer than the plan a flight may take to reach its end
 ENERGY_OVERRUN = 1.5
 #: the initial-state errors a flight can start with (:meth:`PlanFlight.fly`'s ``initial_errors``):
@@ -223,7 +231,7 @@ class PlanFlight:
                                        command_limits=limits, schedule=schedule,
                                        correction_limits=dict(CORRECTION_LIMITS, **(correction_limits or {})),
                                        density_plan=ys("density") if altitude == "density" else None,
-                                       pitch_margin_rad=PITCH_MARGIN_RAD if protect else None,
+                                       pitch_margin_rad=self._pitch_margins(model) if protect else None,
                                        pitch_slope=_pitch_slopes(model, points, self.params) if protect else None,
                                        corridor_psf=solution.problem.corridor_psf if protect else None)
             for name in self.tracker.direct_controls:
@@ -237,6 +245,21 @@ class PlanFlight:
         limits = [Limit("plan_time", -np.inf, self.tracker.end_s, "end")] if schedule == "energy" else []
         self.simulator = Simulator(model, x0, u0, self.params, inputs=inputs, controllers=controllers, actuators=None,
                                    dt_s=dt_s, output_dt_s=dt_s, validity=True, compile=compile, limits=limits)
+
+    def _pitch_margins(self, model):
+        """The pitch surfaces' margin the guidance keeps at each plan sample [rad]: :data:`PITCH_MARGIN_RAD`,
+        or where the plan's own pitch axis (its model's ``control_axes['pitch']``, if it has one) is
+        nearer a stop, that distance less a slack (:data:`PLAN_MARGIN_SLACK_RAD` at the stop, none at
+        :data:`PITCH_MARGIN_RAD`), at least :data:`SATURATION_MARGIN_RAD`."""
+        margin = np.full(len(self._t), PITCH_MARGIN_RAD)
+        pm = self.plan_model
+        if "pitch" in pm.vehicle.control_axes:
+            own = margin.copy()
+            for name, w in axis_map(pm, "pitch").items():
+                c, pos = pm.controls[name], self._us(name)
+                own = np.minimum(own, np.minimum(pos - c.lower, c.upper - pos) / abs(w))
+            margin = np.maximum(own - PLAN_MARGIN_SLACK_RAD * (1.0 - own / PITCH_MARGIN_RAD), SATURATION_MARGIN_RAD)
+        return margin
 
     def _xs(self, name):
         return self._x[self.plan_model.states.index(name)]

@@ -35,8 +35,6 @@ import numpy as np
 from ..errors import GHVInputError
 from .dispersions import draw, invalid_draw
 
-#: the guidance a flight study may use (``[flight] guidance``): the path-tracking TV-LQR or none
-GUIDANCE = ("tvlqr", "none")
 _FLIGHTS = {}
 
 

@@ -2,13 +2,32 @@
 (:func:`~ghv_casadi.optimal_control.flight.fly_solution`), with or without the path-tracking guidance;
 the flight written beside the plan."""
 import json
-import math
 import sys
 
 from ...errors import GHVInputError
 from .outputs import _output_path, _print_files, _say, _time_progress, _written
 
-GUIDANCE = ("tvlqr", "none")
+
+def _flight_settings(args):
+    """(problem path, {guidance, schedule, altitude, dt_s}, the flight file or None): a flight file's
+    settings with the flags given on the command line over them, or a problem file's with the flags."""
+    from .. import flight_file, problem_file
+    path = problem_file.resolve(args.file)
+    if not path.is_file():
+        path = flight_file.resolve(args.file)           # a shipped flight file, by its name in scenarios/
+    ff = flight_file.load(path) if path.is_file() and flight_file.is_flight_file(path) else None
+    chosen = {key: default for key, (_, default) in flight_file.CHOICES.items()}
+    chosen["dt_s"] = flight_file.DEFAULT_STEP_S
+    if ff is not None:
+        chosen.update(guidance=ff.guidance, schedule=ff.schedule, altitude=ff.altitude, dt_s=ff.dt_s)
+    flags = {"guidance": args.guidance, "schedule": args.schedule, "altitude": args.altitude, "dt_s": args.step}
+    chosen.update({k: v for k, v in flags.items() if v is not None})
+
+    def fail(key, reason):
+        flag = "--step" if key == "step" else f"--{key}"
+        raise GHVInputError(f"{flag}: {reason}")
+    flight_file.check_choices(chosen, fail)
+    return (ff.problem if ff is not None else path), chosen, ff
 
 
 def cmd_fly(args):
@@ -18,22 +37,10 @@ def cmd_fly(args):
     from ...vehicles import flight_model_for
     from .. import plots, problem_file
     from ..export import write_flight
-    path = problem_file.resolve(args.file)
+    path, chosen, ff = _flight_settings(args)
     out = _output_path(args.output, (".csv", ".json"))
     plot = _output_path(args.plot, plots.FIGURE_SUFFIXES, "--plot")
-    if args.guidance not in GUIDANCE:
-        raise GHVInputError(f"--guidance: {args.guidance!r} is not one of {', '.join(GUIDANCE)}")
-    from ...control.tracking import SCHEDULES
-    from ...optimal_control.flight import ALTITUDES
-    for flag, value, valid in (("--schedule", args.schedule, SCHEDULES), ("--altitude", args.altitude, ALTITUDES)):
-        if value not in valid:
-            raise GHVInputError(f"{flag}: {value!r} is not one of {', '.join(valid)}")
-    guided = args.guidance != "none"
-    if not guided and (args.schedule != "time" or args.altitude != "geometric"):
-        raise GHVInputError("--guidance none: the alpha hold flies the plan's time table; --schedule and --altitude "
-                            "choose the guidance's")
-    if not (math.isfinite(args.step) and 1e-4 <= args.step <= 0.05):
-        raise GHVInputError(f"--step: the RK4 step must lie in 0.0001..0.05 s, got {args.step:g}")
+    guided = chosen["guidance"] != "none"
     problem = problem_file.load(path)
     m0 = problem.phases[0].model
     if any(ph.model is not m0 for ph in problem.phases):
@@ -49,8 +56,8 @@ def cmd_fly(args):
         _say(f"ghv: no plan to fly: IPOPT {exc.report['status']}")
         return 3
     flight_progress, close = _time_progress("flying: ") if progress else (None, None)
-    chk = fly_solution(sol, m6, dt_s=args.step, guidance=args.guidance if guided else None,
-                       schedule=args.schedule, altitude=args.altitude, progress=flight_progress)
+    chk = fly_solution(sol, m6, dt_s=chosen["dt_s"], guidance=chosen["guidance"] if guided else None,
+                       schedule=chosen["schedule"], altitude=chosen["altitude"], progress=flight_progress)
     if close is not None:
         close()
     if out is not None:
@@ -59,8 +66,9 @@ def cmd_fly(args):
         _written(plots.save(plots.flight_check(chk, title=f"{problem.name} flown in 6-DOF "
                                                            f"({'TV-LQR guidance' if chk.tracker else 'alpha hold'})"),
                             plot))
-    summary = {"problem": problem.name, "guidance": args.guidance, "schedule": args.schedule,
-               "altitude": args.altitude, **chk.summary()}
+    summary = {"problem": problem.name, **({"flight_file": ff.name} if ff is not None else {}),
+               "guidance": chosen["guidance"], "schedule": chosen["schedule"], "altitude": chosen["altitude"],
+               "step_s": chosen["dt_s"], **chk.summary()}
     if chk.tracker is not None:
         summary["guidance_max_real_eigenvalue_1_s"] = chk.tracker.design.max_real_eigenvalue
     if args.json:
@@ -91,18 +99,19 @@ def cmd_fly(args):
 def register(sub, model=None):
     """Add ``fly`` to the subcommands ``sub``."""
     f = sub.add_parser("fly", help="solve a trajectory problem file and fly its plan with the 6-DOF")
-    f.add_argument("file", help="problem file (TOML) of a point-mass plan whose vehicle has a 6-DOF model; a name "
-                                "in the installed ocp/ folder")
-    f.add_argument("--guidance", default="tvlqr",
+    f.add_argument("file", help="problem file (TOML) of a point-mass plan whose vehicle has a 6-DOF model (a name "
+                                "in the installed ocp/ folder), or a flight file naming one and how to fly it "
+                                "(scenarios/fly_*.toml); the flags below override a flight file's settings")
+    f.add_argument("--guidance", default=None,
                    help="tvlqr (default: the path-tracking guidance, docs/simulation.md) or none (the alpha hold "
                         "alone)")
-    f.add_argument("--schedule", default="time",
+    f.add_argument("--schedule", default=None,
                    help="the guidance's plan clock: time (default) or energy (paced by the vehicle's energy: a "
                         "slower vehicle flies the path late)")
-    f.add_argument("--altitude", default="geometric",
+    f.add_argument("--altitude", default=None,
                    help="what the guidance's altitude loop flies: geometric (default) or density (the plan's air "
                         "density: its dynamic pressure in a denser or thinner atmosphere)")
-    f.add_argument("--step", type=float, default=0.01, help="RK4 step [s] (default 0.01)")
+    f.add_argument("--step", type=float, default=None, help="RK4 step [s] (default 0.01)")
     f.add_argument("-o", "--output", help="write the flight beside the plan: .csv or .json")
     f.add_argument("--plot", help="write a figure of the flight against the plan")
     f.add_argument("--quiet", action="store_true", help="no progress on stderr")

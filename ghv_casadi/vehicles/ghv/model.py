@@ -364,6 +364,9 @@ ACTUATORS = tuple(Actuator(c, -MAX_DEFL, MAX_DEFL, 60 * DEG, 1 / 20.2, ACTUATOR_
 CONTROL_AXES = {"pitch": {"right_elevon": 1.0, "left_elevon": 1.0},
                 "roll": {"right_elevon": 1.0, "left_elevon": -1.0},
                 "yaw": {"rudder": 1.0}}
+#: the point mass's: its symmetric elevon deflection is the pitch axis (trimmed in the trajectory problems;
+#: a flight of a plan reads the plan's own pitch margin from it)
+POINT_MASS_CONTROL_AXES = {"pitch": {"elevon": 1.0}}
 
 
 _UNITS = {"psf": "lbf/ft^2"}
@@ -426,6 +429,8 @@ class GHVVehicle(Vehicle):
         if eom != "point_mass":
             self.actuators, self.control_axes = ACTUATORS, CONTROL_AXES
             self.validity = {"alpha": ALPHA_BOUNDS_RAD, "mach": MACH_RANGE}
+        else:
+            self.control_axes = POINT_MASS_CONTROL_AXES
 
     @property
     def aero(self):
