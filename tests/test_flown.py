@@ -137,7 +137,7 @@ def test_a_flight_study_is_the_same_on_one_or_two_workers(tmp_path):
         assert r["status"] in ("completed", "stopped")
         assert 0.0 < r["fuel_used_lbf"] <= r["drawn_weight"] - 140000.0 + 1e-6
     lines = montecarlo_report(mc, stats, summarize(one))
-    assert any("completed inside the corridor" in ln for ln in lines)
+    assert any("completed inside the limits" in ln for ln in lines)
     assert any(ln.startswith("  drivers of failing") for ln in lines)
 
 

@@ -361,6 +361,18 @@ NOTEBOOKS = {
                  "for r in flights.rows:\n"
                  "    print(r['sample'], r['status'], f\"{r['max_altitude_deviation_ft']:8.0f} ft\", r['stop_reason'][:60])\n"
                  "fig = ghv.plots.flown_spread(flights, nominal, sol.problem.corridor_psf, 'ascent_guided.toml')"),
+        ("markdown", "## The guidance on a glide\n\n"
+                     "`ocp/reentry_guided.toml`: the downrange glide from Mach 12 to the approach, planned with "
+                     "alpha 1.5 deg inside the aerodynamic data, flown with the guidance paced by energy (what "
+                     "`ghv fly fly_reentry_guided.toml` does). Unpowered, the guidance has no speed loop: "
+                     "its gain on the speed is zero all along, and the clock takes up the speed error."),
+        ("code", "glide = ghv.run(ghv.load_problem('reentry_guided.toml')).solution\n"
+                 "flown = PlanFlight(glide, ghv.flight_model_for(glide.phases[0].model), guidance='tvlqr',\n"
+                 "                   schedule='energy').fly()\n"
+                 "d = flown.tracker.design\n"
+                 "print('speed gains all zero:', not d.K[:, :, d.states.index('velocity')].any())\n"
+                 "print(flown.summary()['status'], flown.summary()['max_deviation'])\n"
+                 "fig = ghv.plots.flight_check(flown, 'reentry_guided.toml flown with the guidance')"),
     ],
     "scale_out.ipynb": [
         ("markdown", "# Scale-out on Dask: envelope grids, linear-model families, Monte Carlo\n\n"

@@ -206,8 +206,9 @@ class PlanTracker(Controller):
     paced plan clock, and reports it (``plan_time``, from the flight's t = 0, which a
     :class:`~ghv_casadi.analysis.closed_loop.Limit` at :attr:`end_s` ends the flight on) and
     ``energy_error`` [ft].  ``pitch_margin_rad``: keep the pitch surfaces this far inside their
-    travel (a number, or one a plan sample: the plan's own margin where it flies closer) by shifting
-    the alpha command (:meth:`_authority_shift`; reported as ``alpha_protection``)
+    travel (a number, or one a plan sample: the plan's own margin where it flies closer; of
+    ``full_margin_rad``, default their largest) by shifting the alpha command
+    (:meth:`_authority_shift`; reported as ``alpha_protection``)
     with ``pitch_slope = (machs, slopes)``, d(pitch trim)/d(alpha) along the plan; None: no
     protection.  ``corridor_psf``: (lower, upper) dynamic pressure [lbf/ft^2]: within
     :data:`CORRIDOR_MARGIN_PSF` of an edge the altitude error is offset towards the inside (by the
@@ -222,7 +223,7 @@ class PlanTracker(Controller):
     name = "plan_tracker"
 
     def __init__(self, design, inner, t0_s=0.0, command_limits=None, schedule="time", correction_limits=None,
-                 density_plan=None, pitch_margin_rad=None, pitch_slope=None, corridor_psf=None):
+                 density_plan=None, pitch_margin_rad=None, pitch_slope=None, corridor_psf=None, full_margin_rad=None):
         if schedule not in SCHEDULES:
             raise GHVInputError(f"schedule: {schedule!r} is not one of {', '.join(SCHEDULES)}")
         self.design = design
@@ -257,6 +258,12 @@ class PlanTracker(Controller):
                 raise GHVInputError("plan tracker: density_plan must be positive, one value a plan sample")
             self._rho = _table(tt, np.log(rho))
         self._margin = None if self.pitch_margin_rad is None else _table(tt, self.pitch_margin_rad)
+        self._full_margin = None
+        if self.pitch_margin_rad is not None:
+            full = float(np.max(self.pitch_margin_rad)) if full_margin_rad is None else float(full_margin_rad)
+            if not full >= float(np.max(self.pitch_margin_rad)) or full <= 0:
+                raise GHVInputError("plan tracker: full_margin_rad must be positive and >= every pitch_margin_rad")
+            self._full_margin = full
         self._x = [_table(tt, design.x_plan[i]) for i in range(len(design.states))]
         self._u = [_table(tt, design.u_plan[j]) for j in range(len(design.controls))]
         self._K = [[_table(tt, design.K[:, j, i]) for i in range(len(design.states))]
@@ -346,7 +353,7 @@ class PlanTracker(Controller):
             t = tau
         cmd = self.commands(model, t, x, y)
         if self.pitch_margin_rad is not None and "alpha" in cmd:
-            shift = self._authority_shift(model, t, y, u_now)
+            shift = self._authority_shift(model, t, y, u_now, cmd["alpha"])
             cmd["alpha"] = cmd["alpha"] + shift
             if "alpha" in self.command_limits:
                 lo, hi = self.command_limits["alpha"]
@@ -363,24 +370,35 @@ class PlanTracker(Controller):
         rep.update({f"{k}_guidance_command": v for k, v in cmd.items()})
         return out, cdot, rep
 
-    def _authority_shift(self, model, t, y, u_now):
+    def _authority_shift(self, model, t, y, u_now, alpha_cmd):
         """The alpha command's shift that keeps the pitch surfaces :attr:`pitch_margin_rad` (at the plan
-        time ``t``) inside their travel: where the pitch axis' position goes past that margin, alpha
-        moves by the excess over
-        d(delta_trim)/d(alpha) (:func:`~ghv_casadi.control.axes.pitch_trim_slope`, designed along the
-        plan and scheduled on Mach: ``pitch_slope``), towards the alpha that needs less surface,
-        within :data:`PROTECTION_MAX_RAD`.  An airframe unstable in pitch departs once its surfaces
-        saturate; the protection gives up some of the path to keep them off their stops."""
+        time ``t``) inside their travel.  Where the plan leaves the full margin (``full_margin_rad``),
+        the surface's position now is kept inside it; where the plan flies
+        nearer a stop, the surface the command ``alpha_cmd`` will need is predicted, in the share s of the
+        full margin the plan does not leave: delta + s slope (alpha_cmd - alpha), with slope =
+        d(delta_trim)/d(alpha) (:func:`~ghv_casadi.control.axes.pitch_trim_slope`, designed along the plan
+        and scheduled on Mach: ``pitch_slope``).  Where that goes past the margin, the command moves by
+        the excess over the slope, towards the alpha that needs less surface, within
+        :data:`PROTECTION_MAX_RAD`.  An airframe unstable in pitch departs once its surfaces saturate,
+        and to take alpha back it first needs surface towards the stop: with a thin margin the
+        protection must act on the alpha asked for, before the surface gets there (acting on the
+        position now, on the dispersed glides of montecarlo_flown_reentry.toml 2 of the first 11
+        completed, against 6 predicted; predicted with the ascent's full 6-deg margin, the dispersed
+        ascents lost 3 points, more of them running dry).  It gives up some of the path to keep the
+        surfaces off their stops."""
         axis = axis_map(model, "pitch")
         norm = sum(w * w for w in axis.values())
         pitch_now = sum(w * u_now[model.controls.index(c)] for c, w in axis.items()) / norm
         lo, hi = axis_limits(model, "pitch", [0.0] * len(model.controls))
         m = self._margin.expr(t)
-        excess = ca.fmax(pitch_now - (hi - m), 0.0) - ca.fmax((lo + m) - pitch_now, 0.0)
         machs, slopes = self.pitch_slope
         slope = _interp(np.asarray(machs, float), np.asarray(slopes, float).reshape(-1, 1),
                         y[model.outputs.index("mach")]) if len(machs) > 1 else ca.SX(float(slopes[0]))
         slope = ca.if_else(slope >= 0, ca.fmax(slope, 0.05), ca.fmin(slope, -0.05))
+        # predicted in the share of the full margin the plan does not leave there (none where it leaves it all)
+        share = 1.0 - m / self._full_margin
+        needed = pitch_now + share * slope * (alpha_cmd - y[model.outputs.index("alpha")])
+        excess = ca.fmax(needed - (hi - m), 0.0) - ca.fmax((lo + m) - needed, 0.0)
         return ca.fmin(ca.fmax(-excess / slope, -PROTECTION_MAX_RAD), PROTECTION_MAX_RAD)
 
     def describe(self):

@@ -681,7 +681,8 @@ def flight_check(check, title=None):
     axes[4].set_ylabel("surfaces [deg]")
     axes[4].set_xlabel("time [s]")
     axes[4].legend(fontsize=7)
-    why = "flown to the end" if sim.stop_reason is None else f"stopped: {sim.stop_reason}"
+    why = ("flown to the end" if sim.stop_reason is None
+           else f"{'completed' if sim.status == 'completed' else 'stopped'}: {sim.stop_reason}")
     fig.suptitle(f"{title or 'plan flown in 6-DOF'}: {why}", fontsize=10)
     fig.tight_layout()
     return fig
@@ -768,7 +769,7 @@ def flown_spread(flights, plan, corridor_psf=None, title=""):
     aq.set_ylabel("dynamic pressure [psf]")
     aq.grid(alpha=0.3)
     n, good = len(flights.rows), sum(ok.values())
-    fig.suptitle(f"{title}: {good} of {n} flights completed inside the corridor (blue), {n - good} did not (red)",
+    fig.suptitle(f"{title}: {good} of {n} flights completed inside the limits (blue), {n - good} did not (red)",
                  fontsize=10)
     fig.tight_layout()
     return fig
@@ -847,7 +848,7 @@ def montecarlo(rows, title="", study=None):
         ax.set_visible(False)
     if flights:
         done = sum(r.get("succeeded", False) for r in ok)
-        fig.suptitle(f"{title}: {done} of {len(rows)} flights completed inside the corridor (red: failed)",
+        fig.suptitle(f"{title}: {done} of {len(rows)} flights completed inside the limits (red: failed)",
                      fontsize=10)
     else:
         fig.suptitle(f"{title}: {len(ok)} of {len(rows)} samples {good}", fontsize=10)

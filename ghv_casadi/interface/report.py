@@ -177,8 +177,8 @@ def montecarlo_report(mc, stats, summary):
     lines = [f"{mc.name}: {stats['succeeded']} of {stats['samples']} samples {verb}{invalid} in "
              f"{stats['wall_s']:.2f} s ({stats['samples_per_s']:.2f} samples/s)"]
     if mc.kind == "flight":
-        lines.append(f"  completed {stats['fraction_completed']:.1%}, completed inside the corridor "
-                     f"{stats['fraction_succeeded']:.1%} (of the valid samples)")
+        lines.append(f"  completed {stats['fraction_completed']:.1%}, completed inside the limits (the corridor, "
+                     f"the heating, where the plan has them) {stats['fraction_succeeded']:.1%} (of the valid samples)")
         for what, label in (("failure", "failing"), ("altitude_deviation", "the largest altitude deviation")):
             top = [f"{n} {r:+.2f}" for n, r in list(stats["drivers"][what].items())[:3] if r == r]
             lines.append(f"  drivers of {label} (correlation): {', '.join(top) if top else 'none (no spread)'}")

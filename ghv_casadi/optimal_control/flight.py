@@ -232,6 +232,7 @@ class PlanFlight:
                                        correction_limits=dict(CORRECTION_LIMITS, **(correction_limits or {})),
                                        density_plan=ys("density") if altitude == "density" else None,
                                        pitch_margin_rad=self._pitch_margins(model) if protect else None,
+                                       full_margin_rad=PITCH_MARGIN_RAD,
                                        pitch_slope=_pitch_slopes(model, points, self.params) if protect else None,
                                        corridor_psf=solution.problem.corridor_psf if protect else None)
             for name in self.tracker.direct_controls:

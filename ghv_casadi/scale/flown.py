@@ -41,8 +41,9 @@ _FLIGHTS = {}
 @dataclass
 class DispersedFlights:
     """The flights of :func:`fly_dispersed`: ``rows`` (:func:`flight_row`'s, a sample each, with
-    ``sample`` and ``drawn_<name>``), ``fraction_completed``, ``fraction_succeeded`` (completed in the
-    corridor; of the valid samples), ``drivers`` (:func:`drivers`) and, when asked, ``traces``
+    ``sample`` and ``drawn_<name>``), ``fraction_completed``, ``fraction_succeeded`` (completed inside
+    the problem's corridor and heating limit, where it has them; of the valid samples), ``drivers``
+    (:func:`drivers`) and, when asked, ``traces``
     (``{sample: {'t_s', 'altitude_ft', 'mach', 'dynamic_pressure_psf'}}`` at the plan's samples)."""
 
     rows: list
@@ -145,7 +146,8 @@ def flight_row(flight, chk):
     if "weight" in flight.model.states:
         w = sim.state("weight")
         row["fuel_used_lbf"] = float(w[0] - w[-1])
-    row["succeeded"] = bool(sim.status == "completed" and row.get("in_corridor", True))
+    row["succeeded"] = bool(sim.status == "completed" and row.get("in_corridor", True)
+                            and not row.get("heating_violation_s", 0.0))
     return row
 
 
