@@ -55,6 +55,11 @@ def is_flight_file(path):
     return "fly" in TomlReader(path).read()
 
 
+def defaults():
+    """The settings of a flight no file or flag chooses: ``{'guidance', 'schedule', 'altitude', 'dt_s'}``."""
+    return {**{key: default for key, (_, default) in CHOICES.items()}, "dt_s": DEFAULT_STEP_S}
+
+
 def check_choices(chosen, fail):
     """Check guidance/schedule/altitude/step ``chosen`` ({key: value}); ``fail(key, reason)`` raises."""
     for key, (valid, _) in CHOICES.items():
@@ -64,7 +69,7 @@ def check_choices(chosen, fail):
         fail("guidance", "'none' flies the plan's time table: no schedule or altitude to choose")
     lo, hi = STEP_RANGE_S
     step = chosen["dt_s"]
-    if not (step == step and lo <= step <= hi):
+    if not lo <= step <= hi:                            # NaN fails both comparisons
         fail("step", f"{step:g} s is outside {lo:g}..{hi:g} s (the RK4 step)")
 
 
@@ -73,8 +78,9 @@ def flight_options(r, doc):
     'altitude', 'dt_s'}``, each checked, the defaults where a key is missing."""
     fl = r.table(doc["flight"], "flight") if "flight" in doc else {}
     r.check_keys(fl, {"guidance", "step", "schedule", "altitude"}, "flight")
-    chosen = {key: fl.get(key, default) for key, (_, default) in CHOICES.items()}
-    chosen["dt_s"] = r.bound(fl["step"], "s", "flight.step")[0] if "step" in fl else DEFAULT_STEP_S
+    chosen = {**defaults(), **{key: fl[key] for key in CHOICES if key in fl}}
+    if "step" in fl:
+        chosen["dt_s"] = r.bound(fl["step"], "s", "flight.step")[0]
 
     def fail(key, reason):
         r.fail(f"flight.{key}", reason)

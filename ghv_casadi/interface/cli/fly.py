@@ -16,8 +16,7 @@ def _flight_settings(args):
     if not path.is_file():
         path = flight_file.resolve(args.file)           # a shipped flight file, by its name in scenarios/
     ff = flight_file.load(path) if path.is_file() and flight_file.is_flight_file(path) else None
-    chosen = {key: default for key, (_, default) in flight_file.CHOICES.items()}
-    chosen["dt_s"] = flight_file.DEFAULT_STEP_S
+    chosen = flight_file.defaults()
     if ff is not None:
         chosen.update(guidance=ff.guidance, schedule=ff.schedule, altitude=ff.altitude, dt_s=ff.dt_s)
     flags = {"guidance": args.guidance, "schedule": args.schedule, "altitude": args.altitude, "dt_s": args.step}
