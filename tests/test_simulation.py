@@ -10,7 +10,7 @@ import pytest
 import ghv_casadi as ghv
 from ghv_casadi.analysis.closed_loop import ClosedLoop, Limit
 from ghv_casadi.analysis.earth_effects import earth_effects
-from ghv_casadi.analysis.inputs import Doublet, Multistep3211, Step, Table
+from ghv_casadi.analysis.inputs import Doublet, Multistep3211, Step, Table, Tables
 from ghv_casadi.analysis.simulate import Simulator, simulate
 from ghv_casadi.control import LQR, PitchNDI
 from ghv_casadi.control.lqr import design_lqr
@@ -112,6 +112,37 @@ def test_input_signals():
     np.testing.assert_allclose((Step(1.5, 2.0) + 0.5)([1.0, 2.0]), [0.5, 2.0])
     with pytest.raises(ghv.GHVInputError, match="pulse_s"):
         Doublet(1.0, 0.0)
+
+
+def test_table_sets_are_the_piecewise_linear_tables_at_a_cost_that_does_not_grow_with_the_breakpoints():
+    """Tables (one interpolant lookup for every table on a grid, as the guidance's plan schedules):
+    the values of np.interp held constant outside the grid, the slope of the segment (AD against a
+    central difference), and a graph whose size does not grow with the breakpoints (a sum of hinge
+    functions grows by three operations a breakpoint and a table)."""
+    rng = np.random.default_rng(7)
+    t = ca.SX.sym("t")
+    sizes = []
+    for n in (20, 2000):
+        grid = np.cumsum(rng.uniform(0.1, 2.0, n))
+        vals = rng.normal(size=(5, n))
+        tabs = Tables(grid, vals)
+        f = ca.Function("f", [t], [tabs.expr(t), ca.jacobian(tabs.expr(t), t)])
+        ts = np.concatenate([[grid[0] - 3.0], rng.uniform(grid[0], grid[-1], 50), [grid[-1] + 3.0]])
+        for tk in ts:
+            v, dv = (np.asarray(o).ravel() for o in f(tk))
+            np.testing.assert_allclose(v, [np.interp(tk, grid, row) for row in vals], atol=1e-12)
+            if grid[0] < tk < grid[-1]:
+                h = min(1e-7 * (1 + abs(tk)), 0.25 * np.min(np.abs(grid - tk)))     # not across a kink
+                fd = ([np.interp(tk + h, grid, row) for row in vals] - np.array([np.interp(tk - h, grid, row)
+                                                                              for row in vals])) / (2 * h)
+                np.testing.assert_allclose(dv, fd, rtol=1e-5, atol=1e-6)
+            else:
+                np.testing.assert_allclose(dv, 0.0)
+        np.testing.assert_allclose(tabs(ts), [[np.interp(tk, grid, row) for tk in ts] for row in vals])
+        sizes.append(f.n_instructions())
+    assert sizes[1] == sizes[0]
+    with pytest.raises(ghv.GHVInputError, match="increase strictly"):
+        Tables([0.0, 1.0, 1.0], [[1.0, 2.0, 3.0]])
 
 
 @pytest.fixture(scope="module")

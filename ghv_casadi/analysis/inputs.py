@@ -135,31 +135,56 @@ def Multistep3211(amplitude, pulse_s, start_s=0.0):
     return Pulses(amplitude, pulse_s, start_s, (3, 2, 1, 1), (1, -1, 1, -1))
 
 
+class Tables:
+    """Piecewise linear tables of one argument on one grid, evaluated together, held constant
+    outside the grid.
+
+    ``grid``: (n,) strictly increasing; ``values``: (m, n), one row a table.  :meth:`expr` is one
+    CasADi ``'linear'`` interpolant call: a binary search for the interval, then one interpolation
+    per table, so its cost grows with the logarithm of the breakpoints, not with them (as a sum of
+    hinge functions would: on a 122-sample plan with 28 guidance tables, about 16,000 SX operations
+    an evaluation of the closed loop, against a few hundred).  The call is a node of the SX graph,
+    differentiable (piecewise constant slope) and compiled with it.
+    """
+
+    def __init__(self, grid, values, name="tables"):
+        g = np.asarray(grid, float)
+        v = np.atleast_2d(np.asarray(values, float))
+        if g.ndim != 1 or g.size < 2 or v.ndim != 2 or v.shape[1] != g.size:
+            raise GHVInputError("table: times and values must be 1-D, of equal length >= 2")
+        if not (np.all(np.isfinite(g)) and np.all(np.isfinite(v))):
+            raise GHVInputError("table: times and values must be finite")
+        if np.any(np.diff(g) <= 0):
+            raise GHVInputError("table: times must increase strictly")
+        self.grid, self.values = g, v
+        self._f = ca.interpolant(name, "linear", [g], v.ravel(order="F"))
+
+    def __len__(self):
+        return self.values.shape[0]
+
+    def expr(self, t):
+        """The (m, 1) CasADi column of the tables at ``t`` (clamped to the grid)."""
+        return self._f(ca.fmin(ca.fmax(t, self.grid[0]), self.grid[-1]))
+
+    def __call__(self, t):
+        """Numeric: the (m, len(t)) values at the times ``t``."""
+        t = np.atleast_1d(np.asarray(t, float))
+        return np.vstack([np.interp(t, self.grid, row) for row in self.values])
+
+
 @dataclass(frozen=True)
 class Table(InputSignal):
-    """Piecewise linear through ``(times_s[k], values[k])``, held constant outside the table."""
+    """Piecewise linear through ``(times_s[k], values[k])``, held constant outside the table (one
+    :class:`Tables` row)."""
 
     times_s: tuple
     values: tuple
 
     def __post_init__(self):
-        t, v = np.asarray(self.times_s, float), np.asarray(self.values, float)
-        if t.ndim != 1 or t.size < 2 or t.shape != v.shape:
-            raise GHVInputError("table: times and values must be 1-D, of equal length >= 2")
-        if not (np.all(np.isfinite(t)) and np.all(np.isfinite(v))):
-            raise GHVInputError("table: times and values must be finite")
-        if np.any(np.diff(t) <= 0):
-            raise GHVInputError("table: times must increase strictly")
+        Tables(self.times_s, [self.values])        # the checks
 
     def expr(self, t):
-        ts, vs = np.asarray(self.times_s, float), np.asarray(self.values, float)
-        tc = ca.fmin(ca.fmax(t, ts[0]), ts[-1])
-        out = ca.SX(vs[0])
-        for k in range(len(ts) - 1):      # sum of hinge functions: exact piecewise linear
-            slope = (vs[k + 1] - vs[k]) / (ts[k + 1] - ts[k])
-            prev = 0.0 if k == 0 else (vs[k] - vs[k - 1]) / (ts[k] - ts[k - 1])
-            out = out + (slope - prev) * ca.fmax(tc - ts[k], 0.0)
-        return out
+        return Tables(self.times_s, [self.values], "table").expr(t)[0]
 
     @property
     def breakpoints(self):

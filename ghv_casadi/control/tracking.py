@@ -38,7 +38,7 @@ import numpy as np
 import scipy.linalg
 
 from ..analysis.closed_loop import Controller, reported_signal
-from ..analysis.inputs import Table
+from ..analysis.inputs import Tables
 from ..core.signals import Signal
 from ..errors import GHVInputError
 from ..units import DEG, G0_FT_S2
@@ -188,10 +188,6 @@ def plan_energy(design):
     return h + V * V / (2 * G0_FT_S2)
 
 
-def _table(t, values):
-    return Table(tuple(float(v) for v in t), tuple(float(v) for v in values))
-
-
 class PlanTracker(Controller):
     """The guidance law of :func:`design_tracking`'s gains in a 6-DOF flight.
 
@@ -256,18 +252,22 @@ class PlanTracker(Controller):
             rho = np.asarray(density_plan, float)
             if rho.shape != design.t.shape or not np.all(rho > 0):
                 raise GHVInputError("plan tracker: density_plan must be positive, one value a plan sample")
-            self._rho = _table(tt, np.log(rho))
-        self._margin = None if self.pitch_margin_rad is None else _table(tt, self.pitch_margin_rad)
+            rho_rows = {"log_density": np.log(rho)}
+        else:
+            rho_rows = {}
         self._full_margin = None
         if self.pitch_margin_rad is not None:
             full = float(np.max(self.pitch_margin_rad)) if full_margin_rad is None else float(full_margin_rad)
             if not full >= float(np.max(self.pitch_margin_rad)) or full <= 0:
                 raise GHVInputError("plan tracker: full_margin_rad must be positive and >= every pitch_margin_rad")
             self._full_margin = full
-        self._x = [_table(tt, design.x_plan[i]) for i in range(len(design.states))]
-        self._u = [_table(tt, design.u_plan[j]) for j in range(len(design.controls))]
-        self._K = [[_table(tt, design.K[:, j, i]) for i in range(len(design.states))]
-                   for j in range(len(design.controls))]
+        # every schedule of the plan in one table set: one lookup an evaluation
+        rows = {**{("x", i): design.x_plan[i] for i in range(len(design.states))},
+                **{("u", j): design.u_plan[j] for j in range(len(design.controls))},
+                **{("K", j, i): design.K[:, j, i] for j in range(len(design.controls))
+                   for i in range(len(design.states))}, **rho_rows}
+        if self.pitch_margin_rad is not None:
+            rows["margin"] = self.pitch_margin_rad
         self._direct = [j for j, c in enumerate(design.controls) if c not in self.inner and np.any(design.K[:, j])]
         self.outputs = tuple(reported_signal(f"{c}_guidance_command", "-" if c == "throttle" else "rad",
                                              f"the guidance's {c} command") for c in design.controls)
@@ -276,13 +276,23 @@ class PlanTracker(Controller):
                                                                         "pitch surfaces off their stops"),)
         if schedule == "energy":
             E_plan = plan_energy(design)
-            self._E = _table(tt, E_plan)
+            rows["energy"] = E_plan
             self._energy_sign = 1.0 if E_plan[-1] >= E_plan[0] else -1.0
             self.states = (Signal("plan_clock", "s", 100.0, -np.inf, np.inf,
                                   "the plan time the guidance flies, paced by the vehicle's energy"),)
             self.outputs += (reported_signal("plan_time", "s", "the plan time the guidance flies (its paced clock)"),
                              reported_signal("energy_error", "ft", "the vehicle's specific energy minus the "
                                                                    "plan's at the plan time"))
+        self._keys = {k: n for n, k in enumerate(rows)}
+        self._plan = Tables(tt, np.vstack([np.asarray(v, float) for v in rows.values()]), "plan_schedules")
+        self._rho = "log_density" if rho_rows else None
+
+    def plan_at(self, t):
+        """``{key: expression}``: the plan's schedules at the plan time ``t`` [s] from the flight's start
+        (one lookup): ``('x', i)`` the states, ``('u', j)`` the controls, ``('K', j, i)`` the gains,
+        ``'log_density'``, ``'margin'``, ``'energy'`` where used."""
+        v = self._plan.expr(t)
+        return {k: v[n] for k, n in self._keys.items()}
 
     @property
     def end_s(self):
@@ -308,17 +318,19 @@ class PlanTracker(Controller):
         m = MEASURED[name]
         return x[model.states.index(m)] if m in model.states else y[model.outputs.index(m)]
 
-    def commands(self, model, t, x, y):
-        """``{guidance control: expression}``: u_plan(s) + K(s) (x_plan(s) - x) at the plan time ``t``."""
+    def commands(self, model, t, x, y, at=None):
+        """``{guidance control: expression}``: u_plan(s) + K(s) (x_plan(s) - x) at the plan time ``t``
+        (``at``: :meth:`plan_at` there, if already looked up)."""
+        at = self.plan_at(t) if at is None else at
         err = []
         for i, s in enumerate(self.design.states):
             if s == "altitude" and self._rho is not None:
                 # the density altitude's error: where the air has the plan's density, h_plan - h =
                 # H ln(rho / rho_plan) with the scale height H (exact for an isothermal layer)
                 rho = y[model.outputs.index("density")]
-                err.append(DENSITY_SCALE_HEIGHT_FT * (ca.log(rho) - self._rho.expr(t)))
+                err.append(DENSITY_SCALE_HEIGHT_FT * (ca.log(rho) - at[self._rho]))
                 continue
-            e = self._x[i].expr(t) - self._measured(model, x, y, s)
+            e = at["x", i] - self._measured(model, x, y, s)
             if s == "heading":
                 e = ca.atan2(ca.sin(e), ca.cos(e))
             err.append(e)
@@ -332,10 +344,10 @@ class PlanTracker(Controller):
             err[k] = err[k] + CORRIDOR_GAIN * H * (ca.fmax(ca.log(q / hi), 0.0) - ca.fmax(ca.log(lo / q), 0.0))
         out = {}
         for j, c in enumerate(self.design.controls):
-            du = sum(self._K[j][i].expr(t) * err[i] for i in range(len(err)))
+            du = sum(at["K", j, i] * err[i] for i in range(len(err)))
             if c in self.correction_limits:
                 du = ca.fmin(ca.fmax(du, -self.correction_limits[c]), self.correction_limits[c])
-            v = self._u[j].expr(t) + du
+            v = at["u", j] + du
             if c in self.command_limits:
                 lo, hi = self.command_limits[c]
                 v = ca.fmin(ca.fmax(v, lo), hi)
@@ -346,14 +358,17 @@ class PlanTracker(Controller):
         cdot, rep = [], {}
         if self.schedule == "energy":
             tau = c[0]
-            e_E = self.energy(model, x, y) - self._E.expr(tau)
+            at = self.plan_at(tau)
+            e_E = self.energy(model, x, y) - at["energy"]
             # ahead of the plan's energy (more than it on an ascent, less on a glide): the clock runs faster
             cdot = [ca.fmin(ca.fmax(1.0 + self._energy_sign * e_E / ENERGY_PACE_FT, PACE_RANGE[0]), PACE_RANGE[1])]
             rep = {"plan_time": tau, "energy_error": e_E}
             t = tau
-        cmd = self.commands(model, t, x, y)
+        else:
+            at = self.plan_at(t)
+        cmd = self.commands(model, t, x, y, at)
         if self.pitch_margin_rad is not None and "alpha" in cmd:
-            shift = self._authority_shift(model, t, y, u_now, cmd["alpha"])
+            shift = self._authority_shift(model, at["margin"], y, u_now, cmd["alpha"])
             cmd["alpha"] = cmd["alpha"] + shift
             if "alpha" in self.command_limits:
                 lo, hi = self.command_limits["alpha"]
@@ -370,9 +385,9 @@ class PlanTracker(Controller):
         rep.update({f"{k}_guidance_command": v for k, v in cmd.items()})
         return out, cdot, rep
 
-    def _authority_shift(self, model, t, y, u_now, alpha_cmd):
-        """The alpha command's shift that keeps the pitch surfaces :attr:`pitch_margin_rad` (at the plan
-        time ``t``) inside their travel.  Where the plan leaves the full margin (``full_margin_rad``),
+    def _authority_shift(self, model, m, y, u_now, alpha_cmd):
+        """The alpha command's shift that keeps the pitch surfaces ``m`` (:attr:`pitch_margin_rad` at the
+        plan time) inside their travel.  Where the plan leaves the full margin (``full_margin_rad``),
         the surface's position now is kept inside it; where the plan flies
         nearer a stop, the surface the command ``alpha_cmd`` will need is predicted, in the share s of the
         full margin the plan does not leave: delta + s slope (alpha_cmd - alpha), with slope =
@@ -390,7 +405,6 @@ class PlanTracker(Controller):
         norm = sum(w * w for w in axis.values())
         pitch_now = sum(w * u_now[model.controls.index(c)] for c, w in axis.items()) / norm
         lo, hi = axis_limits(model, "pitch", [0.0] * len(model.controls))
-        m = self._margin.expr(t)
         machs, slopes = self.pitch_slope
         slope = _interp(np.asarray(machs, float), np.asarray(slopes, float).reshape(-1, 1),
                         y[model.outputs.index("mach")]) if len(machs) > 1 else ca.SX(float(slopes[0]))
