@@ -182,6 +182,15 @@ def montecarlo_report(mc, stats, summary):
         for what, label in (("failure", "failing"), ("altitude_deviation", "the largest altitude deviation")):
             top = [f"{n} {r:+.2f}" for n, r in list(stats["drivers"][what].items())[:3] if r == r]
             lines.append(f"  drivers of {label} (correlation): {', '.join(top) if top else 'none (no spread)'}")
+        need = stats.get("propellant")
+        if need:
+            top = list(need["per_sigma"].items())[:3]
+            extra = need["extra_for_quantile_lbf"]
+            lines.append(f"  propellant: the need (fitted on the {need['fitted']} completed flights, R^2 "
+                         f"{need['r2']:.3f}, rms {need['residual_lbf']:.0f} lbf) above what is aboard in "
+                         f"{need['short_fraction']:.1%} of the valid samples; for {need['quantile']:.0%} to have "
+                         f"enough: " + (f"{extra:+,.0f} lbf aboard" if extra > 0 else "they do") + "; per sigma: "
+                         + ", ".join(f"{n} {c:+,.0f} lbf" for n, c in top))
     if mc.kind == "trajectory":
         nominal = ", ".join(f"{k} {v:.6g}" for k, v in stats["nominal"].items() if k.startswith(("objective", "fuel")))
         lines.append(f"  nominal ({stats['nominal_s']:.1f} s, intervals {stats['nominal_intervals']}): {nominal}")

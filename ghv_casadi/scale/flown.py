@@ -21,7 +21,8 @@ corridor (its extremes and the time outside it), the peak heating (and the time 
 limit), the first surface saturation and the time at a surface limit, the fuel used.  A sample
 *succeeds* when it completes inside the corridor.  Which dispersion drives the failures
 (:func:`drivers`): the correlation of each drawn value with failing and with the largest altitude
-deviation.
+deviation.  What propellant the flights need against what they carry (:func:`propellant_need`): a
+linear fit of the completed flights' fuel on the draws, predicted for every sample.
 
 :func:`fly_dispersed` runs the samples in this process (the library's and the benchmark's entry);
 a Monte Carlo file with a ``[flight]`` table runs them on Dask (:func:`ghv_casadi.scale.montecarlo.run_montecarlo`,
@@ -43,14 +44,16 @@ class DispersedFlights:
     """The flights of :func:`fly_dispersed`: ``rows`` (:func:`flight_row`'s, a sample each, with
     ``sample`` and ``drawn_<name>``), ``fraction_completed``, ``fraction_succeeded`` (completed inside
     the problem's corridor and heating limit, where it has them; of the valid samples), ``drivers``
-    (:func:`drivers`) and, when asked, ``traces``
-    (``{sample: {'t_s', 'altitude_ft', 'mach', 'dynamic_pressure_psf'}}`` at the plan's samples)."""
+    (:func:`drivers`), when asked, ``traces``
+    (``{sample: {'t_s', 'altitude_ft', 'mach', 'dynamic_pressure_psf'}}`` at the plan's samples), and
+    ``propellant`` (:func:`propellant_need`; None on a glide)."""
 
     rows: list
     fraction_completed: float
     fraction_succeeded: float
     drivers: dict
     traces: dict = None
+    propellant: dict = None
 
 
 def _dispersible(model, params, weight_lbf):
@@ -146,6 +149,9 @@ def flight_row(flight, chk):
     if "weight" in flight.model.states:
         w = sim.state("weight")
         row["fuel_used_lbf"] = float(w[0] - w[-1])
+        empty = flight.model.states["weight"].lower
+        if np.isfinite(empty) and empty > 0:
+            row["propellant_aboard_lbf"] = float(w[0] - empty)
     row["succeeded"] = bool(sim.status == "completed" and row.get("in_corridor", True)
                             and not row.get("heating_violation_s", 0.0))
     return row
@@ -174,6 +180,42 @@ def drivers(rows, names):
             corr[name] = float(np.corrcoef(v, y)[0, 1]) if ok else float("nan")
         out[key] = dict(sorted(corr.items(), key=lambda kv: -abs(kv[1]) if np.isfinite(kv[1]) else 0.0))
     return out
+
+
+def propellant_need(rows, names, quantile=0.95):
+    """What propellant the dispersed flights need against what they carry: the fuel the completed
+    flights used, fitted linearly on the drawn values (least squares: ``fuel = c0 + sum c_k x_k``),
+    predicted for every valid sample (those that stopped included: extrapolated from the completed
+    ones), against the propellant aboard at the start (``propellant_aboard_lbf``: start weight less the
+    empty weight).  -> ``{'fitted': n, 'r2', 'residual_lbf' (rms of the fit), 'short_fraction' (of the
+    valid samples, the predicted need above the propellant aboard), 'extra_for_quantile_lbf' (the
+    propellant to add so that ``quantile`` of them have enough; <= 0: they already do), 'quantile',
+    'per_unit' ({name: lbf a unit of the drawn value, library units}), 'per_sigma' ({name: lbf a
+    standard deviation of the draws}, largest first)}``, or None for an unpowered plan
+    or fewer completed flights than twice the dispersions and 5.  A linear fit: an estimate, which says
+    how much of a shortfall is the reserve and how much the other failures."""
+    valid = [r for r in rows if r.get("status") != "invalid" and "propellant_aboard_lbf" in r
+             and np.isfinite(r.get("fuel_used_lbf", np.nan))]
+    done = [r for r in valid if r["status"] == "completed"]
+    names = sorted(names)
+    if not valid or not done or max(r["fuel_used_lbf"] for r in valid) <= 0 or len(done) < max(5, 2 * len(names)):
+        return None
+
+    def design(rs):
+        return np.column_stack([np.ones(len(rs))] + [[float(r[f"drawn_{n}"]) for r in rs] for n in names])
+
+    y = np.array([r["fuel_used_lbf"] for r in done], float)
+    coef, *_ = np.linalg.lstsq(design(done), y, rcond=None)
+    fit = design(done) @ coef
+    ss = float(np.sum((y - np.mean(y)) ** 2))
+    X = design(valid)
+    short = X @ coef - np.array([r["propellant_aboard_lbf"] for r in valid], float)
+    per_sigma = {n: float(c * np.std(X[:, k + 1])) for k, (n, c) in enumerate(zip(names, coef[1:]))}
+    return {"fitted": len(done), "r2": 1.0 - float(np.sum((y - fit) ** 2)) / ss if ss > 0 else float("nan"),
+            "residual_lbf": float(np.sqrt(np.mean((y - fit) ** 2))), "short_fraction": float(np.mean(short > 0)),
+            "extra_for_quantile_lbf": float(np.quantile(short, quantile)), "quantile": float(quantile),
+            "per_unit": {n: float(c) for n, c in zip(names, coef[1:])},
+            "per_sigma": dict(sorted(per_sigma.items(), key=lambda kv: -abs(kv[1])))}
 
 
 def fractions(rows):
@@ -211,7 +253,8 @@ def fly_dispersed(solution, model, dispersions, samples, seed, guidance="tvlqr",
         if progress:
             progress(k + 1, samples)
     done, ok = fractions(rows)
-    return DispersedFlights(rows, done, ok, drivers(rows, dispersions), kept if traces else None)
+    return DispersedFlights(rows, done, ok, drivers(rows, dispersions), kept if traces else None,
+                            propellant_need(rows, dispersions))
 
 
 # ------------------------------------------------------------------------------------------ on Dask
