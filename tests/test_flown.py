@@ -141,6 +141,53 @@ def test_a_flight_study_is_the_same_on_one_or_two_workers(tmp_path):
     assert any(ln.startswith("  drivers of failing") for ln in lines)
 
 
+@pytest.mark.slow
+def test_dispersed_glides_complete_on_a_plan_that_keeps_the_elevons_margin():
+    """Issue 25's dispersed glide: the first samples of scenarios/montecarlo_flown_reentry.toml (aero
+    10 % per regime, C_m 5 %, c.g. 0.25 ft, density, weight, wind, start errors) flown on
+    reentry_guided.toml's plan, whose elevons stay within +-14 deg (6 deg inside their travel), all
+    trim at the start and complete inside the heating limit with no surface at a stop for 1 s (on the
+    plan with the elevons at -19 deg of -20, 13 of 50 could not be trimmed at the start and 21.6 % of the
+    others completed; measured on the 200: all complete)."""
+    from ghv_casadi.interface import montecarlo_file
+    from ghv_casadi.scale.montecarlo import run_montecarlo
+    mc = montecarlo_file.load("montecarlo_flown_reentry.toml")
+    mc.samples = 4
+    rows, stats = run_montecarlo(mc, workers=1, progress=False)
+    assert [r["status"] for r in rows] == ["completed"] * 4, [r.get("stop_reason") or r.get("reason") for r in rows]
+    assert stats["fraction_succeeded"] == 1.0
+    for r in rows:
+        assert r["heating_violation_s"] == 0.0 and r["saturated_s"] < 1.0
+        assert r["max_altitude_deviation_ft"] < 5000.0 and r["max_mach_deviation"] < 0.2
+
+
+def test_the_propellant_need_is_the_fit_of_the_completed_flights_against_what_is_aboard():
+    """propellant_need on flights whose fuel is an exact linear function of the draws (500 lbf of fuel
+    per 0.1 of drag scale, 0.6 lbf per lbf of start weight): the fit recovers those (R^2 1), predicts
+    the need of the flights that ran dry from the completed ones, and the share short and the propellant
+    to add for 95 % are those of the exact need against the propellant aboard."""
+    from ghv_casadi.scale.flown import propellant_need
+    rng = np.random.default_rng(3)
+    rows = []
+    for k in range(300):
+        cd, w = 1 + 0.1 * rng.normal(), 290000 + 3000 * rng.normal()
+        need, aboard = 149000 + 5000 * (cd - 1) + 0.6 * (w - 290000), w - 140000
+        done = need <= aboard
+        rows.append({"status": "completed" if done else "stopped", "drawn_CD": cd, "drawn_weight": w,
+                     "fuel_used_lbf": need if done else aboard, "propellant_aboard_lbf": aboard})
+    rows.append({"status": "invalid", "drawn_CD": 5.0, "drawn_weight": 0.0})
+    out = propellant_need(rows, ["weight", "CD"])
+    assert out["r2"] == pytest.approx(1.0) and out["residual_lbf"] < 1e-6
+    assert out["per_unit"] == pytest.approx({"CD": 5000.0, "weight": 0.6})
+    assert list(out["per_sigma"]) == ["weight", "CD"]
+    valid = rows[:-1]
+    short = np.array([149000 + 5000 * (r["drawn_CD"] - 1) + 0.6 * (r["drawn_weight"] - 290000)
+                      - r["propellant_aboard_lbf"] for r in valid])
+    assert out["short_fraction"] == pytest.approx(np.mean(short > 0)) and 0.1 < out["short_fraction"] < 0.9
+    assert out["extra_for_quantile_lbf"] == pytest.approx(np.quantile(short, 0.95))
+    assert propellant_need([{**r, "fuel_used_lbf": 0.0} for r in valid], ["CD"]) is None      # a glide
+
+
 def test_the_pitch_trim_slope_is_the_trims_own_derivative():
     """``pitch_trim_slope`` (AD: -(dq_dot/dalpha) / (dq_dot/ddelta)) against the central difference of
     the pitch trim itself (trim_axis at alpha +- 0.05 deg) at Mach 4 and 8: the slope the guidance's
