@@ -139,8 +139,8 @@ def test_bad_trajectory_montecarlo_files_exit_2(tmp_path, capsys, text, key):
     assert "bad_mc.toml" in err and key in err and "Traceback" not in err
 
 
-SHIPPED = ["montecarlo_ascent.toml", "montecarlo_flown_ascent.toml", "montecarlo_flown_reentry.toml",
-           "montecarlo_m6_trim.toml", "montecarlo_reentry.toml"]
+SHIPPED = ["montecarlo_ascent.toml", "montecarlo_ascent_flyable.toml", "montecarlo_flown_ascent.toml",
+           "montecarlo_flown_reentry.toml", "montecarlo_m6_trim.toml", "montecarlo_reentry.toml"]
 
 
 @pytest.mark.parametrize("name", SHIPPED)
@@ -148,7 +148,7 @@ def test_every_shipped_montecarlo_file_loads(name):
     from ghv_casadi.core.data import scenarios_dir
     assert sorted(p.name for p in scenarios_dir().glob("montecarlo_*.toml")) == SHIPPED
     mc = montecarlo_file.load(name)
-    assert mc.samples == (50 if name == "montecarlo_flown_reentry.toml" else 200) and len(mc.dispersions) >= 6
+    assert mc.samples == 200 and len(mc.dispersions) >= 6
     assert mc.kind == ("trim" if "trim" in name else "flight" if "flown" in name else "trajectory")
 
 

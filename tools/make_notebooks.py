@@ -363,7 +363,9 @@ NOTEBOOKS = {
                  "fig = ghv.plots.flown_spread(flights, nominal, sol.problem.corridor_psf, 'ascent_guided.toml')"),
         ("markdown", "## The guidance on a glide\n\n"
                      "`ocp/reentry_guided.toml`: the downrange glide from Mach 12 to the approach, planned with "
-                     "alpha 1.5 deg inside the aerodynamic data, flown with the guidance paced by energy (what "
+                     "alpha 1.5 deg inside the aerodynamic data and the elevons 6 deg inside their travel (the "
+                     "margin a dispersed vehicle needs to trim and hold pitch: with it all 200 dispersed glides "
+                     "of `montecarlo_flown_reentry.toml` complete), flown with the guidance paced by energy (what "
                      "`ghv fly fly_reentry_guided.toml` does). Unpowered, the guidance has no speed loop: "
                      "its gain on the speed is zero all along, and the clock takes up the speed error."),
         ("code", "glide = ghv.run(ghv.load_problem('reentry_guided.toml')).solution\n"

@@ -58,8 +58,10 @@ CORRIDOR_GAIN = 4.0
 #: the largest shift of the alpha command the pitch-authority protection makes [rad]
 PROTECTION_MAX_RAD = 6.0 * DEG
 #: the paced clock runs at 1 +- (E - E_plan) / ENERGY_PACE_FT (E - E_plan: its specific-energy error,
-#: ft; + where the plan gains energy) ...
-ENERGY_PACE_FT = 1000.0
+#: ft; + where the plan gains energy) ... (1,000 ft ran the clock at twice the flight's rate for a start
+#: 20 ft/s fast, 1 sigma of the dispersions, through the ascent's pull-up: alpha overshot the data in 6
+#: of 200 dispersed ascents, 1 at 3,000 ft)
+ENERGY_PACE_FT = 3000.0
 #: ... within this range of rates
 PACE_RANGE = (0.25, 2.0)
 
