@@ -551,17 +551,25 @@ def test_the_tracking_guidance_holds_the_flown_ascent_on_its_plan_and_in_the_cor
     assert chk.simulation.status == "completed" and chk.saturation_s is None
     assert chk.deviations["altitude"] < 1000.0 and chk.deviations["mach"] < 0.1
     assert chk.corridor["inside"]
+    import matplotlib
+    matplotlib.use("Agg")
+    fig = ghv.plots.flight_check(chk)           # the figure shows the limits: corridor, alpha data, travel
+    ys = {ax.get_ylabel(): [np.unique(ln.get_ydata()) for ln in ax.get_lines()] for ax in fig.axes}
+    assert any(np.allclose(y, 12.0) for y in ys["alpha [deg]"]) and any(np.allclose(y, -1.0) for y in ys["alpha [deg]"])
+    assert any(np.allclose(y, -20.0) for y in ys["surfaces [deg]"]) and any(np.allclose(y, 10.0)
+                                                                             for y in ys["surfaces [deg]"])
+    assert any(np.allclose(y, 500.0) for y in ys["dynamic pressure [psf]"])
 
 
 @pytest.mark.slow
 def test_the_tracking_guidance_flies_the_whole_glide_on_its_plan():
     """Issue 25's glide: reentry_guided.toml (the downrange glide of reentry_full.toml with alpha <= 10.5
-    deg) flown in 6-DOF with the TV-LQR guidance, on the plan's time and paced by energy, completes its
-    1,690 s within 1,000 ft and Mach 0.1 of the plan with no surface at a stop for 1 s (measured: under
-    200 ft and Mach 0.02, never at a stop).  Unpowered, the guidance has no loop on the speed
-    (UNPOWERED_UNTRACKED): its gain there is zero at every sample, the other gains finite and the closed
-    loop stable along the plan (with a speed loop the frozen-time gain passed through a pole near Mach
-    4.8 and changed sign, and the flight diverged)."""
+    deg and the elevons within +-14 deg) flown in 6-DOF with the TV-LQR guidance, on the plan's time
+    and paced by energy, completes its 1,586 s within 1,000 ft and Mach 0.1 of the plan with no surface
+    at a stop for 1 s (measured: 114 / 112 ft, Mach 0.007 / 0.003, never at a stop).  Unpowered, the
+    guidance has no loop on the speed (UNPOWERED_UNTRACKED): its gain there is zero at every sample,
+    the other gains finite and the closed loop stable along the plan (with a speed loop the frozen-time
+    gain passed through a pole near Mach 4.8 and changed sign, and the flight diverged)."""
     from ghv_casadi.optimal_control.flight import PlanFlight
     sol = ghv.run(ghv.load_problem("reentry_guided.toml")).solution
     assert sol.converged and sol.audit().passed

@@ -167,6 +167,9 @@ def compile_function(f, flags=("-O2",), with_jacobian=False, upgrade=None):
             out_dir.mkdir(parents=True, exist_ok=True)
             tmp_lib = Path(tmp, lib.name)
             cmd = [cc, "-shared", "-fPIC", *flags, "-o", str(tmp_lib), str(Path(tmp, cname)), "-lm"]
+            # a signal that came during the code generation (inside CasADi: recorded, not raised) stops
+            # here, not after a compile of a second or more
+            check("while compiling")
             res = subprocess.run(cmd, capture_output=True, text=True)
             check("while compiling")
             if res.returncode != 0:

@@ -659,7 +659,8 @@ def _ground_roll(res, speed_line, speed_label, title):
 
 def flight_check(check, title=None):
     """A trajectory plan flown in 6-DOF (:func:`~ghv_casadi.optimal_control.flight.fly_solution`): plan
-    (dashed) and flight of altitude, Mach, dynamic pressure (with the corridor) and alpha; the surfaces."""
+    (dashed) and flight of altitude, Mach, dynamic pressure (with the corridor) and alpha (with the
+    aerodynamic data's range); the surfaces (with their travel)."""
     plt = _plt()
     sim = check.simulation
     fig, axes = plt.subplots(1, 5, figsize=(16, 3.3))
@@ -674,10 +675,16 @@ def flight_check(check, title=None):
     if check.corridor:
         for v in (check.corridor["lower_psf"], check.corridor["upper_psf"]):
             axes[2].axhline(v, color="r", ls=":", lw=0.8)
+    lo, hi = getattr(sim.model.vehicle, "validity", {}).get("alpha", (-np.inf, np.inf))
+    for bound in (lo, hi):
+        if np.isfinite(bound):
+            axes[3].axhline(bound * RAD2DEG, color="r", ls=":", lw=0.8)      # the aerodynamic data's alpha
     axes[0].legend(fontsize=8)
-    for s in sim.model.controls:
-        if s.role == "surface":
-            axes[4].plot(sim.t + check.t_s[0], sim.control(s.name) * RAD2DEG, lw=1, label=s.name)
+    surfaces = [s for s in sim.model.controls if s.role == "surface"]
+    for s in surfaces:
+        axes[4].plot(sim.t + check.t_s[0], sim.control(s.name) * RAD2DEG, lw=1, label=s.name)
+    for bound in sorted({b for s in surfaces for b in (s.lower, s.upper) if np.isfinite(b)}):
+        axes[4].axhline(bound * RAD2DEG, color="0.35", ls=":", lw=1.0)       # the surfaces' travel
     axes[4].set_ylabel("surfaces [deg]")
     axes[4].set_xlabel("time [s]")
     axes[4].legend(fontsize=7)
