@@ -258,6 +258,7 @@ def _scenario_alpha_error(name, window):
     sel = (sim.t >= window[0]) & (sim.t <= window[1])
     err = np.max(np.abs(sim.output("alpha")[sel] - sim.signal("alpha_command")[sel])) / DEG
     surf = np.max(np.abs(np.c_[sim.control("right_elevon"), sim.control("left_elevon")])) / DEG
+    np.testing.assert_array_equal(sim.signal("right_elevon"), sim.control("right_elevon"))   # controls by name too
     return sim, err, surf
 
 

@@ -74,11 +74,14 @@ class Simulation:
         return self.u[:, self.model.controls.index(name)]
 
     def signal(self, name):
-        """Any state, output, simulation state (``<control>_position``, controller states) or reported signal."""
+        """Any state, output, control (as applied, after the actuators), simulation state
+        (``<control>_position``, controller states) or reported signal."""
         if name in self.model.states:
             return self.state(name)
         if name in self.model.outputs:
             return self.output(name)
+        if name in self.model.controls:
+            return self.control(name)
         if name in self.reported_names:
             return self.reported[:, self.reported_names.index(name)]
         if name in self.z_names:
