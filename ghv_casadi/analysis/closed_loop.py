@@ -162,6 +162,12 @@ def signal_value(model, x, y, name):
     raise GHVInputError(f"{model.name}: no state or output named {name!r}")
 
 
+def signal_rate(model, x, y, xdot, name):
+    """The rate of a state or output along ``xdot``: its gradient in ``x`` (AD through ``y``'s graph)
+    times ``xdot`` (e.g. alpha's rate, the path's turn rate in it, from the model's own dynamics)."""
+    return ca.mtimes(ca.jacobian(signal_value(model, x, y, name), x), xdot)
+
+
 class ClosedLoop:
     """A model with input signals, actuators and controllers, as Functions of (t, z, p).
 

@@ -21,7 +21,7 @@ instead of dividing by zero.
 import casadi as ca
 import numpy as np
 
-from ..analysis.closed_loop import Controller, Parameter, reported_signal, signal_value
+from ..analysis.closed_loop import Controller, Parameter, reported_signal, signal_rate, signal_value
 from ..analysis.inputs import Constant, InputSignal
 from ..core.signals import Signal
 from ..errors import GHVInputError
@@ -81,9 +81,7 @@ class PitchNDI(Controller):
         if self.feedforward:
             # the outer loop inverted too: the part of v_dot that is not q (the path's turn rate for
             # alpha, the Euler-rate coupling for theta), from the model's own xdot, by AD
-            v = signal_value(model, x, y, self.variable)
-            v_dot = ca.mtimes(ca.jacobian(v, x), xdot0)
-            q_cmd = q_cmd + q - v_dot
+            q_cmd = q_cmd + q - signal_rate(model, x, y, xdot0, self.variable)
         qdot_des = self.k_q * (q_cmd - q)
         Bs = ca.if_else(B0 >= 0, ca.fmax(B0, self.min_effectiveness), ca.fmin(B0, -self.min_effectiveness))
         delta = (qdot_des - qdot0) / Bs

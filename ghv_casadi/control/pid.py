@@ -24,7 +24,7 @@ of (drift rate) / ki, and from the path's turn rate, which ``derivative='variabl
 import casadi as ca
 import numpy as np
 
-from ..analysis.closed_loop import Controller, Parameter, reported_signal, signal_value
+from ..analysis.closed_loop import Controller, Parameter, reported_signal, signal_rate, signal_value
 from ..analysis.inputs import Constant, InputSignal
 from ..core.signals import Signal
 from ..errors import GHVInputError
@@ -92,9 +92,7 @@ class PitchPID(Controller):
         q = x[model.states.index("q")]
         if self.derivative == "rate":
             return q
-        xdot = model.f(x, u_now, p)[0]
-        v = signal_value(model, x, y, self.variable)
-        return ca.mtimes(ca.jacobian(v, x), xdot)
+        return signal_rate(model, x, y, model.f(x, u_now, p)[0], self.variable)
 
     def _error(self, model, x, y, t):
         return self.command.expr(t) - signal_value(model, x, y, self.variable)
