@@ -1,5 +1,6 @@
 """Control axes: a pitch, roll or yaw command [rad] spread over the surfaces (``Vehicle.control_axes``)."""
-__all__ = ["axis_map", "axis_command", "axis_limits", "effectiveness", "pitch_trim_slope", "RATE_STATE"]
+__all__ = ["axis_map", "axis_command", "axis_limits", "axis_perturbed", "effectiveness", "pitch_trim_slope",
+           "RATE_STATE"]
 import casadi as ca
 import numpy as np
 
@@ -28,12 +29,19 @@ def axis_limits(model, axis, u_ff):
     return low, high
 
 
+def axis_perturbed(model, axis, u, d):
+    """The controls ``u`` (numbers or an SX column) with the axis' surfaces moved by ``d`` times their
+    weights: an SX column (d symbolic: the axis' effectiveness is its derivative)."""
+    uu = ca.SX(u) if isinstance(u, ca.SX) else ca.SX(ca.DM(np.asarray(u, float)))
+    for c, w in axis_map(model, axis).items():
+        uu[model.controls.index(c)] = uu[model.controls.index(c)] + w * d
+    return uu
+
+
 def effectiveness(model, axis, x, u, p):
     """d(rate_dot)/d(axis command) [1/s^2] at a point (numeric), by AD through the model."""
     d = ca.SX.sym("d")
-    uu = ca.SX(ca.DM(np.asarray(u, float)))
-    for c, w in axis_map(model, axis).items():
-        uu[model.controls.index(c)] = uu[model.controls.index(c)] + w * d
+    uu = axis_perturbed(model, axis, u, d)
     xdot = model.f(ca.DM(np.asarray(x, float)), uu, ca.DM(np.asarray(p, float)))[0]
     rate = xdot[model.states.index(RATE_STATE[axis])]
     val = float(ca.evalf(ca.substitute(ca.jacobian(rate, d), d, 0)))
@@ -50,10 +58,7 @@ def pitch_trim_slope(model, x, u, p):
     x, u, p = (np.asarray(v, float) for v in (x, u, p))
     d = ca.SX.sym("d")
     xs = ca.SX.sym("x", len(x))
-    uu = ca.SX(ca.DM(u))
-    for c, w in axis_map(model, "pitch").items():
-        uu[model.controls.index(c)] = uu[model.controls.index(c)] + w * d
-    qdot = model.f(xs, uu, ca.DM(p))[0][model.states.index("q")]
+    qdot = model.f(xs, axis_perturbed(model, "pitch", u, d), ca.DM(p))[0][model.states.index("q")]
     iu, iw = model.states.index("u"), model.states.index("w")
     J = ca.jacobian(qdot, xs)
     f = ca.Function("pitch_slope", [xs, d], [ca.jacobian(qdot, d), J[iu], J[iw]])

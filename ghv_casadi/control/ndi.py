@@ -25,7 +25,7 @@ from ..analysis.closed_loop import Controller, Parameter, reported_signal, signa
 from ..analysis.inputs import Constant, InputSignal
 from ..core.signals import Signal
 from ..errors import GHVInputError
-from .axes import axis_map, effectiveness
+from .axes import axis_map, axis_perturbed, effectiveness
 from .pid import HOLD_PARAMETERS, VARIABLES, _gain
 
 
@@ -70,10 +70,7 @@ class PitchNDI(Controller):
         q = x[iq]
         # a Newton step on the model's pitch acceleration from where the surfaces are now
         d = ca.SX.sym("d")
-        u_d = ca.SX(u_now)
-        for name, w in axis.items():
-            u_d[model.controls.index(name)] = u_now[model.controls.index(name)] + w * d
-        xdot = model.f(x, u_d, p)[0]
+        xdot = model.f(x, axis_perturbed(model, "pitch", u_now, d), p)[0]
         qdot = xdot[iq]
         B = ca.jacobian(qdot, d)
         qdot0, B0, xdot0 = ca.substitute([qdot, B, xdot], [d], [0.0])
