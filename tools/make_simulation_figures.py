@@ -13,8 +13,9 @@ import numpy as np  # noqa: E402
 import ghv_casadi as ghv  # noqa: E402
 from ghv_casadi.analysis.earth_effects import earth_effects  # noqa: E402
 from ghv_casadi.analysis.inputs import Doublet, Step  # noqa: E402
-from ghv_casadi.interface import plots, scenario_file  # noqa: E402
+from ghv_casadi.interface import montecarlo_file, plots, scenario_file  # noqa: E402
 from ghv_casadi.optimal_control.flight import fly_solution  # noqa: E402
+from ghv_casadi.scale.flown import fly_dispersed  # noqa: E402
 from ghv_casadi.units import DEG  # noqa: E402
 
 sys.path.insert(0, str(Path(__file__).resolve().parent.parent / "tests"))
@@ -100,5 +101,18 @@ for name, schedule in (("ascent_guided.toml", "time"), ("reentry_guided.toml", "
     numbers[f"flown {name} (guided, {schedule})"] = chk.summary()
     plots.save(plots.flight_check(chk, f"{name} flown with the TV-LQR guidance ({schedule} schedule)"),
                docs / f"flown_{name.replace('.toml', '')}.png")
+
+# the dispersed glide: the spread of the first 20 flights of montecarlo_flown_reentry.toml around its plan
+mc = montecarlo_file.load("montecarlo_flown_reentry.toml")
+glide = ghv.run(ghv.load_problem(mc.problem)).solution
+m6 = ghv.flight_model_for(glide.phases[0].model)
+paced = {"schedule": mc.flight["schedule"], "altitude": mc.flight["altitude"]}
+nominal = fly_solution(glide, m6, guidance="tvlqr", **paced)
+flights = fly_dispersed(glide, m6, mc.dispersions, 20, mc.seed, traces=True, **paced)
+numbers["dispersed reentry_guided.toml (20)"] = {"completed": flights.fraction_completed,
+                                                 "succeeded": flights.fraction_succeeded}
+q_max = min(hi for ph in glide.problem.phases for n, (lo, hi) in ph.path.items() if n == "dynamic_pressure")
+plots.save(plots.flown_spread(flights, nominal, (q_max,), "reentry_guided.toml flown by 20 dispersed vehicles"),
+           docs / "flown_spread_reentry.png")
 
 print(json.dumps(numbers, indent=1, default=str))
