@@ -10,6 +10,7 @@ import casadi as ca
 import numpy as np
 
 from ..analysis.closed_loop import Controller, reported_signal
+from ..analysis.inputs import Tables
 from ..analysis.linearize import linearize
 from ..analysis.trim import make_spec, solve_trim
 from ..errors import GHVInputError
@@ -78,11 +79,6 @@ class GainSchedule(Controller):
 
 def _interp(grid, values, s):
     """Piecewise-linear interpolation of the rows of ``values`` (n_grid x m) at symbolic ``s`` (SX),
-    held constant beyond the grid's ends."""
-    s = ca.fmin(ca.fmax(s, grid[0]), grid[-1])
-    out = ca.SX(values[0])
-    for k in range(len(grid) - 1):   # hinge sum: exact, SX-friendly, constant outside the grid
-        slope = (values[k + 1] - values[k]) / (grid[k + 1] - grid[k])
-        prev = 0 * slope if k == 0 else (values[k] - values[k - 1]) / (grid[k] - grid[k - 1])
-        out = out + ca.DM(slope - prev) * ca.fmax(s - grid[k], 0.0)
-    return out
+    held constant beyond the grid's ends: an (m, 1) column (one :class:`~ghv_casadi.analysis.inputs.Tables`
+    lookup)."""
+    return Tables(grid, np.asarray(values, float).reshape(len(grid), -1).T, "schedule").expr(s)
