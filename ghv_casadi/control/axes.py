@@ -1,6 +1,6 @@
 """Control axes: a pitch, roll or yaw command [rad] spread over the surfaces (``Vehicle.control_axes``)."""
-__all__ = ["axis_map", "axis_command", "axis_limits", "axis_perturbed", "effectiveness", "pitch_trim_slope",
-           "RATE_STATE"]
+__all__ = ["axis_map", "axis_command", "axis_limits", "axis_perturbed", "axis_position", "effectiveness",
+           "pitch_trim_slope", "RATE_STATE"]
 import casadi as ca
 import numpy as np
 
@@ -13,6 +13,13 @@ RATE_STATE = {"pitch": "q", "roll": "p", "yaw": "r"}
 def axis_command(model, axis, u_ff, delta):
     """``{control: u_ff[control] + weight * delta}`` for the axis' surfaces."""
     return {c: u_ff[model.controls.index(c)] + w * delta for c, w in axis_map(model, axis).items()}
+
+
+def axis_position(model, axis, u):
+    """The axis' component of the controls ``u`` [rad]: the least-squares position along its weights
+    (sum w u_c / sum w^2; for equal elevons their mean deflection)."""
+    weights = axis_map(model, axis)
+    return sum(w * u[model.controls.index(c)] for c, w in weights.items()) / sum(w * w for w in weights.values())
 
 
 def axis_limits(model, axis, u_ff):

@@ -25,7 +25,7 @@ from ..analysis.closed_loop import Controller, Parameter, reported_signal, signa
 from ..analysis.inputs import Constant, InputSignal
 from ..core.signals import Signal
 from ..errors import GHVInputError
-from .axes import axis_map, axis_perturbed, effectiveness
+from .axes import axis_map, axis_perturbed, axis_position, effectiveness
 from .pid import HOLD_PARAMETERS, VARIABLES, _gain
 
 
@@ -85,9 +85,7 @@ class PitchNDI(Controller):
         # the pitch component of the surfaces' positions plus the step; their other components (e.g. a
         # differential, the roll axis's) from the feed-forward, so that another controller's increment
         # on the same surfaces is not integrated through the actuators
-        norm = sum(w * w for w in axis.values())
-        pitch_now = sum(w * u_now[model.controls.index(name)] for name, w in axis.items()) / norm
-        pitch_ff = sum(w * u_ff[model.controls.index(name)] for name, w in axis.items()) / norm
+        pitch_now, pitch_ff = axis_position(model, "pitch", u_now), axis_position(model, "pitch", u_ff)
         cmds = {name: u_ff[model.controls.index(name)] + w * (pitch_now + delta - pitch_ff) for name, w in axis.items()}
         return cmds, [e], {f"{self.variable}_command": cmd, "pitch_rate_command": q_cmd, "pitch_effectiveness": B0}
 

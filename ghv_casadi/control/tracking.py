@@ -42,7 +42,7 @@ from ..analysis.inputs import Tables
 from ..core.signals import Signal
 from ..errors import GHVInputError
 from ..units import DEG, G0_FT_S2
-from .axes import axis_limits, axis_map
+from .axes import axis_limits, axis_position
 from .schedule import _interp
 
 #: what a tracker's plan time is: the flight's clock, or a clock paced by the vehicle's energy
@@ -403,9 +403,7 @@ class PlanTracker(Controller):
         completed, against 6 predicted; predicted with the ascent's full 6-deg margin, the dispersed
         ascents lost 3 points, more of them running dry).  It gives up some of the path to keep the
         surfaces off their stops."""
-        axis = axis_map(model, "pitch")
-        norm = sum(w * w for w in axis.values())
-        pitch_now = sum(w * u_now[model.controls.index(c)] for c, w in axis.items()) / norm
+        pitch_now = axis_position(model, "pitch", u_now)
         lo, hi = axis_limits(model, "pitch", [0.0] * len(model.controls))
         machs, slopes = self.pitch_slope
         slope = _interp(np.asarray(machs, float), np.asarray(slopes, float).reshape(-1, 1),
