@@ -249,12 +249,11 @@ class PlanTracker(Controller):
             self.corridor = (lo, hi)
         tt = design.t - self.t0_s
         self._t_end = float(tt[-1])
-        self._rho = None
         if density_plan is not None:
             rho = np.asarray(density_plan, float)
             if rho.shape != design.t.shape or not np.all(rho > 0):
                 raise GHVInputError("plan tracker: density_plan must be positive, one value a plan sample")
-            rho_rows = {"log_density": np.log(rho)}
+            rho_rows = {"log_density": np.log(rho)}     # where the altitude loop flies the plan's density
         else:
             rho_rows = {}
         self._full_margin = None
@@ -287,7 +286,6 @@ class PlanTracker(Controller):
                                                                    "plan's at the plan time"))
         self._keys = {k: n for n, k in enumerate(rows)}
         self._plan = Tables(tt, np.vstack([np.asarray(v, float) for v in rows.values()]), "plan_schedules")
-        self._rho = "log_density" if rho_rows else None
 
     def plan_at(self, t):
         """``{key: expression}``: the plan's schedules at the plan time ``t`` [s] from the flight's start
@@ -326,11 +324,11 @@ class PlanTracker(Controller):
         at = self.plan_at(t) if at is None else at
         err = []
         for i, s in enumerate(self.design.states):
-            if s == "altitude" and self._rho is not None:
+            if s == "altitude" and "log_density" in at:
                 # the density altitude's error: where the air has the plan's density, h_plan - h =
                 # H ln(rho / rho_plan) with the scale height H (exact for an isothermal layer)
                 rho = y[model.outputs.index("density")]
-                err.append(DENSITY_SCALE_HEIGHT_FT * (ca.log(rho) - at[self._rho]))
+                err.append(DENSITY_SCALE_HEIGHT_FT * (ca.log(rho) - at["log_density"]))
                 continue
             e = at["x", i] - self._measured(model, x, y, s)
             if s == "heading":
