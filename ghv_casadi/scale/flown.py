@@ -205,8 +205,9 @@ def propellant_need(rows, names, quantile=0.95):
         return np.column_stack([np.ones(len(rs))] + [[float(r[f"drawn_{n}"]) for r in rs] for n in names])
 
     y = np.array([r["fuel_used_lbf"] for r in done], float)
-    coef, *_ = np.linalg.lstsq(design(done), y, rcond=None)
-    fit = design(done) @ coef
+    Xd = design(done)
+    coef, *_ = np.linalg.lstsq(Xd, y, rcond=None)
+    fit = Xd @ coef
     ss = float(np.sum((y - np.mean(y)) ** 2))
     X = design(valid)
     short = X @ coef - np.array([r["propellant_aboard_lbf"] for r in valid], float)
@@ -225,6 +226,14 @@ def fractions(rows):
         return float("nan"), float("nan")
     return (float(np.mean([r["status"] == "completed" for r in valid])),
             float(np.mean([r["succeeded"] for r in valid])))
+
+
+def flight_statistics(rows, names):
+    """A flight study's figures from its rows: ``fraction_completed`` and ``fraction_succeeded``
+    (:func:`fractions`), ``drivers`` (:func:`drivers`) and ``propellant`` (:func:`propellant_need`)."""
+    done, inside = fractions(rows)
+    return {"fraction_completed": done, "fraction_succeeded": inside, "drivers": drivers(rows, names),
+            "propellant": propellant_need(rows, names)}
 
 
 def fly_dispersed(solution, model, dispersions, samples, seed, guidance="tvlqr", dt_s=0.01, compile="auto",
@@ -252,9 +261,9 @@ def fly_dispersed(solution, model, dispersions, samples, seed, guidance="tvlqr",
                        "dynamic_pressure_psf": chk.flown["dynamic_pressure"]}
         if progress:
             progress(k + 1, samples)
-    done, ok = fractions(rows)
-    return DispersedFlights(rows, done, ok, drivers(rows, dispersions), kept if traces else None,
-                            propellant_need(rows, dispersions))
+    st = flight_statistics(rows, dispersions)
+    return DispersedFlights(rows, st["fraction_completed"], st["fraction_succeeded"], st["drivers"],
+                            kept if traces else None, st["propellant"])
 
 
 # ------------------------------------------------------------------------------------------ on Dask

@@ -404,10 +404,8 @@ def run_montecarlo(mc, workers=None, scheduler=None, per_task=None, progress=Tru
                  samples_per_s=ran / wall if wall > 0 else 0.0, succeeded=sum(r["status"] == ok for r in rows),
                  invalid=sum(r["status"] == "invalid" for r in rows))
     if mc.kind == "flight":
-        from .flown import drivers, fractions, propellant_need
-        done, inside = fractions(rows)
-        stats.update(fraction_completed=done, fraction_succeeded=inside, drivers=drivers(rows, mc.dispersions),
-                     propellant=propellant_need(rows, mc.dispersions))
+        from .flown import flight_statistics
+        stats.update(flight_statistics(rows, mc.dispersions))
     parts.finish(mc.metadata())
     return rows, stats
 
