@@ -159,9 +159,6 @@ class Tables:
         self.grid, self.values = g, v
         self._f = ca.interpolant(name, "linear", [g], v.ravel(order="F"))
 
-    def __len__(self):
-        return self.values.shape[0]
-
     def expr(self, t):
         """The (m, 1) CasADi column of the tables at ``t`` (clamped to the grid)."""
         return self._f(ca.fmin(ca.fmax(t, self.grid[0]), self.grid[-1]))
