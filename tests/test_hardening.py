@@ -57,6 +57,21 @@ MC_FLY_CASES = [
     ("mcfly_iter.toml", r"seed = 20261223", "seed = 20261223\nmax_iter = 10", "montecarlo.max_iter': not for a flight"),
     ("mcfly_key.toml", r"\[flight\]", "[flight]\nwind = 3", "flight.wind"),
 ]
+MC_SAME = (Path(__file__).resolve().parent.parent / "scenarios" / "montecarlo_ascent_replanned.toml").read_text()
+#: a study drawn as another (same_draws_as), each one edit of the shipped one: (file, pattern, replacement, error)
+MC_SAME_CASES = [
+    ("mcsame_seed.toml", r"samples = 200", "samples = 200\nseed = 3",
+     "montecarlo.seed': not with montecarlo.same_draws_as"),
+    ("mcsame_disp.toml", r"max_iter = 150",
+     'max_iter = 150\n[dispersions]\nCL_scale = { distribution = "normal", sigma = 0.1 }',
+     "dispersions': not with montecarlo.same_draws_as"),
+    ("mcsame_type.toml", r'same_draws_as = "montecarlo_flown_ascent.toml"', "same_draws_as = 3",
+     "same_draws_as': a Monte Carlo file's path"),
+    ("mcsame_missing.toml", r'same_draws_as = "montecarlo_flown_ascent.toml"', 'same_draws_as = "nosuch_mc.toml"',
+     "same_draws_as'"),
+    ("mcsame_chain.toml", r'same_draws_as = "montecarlo_flown_ascent.toml"',
+     'same_draws_as = "montecarlo_ascent_flyable.toml"', "draws as another study itself"),
+]
 FLY = (Path(__file__).resolve().parent.parent / "scenarios" / "fly_ascent_guided.toml").read_text()
 #: flight files (ghv fly's), each one edit of the shipped one: (file, pattern, replacement, error)
 FLY_CASES = [
@@ -96,6 +111,10 @@ def _setup_newer(tmp):
     for name, pattern, repl, _ in MC_FLY_CASES:
         text = re.sub(pattern, repl, MC_FLY, count=1)
         assert text != MC_FLY, name
+        (tmp / name).write_text(text)
+    for name, pattern, repl, _ in MC_SAME_CASES:
+        text = re.sub(pattern, repl, MC_SAME, count=1)
+        assert text != MC_SAME, name
         (tmp / name).write_text(text)
     rows = {"extra.csv": ("regime,coefficient,part,mach,alpha_deg,deflection_deg,value,source,extra\n"
                           "hypersonic,CL,basic,6,2,,0.02,wt,1\n"),
@@ -153,6 +172,7 @@ NEWER_CASES = [
     (["montecarlo", "mcbig.toml"], "montecarlo.samples: 500,000 samples"),
     # a flight study's [flight] table and dispersions, before any solve
     *[(["montecarlo", name], why) for name, _, _, why in MC_FLY_CASES],
+    *[(["montecarlo", name], why) for name, _, _, why in MC_SAME_CASES],
     (["montecarlo", "mctrimfly.toml"], "flight': only with montecarlo.problem"),
     # a Monte Carlo outside the data is bad input, found before any work
     (["montecarlo", "mc50.toml"], "condition.mach': 50 is outside the vehicle's valid range"),

@@ -139,8 +139,9 @@ def test_bad_trajectory_montecarlo_files_exit_2(tmp_path, capsys, text, key):
     assert "bad_mc.toml" in err and key in err and "Traceback" not in err
 
 
-SHIPPED = ["montecarlo_ascent.toml", "montecarlo_ascent_flyable.toml", "montecarlo_flown_ascent.toml",
-           "montecarlo_flown_reentry.toml", "montecarlo_m6_trim.toml", "montecarlo_reentry.toml"]
+SHIPPED = ["montecarlo_ascent.toml", "montecarlo_ascent_flyable.toml", "montecarlo_ascent_replanned.toml",
+           "montecarlo_flown_ascent.toml", "montecarlo_flown_reentry.toml", "montecarlo_m6_trim.toml",
+           "montecarlo_reentry.toml"]
 
 
 @pytest.mark.parametrize("name", SHIPPED)
@@ -150,6 +151,28 @@ def test_every_shipped_montecarlo_file_loads(name):
     mc = montecarlo_file.load(name)
     assert mc.samples == 200 and len(mc.dispersions) >= 6
     assert mc.kind == ("trim" if "trim" in name else "flight" if "flown" in name else "trajectory")
+
+
+@pytest.mark.parametrize("name", ["montecarlo_ascent_flyable.toml", "montecarlo_ascent_replanned.toml"])
+def test_a_study_drawn_as_the_flown_one_solves_the_vehicles_that_study_flies(name):
+    """same_draws_as: sample k's aerodynamic, density and weight draws are the flown study's sample k
+    (its wind and start errors drawn in the same order and left out), not a new draw of a smaller set."""
+    from ghv_casadi.scale.dispersions import draw
+    from ghv_casadi.scale.flown import flight_dispersible
+    from ghv_casadi.scale.montecarlo import trajectory_nominal
+    mc, flown = montecarlo_file.load(name), montecarlo_file.load("montecarlo_flown_ascent.toml")
+    assert mc.seed == flown.seed and set(mc.dispersions) | set(mc.drawn_only) == set(flown.dispersions)
+    assert "weight" in mc.dispersions and "wind_north" in mc.drawn_only and "initial_altitude" in mc.drawn_only
+    known = flight_dispersible(flown.loader(flown.problem))
+    theirs = draw(flown.dispersions, {n: known[n][0] for n in flown.dispersions}, 20, flown.seed)
+    ours = draw(mc.dispersions, trajectory_nominal(mc.loader(mc.problem), mc.dispersions), 20, mc.seed, mc.drawn_only)
+    for a, b in zip(ours, theirs):
+        assert set(a) == set(mc.dispersions)
+        assert all(a[n] == b[n] for n in a)
+    alone = draw(mc.dispersions, trajectory_nominal(mc.loader(mc.problem), mc.dispersions), 20, mc.seed)
+    assert any(a["weight"] != b["weight"] for a, b in zip(alone, theirs))   # what a smaller set would draw
+    assert mc.fingerprint(1)["drawn_only"] == mc.drawn_only and mc.metadata()["same_draws_as"].endswith(
+        "montecarlo_flown_ascent.toml")
 
 
 @pytest.mark.slow

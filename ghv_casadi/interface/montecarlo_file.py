@@ -17,7 +17,7 @@ def load(path):
     r.check_keys(doc, {"montecarlo", "condition", "dispersions", "flight"}, "")
     mc = r.table(doc.get("montecarlo") or r.fail("montecarlo", "missing"), "montecarlo")
     r.check_keys(mc, {"name", "description", "model", "vehicle", "options", "problem", "samples", "seed",
-                      "max_iter", "continuation"}, "montecarlo")
+                      "max_iter", "continuation", "same_draws_as"}, "montecarlo")
     if not isinstance(mc.get("name"), str):
         r.fail("montecarlo.name", "missing (a string)")
     samples, seed = mc.get("samples"), mc.get("seed", 0)
@@ -42,7 +42,12 @@ def load(path):
         if "flight" in doc:
             return _flight(r, doc, mc, problem, problem_path, common)
         models = [ph.model for ph in problem.phases]
-        disp = _dispersions(r, doc, models[0], lambda name: all(name in m.params for m in models))
+        applies = lambda name: all(name in m.params for m in models)   # noqa: E731
+        drawn_only = {}
+        if "same_draws_as" in mc:
+            disp, drawn_only, common = _same_draws(r, doc, mc, applies, common)
+        else:
+            disp = _dispersions(r, doc, models[0], applies)
         try:
             trajectory_nominal(problem, disp)
         except GHVInputError as exc:
@@ -55,7 +60,9 @@ def load(path):
         if isinstance(steps, bool) or not isinstance(steps, int) or steps < 0 or steps == 1 or steps > 20:
             r.fail("montecarlo.continuation", f"0 (none) or an integer in 2..20 is required, got {steps!r}")
         return MonteCarlo(dispersions=disp, problem=problem_path, loader=problem_file.load_problem, max_iter=max_iter,
-                          continuation=steps, **common)
+                          continuation=steps, drawn_only=drawn_only, **common)
+    if "same_draws_as" in mc:
+        r.fail("montecarlo.same_draws_as", "only for a trajectory study (montecarlo.problem, no [flight])")
     for key in ("max_iter", "continuation"):
         if key in mc:
             r.fail(f"montecarlo.{key}", "only for a trajectory (montecarlo.problem)")
@@ -96,6 +103,31 @@ def load(path):
         r.fail("condition.mode", str(exc))
     disp = _dispersions(r, doc, model, lambda name: name in model.params)
     return MonteCarlo(dispersions=disp, vehicle=vehicle, options=options, condition=condition, **common)
+
+
+def _same_draws(r, doc, mc, applies, common):
+    """``montecarlo.same_draws_as``: another study's seed and dispersions -> (the dispersions this
+    problem applies, those only drawn, ``common`` with that seed)."""
+    key = "montecarlo.same_draws_as"
+    for other in ("seed", "dispersions"):
+        if other in (mc if other == "seed" else doc):
+            r.fail("montecarlo.seed" if other == "seed" else "dispersions",
+                   "not with montecarlo.same_draws_as (the seed and the dispersions are that study's)")
+    name = mc["same_draws_as"]
+    if not isinstance(name, str):
+        r.fail(key, "a Monte Carlo file's path or built-in name (a string) is required")
+    near = r.path.parent / name
+    try:
+        other = load(near if near.is_file() else name)
+    except GHVInputError as exc:
+        r.fail(key, str(exc))
+    if other.same_draws_as:
+        r.fail(key, f"{name} draws as another study itself: name that one")
+    disp = {n: d for n, d in other.dispersions.items() if n == "weight" or applies(n)}
+    if not disp:
+        r.fail(key, f"none of {name}'s dispersions ({', '.join(other.dispersions)}) applies to the problem")
+    drawn_only = {n: d for n, d in other.dispersions.items() if n not in disp}
+    return disp, drawn_only, {**common, "seed": other.seed, "same_draws_as": other.path}
 
 
 def _flight(r, doc, mc, problem, problem_path, common):

@@ -3,22 +3,26 @@
 import numpy as np
 
 
-def draw(dispersions, nominal, samples, seed):
+def draw(dispersions, nominal, samples, seed, drawn_only=None):
     """``samples`` dicts of drawn values: sample k from
     ``numpy.random.default_rng(SeedSequence(seed).spawn(samples)[k])``, in the dispersions' sorted
     order (a sample's values depend on the seed and its index only); a ``normal`` dispersion
-    N(nominal, sigma^2), a ``uniform`` one U(nominal - half_width, nominal + half_width)."""
+    N(nominal, sigma^2), a ``uniform`` one U(nominal - half_width, nominal + half_width).
+
+    ``drawn_only``: more dispersions drawn in that order (so that the others' values are those of a
+    study that disperses them all) and left out of the samples."""
+    drawn_only = drawn_only or {}
+    every = {**dispersions, **drawn_only}
     children = np.random.SeedSequence(seed).spawn(samples)
     out = []
     for child in children:
         rng = np.random.default_rng(child)
         vals = {}
-        for name in sorted(dispersions):
-            d = dispersions[name]
-            if d["distribution"] == "normal":
-                vals[name] = float(nominal[name] + d["sigma"] * rng.standard_normal())
-            else:
-                vals[name] = float(nominal[name] + d["half_width"] * (2 * rng.random() - 1))
+        for name in sorted(every):
+            d = every[name]
+            z = rng.standard_normal() if d["distribution"] == "normal" else 2 * rng.random() - 1
+            if name not in drawn_only:
+                vals[name] = float(nominal[name] + d["sigma" if d["distribution"] == "normal" else "half_width"] * z)
         out.append(vals)
     return out
 

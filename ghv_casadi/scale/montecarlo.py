@@ -42,6 +42,9 @@ fixed initial weight.
 
 Sample k draws its values from ``numpy.random.default_rng(SeedSequence(seed).spawn(samples)[k])``,
 in the dispersions' sorted order: a sample's values depend on the seed and its index only.
+``same_draws_as = "montecarlo_flown_ascent.toml"`` in ``[montecarlo]`` (instead of ``seed`` and
+``[dispersions]``) draws the samples of that study (its seed and all its dispersions, in the same
+order) and applies those the problem can take: the same dispersed vehicles, solved instead of flown.
 
 * **Trim**: each sample's trim is warm-started from the nominal trim (which every worker solves the
   same way).  Outputs: the drawn values, the trim's status, alpha, the surfaces and the throttle,
@@ -380,7 +383,7 @@ def run_montecarlo(mc, workers=None, scheduler=None, per_task=None, progress=Tru
                        float(model.default_params[model.params.index(n)])) for n in mc.dispersions}
         base = {"vehicle": mc.vehicle, "options": json.dumps(mc.options, sort_keys=True), "condition": mc.condition}
         fn = _trim_samples
-    drawn = draw(mc.dispersions, nominal, mc.samples, mc.seed)
+    drawn = draw(mc.dispersions, nominal, mc.samples, mc.seed, mc.drawn_only)
     tasks = []
     for i, k0 in enumerate(range(0, mc.samples, per_task)):
         if i not in parts.done:
@@ -436,7 +439,7 @@ class MonteCarlo:
 
     def __init__(self, name, samples, seed, dispersions, vehicle=None, options=None, condition=None,
                  problem=None, loader=None, description="", path="", max_iter=MAX_ITER, continuation=CONTINUATION,
-                 flight=None):
+                 flight=None, drawn_only=None, same_draws_as=None):
         if (condition is None) == (problem is None):
             raise GHVInputError("montecarlo: give a trim condition or a trajectory problem")
         self.flight = None if flight is None else dict(flight)
@@ -444,6 +447,7 @@ class MonteCarlo:
         self.samples, self.seed, self.condition = samples, seed, condition
         self.problem, self.loader, self.max_iter, self.continuation = problem, loader, max_iter, continuation
         self.dispersions, self.description, self.path = dispersions, description, path
+        self.drawn_only, self.same_draws_as = dict(drawn_only or {}), same_draws_as
 
     @property
     def kind(self):
@@ -460,6 +464,8 @@ class MonteCarlo:
         fp = {"command": "montecarlo", "package": __version__, "kind": self.kind, "montecarlo": self.name,
               "file_hash": file_hash(self.path) if self.path and Path(self.path).is_file() else None,
               "samples": self.samples, "seed": self.seed, "dispersions": self.dispersions, "per_task": per_task}
+        if self.drawn_only:
+            fp["drawn_only"] = self.drawn_only
         if self.kind == "trim":
             fp.update(vehicle=self.vehicle, vehicle_options=self.options, condition=self.condition)
         elif self.kind == "flight":
@@ -475,6 +481,8 @@ class MonteCarlo:
         """What a result file records of the study."""
         out = {"montecarlo": self.name, "kind": self.kind, "file": self.path, "seed": self.seed,
                "samples": self.samples, "dispersions": self.dispersions, "units": "in the column names"}
+        if self.same_draws_as:
+            out.update(same_draws_as=self.same_draws_as, drawn_only=self.drawn_only)
         if self.kind == "trim":
             from ..vehicles import build_cached
             model = build_cached(self.vehicle, self.options)
