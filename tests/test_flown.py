@@ -10,6 +10,7 @@ import pytest
 
 import ghv_casadi as ghv
 from ghv_casadi.analysis.initial import flight_state
+from ghv_casadi.control.tracking import PACE_RANGE
 from ghv_casadi.optimal_control.flight import PlanFlight, flight_params, in_the_wind
 from ghv_casadi.units import DEG
 
@@ -87,14 +88,46 @@ def test_more_drag_is_flown_late_on_the_paced_clock_not_lost(plan):
     # the paced clock never ran faster than PACE_RANGE allows and ended on the plan's end
     tau = sim.reported[:, sim.reported_names.index("plan_time")]
     rate = np.diff(tau) / np.diff(sim.t)
-    assert rate.min() >= 0.25 - 1e-9 and rate.max() <= 2.0 + 1e-9
+    assert rate.min() >= PACE_RANGE[0] - 1e-9 and rate.max() <= PACE_RANGE[1] + 1e-9
     assert tau[-1] == pytest.approx(paced.tracker.end_s, abs=0.05)
+
+
+@pytest.mark.slow
+def test_a_slow_start_below_the_thrust_knee_unloads_alpha_and_completes(plan, monkeypatch):
+    """The ascent starts at Mach 2 in the engine's turbojet-to-ramjet blend, where the thrust falls about
+    50,000 lbf a 0.05 of Mach below the plan's speed.  A start 30 ft/s slow with 20 % more supersonic
+    drag and 3,000 lb more weight (about 1.5, 1.3 and 1 sigma of the shipped dispersions): with the
+    throttle at its stop the guidance's alpha loop alone holds the altitude, the speed never recovers
+    and the flight ends with the plan's end not reached (Mach ~1 behind).  Asking alpha for the thrust
+    the engine cannot give (thrust_to_alpha, far behind the plan's energy only) the same vehicle
+    unloads, accelerates past the knee and completes inside the corridor.  The shift is zero wherever
+    the energy error is less than THRUST_OVERFLOW_ENERGY_FT behind and never above its limit."""
+    import ghv_casadi.control.tracking as tracking
+    sol, m6 = plan
+    flight = PlanFlight(sol, m6, guidance="tvlqr", schedule="energy", altitude="density")
+    p = flight.params.copy()
+    p[m6.params.index("CD_scale_supersonic")] = 1.2
+    slow = {"initial_airspeed": -30.0}
+    chk = flight.fly(p, 3000.0, initial_errors=slow)
+    s, sim = chk.summary(), chk.simulation
+    assert s["status"] == "completed" and s["corridor"]["inside"], (s["stop_reason"], s["corridor"])
+    names = sim.reported_names
+    shift = sim.reported[:, names.index("alpha_thrust_overflow")]
+    behind = -sim.reported[:, names.index("energy_error")]
+    assert shift.max() > 1.0 * DEG                                  # it acted ...
+    assert np.all(shift[behind < tracking.THRUST_OVERFLOW_ENERGY_FT] == 0.0)      # ... only far behind
+    assert shift.max() <= tracking.THRUST_OVERFLOW_MAX_RAD + 1e-12 and shift.min() >= 0.0
+    assert np.all(flight.tracker.design.thrust_to_alpha >= 0.0)
+    monkeypatch.setattr(tracking, "THRUST_OVERFLOW_MAX_RAD", 0.0)   # the same guidance without it
+    stalled = PlanFlight(sol, m6, guidance="tvlqr", schedule="energy", altitude="density").fly(p, 3000.0,
+                                                                                                initial_errors=slow)
+    assert stalled.simulation.status == "stopped" and stalled.deviations["mach"] > 0.5
 
 
 @pytest.mark.slow
 def test_the_density_altitude_keeps_the_plans_dynamic_pressure(plan):
     """Air 8 % denser than the plan's at every altitude: flying the plan's geometric altitude and
-    speed puts the dynamic pressure 8 % above the plan's (out of the corridor at its 2,200-psf top);
+    speed puts the dynamic pressure 8 % above the plan's (out of the corridor at its 2,150-psf top);
     flying the plan's density (altitude='density'; both without the corridor and surface protections,
     so the altitude loop alone is compared) the vehicle climbs by about H ln 1.08 = 1,700 ft
     (H the scale height) and keeps the plan's dynamic pressure within 4 % (its median within 1 %)."""

@@ -514,11 +514,12 @@ def test_the_tracking_guidance_holds_the_flown_ascent_on_its_plan_and_in_the_cor
     (control/tracking.py).  Its closed-loop eigenvalues along the plan are in the left half-plane, and
     at sampled points they are those of A - B K with A, B from central differences of the model (an
     independent check of the AD Jacobians the design uses).  Flown in 6-DOF, ascent_flyable.toml's
-    plan with the margins guidance needs (ascent_guided.toml: throttle <= 0.95, 530 <= q <= 2200 psf)
-    meets issue 25's numbers: altitude within 1,000 ft, Mach within 0.1, the 500-2260 corridor held
-    (measured: 124 ft, 0.006, q within 6 psf; ascent_flyable.toml's plan, which rides full throttle
-    and the corridor's edge, flown alike: 205 ft, 0.123, 11 psf below the corridor; with the alpha
-    hold alone 10,400 ft and 0.80)."""
+    plan with the margins guidance needs (ascent_guided.toml: 560 <= q <= 2150 psf) meets issue 25's
+    numbers: altitude within 1,000 ft, Mach within 0.1, the 500-2260 corridor held (measured: 163 ft,
+    0.063, q within 21 psf; ascent_flyable.toml's plan, which rides the corridor's edge, flown alike:
+    205 ft, 0.123, 11 psf below the corridor; with the alpha hold alone 10,400 ft and 0.80).  The
+    design's thrust_to_alpha (the alpha that buys the speed's rate a unit of throttle would) is the
+    ratio of the same differences."""
     from ghv_casadi.optimal_control.flight import fly_solution
     sol = ghv.run(ghv.load_problem("ascent_guided.toml")).solution
     assert sol.converged and sol.audit().passed
@@ -545,6 +546,9 @@ def test_the_tracking_guidance_holds_the_flown_ascent_on_its_plan_and_in_the_cor
             e = np.zeros_like(u)
             e[i] = h
             B[:, j] = (f(x, u + e) - f(x, u - e))[ix] / (2 * h)
+        iv, ia, it = (d.states.index("velocity"), d.controls.index("alpha"), d.controls.index("throttle"))
+        if B[iv, ia] < 0 < B[iv, it]:          # the alpha that stands for a unit of throttle, by differences
+            assert d.thrust_to_alpha[k] == pytest.approx(B[iv, it] / -B[iv, ia], rel=1e-4)
         keep = np.flatnonzero(np.isfinite(d.eigenvalues[k]))
         K = d.K[k][:, keep]
         ev = np.sort_complex(np.linalg.eigvals(A[np.ix_(keep, keep)] - B[keep] @ K))

@@ -25,7 +25,11 @@ ascent a supersonic drag 7-19 % high did that: the flight ended Mach 11 short). 
 energy itself, indexes the plan because the plan's energy can stay nearly constant for tens of
 seconds (the ascent's zoom at Mach 3.7, where thrust about equals drag) while its altitude changes
 by thousands of feet: a table of energy is ill-posed there and a vehicle a little short of energy
-never passes it. In the 6-DOF the alpha and bank commands go to the inner loops (the
+never passes it. The clock may stop; where the vehicle is far behind the plan's energy and the
+throttle correction asks for more than the engine's travel, the excess is asked of alpha instead
+(less alpha, less drag: :data:`THRUST_OVERFLOW_ENERGY_FT`) -- the ascent starts at Mach 2 in the
+turbojet-to-ramjet blend, where the thrust falls ~50,000 lbf a 0.05 of Mach, and a start 20-45 ft/s
+slow stalls below that knee unless it unloads first. In the 6-DOF the alpha and bank commands go to the inner loops (the
 dynamic-inversion alpha hold and the lateral augmentation,
 :mod:`ghv_casadi.optimal_control.flight`), the throttle to the engine. Measured: the altitude, the
 airspeed (the Earth-relative speed in a still atmosphere), the flight-path angle and the track angle
@@ -62,8 +66,18 @@ PROTECTION_MAX_RAD = 6.0 * DEG
 #: 20 ft/s fast, 1 sigma of the dispersions, through the ascent's pull-up: alpha overshot the data in 6
 #: of 200 dispersed ascents, 1 at 3,000 ft)
 ENERGY_PACE_FT = 3000.0
-#: ... within this range of rates
-PACE_RANGE = (0.25, 2.0)
+#: ... within this range of rates: the clock may stop (a vehicle 3,000 ft of energy behind waits for
+#: the plan where it is; with a floor of 0.25 the plan's pull-up came anyway and a start 30 ft/s slow,
+#: below the engine's thrust knee at Mach 2, never got back: 10 of 200 dispersed ascents)
+PACE_RANGE = (0.0, 2.0)
+#: the thrust control's name (the throttle) and how the guidance asks alpha for the thrust the engine cannot
+#: give (at its travel's end): at most this much alpha off the command ...
+THRUST = "throttle"
+THRUST_OVERFLOW_MAX_RAD = 3.0 * DEG
+#: ... and only on an energy schedule, faded in from this far behind the plan's energy to twice as far [ft]
+#: (acting at any energy error it fought the altitude loop all along: 29 of 200 dispersed ascents
+#: more dipped under the corridor or ran dry)
+THRUST_OVERFLOW_ENERGY_FT = 1000.0
 
 #: the point-mass states the guidance tracks
 TRACKED = ("altitude", "velocity", "gamma", "heading")
@@ -94,6 +108,10 @@ class TrackingDesign:
     x_plan : (n_states, n) and u_plan : (n_controls, n): the plan at the samples
     eigenvalues : (n, n_states) complex: eig(A_k - B_k K_k) [1/s] of the states the free controls
         reach there (NaN for a state none reaches: its gains are zero)
+    thrust_to_alpha : (n,) [rad per unit of the thrust control] or None: the alpha decrement that
+        buys the speed's rate a unit of thrust control would, -(dV/dt / d thrust) / (dV/dt / d alpha)
+        from the same Jacobians (0 where alpha does not slow the vehicle); the tracker asks it of
+        alpha for the thrust its engine cannot give (:data:`THRUST_OVERFLOW_MAX_RAD`)
     """
 
     t: np.ndarray
@@ -103,6 +121,7 @@ class TrackingDesign:
     x_plan: np.ndarray
     u_plan: np.ndarray
     eigenvalues: np.ndarray
+    thrust_to_alpha: np.ndarray = None
 
     @property
     def max_real_eigenvalue(self):
@@ -147,6 +166,13 @@ def design_tracking(model, t, x, u, p, active=None, states=TRACKED, controls=("a
     su = np.array([cs[c] for c in controls])
     K = np.zeros((n, len(controls), nx))
     eig = np.zeros((n, nx), complex)
+    overflow = None
+    if thrust in controls and "alpha" in controls and "velocity" in model.states:
+        iv = model.states.index("velocity")
+        dv_thrust = np.array([B_all[iv, k * nuf + model.controls.index(thrust)] for k in range(n)])
+        dv_alpha = np.array([B_all[iv, k * nuf + model.controls.index("alpha")] for k in range(n)])
+        # where more alpha slows the vehicle (dV/dt falls with alpha), the alpha that stands for thrust
+        overflow = np.where((dv_alpha < 0) & (dv_thrust > 0), dv_thrust / np.maximum(-dv_alpha, 1e-12), 0.0)
     for k in range(n):
         A = A_all[:, k * nxf:(k + 1) * nxf][np.ix_(ix, ix)]
         B = B_all[:, k * nuf:(k + 1) * nuf][np.ix_(ix, iu)]
@@ -163,7 +189,7 @@ def design_tracking(model, t, x, u, p, active=None, states=TRACKED, controls=("a
         K[k][np.ix_(on, keep)] = np.linalg.solve(R, Bk.T @ S)
         eig[k] = np.full(nx, np.nan, complex)
         eig[k][keep] = np.linalg.eigvals(Ak - Bk @ K[k][np.ix_(on, keep)])
-    return TrackingDesign(t, tuple(states), tuple(controls), K, x[ix], u[iu], eig)
+    return TrackingDesign(t, tuple(states), tuple(controls), K, x[ix], u[iu], eig, overflow)
 
 
 def _reachable(A, B, sx, su, tol=1e-9):
@@ -269,6 +295,10 @@ class PlanTracker(Controller):
                    for i in range(len(design.states))}, **rho_rows}
         if self.pitch_margin_rad is not None:
             rows["margin"] = self.pitch_margin_rad
+        self._overflow = (schedule == "energy" and design.thrust_to_alpha is not None and "alpha" in design.controls
+                          and THRUST in design.controls and THRUST in self.command_limits)
+        if self._overflow:
+            rows["thrust_to_alpha"] = design.thrust_to_alpha
         self._direct = [j for j, c in enumerate(design.controls) if c not in self.inner and np.any(design.K[:, j])]
         self.outputs = tuple(reported_signal(f"{c}_guidance_command", "-" if c == "throttle" else "rad",
                                              f"the guidance's {c} command") for c in design.controls)
@@ -284,6 +314,9 @@ class PlanTracker(Controller):
             self.outputs += (reported_signal("plan_time", "s", "the plan time the guidance flies (its paced clock)"),
                              reported_signal("energy_error", "ft", "the vehicle's specific energy minus the "
                                                                    "plan's at the plan time"))
+        if self._overflow:
+            self.outputs += (reported_signal("alpha_thrust_overflow", "rad", "the alpha the guidance takes off "
+                                             "for the thrust the engine cannot give, far behind the plan's energy"),)
         self._keys = {k: n for n, k in enumerate(rows)}
         self._plan = Tables(tt, np.vstack([np.asarray(v, float) for v in rows.values()]), "plan_schedules")
 
@@ -318,9 +351,14 @@ class PlanTracker(Controller):
         m = MEASURED[name]
         return x[model.states.index(m)] if m in model.states else y[model.outputs.index(m)]
 
-    def commands(self, model, t, x, y, at=None):
+    def commands(self, model, t, x, y, at=None, energy_error=None, report=None):
         """``{guidance control: expression}``: u_plan(s) + K(s) (x_plan(s) - x) at the plan time ``t``
-        (``at``: :meth:`plan_at` there, if already looked up)."""
+        (``at``: :meth:`plan_at` there, if already looked up), within the limits; ``energy_error``
+        [ft] (the paced clock's, on an energy schedule): where it is more than
+        :data:`THRUST_OVERFLOW_ENERGY_FT` behind, the throttle asked beyond its travel is asked of
+        alpha, ``thrust_to_alpha`` per unit (:class:`TrackingDesign`), within
+        :data:`THRUST_OVERFLOW_MAX_RAD` (put in ``report``, a dict, as ``alpha_thrust_overflow``
+        [rad], the alpha taken off)."""
         at = self.plan_at(t) if at is None else at
         err = []
         for i, s in enumerate(self.design.states):
@@ -342,16 +380,30 @@ class PlanTracker(Controller):
             H = DENSITY_SCALE_HEIGHT_FT
             k = list(self.design.states).index("altitude")
             err[k] = err[k] + CORRIDOR_GAIN * H * (ca.fmax(ca.log(q / hi), 0.0) - ca.fmax(ca.log(lo / q), 0.0))
-        out = {}
+        out, wanted = {}, {}
         for j, c in enumerate(self.design.controls):
             du = sum(at["K", j, i] * err[i] for i in range(len(err)))
             if c in self.correction_limits:
                 du = ca.fmin(ca.fmax(du, -self.correction_limits[c]), self.correction_limits[c])
-            v = at["u", j] + du
+            v = wanted[c] = at["u", j] + du
             if c in self.command_limits:
                 lo, hi = self.command_limits[c]
                 v = ca.fmin(ca.fmax(v, lo), hi)
             out[c] = v
+        if self._overflow and energy_error is not None:
+            # far behind the plan's energy, the thrust asked beyond the engine's travel is asked of
+            # alpha: less alpha, less drag (a start slow below the thrust knee unloads and accelerates)
+            unmet = ca.fmax(wanted[THRUST] - self.command_limits[THRUST][1], 0.0)
+            shift = ca.fmin(at["thrust_to_alpha"] * unmet, THRUST_OVERFLOW_MAX_RAD)
+            g = THRUST_OVERFLOW_ENERGY_FT
+            shift = shift * ca.fmin(ca.fmax((-energy_error - g) / g, 0.0), 1.0)
+            a = out["alpha"] - shift
+            if "alpha" in self.command_limits:
+                lo, hi = self.command_limits["alpha"]
+                a = ca.fmin(ca.fmax(a, lo), hi)
+            out["alpha"] = a
+            if report is not None:
+                report["alpha_thrust_overflow"] = shift
         return out
 
     def build(self, model, t, x, y, c, u_ff, p, u_now):
@@ -366,7 +418,7 @@ class PlanTracker(Controller):
             t = tau
         else:
             at = self.plan_at(t)
-        cmd = self.commands(model, t, x, y, at)
+        cmd = self.commands(model, t, x, y, at, rep.get("energy_error"), rep)
         if self.pitch_margin_rad is not None and "alpha" in cmd:
             shift = self._authority_shift(model, at["margin"], y, u_now, cmd["alpha"])
             cmd["alpha"] = cmd["alpha"] + shift

@@ -37,7 +37,7 @@ from ..physics.frames import dcm_body_to_ned
 SATURATION_MARGIN_RAD = 0.1 * np.pi / 180
 #: the guidance's alpha commands stay this far inside the point-mass model's alpha range (the aerodynamic
 #: data's, whose edge ends a flight)
-ALPHA_COMMAND_MARGIN_RAD = 0.5 * np.pi / 180
+ALPHA_COMMAND_MARGIN_RAD = 1.5 * np.pi / 180
 
 
 @dataclass
