@@ -44,6 +44,45 @@ def plan():
     return sol, ghv.flight_model_for(sol.phases[0].model)
 
 
+def test_design_margins_are_the_plans_not_the_vehicles(tmp_path):
+    """ascent_guided.toml's ramjet phase is planned for a supersonic drag 15 % above the data's
+    (design_margins): the NLP's parameters carry it, the vehicle's (what a flight flies and a
+    dispersion is drawn about) do not; a Monte Carlo sample re-solves the plan for the drawn vehicle
+    without it; a margin outside the parameter's range is refused naming file and key."""
+    from ghv_casadi.core.data import ocp_dir
+    from ghv_casadi.interface.toml_reader import ProblemFileError
+    from ghv_casadi.scale.flown import flight_dispersible
+    from ghv_casadi.scale.montecarlo import perturbed_problem, trajectory_nominal
+    prob = ghv.load_problem("ascent_guided.toml")
+    ramjet, rocket = prob.phases
+    i = ramjet.model.params.index("CD_scale_supersonic")
+    assert ramjet.params[i] == 1.15 and ramjet.flown_params[i] == 1.0
+    assert ramjet.design_margins == {"CD_scale_supersonic": (1.15, 1.0)} and rocket.design_margins == {}
+    assert np.array_equal(np.delete(ramjet.params, i), np.delete(ramjet.flown_params, i))
+    assert trajectory_nominal(prob, ["CD_scale_supersonic"]) == {"CD_scale_supersonic": 1.0}
+    assert flight_dispersible(prob)["CD_scale_supersonic"][0] == 1.0
+    drawn = perturbed_problem(prob, {"CD_scale_supersonic": 1.0}, {"CD_scale_supersonic": 1.05})
+    assert drawn.phases[0].params[i] == pytest.approx(1.05) and drawn.phases[0].design_margins == {}
+    text = (ocp_dir() / "ascent_guided.toml").read_text()
+    bad = tmp_path / "bad.toml"
+    bad.write_text(text.replace("CD_scale_supersonic = { value = 1.15", "CD_scale_supersonic = { value = 99"))
+    with pytest.raises(ProblemFileError, match=r"phase\[0\]\.design_margins\.CD_scale_supersonic.*outside the valid"):
+        ghv.load_problem(str(bad))
+
+
+@pytest.mark.slow
+def test_the_flight_flies_the_vehicle_and_the_guidance_the_plans_model(plan):
+    """The 6-DOF flies the vehicle's supersonic drag (1.0), the guidance is designed on the plan's
+    (1.15); the solution's summary and report say what the plan was made for."""
+    from ghv_casadi.interface.report import solution_report
+    sol, m6 = plan
+    flight = PlanFlight(sol, m6, guidance="tvlqr")
+    assert flight.params[m6.params.index("CD_scale_supersonic")] == 1.0
+    ph = sol.summary()["phases"][0]
+    assert ph["design_margins"] == {"CD_scale_supersonic": {"plan": 1.15, "vehicle": 1.0}}
+    assert "design margins in ramjet: CD_scale_supersonic 1.15 (the vehicle's 1)" in solution_report(sol)
+
+
 @pytest.mark.slow
 def test_one_closed_loop_flies_every_vehicle(plan):
     """``Simulator.run`` with other parameters and base controls flies the graph built for the nominal:
@@ -63,13 +102,14 @@ def test_one_closed_loop_flies_every_vehicle(plan):
 
 @pytest.mark.slow
 def test_more_drag_is_flown_late_on_the_paced_clock_not_lost(plan):
-    """Supersonic drag 15 % above the plan's (1.5 sigma of the shipped dispersions) with 3,000 lb more
-    weight: on the time schedule the guidance demands a speed the vehicle cannot reach, pulls alpha to
-    hold the altitude and the flight falls more than Mach 1 behind; with the plan's clock paced by the
+    """Supersonic drag 30 % above the data's (3 sigma of the shipped dispersions; 13 % above the 15 %
+    the plan is made for, its design margin) with 3,000 lb more weight: on the time schedule the
+    guidance demands a speed the vehicle cannot reach, pulls alpha to hold the altitude and the
+    flight falls more than Mach 1 behind; with the plan's clock paced by the
     energy the same vehicle flies the path late and completes inside the corridor, the energy error at
     the end within 2,000 ft."""
     sol, m6 = plan
-    kw = {"CD_scale_supersonic": 1.15}
+    kw = {"CD_scale_supersonic": 1.3}
     timed = PlanFlight(sol, m6, guidance="tvlqr")
     paced = PlanFlight(sol, m6, guidance="tvlqr", schedule="energy", altitude="density")
     p = timed.params.copy()
@@ -132,6 +172,7 @@ def test_the_density_altitude_keeps_the_plans_dynamic_pressure(plan):
     so the altitude loop alone is compared) the vehicle climbs by about H ln 1.08 = 1,700 ft
     (H the scale height) and keeps the plan's dynamic pressure within 4 % (its median within 1 %)."""
     sol, m6 = plan
+    # the plan's own vehicle (its design margin included): only the density differs from the plan's
     p = flight_params(m6, sol.phases[0].model, sol.phases[0].phase.params)
     p[m6.params.index("density_scale")] = 1.08
     out = {}

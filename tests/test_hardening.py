@@ -377,6 +377,8 @@ FILE_CASES = [
      "expected a table"),
     (BASE + "\n[path]\nheating_rate = 5\n", "path.heating_rate", "expected a table"),
     (BASE + '\n[parameters]\nxcg_offset = { value = 1, unit = "ft" }\n', "parameters.xcg_offset", "unknown key"),
+    (BASE + '\n[design_margins]\nxcg_offset = { value = 1, unit = "ft" }\n', "design_margins.xcg_offset",
+     "unknown key"),
     (_edit("[problem]", "[problem]\nmesh_tolerance = 0"), "problem.mesh_tolerance", "must be positive"),
     (_edit("[problem]", '[problem]\nrelax_first = "heating"'), "problem.relax_first", "expected a list"),
     (_edit("[problem]", '[problem]\noptions = { propulsion = { rocket_isp_s = { value = 450, unit = "s" } } }'),
@@ -628,6 +630,9 @@ LONG_RUNS = {
 }
 
 
+#: the commands that can be over within 2 s (signalled at moments of their measured duration)
+SHORT_RUNS = ("fit", "takeoff", "landing")
+
 #: the two runway commands share their code path (analysis/ground_roll.py, cli/takeoff.py's flags): one
 #: signal each (CI time), every other command both
 _SIGNAL_CASES = [(c, s) for c in LONG_RUNS for s in (signal.SIGINT, signal.SIGTERM)
@@ -641,11 +646,23 @@ def test_every_long_command_stops_on_a_signal_every_time(tmp_path, command, sig)
     trimming, integrating, fitting): exit 130 or 143 within a second and a half, no traceback, no
     output file (a Monte Carlo keeps its finished parts, for --resume).  The simulation builds its
     model cold (an empty cache), where a signal raised inside CasADi's operator overloads was lost."""
-    # the fit is over in ~3 s on a quiet machine (4 s with the start-up): its moments come earlier
-    for k, after in enumerate((0.8, 1.4, 2.0) if command == "fit" else (0.8, 1.6, 2.6)):
+    cold = command in ("simulate", "takeoff", "landing")
+    moments = (0.8, 1.6, 2.6)
+    if command in SHORT_RUNS:
+        # over in 1.3-4 s depending on the machine: a quarter, half and three quarters of this run's
+        # own duration, measured here (a fixed moment came after the end on a fast machine, or in the
+        # interpreter's teardown, where the default action kills the process)
+        ref = tmp_path / "ref"
+        ref.mkdir()
+        t0 = time.perf_counter()
+        subprocess.run(_ghv() + LONG_RUNS[command], cwd=ref, capture_output=True, check=True,
+                       env={**os.environ, "GHV_CASADI_CACHE": str(ref / ".cache")} if cold else None)
+        duration = time.perf_counter() - t0
+        moments = tuple(f * duration for f in (0.25, 0.5, 0.75))
+    for k, after in enumerate(moments):
         run = tmp_path / f"run{k}"
         run.mkdir()
-        env = {"GHV_CASADI_CACHE": str(run / ".cache")} if command in ("simulate", "takeoff", "landing") else None
+        env = {"GHV_CASADI_CACHE": str(run / ".cache")} if cold else None
         code, wall, out, err = _interrupt(run, LONG_RUNS[command], sig, after, env)
         assert code == (130 if sig == signal.SIGINT else 143), (command, after, code, err[-500:])
         assert wall < 1.5 and "Traceback" not in err and "Exception" not in err, (command, after, wall, err[-500:])

@@ -84,9 +84,9 @@ FORMER_OPTION_KEYS = {"propulsion": "propulsion", "aero": "aero", "aero_calibrat
 #: the former keywords of :func:`load_problem` -> the option each sets
 FORMER_KEYWORDS = {"propulsion_model": ("propulsion", "model"), "aero_calibration": ("calibration",)}
 SECTION_KEYS = {"problem", "objective", "time", "initial", "final", "bounds", "path", "guess", "parameters", "phase",
-                "limits",
+                "limits", "design_margins",
                 "ipopt"}
-PHASE_SECTIONS = ("time", "initial", "final", "bounds", "path", "guess", "parameters", "limits")
+PHASE_SECTIONS = ("time", "initial", "final", "bounds", "path", "guess", "parameters", "design_margins", "limits")
 PHASE_KEYS = {"name", "model", "options", "transcription", "intervals", "degree", *PHASE_SECTIONS}
 PROBLEM_KEYS = {"name", "description", "model", "options", "transcription", "intervals", "degree", "mesh_tolerance",
                 "corridor_psf", "relax_first", "link_controls", "jettison", *FORMER_OPTION_KEYS}
@@ -238,6 +238,11 @@ def _phase(r, pt, model, opts, pre, name, first=True):
     if tf_guess is not None:
         guess["final_time_s"] = tf_guess
     params = _parameters(r, pt.get("parameters", {}), model, pre)
+    vehicle_params = None
+    if pt.get("design_margins"):
+        # the plan solved for a vehicle with these values; the vehicle itself keeps ``parameters``
+        vehicle_params = params
+        params = _parameters(r, pt["design_margins"], model, pre, "design_margins", base=vehicle_params)
     for key in ("intervals", "degree"):
         if key in opts and (isinstance(opts[key], bool) or not isinstance(opts[key], int)):
             r.fail(pre + key, f"must be an integer, got {opts[key]!r}")
@@ -249,7 +254,7 @@ def _phase(r, pt, model, opts, pre, name, first=True):
 
     return r.build(key, Phase, model, name, opts.get("intervals", 50), opts.get("transcription", "hermite_simpson"),
                    opts.get("degree", 3), t0, tf, initial, final, sb, cb, path_c, guess, params=params,
-                   initial_outputs=initial_y, final_outputs=final_y)
+                   initial_outputs=initial_y, final_outputs=final_y, vehicle_params=vehicle_params)
 
 
 def _intersect(table, name, lo, hi):
@@ -348,12 +353,13 @@ def _guess(r, guess_t, model, pre):
     return guess
 
 
-def _parameters(r, ptab, model, pre):
-    """Model parameters (default: the model's), each within its signal's range."""
-    params = np.array(model.default_params, dtype=float)
-    r.check_keys(ptab, set(model.params.names), pre + "parameters")
+def _parameters(r, ptab, model, pre, section="parameters", base=None):
+    """Model parameters (default: ``base``, else the model's), each within its signal's range;
+    ``section``: the table's name in the file."""
+    params = np.array(model.default_params if base is None else base, dtype=float)
+    r.check_keys(ptab, set(model.params.names), pre + section)
     for key, entry in ptab.items():
-        full = f"{pre}parameters.{key}"
+        full = f"{pre}{section}.{key}"
         r.check_keys(entry, {"value", "unit"}, full)
         if "value" not in entry:
             r.fail(full, "give value")

@@ -113,6 +113,11 @@ def solution_report(sol, summary=None):
             what = ", ".join(f"{b['signal']} {'>=' if b['side'] == 'lower' else '<='} {b['bound']:.6g}"
                              for b in ph["binding"])
             lines.append(f"  binding in {ph['name']}: {what}")
+    for ph in summary["phases"]:              # what the plan was made for that the vehicle is not assumed to have
+        if ph.get("design_margins"):
+            what = ", ".join(f"{n} {v['plan']:.6g} (the vehicle's {v['vehicle']:.6g})"
+                             for n, v in ph["design_margins"].items())
+            lines.append(f"  design margins in {ph['name']}: {what}")
     return "\n".join(lines)
 
 

@@ -188,8 +188,9 @@ class PlanFlight:
         xs, us, ys = self._xs, self._us, self._ys
         t0 = t[0]
         tt = tuple(float(v) for v in t - t0)
-        plan_params = np.asarray(solution.phases[0].phase.params, float)
-        self.params = flight_params(model, pm, plan_params)
+        plan_params = np.asarray(solution.phases[0].phase.params, float)    # the plan's (its margins)
+        # the vehicle flown: the plan's parameters without its design margins
+        self.params = flight_params(model, pm, np.asarray(solution.phases[0].phase.flown_params, float))
         plan_weight = float(xs("weight")[0]) if "weight" in pm.states else None
         self.plan_weight_lbf = plan_weight
         self._base = np.zeros(len(model.controls))

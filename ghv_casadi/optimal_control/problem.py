@@ -50,6 +50,13 @@ class Phase:
         the bounds.
     mesh : sequence of float, optional
         Interval boundaries in [0, 1] (default uniform); set by mesh refinement.
+    params : array, optional
+        The model's parameters the phase is solved with (default the model's).
+    vehicle_params : array, optional
+        Where ``params`` hold *design margins* (a problem file's ``design_margins``: the plan made for
+        a vehicle with, e.g., a supersonic drag 15 % above the data's, so that a draggier vehicle can
+        follow it), the parameters of the vehicle itself, which a flight of the plan flies and a
+        dispersion is drawn about; None: ``params`` (:attr:`flown_params`).
     """
 
     model: Model
@@ -69,6 +76,21 @@ class Phase:
     mesh: object = None
     initial_outputs: dict = field(default_factory=dict)
     final_outputs: dict = field(default_factory=dict)
+    vehicle_params: object = None
+
+    @property
+    def flown_params(self):
+        """The vehicle's parameters: :attr:`vehicle_params`, or ``params`` where the phase has no
+        design margins."""
+        return self.params if self.vehicle_params is None else self.vehicle_params
+
+    @property
+    def design_margins(self):
+        """``{parameter name: (the plan's value, the vehicle's)}`` where they differ (library units)."""
+        if self.vehicle_params is None:
+            return {}
+        a, b = np.asarray(self.params, float), np.asarray(self.vehicle_params, float)
+        return {n: (float(a[i]), float(b[i])) for i, n in enumerate(self.model.params.names) if a[i] != b[i]}
 
     def __post_init__(self):
         if self.transcription not in TRANSCRIPTIONS:
@@ -104,6 +126,9 @@ class Phase:
         self.intervals = len(self.mesh) - 1
         if self.params is None:
             self.params = m.default_params
+        if self.vehicle_params is not None and np.shape(self.vehicle_params) != np.shape(self.params):
+            raise GHVInputError(f"vehicle_params: {np.shape(self.vehicle_params)} values for the "
+                                f"{np.shape(self.params)} parameters (phase {self.name})")
 
     def bounds(self, kind):
         """Lower and upper bound vectors of the states or controls over the phase."""

@@ -195,7 +195,9 @@ class Solution:
                 "t0_s": float(ps.t[0]), "tf_s": float(ps.t[-1]), **{f"{k}_start": v[0] for k, v in ends.items()},
                 **{f"{k}_end": v[1] for k, v in ends.items()},
                 **({} if propellant is None else {"propellant_lbf": propellant}),
-                **_orbit_at_end(ps), "binding": binding, "final_state": with_units(ps.model.states, ps.final_state())}
+                **_orbit_at_end(ps), "binding": binding, "final_state": with_units(ps.model.states, ps.final_state()),
+                **({"design_margins": {n: {"plan": a, "vehicle": b} for n, (a, b) in ps.phase.design_margins.items()}}
+                   if ps.phase.design_margins else {})}
 
     def fuel_used(self):
         """``{'fuel_used_lbf': ...}`` where the model carries weight as a state (else empty)."""

@@ -76,14 +76,15 @@ def dispersible(flight):
 def flight_dispersible(problem):
     """:func:`dispersible` from a problem file's problem, before anything is solved: the 6-DOF that
     flies its plans (:func:`ghv_casadi.vehicles.flight_model_for`), its parameters at the first
-    phase's values (by name; the 6-DOF's own at their defaults), the first phase's fixed initial
-    weight, the initial-state errors."""
+    phase's vehicle's values (by name, without the plan's design margins; the 6-DOF's own at their
+    defaults), the first phase's fixed initial weight, the initial-state errors."""
     from ..optimal_control.flight import flight_params
     from ..vehicles import flight_model_for
     first = problem.phases[0]
     m = flight_model_for(first.model)
     lo, hi = first.initial.get("weight", (None, None))
-    return _dispersible(m, flight_params(m, first.model, first.params), lo if lo is not None and lo == hi else None)
+    return _dispersible(m, flight_params(m, first.model, first.flown_params),
+                        lo if lo is not None and lo == hi else None)
 
 
 def check_dispersions(flight, dispersions):

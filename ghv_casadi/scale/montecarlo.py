@@ -158,8 +158,9 @@ def _trim_samples(task):
 
 # ------------------------------------------------------------------------------------------ trajectories
 def trajectory_nominal(problem, names):
-    """The nominal value of each dispersed name in a problem: the first phase's parameter, or its
-    fixed initial weight [lbf]; raises :class:`GHVInputError` naming what does not fit."""
+    """The nominal value of each dispersed name in a problem: the first phase's parameter (the
+    vehicle's, where the phase has design margins), or its fixed initial weight [lbf]; raises
+    :class:`GHVInputError` naming what does not fit."""
     first = problem.phases[0]
     out = {}
     for name in names:
@@ -173,16 +174,18 @@ def trajectory_nominal(problem, names):
             if name not in ph.model.params:
                 raise GHVInputError(f"dispersions.{name}: not a parameter of phase {ph.name!r}'s model "
                                     f"{ph.model.name} ({', '.join(ph.model.params.names)}) nor weight")
-        out[name] = float(first.params[first.model.params.index(name)])
+        out[name] = float(first.flown_params[first.model.params.index(name)])
     return out
 
 
 def perturbed_problem(problem, nominal, values):
     """``problem`` with each drawn value's shift from the nominal applied to every phase's
-    parameter (and the first phase's initial weight)."""
+    parameter (and the first phase's initial weight).  A phase's design margins are dropped: the
+    sample is the plan re-solved for the drawn vehicle, known (a margin stands for not knowing it);
+    the problem's other margins (its bounds) stay."""
     phases = []
     for i, ph in enumerate(problem.phases):
-        params = np.array(ph.params, dtype=float)
+        params = np.array(ph.flown_params, dtype=float)
         initial = dict(ph.initial)
         for name, v in values.items():
             shift = v - nominal[name]
@@ -192,7 +195,7 @@ def perturbed_problem(problem, nominal, values):
                     initial["weight"] = (lo + shift, hi + shift)
             else:
                 params[ph.model.params.index(name)] += shift
-        phases.append(replace(ph, params=params, initial=initial))
+        phases.append(replace(ph, params=params, initial=initial, vehicle_params=None))
     return replace(problem, phases=phases)
 
 
