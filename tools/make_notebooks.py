@@ -344,7 +344,8 @@ NOTEBOOKS = {
                  "print(chk.summary()['status'], chk.summary()['max_deviation'])\n"
                  "fig = ghv.plots.flight_check(chk, 'ascent_flyable.toml')"),
         ("markdown", "## Path-tracking guidance, and the plan flown by dispersed vehicles\n\n"
-                     "`ocp/ascent_guided.toml` (the same ascent planned with dynamic-pressure margins inside the corridor) flown "
+                     "`ocp/ascent_guided.toml` (the same ascent planned with dynamic-pressure margins inside the corridor "
+                     "and for 15 % more supersonic drag than the vehicle has) flown "
                      "with the TV-LQR guidance, its plan clock paced by the vehicle's energy and its altitude loop "
                      "on the air density; then by a few vehicles drawn from "
                      "`scenarios/montecarlo_flown_ascent.toml`'s dispersions (aerodynamics, density, weight, wind, "
