@@ -4,6 +4,7 @@ left behind, within seconds), property tests of the number parsers and the probl
 Ctrl-C and SIGTERM, and the rules the solution figures follow."""
 import json
 import os
+import shutil
 import signal
 import subprocess
 import sys
@@ -575,10 +576,11 @@ def _ghv():
     return [str(exe)] if exe.exists() else [sys.executable, "-m", "ghv_casadi"]
 
 
-def _interrupt(tmp_path, args, sig, after_s=2.0, env=None, wait_for=None):
+def _interrupt(tmp_path, args, sig, after_s=2.0, env=None, wait_for=None, early=False):
     """Run ``ghv args``, send ``sig`` ``after_s`` after the start (or after stderr first shows
     ``wait_for``: a cold model cache can make the build outlast a fixed delay) -> (exit code, seconds
-    from the signal to the exit, stdout, stderr)."""
+    from the signal to the exit, stdout, stderr); ``early``: None, instead of failing, when the run
+    was over before the signal."""
     import threading
     p = subprocess.Popen(_ghv() + args, cwd=tmp_path, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
                          env=None if env is None else {**os.environ, **env})
@@ -594,6 +596,10 @@ def _interrupt(tmp_path, args, sig, after_s=2.0, env=None, wait_for=None):
     if wait_for is not None:
         assert seen.wait(300), "never reached: " + wait_for
     time.sleep(after_s)
+    if early and p.poll() is not None:
+        p.communicate()
+        reader.join(10)
+        return None
     assert p.poll() is None, "finished before the signal"
     p.send_signal(sig)
     t0 = time.perf_counter()
@@ -604,15 +610,30 @@ def _interrupt(tmp_path, args, sig, after_s=2.0, env=None, wait_for=None):
     return p.returncode, wall, out, "".join(lines)
 
 
+def _interrupt_in_time(base, args, sig, after_s, cold=False):
+    """:func:`_interrupt` in a fresh folder under ``base`` (``cold``: with its own empty model cache),
+    the signal ``after_s`` after the start, or, where the run was already over (a warm cache, a fast
+    machine), again at 0.6 times that, up to 6 tries -> (code, wall, stdout, stderr, the folder)."""
+    for attempt in range(6):
+        run = base / f"try{attempt}"
+        run.mkdir()
+        got = _interrupt(run, args, sig, after_s * 0.6 ** attempt,
+                         {"GHV_CASADI_CACHE": str(run / ".cache")} if cold else None, early=True)
+        if got is not None:
+            return (*got, run)
+        shutil.rmtree(run)
+    pytest.fail(f"ghv {' '.join(args)} was over before every moment tried")
+
+
 @pytest.mark.slow
 @pytest.mark.parametrize("args", [["optimize", "reentry.toml", "-o", "out.csv", "--plot", "out.png"],
                                   ["sweep", "--mach", "2:24:0.05", "--alt", "40000:140000:2000", "-o", "out.csv"]],
                          ids=["optimize", "sweep"])
 def test_ctrl_c_stops_within_a_second_and_writes_nothing(tmp_path, args):
-    code, wall, out, err = _interrupt(tmp_path, args, signal.SIGINT)
+    code, wall, out, err, run = _interrupt_in_time(tmp_path, args, signal.SIGINT, 2.0)
     assert code == 130 and wall < 1.0, (code, wall, err)
     assert "ghv: interrupted" in err and "Traceback" not in err and "infeasible" not in out
-    assert not list(tmp_path.iterdir())
+    assert not list(run.iterdir())
 
 
 LONG_RUNS = {
@@ -660,10 +681,10 @@ def test_every_long_command_stops_on_a_signal_every_time(tmp_path, command, sig)
         duration = time.perf_counter() - t0
         moments = tuple(f * duration for f in (0.25, 0.5, 0.75))
     for k, after in enumerate(moments):
-        run = tmp_path / f"run{k}"
-        run.mkdir()
-        env = {"GHV_CASADI_CACHE": str(run / ".cache")} if cold else None
-        code, wall, out, err = _interrupt(run, LONG_RUNS[command], sig, after, env)
+        base = tmp_path / f"moment{k}"
+        base.mkdir()
+        # a run over before its moment (a warmer cache, a quieter machine): the moment scaled down
+        code, wall, out, err, run = _interrupt_in_time(base, LONG_RUNS[command], sig, after, cold)
         assert code == (130 if sig == signal.SIGINT else 143), (command, after, code, err[-500:])
         assert wall < 1.5 and "Traceback" not in err and "Exception" not in err, (command, after, wall, err[-500:])
         if sig == signal.SIGINT:
@@ -677,9 +698,10 @@ def test_every_long_command_stops_on_a_signal_every_time(tmp_path, command, sig)
 
 @pytest.mark.slow
 def test_sigterm_exits_143_and_writes_nothing(tmp_path):
-    code, wall, out, err = _interrupt(tmp_path, ["optimize", "reentry.toml", "-o", "out.csv"], signal.SIGTERM)
+    code, wall, out, err, run = _interrupt_in_time(tmp_path, ["optimize", "reentry.toml", "-o", "out.csv"],
+                                                   signal.SIGTERM, 2.0)
     assert code == 143 and wall < 1.0 and "Traceback" not in err
-    assert not list(tmp_path.iterdir())
+    assert not list(run.iterdir())
 
 
 def test_a_signal_inside_the_progress_callback_stops_ipopt_instead_of_escaping_into_casadi():

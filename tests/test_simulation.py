@@ -567,6 +567,37 @@ def test_the_tracking_guidance_holds_the_flown_ascent_on_its_plan_and_in_the_cor
 
 
 @pytest.mark.slow
+def test_the_runway_ascent_flies_from_lift_off_to_mach_12_with_the_guidance():
+    """Issue 25's fly_ascent_full.toml: ascent_full_guided.toml (the runway ascent of ascent_full.toml
+    with alpha 1..10.5 deg, the elevons within +-14 deg, the start at 50 ft and Mach 0.5, the corridor
+    phase inside 560-2150 psf) flown in 6-DOF from the climb-out through the transonic pass (the
+    canard on the plan's schedule, the TM-102610 engine) to Mach 12: within 1,000 ft and Mach 0.1 of
+    the plan, no surface at a stop, the corridor held where the plan's corridor phase holds it (the
+    climb-out starts at 370 psf, below the corridor's floor: the floor is the corridor phase's, and
+    the guidance's corridor protection has no floor before it).  With the alpha hold alone the same
+    plan ends tens of thousands of feet off (measured: 68,100 ft, Mach 2.0).  Measured, paced by
+    energy: 191 ft, Mach 0.0034; on the plan's time 178 ft, Mach 0.0058."""
+    from ghv_casadi.interface import flight_file
+    from ghv_casadi.optimal_control.flight import PlanFlight, _plan
+    spec = flight_file.load("fly_ascent_full.toml")
+    sol = ghv.run(ghv.load_problem(spec.problem)).solution
+    assert sol.converged and sol.audit().passed
+    *_, floor = _plan(sol, 4)
+    starts = np.cumsum([0] + [len(ps.dense(4)[0]) - (k > 0) for k, ps in enumerate(sol.phases)])
+    assert not floor[:starts[2]].any() and floor[starts[2]:].all()      # the corridor phase's floor only
+    m6 = ghv.flight_model_for(sol.phases[0].model)
+    chk = PlanFlight(sol, m6, guidance="tvlqr", schedule=spec.schedule, altitude=spec.altitude).fly()
+    assert chk.simulation.status == "completed", chk.simulation.stop_reason
+    assert chk.deviations["altitude"] < 1000.0 and chk.deviations["mach"] < 0.1, chk.deviations
+    assert chk.saturation_s is None and chk.tracker.design.max_real_eigenvalue < 0
+    q = chk.simulation.output("dynamic_pressure")
+    assert q[0] < 500.0 and chk.corridor["inside"] and chk.corridor["min_psf"] >= 500.0
+    assert chk.simulation.final_time_s > 0.99 * chk.plan_duration_s
+    drift = PlanFlight(sol, m6, guidance=None).fly()
+    assert drift.deviations["altitude"] > 10000.0
+
+
+@pytest.mark.slow
 def test_the_tracking_guidance_flies_the_whole_glide_on_its_plan():
     """Issue 25's glide: reentry_guided.toml (the downrange glide of reentry_full.toml with alpha <= 10.5
     deg and the elevons within +-14 deg) flown in 6-DOF with the TV-LQR guidance, on the plan's time
@@ -621,8 +652,9 @@ def test_the_shipped_flight_files_name_their_plan_and_how_it_is_flown():
     problem file is not a flight file; a missing [flight] table takes the defaults."""
     from ghv_casadi.interface import flight_file
     files = sorted(p.name for p in scenarios_dir().glob("fly_*.toml"))
-    assert files == ["fly_ascent_guided.toml", "fly_reentry_guided.toml"]
-    a, r = (flight_file.load(name) for name in files)
+    assert files == ["fly_ascent_full.toml", "fly_ascent_guided.toml", "fly_reentry_guided.toml"]
+    f, a, r = (flight_file.load(name) for name in files)
+    assert Path(f.problem).name == "ascent_full_guided.toml" and f.schedule == "energy"
     assert Path(a.problem).name == "ascent_guided.toml" and (a.guidance, a.schedule, a.dt_s) == ("tvlqr", "time", 0.01)
     assert Path(r.problem).name == "reentry_guided.toml" and r.schedule == "energy" and r.altitude == "geometric"
     assert flight_file.is_flight_file(a.path) and not flight_file.is_flight_file(r.problem)

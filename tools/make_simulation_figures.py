@@ -95,7 +95,8 @@ for name in ("reentry.toml", "ascent.toml", "ascent_flyable.toml"):
     plots.save(plots.flight_check(chk, name), docs / f"flown_{name.replace('.toml', '')}.png")
 
 # the plans with guidance margins flown by the path-tracking guidance (their flight files' settings)
-for name, schedule in (("ascent_guided.toml", "time"), ("reentry_guided.toml", "energy")):
+for name, schedule in (("ascent_guided.toml", "time"), ("reentry_guided.toml", "energy"),
+                       ("ascent_full_guided.toml", "energy")):
     sol = ghv.run(ghv.load_problem(name)).solution
     chk = fly_solution(sol, ghv.flight_model_for(sol.phases[0].model), guidance="tvlqr", schedule=schedule)
     numbers[f"flown {name} (guided, {schedule})"] = chk.summary()

@@ -236,7 +236,9 @@ class PlanTracker(Controller):
     with ``pitch_slope = (machs, slopes)``, d(pitch trim)/d(alpha) along the plan; None: no
     protection.  ``corridor_psf``: (lower, upper) dynamic pressure [lbf/ft^2]: within
     :data:`CORRIDOR_MARGIN_PSF` of an edge the altitude error is offset towards the inside (by the
-    scale height times the log of how far past the margin q is).  ``density_plan``: the plan's air
+    scale height times the log of how far past the margin q is); ``corridor_floor``: one boolean a plan
+    sample, where the plan holds the corridor's floor (default everywhere: a runway climb-out below it
+    has only the ceiling).  ``density_plan``: the plan's air
     density at its samples [slug/ft^3]: the altitude
     loop then flies the plan's *density* (the air-data altitude: where a denser or thinner
     atmosphere than the plan's puts the plan's dynamic pressure and heating) instead of its geometric
@@ -247,7 +249,8 @@ class PlanTracker(Controller):
     name = "plan_tracker"
 
     def __init__(self, design, inner, t0_s=0.0, command_limits=None, schedule="time", correction_limits=None,
-                 density_plan=None, pitch_margin_rad=None, pitch_slope=None, corridor_psf=None, full_margin_rad=None):
+                 density_plan=None, pitch_margin_rad=None, pitch_slope=None, corridor_psf=None, full_margin_rad=None,
+                 corridor_floor=None):
         if schedule not in SCHEDULES:
             raise GHVInputError(f"schedule: {schedule!r} is not one of {', '.join(SCHEDULES)}")
         self.design = design
@@ -295,6 +298,12 @@ class PlanTracker(Controller):
                    for i in range(len(design.states))}, **rho_rows}
         if self.pitch_margin_rad is not None:
             rows["margin"] = self.pitch_margin_rad
+        self._floor = corridor_floor is not None and not np.all(corridor_floor)
+        if self._floor:
+            floor = np.asarray(corridor_floor, float)
+            if floor.shape != design.t.shape:
+                raise GHVInputError("plan tracker: corridor_floor must have one value a plan sample")
+            rows["corridor_floor"] = floor
         self._overflow = (schedule == "energy" and design.thrust_to_alpha is not None and "alpha" in design.controls
                           and THRUST in design.controls and THRUST in self.command_limits)
         if self._overflow:
@@ -379,7 +388,10 @@ class PlanTracker(Controller):
             q = y[model.outputs.index("dynamic_pressure")]
             H = DENSITY_SCALE_HEIGHT_FT
             k = list(self.design.states).index("altitude")
-            err[k] = err[k] + CORRIDOR_GAIN * H * (ca.fmax(ca.log(q / hi), 0.0) - ca.fmax(ca.log(lo / q), 0.0))
+            below = ca.fmax(ca.log(lo / q), 0.0)
+            if self._floor:
+                below = below * at["corridor_floor"]        # no floor where the plan's phase has none
+            err[k] = err[k] + CORRIDOR_GAIN * H * (ca.fmax(ca.log(q / hi), 0.0) - below)
         out, wanted = {}, {}
         for j, c in enumerate(self.design.controls):
             du = sum(at["K", j, i] * err[i] for i in range(len(err)))

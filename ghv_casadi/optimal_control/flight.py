@@ -54,7 +54,8 @@ class FlightCheck:
     saturation_s : the first time a surface reaches its limit (within :data:`SATURATION_MARGIN_RAD`), or
     None; saturated_time_s : how long the surfaces spend there [s];
     deviations_before_saturation : the deviations up to then;
-    corridor : ``{'lower_psf', 'upper_psf', 'min_psf', 'max_psf', 'inside'}`` or None;
+    corridor : ``{'lower_psf', 'upper_psf', 'min_psf', 'max_psf', 'inside'}`` or None (the floor and
+        ``min_psf`` where the plan's phase bounds the dynamic pressure from below: :func:`_plan`);
     plan_duration_s : the plan's duration [s].
     """
 
@@ -90,7 +91,10 @@ class FlightCheck:
 
 
 def _plan(solution, per_interval):
-    ts, xs, us, ys, free = [], [], [], [], []
+    """The plan's samples over all its phases -> (model, t, x, u, y, free controls, floor): ``floor``
+    is true where the sample's phase bounds the dynamic pressure from below (the corridor's floor
+    holds there; a runway climb-out below it has only the ceiling)."""
+    ts, xs, us, ys, free, floor = [], [], [], [], [], []
     for ps in solution.phases:
         t, x, u, y = ps.dense(per_interval)
         if ts and abs(t[0] - ts[-1][-1]) < 1e-9:
@@ -101,8 +105,10 @@ def _plan(solution, per_interval):
         ys.append(y)
         lo, hi = ps.phase.bounds("controls")
         free.append(np.repeat((hi > lo)[None, :], len(t), axis=0))      # the controls this phase leaves free
+        floor.append(np.full(len(t), ps.phase.path.get("dynamic_pressure", (-np.inf, np.inf))[0] > 0))
     m = solution.phases[0].model
-    return m, np.concatenate(ts), np.hstack(xs), np.hstack(us), np.hstack(ys), np.vstack(free)
+    return (m, np.concatenate(ts), np.hstack(xs), np.hstack(us), np.hstack(ys), np.vstack(free),
+            np.concatenate(floor))
 
 
 #: how far the guidance may take each control from the plan's (library units): a larger alpha correction
@@ -177,7 +183,8 @@ class PlanFlight:
         if altitude not in ALTITUDES:
             raise GHVInputError(f"fly_solution: altitude {altitude!r} is not one of {', '.join(ALTITUDES)}")
         self.schedule, self.altitude = schedule, altitude
-        pm, t, x, u, y, free = _plan(solution, per_interval)
+        pm, t, x, u, y, free, floor = _plan(solution, per_interval)
+        self._floor = floor
         for name in ("alpha", "bank"):
             if name not in pm.controls:
                 raise GHVInputError(f"fly_solution: the solution's model has no control {name!r}")
@@ -235,7 +242,8 @@ class PlanFlight:
                                        pitch_margin_rad=self._pitch_margins(model) if protect else None,
                                        full_margin_rad=PITCH_MARGIN_RAD,
                                        pitch_slope=_pitch_slopes(model, points, self.params) if protect else None,
-                                       corridor_psf=solution.problem.corridor_psf if protect else None)
+                                       corridor_psf=solution.problem.corridor_psf if protect else None,
+                                       corridor_floor=floor)
             for name in self.tracker.direct_controls:
                 inputs.pop(name, None)            # the guidance commands it (plan + correction): no table as well
             controllers = [self.tracker] + controllers
@@ -306,7 +314,7 @@ class PlanFlight:
         if self.schedule == "energy" and sim.status == "completed" and not sim.stop_reason:
             sim = replace(sim, status="stopped", stop_reason=f"the plan's end not reached in "
                                                                f"{ENERGY_OVERRUN:g} x its duration")
-        return _check(self.solution, self.model, self._t, self._x, self._u, self._y, sim, self.tracker)
+        return _check(self.solution, self.model, self._t, self._x, self._u, self._y, sim, self.tracker, self._floor)
 
 
 def _pitch_slopes(model, points, params):
@@ -349,8 +357,9 @@ def fly_solution(solution, model, dt_s=0.01, per_interval=10, k_outer=0.5, k_i=0
     return flight.fly(params, weight_offset_lbf, initial_errors, progress)
 
 
-def _check(solution, model, t, x, u, y, sim, tracker):
-    """The flight ``sim`` against the plan (samples ``t``, ``x``, ``u``, ``y``) -> :class:`FlightCheck`."""
+def _check(solution, model, t, x, u, y, sim, tracker, floor=None):
+    """The flight ``sim`` against the plan (samples ``t``, ``x``, ``u``, ``y``; ``floor``: where the
+    corridor's floor holds, :func:`_plan`) -> :class:`FlightCheck`."""
     pm = solution.phases[0].model
     t0 = t[0]
     plan = {"altitude": x[pm.states.index("altitude")], "mach": y[pm.outputs.index("mach")],
@@ -380,7 +389,14 @@ def _check(solution, model, t, x, u, y, sim, tracker):
     lo_hi = solution.problem.corridor_psf
     if lo_hi:
         q = sim.output("dynamic_pressure")
-        corridor = {"lower_psf": float(lo_hi[0]), "upper_psf": float(lo_hi[1]), "min_psf": float(q.min()),
-                    "max_psf": float(q.max()), "inside": bool(q.min() >= lo_hi[0] and q.max() <= lo_hi[1])}
+        held = np.ones(len(sim.t), bool)
+        if floor is not None and not floor.all():
+            # the floor where the plan's phase holds it, at the plan time the guidance flies
+            at = (sim.reported[:, sim.reported_names.index("plan_time")]
+                  if tracker is not None and tracker.schedule == "energy" else sim.t)
+            held = np.interp(at, t - t0, floor.astype(float)) > 0.5
+        q_floor = q[held] if held.any() else np.array([np.inf])
+        corridor = {"lower_psf": float(lo_hi[0]), "upper_psf": float(lo_hi[1]), "min_psf": float(q_floor.min()),
+                    "max_psf": float(q.max()), "inside": bool(q_floor.min() >= lo_hi[0] and q.max() <= lo_hi[1])}
     return FlightCheck(sim, tp + t0, plan, flown, dev, peak, corridor, sat, dev_sat, tracker, float(t[-1] - t0),
                        saturated)
