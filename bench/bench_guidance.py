@@ -21,7 +21,8 @@ from _common import write_results  # noqa: E402
 def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("--out", default=str(Path(__file__).resolve().parent / "results"))
-    ap.add_argument("--plans", default="ascent_flyable.toml,ascent_guided.toml,reentry_full.toml,reentry_guided.toml")
+    ap.add_argument("--plans", default="ascent_flyable.toml,ascent_guided.toml,ascent_full_guided.toml,"
+                                       "reentry_full.toml,reentry_guided.toml")
     args = ap.parse_args()
     import ghv_casadi as ghv
     from ghv_casadi.optimal_control.flight import fly_solution
