@@ -140,8 +140,8 @@ def test_bad_trajectory_montecarlo_files_exit_2(tmp_path, capsys, text, key):
 
 
 SHIPPED = ["montecarlo_ascent.toml", "montecarlo_ascent_flyable.toml", "montecarlo_ascent_replanned.toml",
-           "montecarlo_flown_ascent.toml", "montecarlo_flown_reentry.toml", "montecarlo_m6_trim.toml",
-           "montecarlo_reentry.toml"]
+           "montecarlo_flown_ascent.toml", "montecarlo_flown_ascent_full.toml", "montecarlo_flown_reentry.toml",
+           "montecarlo_m6_trim.toml", "montecarlo_reentry.toml"]
 
 
 @pytest.mark.parametrize("name", SHIPPED)

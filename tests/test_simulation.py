@@ -595,6 +595,20 @@ def test_the_runway_ascent_flies_from_lift_off_to_mach_12_with_the_guidance():
     assert chk.simulation.final_time_s > 0.99 * chk.plan_duration_s
     drift = PlanFlight(sol, m6, guidance=None).fly()
     assert drift.deviations["altitude"] > 10000.0
+    # a flight study's row: the climb-out below the floor is no corridor violation; a dispersed
+    # vehicle that sinks into the ground in the climb-out (sample 121 of the shipped runway study)
+    # never reaches the floor: no minimum, no violation
+    from ghv_casadi.interface import montecarlo_file
+    from ghv_casadi.scale.flown import flight_dispersible, flight_row, fly_sample
+    from ghv_casadi.scale.montecarlo import draw
+    paced = PlanFlight(sol, m6, guidance="tvlqr", schedule="energy", altitude="density")
+    assert flight_row(paced, paced.fly())["corridor_violation_s"] == 0.0
+    mc = montecarlo_file.load("montecarlo_flown_ascent_full.toml")
+    known = flight_dispersible(mc.loader(mc.problem))
+    drawn = draw(mc.dispersions, {n: known[n][0] for n in mc.dispersions}, 122, mc.seed)[121]
+    row, _ = fly_sample(paced, drawn)
+    assert row["status"] == "stopped" and "ground" in row["stop_reason"], row["stop_reason"]
+    assert row["min_dynamic_pressure_psf"] is None and row["corridor_violation_s"] == 0.0
 
 
 @pytest.mark.slow

@@ -830,7 +830,7 @@ def montecarlo(rows, title="", study=None):
     axes = axes.ravel()
     from matplotlib.ticker import MaxNLocator
     for ax, k in zip(axes, outs):
-        ax.hist([r[k] for r in ok if r[k] is not None], bins=30)
+        ax.hist([r[k] for r in ok if isinstance(r[k], (int, float)) and np.isfinite(r[k])], bins=30)
         ax.set_xlabel(k)
         ax.set_ylabel("samples")
     if flights:

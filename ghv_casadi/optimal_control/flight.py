@@ -55,8 +55,10 @@ class FlightCheck:
     None; saturated_time_s : how long the surfaces spend there [s];
     deviations_before_saturation : the deviations up to then;
     corridor : ``{'lower_psf', 'upper_psf', 'min_psf', 'max_psf', 'inside'}`` or None (the floor and
-        ``min_psf`` where the plan's phase bounds the dynamic pressure from below: :func:`_plan`);
-    plan_duration_s : the plan's duration [s].
+        ``min_psf`` where the plan's phase bounds the dynamic pressure from below: :func:`_plan`;
+        ``min_psf`` None where the flight never got there);
+    plan_duration_s : the plan's duration [s]; floor_held : at each flight sample, whether the
+    corridor's floor holds there (the plan's phase bounds q from below), or None (no corridor).
     """
 
     simulation: object
@@ -71,6 +73,7 @@ class FlightCheck:
     tracker: object = None
     plan_duration_s: float = None
     saturated_time_s: float = 0.0
+    floor_held: np.ndarray = None
 
     def summary(self):
         s = self.simulation
@@ -385,7 +388,7 @@ def _check(solution, model, t, x, u, y, sim, tracker, floor=None):
     saturated = float(np.sum(np.diff(sim.t, append=sim.t[-1])[at_limit]))
     before = tp <= (sat if sat is not None else np.inf)
     dev_sat = {k: float(np.max(np.abs(flown[k][before] - plan[k][before]))) if before.any() else 0.0 for k in plan}
-    corridor = None
+    corridor, held = None, None
     lo_hi = solution.problem.corridor_psf
     if lo_hi:
         q = sim.output("dynamic_pressure")
@@ -395,8 +398,9 @@ def _check(solution, model, t, x, u, y, sim, tracker, floor=None):
             at = (sim.reported[:, sim.reported_names.index("plan_time")]
                   if tracker is not None and tracker.schedule == "energy" else sim.t)
             held = np.interp(at, t - t0, floor.astype(float)) > 0.5
-        q_floor = q[held] if held.any() else np.array([np.inf])
-        corridor = {"lower_psf": float(lo_hi[0]), "upper_psf": float(lo_hi[1]), "min_psf": float(q_floor.min()),
-                    "max_psf": float(q.max()), "inside": bool(q_floor.min() >= lo_hi[0] and q.max() <= lo_hi[1])}
+        q_min = float(q[held].min()) if held.any() else None        # None: the flight never reached the floor
+        corridor = {"lower_psf": float(lo_hi[0]), "upper_psf": float(lo_hi[1]), "min_psf": q_min,
+                    "max_psf": float(q.max()),
+                    "inside": bool((q_min is None or q_min >= lo_hi[0]) and q.max() <= lo_hi[1])}
     return FlightCheck(sim, tp + t0, plan, flown, dev, peak, corridor, sat, dev_sat, tracker, float(t[-1] - t0),
-                       saturated)
+                       saturated, held)

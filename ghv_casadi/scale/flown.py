@@ -137,7 +137,8 @@ def flight_row(flight, chk):
                final_mach_deviation=float(chk.flown["mach"][-1] - chk.plan["mach"][-1]))
     c = chk.corridor
     if c:
-        outside = (q < c["lower_psf"]) | (q > c["upper_psf"])
+        held = np.ones(len(q), bool) if chk.floor_held is None else chk.floor_held
+        outside = ((q < c["lower_psf"]) & held) | (q > c["upper_psf"])     # the floor where the plan holds it
         row.update(min_dynamic_pressure_psf=c["min_psf"], max_dynamic_pressure_psf=c["max_psf"],
                    corridor_violation_s=float(np.sum(dtv[outside])), in_corridor=bool(c["inside"]))
     if "heating_rate" in flight.model.outputs:

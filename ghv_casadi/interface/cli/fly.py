@@ -85,7 +85,8 @@ def cmd_fly(args):
                     if summary["surface_saturation_s"] is not None else ", never at a limit")]
         c = summary["corridor"]
         if c:
-            lines.append(f"  dynamic pressure {c['min_psf']:.0f}-{c['max_psf']:.0f} psf against the corridor "
+            low = "-" if c["min_psf"] is None else f"{c['min_psf']:.0f}"      # None: never at the corridor's floor
+            lines.append(f"  dynamic pressure {low}-{c['max_psf']:.0f} psf against the corridor "
                          f"{c['lower_psf']:.0f}-{c['upper_psf']:.0f}: {'held' if c['inside'] else 'LEFT'}")
         if chk.tracker is not None:
             lines.append(f"  guidance: closed-loop eigenvalues along the plan at most "
