@@ -1,5 +1,3 @@
-import sys
+from .interface.cli import run
 
-from .interface.cli import main
-
-sys.exit(main())
+run()

@@ -607,6 +607,8 @@ def _interrupt(tmp_path, args, sig, after_s=2.0, env=None, wait_for=None, early=
     p.wait(timeout=30)
     wall = time.perf_counter() - t0
     reader.join(10)
+    if early and p.returncode == 0:         # the work was over when the signal came: it changed nothing
+        return None
     return p.returncode, wall, out, "".join(lines)
 
 

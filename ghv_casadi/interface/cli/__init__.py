@@ -75,6 +75,17 @@ def _one_line_deprecations():
         yield
 
 
+def run():
+    """The ``ghv`` program: :func:`main` with the process's arguments, then exit with its code.  A
+    signal that arrives once the work is over (its files written, the handlers of :func:`main` given
+    back) changes nothing: without this, Python's default SIGINT handler raised KeyboardInterrupt in
+    the interpreter's teardown and the process died by the signal (exit -2) after a completed run."""
+    import signal
+    for sig in (signal.SIGINT, signal.SIGTERM):
+        signal.signal(sig, lambda signum, frame: None)     # main() installs its own while it works
+    sys.exit(main())
+
+
 def main(argv=None):
     """Run the command line; returns the exit code (0, 2 bad input, 3 no solution, 130 interrupted).
 
