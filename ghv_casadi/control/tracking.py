@@ -70,9 +70,8 @@ ENERGY_PACE_FT = 3000.0
 #: the plan where it is; with a floor of 0.25 the plan's pull-up came anyway and a start 30 ft/s slow,
 #: below the engine's thrust knee at Mach 2, never got back: 10 of 200 dispersed ascents)
 PACE_RANGE = (0.0, 2.0)
-#: the thrust control's name (the throttle) and how the guidance asks alpha for the thrust the engine cannot
-#: give (at its travel's end): at most this much alpha off the command ...
-THRUST = "throttle"
+#: how the guidance asks alpha for the thrust the engine cannot give (at its travel's end): at most this
+#: much alpha off the command ...
 THRUST_OVERFLOW_MAX_RAD = 3.0 * DEG
 #: ... and only on an energy schedule, faded in from this far behind the plan's energy to twice as far [ft]
 #: (acting at any energy error it fought the altitude loop all along: 29 of 200 dispersed ascents
@@ -112,6 +111,7 @@ class TrackingDesign:
         buys the speed's rate a unit of thrust control would, -(dV/dt / d thrust) / (dV/dt / d alpha)
         from the same Jacobians (0 where alpha does not slow the vehicle); the tracker asks it of
         alpha for the thrust its engine cannot give (:data:`THRUST_OVERFLOW_MAX_RAD`)
+    thrust : the thrust control's name, where ``thrust_to_alpha`` is given
     """
 
     t: np.ndarray
@@ -122,6 +122,7 @@ class TrackingDesign:
     u_plan: np.ndarray
     eigenvalues: np.ndarray
     thrust_to_alpha: np.ndarray = None
+    thrust: str = None
 
     @property
     def max_real_eigenvalue(self):
@@ -189,7 +190,8 @@ def design_tracking(model, t, x, u, p, active=None, states=TRACKED, controls=("a
         K[k][np.ix_(on, keep)] = np.linalg.solve(R, Bk.T @ S)
         eig[k] = np.full(nx, np.nan, complex)
         eig[k][keep] = np.linalg.eigvals(Ak - Bk @ K[k][np.ix_(on, keep)])
-    return TrackingDesign(t, tuple(states), tuple(controls), K, x[ix], u[iu], eig, overflow)
+    return TrackingDesign(t, tuple(states), tuple(controls), K, x[ix], u[iu], eig, overflow,
+                          thrust if overflow is not None else None)
 
 
 def _reachable(A, B, sx, su, tol=1e-9):
@@ -304,8 +306,9 @@ class PlanTracker(Controller):
             if floor.shape != design.t.shape:
                 raise GHVInputError("plan tracker: corridor_floor must have one value a plan sample")
             rows["corridor_floor"] = floor
-        self._overflow = (schedule == "energy" and design.thrust_to_alpha is not None and "alpha" in design.controls
-                          and THRUST in design.controls and THRUST in self.command_limits)
+        # (thrust_to_alpha is the design's where it has alpha and its thrust control among its controls)
+        self._overflow = (schedule == "energy" and design.thrust_to_alpha is not None
+                          and design.thrust in self.command_limits)
         if self._overflow:
             rows["thrust_to_alpha"] = design.thrust_to_alpha
         self._direct = [j for j, c in enumerate(design.controls) if c not in self.inner and np.any(design.K[:, j])]
@@ -405,7 +408,8 @@ class PlanTracker(Controller):
         if self._overflow and energy_error is not None:
             # far behind the plan's energy, the thrust asked beyond the engine's travel is asked of
             # alpha: less alpha, less drag (a start slow below the thrust knee unloads and accelerates)
-            unmet = ca.fmax(wanted[THRUST] - self.command_limits[THRUST][1], 0.0)
+            thrust = self.design.thrust
+            unmet = ca.fmax(wanted[thrust] - self.command_limits[thrust][1], 0.0)
             shift = ca.fmin(at["thrust_to_alpha"] * unmet, THRUST_OVERFLOW_MAX_RAD)
             g = THRUST_OVERFLOW_ENERGY_FT
             shift = shift * ca.fmin(ca.fmax((-energy_error - g) / g, 0.0), 1.0)

@@ -368,11 +368,13 @@ def _check(solution, model, t, x, u, y, sim, tracker, floor=None):
     plan = {"altitude": x[pm.states.index("altitude")], "mach": y[pm.outputs.index("mach")],
             "dynamic_pressure": y[pm.outputs.index("dynamic_pressure")],
             "alpha": u[pm.controls.index("alpha")], "gamma": x[pm.states.index("gamma")]}
-    if tracker is not None and tracker.schedule == "energy":
+    # the plan time the guidance flies at each flight sample: its paced clock, or the flight's own
+    paced = tracker is not None and tracker.schedule == "energy"
+    plan_time = sim.reported[:, sim.reported_names.index("plan_time")] if paced else sim.t
+    if paced:
         # the plan at the guidance's own (paced) plan time, at as many flight times as the plan has samples
         tp = np.linspace(0.0, sim.final_time_s, len(t))
-        tau = np.interp(tp, sim.t, sim.reported[:, sim.reported_names.index("plan_time")])
-        plan = {k: np.interp(tau, t - t0, v) for k, v in plan.items()}
+        plan = {k: np.interp(np.interp(tp, sim.t, plan_time), t - t0, v) for k, v in plan.items()}
     else:
         keep = (t - t0) <= sim.final_time_s + 1e-9
         tp = t[keep] - t0
@@ -394,10 +396,7 @@ def _check(solution, model, t, x, u, y, sim, tracker, floor=None):
         q = sim.output("dynamic_pressure")
         held = np.ones(len(sim.t), bool)
         if floor is not None and not floor.all():
-            # the floor where the plan's phase holds it, at the plan time the guidance flies
-            at = (sim.reported[:, sim.reported_names.index("plan_time")]
-                  if tracker is not None and tracker.schedule == "energy" else sim.t)
-            held = np.interp(at, t - t0, floor.astype(float)) > 0.5
+            held = np.interp(plan_time, t - t0, floor.astype(float)) > 0.5     # where the plan's phase holds it
         q_min = float(q[held].min()) if held.any() else None        # None: the flight never reached the floor
         corridor = {"lower_psf": float(lo_hi[0]), "upper_psf": float(lo_hi[1]), "min_psf": q_min,
                     "max_psf": float(q.max()),
