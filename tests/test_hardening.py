@@ -612,15 +612,16 @@ def _interrupt(tmp_path, args, sig, after_s=2.0, env=None, wait_for=None, early=
     return p.returncode, wall, out, "".join(lines)
 
 
-def _interrupt_in_time(base, args, sig, after_s, cold=False):
+def _interrupt_in_time(base, args, sig, after_s, cold=False, wait_for=None):
     """:func:`_interrupt` in a fresh folder under ``base`` (``cold``: with its own empty model cache),
-    the signal ``after_s`` after the start, or, where the run was already over (a warm cache, a fast
-    machine), again at 0.6 times that, up to 6 tries -> (code, wall, stdout, stderr, the folder)."""
+    the signal ``after_s`` after the start (or after ``wait_for``), or, where the run was already over
+    (a warm cache, a fast machine), again at 0.6 times that, up to 6 tries -> (code, wall, stdout,
+    stderr, the folder)."""
     for attempt in range(6):
         run = base / f"try{attempt}"
         run.mkdir()
         got = _interrupt(run, args, sig, after_s * 0.6 ** attempt,
-                         {"GHV_CASADI_CACHE": str(run / ".cache")} if cold else None, early=True)
+                         {"GHV_CASADI_CACHE": str(run / ".cache")} if cold else None, wait_for, early=True)
         if got is not None:
             return (*got, run)
         shutil.rmtree(run)
@@ -733,9 +734,10 @@ def test_a_signal_inside_the_progress_callback_stops_ipopt_instead_of_escaping_i
 
 @pytest.mark.slow
 def test_ctrl_c_with_keep_last_iterate_keeps_it(tmp_path):
-    code, _, _, err = _interrupt(tmp_path, ["optimize", "reentry.toml", "-o", "out.csv", "--keep-last-iterate"],
-                                 signal.SIGINT, after_s=0.5, wait_for="IPOPT iteration")
-    assert code == 130 and "kept the last iterate" in err and (tmp_path / "out.csv").exists()
+    code, _, _, err, run = _interrupt_in_time(tmp_path, ["optimize", "reentry.toml", "-o", "out.csv",
+                                                         "--keep-last-iterate"], signal.SIGINT, 0.5,
+                                              wait_for="IPOPT iteration")
+    assert code == 130 and "kept the last iterate" in err and (run / "out.csv").exists()
 
 
 # ------------------------------------------------------------------------------------ figures
