@@ -60,6 +60,27 @@ def test_a_steady_wind_is_seen_through_the_air_relative_velocity(model):
     assert tail["mach"] == pytest.approx(y0["mach"] / 2, rel=1e-12)
 
 
+def test_a_steady_vertical_wind_fades_to_nothing_at_the_ground(model):
+    """The ground is impermeable: the 6-DOF's vertical wind is the drawn one times 1 - exp(-h / 1,000 ft)
+    (linear in h near the ground, as mass continuity has it; rigid_body.steady_wind_ned), so at 50 ft
+    a 100-ft/s updraft turns alpha by atan(4.9 / V), at 1e-3 ft by nothing; at 100,000 ft by all of it.
+    The horizontal wind is not faded (a weather report's is measured at 20 ft)."""
+    from ghv_casadi.physics.eom.rigid_body import VERTICAL_WIND_HEIGHT_FT
+    u = np.zeros(len(model.controls))
+    for h in (1e-3, 50.0, 1000.0, 100000.0):
+        x = flight_state(model, 0.5 if h < 5e4 else 6.0, h, alpha_rad=3 * DEG, heading_rad=0.0, weight_lbf=250000.0)
+        p = np.array(model.default_params, float)
+        y0 = model.evaluate(x, u, p)["y"]
+        p[model.params.index("wind_down")] = -100.0
+        up = model.evaluate(x, u, p)["y"]
+        w = 100.0 * (1.0 - np.exp(-h / VERTICAL_WIND_HEIGHT_FT))
+        assert up["alpha"] - y0["alpha"] == pytest.approx(np.arctan(w / y0["airspeed"]), rel=5e-3, abs=1e-9), h
+        p[model.params.index("wind_down")] = 0.0
+        p[model.params.index("wind_north")] = -100.0                       # a head wind, kept to the ground
+        assert model.evaluate(x, u, p)["y"]["airspeed"] == pytest.approx(y0["airspeed"] + 100.0, rel=1e-9), h
+    assert 100.0 * (1.0 - np.exp(-50.0 / VERTICAL_WIND_HEIGHT_FT)) == pytest.approx(4.88, abs=0.01)
+
+
 @pytest.mark.parametrize("coef", ["CL", "CD", "Cm", "CY"])
 def test_total_factor_scales_its_coefficient_at_every_mach(model, coef):
     for mach in (0.6, 2.0, 6.0):

@@ -36,6 +36,13 @@ def test_a_flight_starts_in_the_air_mass_not_hit_by_a_gust():
         if "wind_north" in wind:
             assert ground == pytest.approx(still["airspeed"] + 150.0 * np.cos(1 * DEG), rel=1e-6)
     assert in_the_wind(m, x, p) is x                        # still air: unchanged
+    # near the ground the vertical wind the vehicle starts in is the faded one the model sees
+    low = flight_state(m, 0.5, 50.0, alpha_rad=8 * DEG, gamma_rad=0.0, heading_rad=0.0, weight_lbf=250000.0)
+    still = m.evaluate(low, u, p)["y"]
+    pw = p.copy()
+    pw[m.params.index("wind_down")] = 10.0
+    y = m.evaluate(in_the_wind(m, low, pw), u, pw)["y"]
+    assert y["alpha"] == pytest.approx(still["alpha"], abs=1e-12)
 
 
 @pytest.fixture(scope="module")

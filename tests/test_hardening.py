@@ -154,7 +154,7 @@ NEWER_CASES = [
     (["fly", "ascent_guided.toml", "--step", "inf"], "--step: inf s is outside"),
     # flight files: their keys, and the flags over them
     *[(["fly", name], why) for name, _, _, why in FLY_CASES],
-    (["fly", "fly_reentry_guided.toml", "--guidance", "none"], "--guidance: 'none' flies the plan's time table"),
+    (["fly", "fly_reentry_full.toml", "--guidance", "none"], "--guidance: 'none' flies the plan's time table"),
     (["fly", "fly_ascent_guided.toml", "--step", "0"], "--step: 0 s is outside"),
     (["fly", "ascent_guided.toml", "-o", "x.txt"], "must end in .csv or .json"),
     (["fly", "nosuch.toml"], "file not found"),

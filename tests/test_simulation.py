@@ -575,8 +575,8 @@ def test_the_runway_ascent_flies_from_lift_off_to_mach_12_with_the_guidance():
     the plan, no surface at a stop, the corridor held where the plan's corridor phase holds it (the
     climb-out starts at 370 psf, below the corridor's floor: the floor is the corridor phase's, and
     the guidance's corridor protection has no floor before it).  With the alpha hold alone the same
-    plan ends tens of thousands of feet off (measured: 68,100 ft, Mach 2.0).  Measured, paced by
-    energy: 191 ft, Mach 0.0034; on the plan's time 178 ft, Mach 0.0058."""
+    plan ends tens of thousands of feet off (measured: 68,100 ft, Mach 2.0).  Measured, on the plan's
+    time (the file's): 178 ft, Mach 0.0058; paced by energy 191 ft, Mach 0.0034."""
     from ghv_casadi.interface import flight_file
     from ghv_casadi.optimal_control.flight import PlanFlight, _plan
     spec = flight_file.load("fly_ascent_full.toml")
@@ -595,18 +595,19 @@ def test_the_runway_ascent_flies_from_lift_off_to_mach_12_with_the_guidance():
     assert chk.simulation.final_time_s > 0.99 * chk.plan_duration_s
     drift = PlanFlight(sol, m6, guidance=None).fly()
     assert drift.deviations["altitude"] > 10000.0
-    # a flight study's row: the climb-out below the floor is no corridor violation; a dispersed
-    # vehicle that sinks into the ground in the climb-out (sample 121 of the shipped runway study)
+    # a flight study's row (the shipped runway study's flight: the plan's time, the density altitude):
+    # the climb-out below the floor is no corridor violation; a dispersed vehicle that sinks into the
+    # ground in the climb-out (sample 121: 12 % thin air, 13 % less subsonic lift, 16 ft/s slow)
     # never reaches the floor: no minimum, no violation
     from ghv_casadi.interface import montecarlo_file
     from ghv_casadi.scale.flown import flight_dispersible, flight_row, fly_sample
     from ghv_casadi.scale.montecarlo import draw
-    paced = PlanFlight(sol, m6, guidance="tvlqr", schedule="energy", altitude="density")
-    assert flight_row(paced, paced.fly())["corridor_violation_s"] == 0.0
     mc = montecarlo_file.load("montecarlo_flown_ascent_full.toml")
+    study = PlanFlight(sol, m6, guidance="tvlqr", schedule=mc.flight["schedule"], altitude=mc.flight["altitude"])
+    assert flight_row(study, study.fly())["corridor_violation_s"] == 0.0
     known = flight_dispersible(mc.loader(mc.problem))
     drawn = draw(mc.dispersions, {n: known[n][0] for n in mc.dispersions}, 122, mc.seed)[121]
-    row, _ = fly_sample(paced, drawn)
+    row, _ = fly_sample(study, drawn)
     assert row["status"] == "stopped" and "ground" in row["stop_reason"], row["stop_reason"]
     assert row["min_dynamic_pressure_psf"] is None and row["corridor_violation_s"] == 0.0
 
@@ -666,9 +667,9 @@ def test_the_shipped_flight_files_name_their_plan_and_how_it_is_flown():
     problem file is not a flight file; a missing [flight] table takes the defaults."""
     from ghv_casadi.interface import flight_file
     files = sorted(p.name for p in scenarios_dir().glob("fly_*.toml"))
-    assert files == ["fly_ascent_full.toml", "fly_ascent_guided.toml", "fly_reentry_guided.toml"]
+    assert files == ["fly_ascent_full.toml", "fly_ascent_guided.toml", "fly_reentry_full.toml"]
     f, a, r = (flight_file.load(name) for name in files)
-    assert Path(f.problem).name == "ascent_full_guided.toml" and f.schedule == "energy"
+    assert Path(f.problem).name == "ascent_full_guided.toml" and f.schedule == "time"
     assert Path(a.problem).name == "ascent_guided.toml" and (a.guidance, a.schedule, a.dt_s) == ("tvlqr", "time", 0.01)
     assert Path(r.problem).name == "reentry_guided.toml" and r.schedule == "energy" and r.altitude == "geometric"
     assert flight_file.is_flight_file(a.path) and not flight_file.is_flight_file(r.problem)

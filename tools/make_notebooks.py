@@ -367,7 +367,7 @@ NOTEBOOKS = {
                      "alpha 1.5 deg inside the aerodynamic data and the elevons 6 deg inside their travel (the "
                      "margin a dispersed vehicle needs to trim and hold pitch: with it all 200 dispersed glides "
                      "of `montecarlo_flown_reentry.toml` complete), flown with the guidance paced by energy (what "
-                     "`ghv fly fly_reentry_guided.toml` does). Unpowered, the guidance has no speed loop: "
+                     "`ghv fly fly_reentry_full.toml` does). Unpowered, the guidance has no speed loop: "
                      "its gain on the speed is zero all along, and the clock takes up the speed error."),
         ("code", "glide = ghv.run(ghv.load_problem('reentry_guided.toml')).solution\n"
                  "flown = PlanFlight(glide, ghv.flight_model_for(glide.phases[0].model), guidance='tvlqr',\n"

@@ -30,7 +30,7 @@ from ..control import LateralSAS, PitchNDI
 from ..control.axes import pitch_trim_slope
 from ..control.tracking import SCHEDULES, PlanTracker, design_tracking
 from ..errors import GHVInputError
-from ..physics.eom.rigid_body import WIND_PARAMS, is_rigid_body
+from ..physics.eom.rigid_body import WIND_PARAMS, is_rigid_body, steady_wind_ned
 from ..physics.frames import dcm_body_to_ned
 
 #: a surface this close to its limit is saturated [rad]
@@ -161,6 +161,7 @@ def in_the_wind(model, x, params):
     if not wind.any():
         return x
     x = np.array(x, float)
+    wind = steady_wind_ned(wind, x[model.states.index("altitude")])     # the wind where the vehicle is
     iu, iq = model.states.index("u"), model.states.index("q0")
     C_nb = np.asarray(ca.evalf(dcm_body_to_ned(ca.DM(x[iq:iq + 4]))), float)
     x[iu:iu + 3] += C_nb.T @ wind

@@ -5,7 +5,8 @@ The nominal plan (a problem file's optimum) is flown by the 6-DOF of its vehicle
 compiled, one build for every sample) with each sample's dispersed vehicle and start:
 
 * the vehicle's parameters (aerodynamic scales and offsets per regime, density, c.g., inertia) and
-  the 6-DOF's own steady wind (``wind_north``, ``wind_east``, ``wind_down`` [ft/s]);
+  the 6-DOF's own steady wind (``wind_north``, ``wind_east``, ``wind_down`` [ft/s]; the vertical one
+  fades to nothing at the ground: :func:`~ghv_casadi.physics.eom.rigid_body.steady_wind_ned`);
 * the weight at the start (``weight``, about the plan's [lbf]);
 * the initial-state errors (``initial_altitude`` [ft], ``initial_airspeed`` [ft/s],
   ``initial_gamma``, ``initial_heading`` [rad]; 0 nominal: offsets of the plan's first point).

@@ -9,6 +9,7 @@ Rotational dynamics (Euler): J domega/dt = M - omega x (J omega), with omega the
 relative to inertial space (Stevens & Lewis eq. 1.7-3).
 """
 import casadi as ca
+import numpy as np
 
 from ..frames import cross, dcm_body_to_ned, quaternion_rates
 
@@ -20,6 +21,30 @@ RIGID_BODY_STATES = FLAT_STATES[:10]
 #: the parameters by which a rigid-body model takes a steady wind: the NED components of the air's
 #: velocity over the ground [ft/s] (its aerodynamics see the body velocity minus the wind)
 WIND_PARAMS = ("wind_north", "wind_east", "wind_down")
+#: the height over which the ground takes a steady vertical wind away [ft]: the vertical component at
+#: altitude h is the drawn one times 1 - exp(-h / VERTICAL_WIND_HEIGHT_FT) (an assumption of the
+#: order of the surface layer; see :func:`steady_wind_ned`)
+VERTICAL_WIND_HEIGHT_FT = 1000.0
+
+
+def steady_wind_ned(wind_ned, altitude_ft):
+    """The steady wind at ``altitude_ft`` [ft] of a wind whose NED components above the surface layer
+    are ``wind_ned`` [ft/s] (the :data:`WIND_PARAMS`): the horizontal components as given, the
+    vertical one times 1 - exp(-h / :data:`VERTICAL_WIND_HEIGHT_FT`).  The ground is impermeable, so a
+    vertical wind vanishes there, and by mass continuity (dw/dz = -div of the horizontal wind, finite)
+    it grows linearly with height from it: a downdraft that reaches the runway unweakened is not
+    physical (the downburst models of Oseguera and Bowles, NASA TM-100632, 1988, and of Vicroy, NASA
+    Langley 1991, NTRS 19910011819, shape theirs so).  The height scale is an assumption; 5 % of the wind at 50 ft,
+    63 % at 1,000 ft, 95 % at 3,000 ft.  The horizontal wind is kept to the ground (the wind of a
+    weather report is measured at 20 ft).  CasADi symbols (a column) or numbers (an array) in, the
+    same out."""
+    h = altitude_ft
+    if isinstance(wind_ned, (ca.SX, ca.MX)) or isinstance(h, (ca.SX, ca.MX)):
+        f = 1.0 - ca.exp(-ca.fmax(h, 0.0) / VERTICAL_WIND_HEIGHT_FT)
+        return ca.vertcat(wind_ned[0], wind_ned[1], wind_ned[2] * f)
+    w = np.array(wind_ned, float).reshape(3)
+    w[2] *= 1.0 - np.exp(-max(float(h), 0.0) / VERTICAL_WIND_HEIGHT_FT)
+    return w
 
 
 def is_rigid_body(model):

@@ -133,7 +133,9 @@ _PARAM_DEFAULTS = [0.0] + list(DISPERSIONS.values())
 WIND = rb.WIND_PARAMS
 _PARAMS_6DOF = _PARAMS + [_S(n, "ft/s", 100.0, -1000.0, 1000.0,
                              f"steady wind, {n.split('_')[1]} component of the air's velocity over the ground "
-                             "(6-DOF; 0 nominal)") for n in WIND]
+                             + ("above the surface layer (it fades to 0 at the ground: "
+                                "rigid_body.steady_wind_ned) " if n == "wind_down" else "")
+                             + "(6-DOF; 0 nominal)") for n in WIND]
 _PARAM_DEFAULTS_6DOF = _PARAM_DEFAULTS + [0.0] * len(WIND)
 _OUT_AIR = [
     _S("mach", "-", 10.0, 0, INF, "Mach number"),
@@ -504,7 +506,7 @@ def _graph_6dof(comp, eom, earth, lag, quaternion_gain, states, outputs):
     v_b, quat, omega = x[0:3], x[3:7], x[7:10]
     alt, weight = x[12], x[13]
     thrust_state = x[14] if lag else None
-    wind_ned = p[len(_PARAMS):len(_PARAMS) + len(WIND)]
+    wind_ned = rb.steady_wind_ned(p[len(_PARAMS):len(_PARAMS) + len(WIND)], alt)   # vertical: fades to the ground
     v_air_b = v_b - ca.mtimes(dcm_body_to_ned(quat).T, wind_ned)      # the velocity relative to the air
     speed, alpha, beta = wind_angles(v_air_b)
     ld = comp.loads(alt, speed, alpha, beta, weight, thrust_state, {c.name: u[i] for i, c in enumerate(controls)},
