@@ -64,7 +64,7 @@ def test_a_steady_vertical_wind_fades_to_nothing_at_the_ground(model):
     """The ground is impermeable: the 6-DOF's vertical wind is the drawn one times 1 - exp(-h / 1,000 ft)
     (linear in h near the ground, as mass continuity has it; rigid_body.steady_wind_ned), so at 50 ft
     a 100-ft/s updraft turns alpha by atan(4.9 / V), at 1e-3 ft by nothing; at 100,000 ft by all of it.
-    The horizontal wind is not faded (a weather report's is measured at 20 ft)."""
+    The horizontal wind is not faded (a surface wind is reported at 33 ft)."""
     from ghv_casadi.physics.eom.rigid_body import VERTICAL_WIND_HEIGHT_FT
     u = np.zeros(len(model.controls))
     for h in (1e-3, 50.0, 1000.0, 100000.0):

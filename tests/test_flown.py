@@ -217,6 +217,9 @@ def test_a_flight_study_is_the_same_on_one_or_two_workers(tmp_path):
     for r in one:
         assert r["status"] in ("completed", "stopped")
         assert 0.0 < r["fuel_used_lbf"] <= r["drawn_weight"] - 140000.0 + 1e-6
+    # the run's counts: succeeded = completed (the report's verb), inside_limits = the rows' succeeded
+    assert stats["succeeded"] == stats["completed"] == sum(r["status"] == "completed" for r in one)
+    assert stats["inside_limits"] == sum(r["succeeded"] for r in one) <= stats["completed"]
     lines = montecarlo_report(mc, stats, summarize(one))
     assert any("completed inside the limits" in ln for ln in lines)
     assert any(ln.startswith("  drivers of failing") for ln in lines)

@@ -233,10 +233,14 @@ def fractions(rows):
 
 def flight_statistics(rows, names):
     """A flight study's figures from its rows: ``fraction_completed`` and ``fraction_succeeded``
-    (:func:`fractions`), ``drivers`` (:func:`drivers`) and ``propellant`` (:func:`propellant_need`)."""
+    (:func:`fractions`), the counts ``completed`` and ``inside_limits`` (completed inside the corridor and
+    the heating limit: a row's ``succeeded``), ``drivers`` (:func:`drivers`) and ``propellant``
+    (:func:`propellant_need`)."""
     done, inside = fractions(rows)
-    return {"fraction_completed": done, "fraction_succeeded": inside, "drivers": drivers(rows, names),
-            "propellant": propellant_need(rows, names)}
+    return {"fraction_completed": done, "fraction_succeeded": inside,
+            "completed": sum(r.get("status") == "completed" for r in rows),
+            "inside_limits": sum(bool(r.get("succeeded")) for r in rows),
+            "drivers": drivers(rows, names), "propellant": propellant_need(rows, names)}
 
 
 def fly_dispersed(solution, model, dispersions, samples, seed, guidance="tvlqr", dt_s=0.01, compile="auto",

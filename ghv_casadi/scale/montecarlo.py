@@ -348,8 +348,10 @@ def run_montecarlo(mc, workers=None, scheduler=None, per_task=None, progress=Tru
     parts written as tasks finish (:class:`.results.Parts`); ``resume``: run only the tasks with no
     part.  Trajectories: ``nominal_solution`` (a :class:`~ghv_casadi.optimal_control.driver.RunResult`)
     skips the nominal solve; ``mc.max_iter`` bounds each sample's IPOPT iterations (all its starts).
-    ``stats``: samples, tasks, run_tasks, wall_s, samples_per_s, succeeded, invalid (and for trajectories
-    nominal_s, the nominal's objective and mesh).
+    ``stats``: samples, tasks, run_tasks, wall_s, samples_per_s, succeeded (the count that trimmed, converged
+    or, a flight, completed), invalid (and for trajectories nominal_s, the nominal's objective and mesh;
+    for flights :func:`~ghv_casadi.scale.flown.flight_statistics`'s, with ``inside_limits``, the count
+    completed inside the corridor and the heating limit).
     """
     trajectory = mc.kind == "trajectory"
     per_task = per_task or (1 if trajectory else 2 if mc.kind == "flight" else 10)

@@ -34,10 +34,10 @@ def steady_wind_ned(wind_ned, altitude_ft):
     vertical wind vanishes there, and by mass continuity (dw/dz = -div of the horizontal wind, finite)
     it grows linearly with height from it: a downdraft that reaches the runway unweakened is not
     physical (the downburst models of Oseguera and Bowles, NASA TM-100632, 1988, and of Vicroy, NASA
-    Langley 1991, NTRS 19910011819, shape theirs so).  The height scale is an assumption; 5 % of the wind at 50 ft,
-    63 % at 1,000 ft, 95 % at 3,000 ft.  The horizontal wind is kept to the ground (the wind of a
-    weather report is measured at 20 ft).  CasADi symbols (a column) or numbers (an array) in, the
-    same out."""
+    Langley 1991, NTRS 19910011819, shape theirs so).  The height scale is an assumption: 5 % of the
+    wind at 50 ft, 63 % at 1,000 ft, 95 % at 3,000 ft.  The horizontal wind is kept to the ground (a
+    surface wind is reported at 10 m, 33 ft, above it).  CasADi symbols (a column) or numbers (an
+    array) in, the same out."""
     h = altitude_ft
     if isinstance(wind_ned, (ca.SX, ca.MX)) or isinstance(h, (ca.SX, ca.MX)):
         f = 1.0 - ca.exp(-ca.fmax(h, 0.0) / VERTICAL_WIND_HEIGHT_FT)
