@@ -8,6 +8,10 @@
   a trim; :class:`~.schedule.GainSchedule`: LQR gains over a Mach grid, interpolated in the graph;
 * :class:`~.lateral.LateralSAS`: yaw damper and roll-attitude hold.
 
+Guidance along an optimal plan: :mod:`.tracking` (the TV-LQR path tracker the 6-DOF flights use) and
+:mod:`.receding_horizon` (NMPC on fatrop over the plan's point mass, measured against the TV-LQR;
+imported from there, not here).
+
 The controllers are generic: they read the vehicle's ``control_axes`` (how pitch, roll and yaw
 commands map onto its surfaces) and find the sign of each axis' effectiveness from the model at the
 initial condition.  See :mod:`ghv_casadi.analysis.closed_loop` for how they enter the simulation.
