@@ -6,8 +6,11 @@ Usage: ``python bench/bench_nmpc.py [--out bench/results] [--problem ascent_guid
 
 The plan is solved, then flown on its own point-mass model (RK4 at 0.1 s) by each guidance law, asked
 every ``--period-s`` and held between (:func:`ghv_casadi.control.receding_horizon.track_point_mass`):
-on the nominal vehicle, and on a dispersed one (``DISPERSED``: supersonic drag +10 %, air 3 % thinner,
-a start 300 ft high and 20 ft/s slow).  Both laws know only the nominal model.  The figures: the
+on the plan's own vehicle (``plan``: its parameters, with its design margins: ``ascent_guided.toml``'s
+ramjet phase is planned for 15 % more supersonic drag than the data's), on the data's (``data``: the
+vehicle the 6-DOF flights fly, without the margins) and on a dispersed one (``dispersed``: the data's
+with ``DISPERSED``: supersonic drag x 1.10, air density x 0.97, a start 300 ft high and 20 ft/s
+slow).  Both laws know only the plan's model.  The figures: the
 largest altitude and Mach deviations from the plan, a step's cost (the NMPC's fatrop solve, its
 iterations; the LQR's gain lookup and product), and the same NMPC solved by IPOPT (MUMPS).
 """
@@ -21,7 +24,7 @@ import numpy as np
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 from _common import write_results  # noqa: E402
 
-#: the dispersed vehicle: parameter factors and the start's offsets (library units)
+#: the dispersed vehicle: factors on the data's parameters and the start's offsets (library units)
 DISPERSED = {"params": {"CD_scale_supersonic": 1.10, "density_scale": 0.97},
              "start": {"altitude": 300.0, "velocity": -20.0}}
 
@@ -47,9 +50,10 @@ def main():
     a = pm.controls["alpha"]
     bounds = {"alpha": (a.lower + ALPHA_COMMAND_MARGIN_RAD, a.upper - ALPHA_COMMAND_MARGIN_RAD)}
     design = design_tracking(pm, t, x, u, pp, active=free[:, [pm.controls.index(c) for c in names]], controls=names)
-    truth = pp.copy()
+    data = np.asarray(sol.phases[0].phase.flown_params, float)
+    truth = data.copy()
     for k, v in DISPERSED["params"].items():
-        truth[pm.params.index(k)] = v
+        truth[pm.params.index(k)] *= v
     x0 = x[:, 0].copy()
     for k, v in DISPERSED["start"].items():
         x0[pm.states.index(k)] += v
@@ -64,7 +68,7 @@ def main():
     global _TRACES
     _TRACES = {}
     for tag, law_of in laws.items():
-        for case, par, start in (("nominal", pp, None), ("dispersed", truth, x0)):
+        for case, par, start in (("plan", pp, None), ("data", data, None), ("dispersed", truth, x0)):
             t0 = time.perf_counter()
             law = law_of()
             build = time.perf_counter() - t0
@@ -97,8 +101,8 @@ def _plot(res, path):
     import matplotlib.pyplot as plt
 
     from ghv_casadi.interface.plots import save
-    fig, axes = plt.subplots(1, 2, figsize=(12, 4), sharey=False)
-    for ax, case in zip(axes, ("nominal", "dispersed")):
+    fig, axes = plt.subplots(1, 3, figsize=(16, 4), sharey=False)
+    for ax, case in zip(axes, ("plan", "data", "dispersed")):
         for key, (t, dh) in _TRACES.items():
             if key.endswith(case):
                 law = key[:-len(case) - 1]
@@ -106,7 +110,8 @@ def _plot(res, path):
         ax.axhline(0, color="k", lw=0.5)
         ax.set_xlabel("time [s]")
         ax.set_ylabel("altitude - plan [ft]")
-        ax.set_title(f"{res['problem']}, {case} vehicle")
+        ax.set_title(f"{res['problem']}, the {case}'s vehicle" if case != "dispersed" else
+                     f"{res['problem']}, a dispersed vehicle")
         ax.legend(fontsize=8)
         ax.grid(alpha=0.3)
     fig.suptitle(f"NMPC ({res['stages']} x {res['stage_s']:g} s, fatrop) against the TV-LQR, guidance every "

@@ -29,7 +29,7 @@ def _law(plan, **kw):
 
 @pytest.mark.slow
 def test_the_nmpc_brings_a_displaced_start_back_to_the_plan_and_fatrop_agrees_with_ipopt(plan):
-    """Started 300 ft high, the NMPC (the nominal model, 10 stages of 2 s) brings the vehicle back:
+    """Started 300 ft high, the NMPC (the plan's model, 10 stages of 2 s) brings the vehicle back:
     at 60 s within 250 ft of the plan (measured: 127 ft; the TV-LQR 71), while the plan's own
     controls flown open loop leave it further off (636 ft); every fatrop solve converges and
     every command lies inside the bounds. The same NLP solved by IPOPT gives the same first
