@@ -106,7 +106,8 @@ def _plot(res, path):
         for key, (t, dh) in _TRACES.items():
             if key.endswith(case):
                 law = key[:-len(case) - 1]
-                ax.plot(t, dh, label=f"{law}: {res[f'{key}_step_s_median'] * 1e3:.3g} ms a step")
+                ax.plot(t, dh, ls="--" if "ipopt" in law else "-",      # IPOPT's optimum is fatrop's: dashed over it
+                        label=f"{law}: {res[f'{key}_step_s_median'] * 1e3:.3g} ms a step")
         ax.axhline(0, color="k", lw=0.5)
         ax.set_xlabel("time [s]")
         ax.set_ylabel("altitude - plan [ft]")
