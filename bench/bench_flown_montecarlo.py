@@ -34,7 +34,7 @@ def main():
     ap.add_argument("--workers", type=int, default=2)
     args = ap.parse_args()
     import ghv_casadi as ghv
-    from ghv_casadi.interface import montecarlo_file
+    from ghv_casadi.interface import flight_file, montecarlo_file
     from ghv_casadi.optimal_control.flight import PlanFlight
     from ghv_casadi.scale.flown import fly_dispersed
     mc = montecarlo_file.load(args.file)
@@ -51,7 +51,8 @@ def main():
         PlanFlight(sol, m6, **kw)                       # the build (and compile, cached) once
         res[f"{tag}_build_s"] = time.perf_counter() - t0
         t0 = time.perf_counter()
-        shipped = {**{"schedule": "time", "altitude": "geometric"}, **kw} == flown
+        unset = {k: v for k, v in flight_file.defaults().items() if k in ("schedule", "altitude")}
+        shipped = {**unset, **kw} == flown                   # the variant the file's [flight] flies
         out = fly_dispersed(sol, m6, mc.dispersions, args.samples, mc.seed, traces=shipped, **kw)
         res[f"{tag}_s_per_sample"] = (time.perf_counter() - t0) / args.samples
         res[f"{tag}_fraction_completed"] = out.fraction_completed

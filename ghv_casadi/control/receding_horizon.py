@@ -32,10 +32,18 @@ from dataclasses import dataclass
 import casadi as ca
 import numpy as np
 
+from ..analysis.simulate import rk4_step
 from ..errors import GHVInputError
 from .tracking import CONTROL_SCALES, ERROR_SCALES, TRACKED
 
 SOLVERS = ("fatrop", "ipopt")
+
+
+def _bounds(model, controls, bounds):
+    """(lower, upper) arrays of ``controls``: ``bounds`` ``{control: (lower, upper)}``, else the model's."""
+    bounds = dict(bounds or {})
+    lim = [bounds.get(c, (model.controls[c].lower, model.controls[c].upper)) for c in controls]
+    return np.array([a for a, _ in lim], float), np.array([b for _, b in lim], float)
 
 
 @dataclass
@@ -79,31 +87,20 @@ class RecedingHorizon:
         sx = np.asarray(model.states.scales, float)
         sg = np.array([cs[c] for c in self.controls])
         self._sx, self._sg = sx, sg
-        bounds = dict(bounds or {})
-        lo = np.array([bounds.get(c, (model.controls[c].lower, model.controls[c].upper))[0] for c in self.controls])
-        hi = np.array([bounds.get(c, (model.controls[c].lower, model.controls[c].upper))[1] for c in self.controls])
-        self.lower, self.upper = lo, hi
+        lo, hi = self.lower, self.upper = _bounds(model, self.controls, bounds)
 
-        # one stage: substeps RK4 steps of the scaled model, the guidance controls held
+        # one stage: substeps RK4 steps (the library's, on the scaled state), the guidance controls held
         xs, ug, uo = ca.SX.sym("x", nx), ca.SX.sym("ug", len(self._ig)), ca.SX.sym("uo", len(self._io))
-        p = ca.DM(self.params)
-
-        def f(xsc):
-            full = [None] * nu
-            for k, j in enumerate(self._ig):
-                full[j] = ug[k] * sg[k]
-            for k, j in enumerate(self._io):
-                full[j] = uo[k]
-            return model.f(xsc * sx, ca.vertcat(*full), p)[0] / sx
-        h = self.stage_s / substeps
-        z = xs
+        full = [None] * nu
+        for k, j in enumerate(self._ig):
+            full[j] = ug[k] * sg[k]
+        for k, j in enumerate(self._io):
+            full[j] = uo[k]
+        uf, p, step = ca.vertcat(*full), ca.DM(self.params), rk4_step(model)
+        z = xs * sx
         for _ in range(substeps):
-            k1 = f(z)
-            k2 = f(z + h / 2 * k1)
-            k3 = f(z + h / 2 * k2)
-            k4 = f(z + h * k3)
-            z = z + h / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
-        F = ca.Function("stage", [xs, ug, uo], [z])
+            z = step(z, uf, uf, uf, p, self.stage_s / substeps)
+        F = ca.Function("stage", [xs, ug, uo], [z / sx])
 
         opti = ca.Opti()
         self._X, self._U = [], []
@@ -193,11 +190,7 @@ class LqrLaw:
         self.design, self.model = design, model
         self.controls = tuple(design.controls)
         self._ix = [model.states.index(s) for s in design.states]
-        bounds = dict(bounds or {})
-        self.lower = np.array([bounds.get(c, (model.controls[c].lower, model.controls[c].upper))[0]
-                               for c in self.controls])
-        self.upper = np.array([bounds.get(c, (model.controls[c].lower, model.controls[c].upper))[1]
-                               for c in self.controls])
+        self.lower, self.upper = _bounds(model, self.controls, bounds)
 
     def step(self, t_s, x_now):
         d = self.design
@@ -227,19 +220,11 @@ def track_point_mass(model, params, t, x, u, law, period_s=1.0, dt_s=0.1, x0=Non
     per = int(round(period_s / dt_s))
     if per < 1 or abs(per * dt_s - period_s) > 1e-9:
         raise GHVInputError(f"period_s = {period_s} is not a whole number of steps dt_s = {dt_s}")
-    nx = len(model.states)
-    xs, us = ca.SX.sym("x", nx), ca.SX.sym("u", len(model.controls))
-    p = ca.DM(np.asarray(params, float))
-    fx = lambda z: model.f(z, us, p)[0]                          # noqa: E731
-    k1 = fx(xs)
-    k2 = fx(xs + dt_s / 2 * k1)
-    k3 = fx(xs + dt_s / 2 * k2)
-    k4 = fx(xs + dt_s * k3)
-    step = ca.Function("rk4", [xs, us], [xs + dt_s / 6 * (k1 + 2 * k2 + 2 * k3 + k4), model.f(xs, us, p)[1]])
+    step, p = rk4_step(model), np.asarray(params, float)
     ig = [model.controls.index(c) for c in law.controls]
     n = int(np.floor((t[-1] - t[0]) / dt_s + 1e-9))
     xk = np.array(x[:, 0] if x0 is None else x0, float)
-    T, X, U, Y, steps = [], [], [], [], []
+    T, X, U, steps = [], [], [], []
     ug = None
     for k in range(n + 1):
         tk = t[0] + k * dt_s
@@ -249,12 +234,14 @@ def track_point_mass(model, params, t, x, u, law, period_s=1.0, dt_s=0.1, x0=Non
             steps.append(s)
             ug = s.u
         uk[ig] = ug
-        xn, yk = step(xk, uk)
         T.append(tk)
         X.append(xk)
         U.append(uk)
-        Y.append(np.asarray(yk).reshape(-1))
-        if not np.all(np.isfinite(np.asarray(xn))) or k == n:
+        if k == n:
             break
-        xk = np.asarray(xn).reshape(-1)
-    return {"t_s": np.array(T), "x": np.array(X).T, "u": np.array(U).T, "y": np.array(Y).T, "steps": steps}
+        xk = np.asarray(step(xk, uk, uk, uk, p, dt_s)).reshape(-1)
+        if not np.all(np.isfinite(xk)):
+            break
+    X, U = np.array(X).T, np.array(U).T
+    Y = np.asarray(model.f.map(X.shape[1])(X, U, np.repeat(p[:, None], X.shape[1], axis=1))[1])
+    return {"t_s": np.array(T), "x": X, "u": U, "y": Y, "steps": steps}
